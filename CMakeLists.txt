@@ -1,0 +1,54 @@
+# liquefy: drained soil liquefaction under earthquake shaking (C++20, SI units).
+# One library target per module, so the link graph enforces the dependency DAG of
+# the design: cli -> io -> sinking -> physics -> core.
+cmake_minimum_required(VERSION 3.25)
+project(liquefy VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(LIQUEFY_BUILD_TESTS "Build the test suite" ON)
+option(LIQUEFY_BUILD_BENCH "Build the Google Benchmark target" ON)
+
+find_package(SUNDIALS 6.4 REQUIRED)
+find_package(GSL REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
+
+function(liquefy_module name)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cpp)
+  add_library(liquefy_${name} STATIC ${sources})
+  target_include_directories(liquefy_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_compile_definitions(liquefy_${name} PUBLIC LIQUEFY_VERSION="${PROJECT_VERSION}")
+endfunction()
+
+liquefy_module(core)
+
+liquefy_module(physics)
+target_link_libraries(liquefy_core PRIVATE GSL::gsl)
+target_link_libraries(liquefy_physics PUBLIC liquefy_core)
+
+liquefy_module(sinking)
+target_link_libraries(liquefy_sinking PUBLIC liquefy_physics PRIVATE
+  SUNDIALS::cvode_static SUNDIALS::nvecserial_static
+  SUNDIALS::sunmatrixdense_static SUNDIALS::sunlinsoldense_static GSL::gsl)
+
+liquefy_module(io)
+target_link_libraries(liquefy_io PUBLIC liquefy_sinking PRIVATE tomlplusplus::tomlplusplus)
+
+add_executable(liquefy src/cli/main.cpp src/cli/thresholds_command.cpp src/cli/sink_command.cpp
+  src/cli/common.cpp)
+target_link_libraries(liquefy PRIVATE liquefy_io CLI11::CLI11 GSL::gsl)
+set_target_properties(liquefy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(LIQUEFY_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

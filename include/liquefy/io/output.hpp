@@ -1,0 +1,45 @@
+// Writing results: every file is written to a temporary beside its target and renamed into
+// place, so a crash leaves the old file or the new one, never a truncated one.
+// Trajectory CSVs carry a '#' header (scene, program version, units); charts go through
+// gnuplot; JSON objects are written by a small writer that never emits NaN.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "liquefy/sinking/sink.hpp"
+
+namespace liquefy::io {
+
+// Writes through `fill` into `path` atomically (temporary + rename). Throws IoError.
+void write_atomically(const std::string& path, const std::function<void(std::ostream&)>& fill);
+
+// The trajectory CSV: columns t_s,h_m,v_m_s,chi.
+void write_trajectory_csv(const std::string& path, const sinking::SinkReport& report, const std::string& scene);
+
+// A PNG of chi(t) and h(t) through gnuplot. Throws IoError if gnuplot is missing or fails.
+void plot_trajectory(const std::string& path, const sinking::SinkReport& report, const std::string& title);
+
+// A flat JSON object, keys in insertion order. Non-finite numbers and absent optionals
+// are written as null.
+class JsonObject {
+ public:
+  JsonObject& add(const std::string& key, double x);
+  JsonObject& add(const std::string& key, const std::optional<double>& x);
+  JsonObject& add(const std::string& key, const std::string& s);
+  JsonObject& add(const std::string& key, const char* s) { return add(key, std::string(s)); }
+  JsonObject& add(const std::string& key, bool b);
+  JsonObject& add(const std::string& key, long n);
+  JsonObject& add(const std::string& key, const std::vector<std::string>& list);
+  [[nodiscard]] std::string str() const;
+
+ private:
+  std::vector<std::pair<std::string, std::string>> fields_;
+};
+
+std::string json_quote(const std::string& s);
+
+}  // namespace liquefy::io

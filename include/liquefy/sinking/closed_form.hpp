@@ -1,0 +1,49 @@
+// Closed-form solutions of the sinking models, where they exist:
+//  - the linear model, h(t) = h_eq + (h0 - h_eq) exp(-t / tau)   (eq. eq_decroissance_exp);
+//  - the box footing, whose V_im(h) = B L h is linear, so the overdamped model *is* the linear
+//    one (beta = B L) and the inertial one is a damped oscillator
+//    m x'' + alpha x' + k x = 0, x = h - h_eq, k = g rho_eff B L, starting at rest.
+// The oscillator is solved here for the non-oscillating case (alpha^2 >= 4 m k) only: an
+// underdamped box would overshoot h_eq and may leave [0, H], where V_im stops being linear.
+#pragma once
+
+#include <cmath>
+
+#include "liquefy/sinking/integrator.hpp"
+
+namespace liquefy::sinking {
+
+// Displacement from h_eq over its initial value, x(t)/x0, and velocity over x0 (1/s),
+// for the linear relaxation of time tau (s).
+inline double linear_ratio(double t, double tau) { return std::exp(-t / tau); }
+
+// The critically or over-damped oscillator m x'' + c x' + k x = 0 from rest at x0:
+// x(t)/x0 and x'(t)/x0. Requires c^2 >= 4 m k.
+struct DampedOscillator {
+  double r_slow = 0.0;  // 1/s, the root of m r^2 + c r + k = 0 nearer zero
+  double r_fast = 0.0;  // 1/s
+  bool critical = false;
+
+  static DampedOscillator make(double m, double c, double k);
+  [[nodiscard]] double ratio(double t) const;
+  [[nodiscard]] double velocity_ratio(double t) const;
+  // First time x(t)/x0 falls to `tol` (0 < tol < 1); the ratio is monotone from 1 to 0.
+  [[nodiscard]] double time_to(double tol) const;
+};
+
+class ClosedFormIntegrator final : public Integrator {
+ public:
+  explicit ClosedFormIntegrator(const IntegratorOptions&) {}
+  [[nodiscard]] std::string_view name() const override { return "closed-form"; }
+  [[nodiscard]] bool supports(const SinkingProblem& problem, const Schedule& schedule,
+                              std::string* why) const override;
+  void integrate(const SinkingProblem& problem, const Schedule& schedule,
+                 IntegrationResult& out) override;
+  using Integrator::integrate;
+};
+
+// Whether the closed form solves `problem` exactly (not as an approximation): the box footing
+// with an equilibrium, overdamped or non-oscillating inertial.
+bool closed_form_is_exact(const SinkingProblem& problem);
+
+}  // namespace liquefy::sinking

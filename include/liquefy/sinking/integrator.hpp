@@ -1,0 +1,105 @@
+// Integrators of the sinking models behind one interface, and their registry by name.
+// What to solve is a SinkingProblem, how far and what to watch for is a Schedule, what
+// happened is an IntegrationResult (a status, never an exception, for "did not get there").
+// Adding an integrator is one entry in integrator_registry() (src/sinking/registry.cpp).
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "liquefy/core/names.hpp"
+#include "liquefy/sinking/model.hpp"
+
+namespace liquefy::sinking {
+
+struct IntegratorOptions {
+  double rtol = 1e-8;    // 1, relative tolerance: tighter costs more steps
+  double atol = 0.0;     // m, absolute tolerance on h; 0: rtol x intruder height
+  long max_steps = 100000;  // internal steps per trajectory before giving up (a status)
+
+  // Problems with the options, one string each ("rtol = 0 violates 0 < rtol < 1").
+  [[nodiscard]] std::vector<std::string> problems() const;
+};
+
+// The span to integrate and the events that end or mark it.
+struct Schedule {
+  double h0 = 0.0;        // m, initial immersed depth
+  double v0 = 0.0;        // m/s, initial velocity (inertial model; the paper starts at rest)
+  double t_end = 0.0;     // s, hard end: the shaking duration or a safety cap
+  double output_interval = 0.0;  // s, spacing of the recorded points
+  // Stop once |h - h_eq| <= settle_tolerance |h0 - h_eq| (needs h_eq).
+  std::optional<double> settle_tolerance;
+  std::optional<double> bottom_depth;  // m, stop when h reaches the layer bottom
+  bool stop_at_full_immersion = false;  // else full immersion is recorded and passed
+};
+
+enum class IntegrationStatus { reached_end, settled, reached_bottom, fully_immersed, step_limit, failed };
+inline constexpr auto status_names = make_names(
+    std::pair{IntegrationStatus::reached_end, "reached_end"},
+    std::pair{IntegrationStatus::settled, "settled"},
+    std::pair{IntegrationStatus::reached_bottom, "reached_bottom"},
+    std::pair{IntegrationStatus::fully_immersed, "fully_immersed"},
+    std::pair{IntegrationStatus::step_limit, "step_limit"},
+    std::pair{IntegrationStatus::failed, "failed"});
+
+inline bool is_success(IntegrationStatus s) {
+  return s != IntegrationStatus::step_limit && s != IntegrationStatus::failed;
+}
+
+struct IntegratorStats {
+  long steps = 0;
+  long rhs_evals = 0;
+  long jac_evals = 0;
+  long error_test_failures = 0;
+  long nonlinear_failures = 0;
+};
+
+struct IntegrationResult {
+  std::vector<double> t, h, v;  // s, m, m/s at the output points (and the stop time)
+  IntegrationStatus status = IntegrationStatus::failed;
+  double t_reached = 0.0;  // s
+  std::optional<double> t_settled, t_full_immersion, t_bottom;  // s, events met
+  IntegratorStats stats;
+  std::string message;  // why it failed, when it did
+
+  void clear();  // keeps the capacity: reuse one result across trajectories
+};
+
+class Integrator {
+ public:
+  virtual ~Integrator() = default;
+  [[nodiscard]] virtual std::string_view name() const = 0;
+  // Whether this integrator can solve `problem` on `schedule`; if not, why (for messages).
+  [[nodiscard]] virtual bool supports(const SinkingProblem& problem, const Schedule& schedule,
+                                      std::string* why) const = 0;
+  // Integrates into `out`, reusing its storage and the integrator's own workspace.
+  virtual void integrate(const SinkingProblem& problem, const Schedule& schedule,
+                         IntegrationResult& out) = 0;
+
+  IntegrationResult integrate(const SinkingProblem& problem, const Schedule& schedule) {
+    IntegrationResult r;
+    integrate(problem, schedule, r);
+    return r;
+  }
+};
+
+struct IntegratorEntry {
+  std::string_view name;
+  std::string_view description;
+  std::unique_ptr<Integrator> (*make)(const IntegratorOptions&);
+};
+
+std::span<const IntegratorEntry> integrator_registry();
+// Throws ConfigError naming `key` and the registered names when `name` is unknown.
+std::unique_ptr<Integrator> make_integrator(std::string_view name, const IntegratorOptions& opts,
+                                            const std::string& key = "--integrator");
+const IntegratorEntry* find_integrator(std::string_view name);
+
+// Absolute tolerance on h (m) for a problem: options.atol, or rtol x the intruder height.
+double absolute_tolerance(const IntegratorOptions& opts, const SinkingProblem& problem);
+
+}  // namespace liquefy::sinking

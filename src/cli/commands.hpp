@@ -1,0 +1,43 @@
+// The liquefy subcommands. Each has an options struct, a setup_<cmd>(CLI::App&) that binds
+// its flags, and a run_<cmd>(const Options&, std::ostream&) that does the work with no CLI
+// types, so every subcommand can be driven without argv. main.cpp only wires them.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "liquefy/io/scene_reader.hpp"
+
+namespace liquefy::cli {
+
+// Flags every scene-reading command shares.
+struct SceneArgs {
+  std::string scene;                   // path of the TOML scene
+  std::vector<std::string> overrides;  // --set table.key=value
+  bool json = false;                   // one JSON object on stdout instead of the report
+};
+void add_scene_args(CLI::App& cmd, SceneArgs& args);
+// Loads the scene and prints its warnings to stderr.
+io::LoadedScene load(const SceneArgs& args);
+
+struct ThresholdsOptions {
+  SceneArgs scene;
+};
+void setup_thresholds(CLI::App& app, ThresholdsOptions& opts);
+int run_thresholds(const ThresholdsOptions& opts, std::ostream& out);
+
+struct SinkCommandOptions {
+  SceneArgs scene;
+  std::string out_csv;   // --out: trajectory CSV
+  std::string plot_png;  // --plot: chi(t), h(t) chart
+  std::string model;     // --model: overrides [solver] model
+  std::string integrator;  // --integrator: overrides [solver] integrator
+  bool list_integrators = false;
+};
+void setup_sink(CLI::App& app, SinkCommandOptions& opts);
+int run_sink_command(const SinkCommandOptions& opts, std::ostream& out);
+
+}  // namespace liquefy::cli

@@ -1,0 +1,48 @@
+// liquefy: drained soil liquefaction under earthquake shaking. main() only wires the
+// subcommands and maps errors to exit codes: 0 ok, 2 usage or bad input, 3 numerical
+// failure, 4 file I/O, 1 anything else.
+#include <gsl/gsl_errno.h>
+
+#include <iostream>
+
+#include "commands.hpp"
+#include "liquefy/core/error.hpp"
+
+int main(int argc, char** argv) {
+  using namespace liquefy;
+  gsl_set_error_handler_off();  // GSL return codes are checked; never abort()
+
+  CLI::App app{"liquefy " LIQUEFY_VERSION ": sinking of buildings in liquefied soil (SI units)"};
+  app.set_version_flag("--version", std::string(LIQUEFY_VERSION));
+  app.require_subcommand(1);
+  cli::ThresholdsOptions thresholds;
+  cli::SinkCommandOptions sink;
+  cli::setup_thresholds(app, thresholds);
+  cli::setup_sink(app, sink);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::cerr << "liquefy: " << e.what() << "\n" << "run 'liquefy --help' for usage\n";
+    return 2;
+  }
+
+  try {
+    if (app.got_subcommand("thresholds")) return cli::run_thresholds(thresholds, std::cout);
+    if (app.got_subcommand("sink")) return cli::run_sink_command(sink, std::cout);
+  } catch (const ConfigError& e) {
+    for (const auto& p : e.problems()) std::cerr << "liquefy: error: " << p.str() << "\n";
+    return 2;
+  } catch (const NumericalError& e) {
+    std::cerr << "liquefy: numerical failure: " << e.what() << "\n";
+    return 3;
+  } catch (const IoError& e) {
+    std::cerr << "liquefy: I/O error: " << e.what() << "\n";
+    return 4;
+  } catch (const std::exception& e) {
+    std::cerr << "liquefy: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 1;
+}

@@ -1,0 +1,90 @@
+// `liquefy sink SCENE`: the intruder's sinking under the scene's shaking.
+#include <iostream>
+#include <ostream>
+
+#include "commands.hpp"
+#include "liquefy/core/error.hpp"
+#include "liquefy/io/output.hpp"
+
+namespace liquefy::cli {
+
+void setup_sink(CLI::App& app, SinkCommandOptions& opts) {
+  auto* cmd = app.add_subcommand("sink", "sinking of the intruder: regime, h_eq, t_half, final depth, settlement");
+  add_scene_args(*cmd, opts.scene);
+  cmd->add_option("--out", opts.out_csv, "write the trajectory CSV (t_s,h_m,v_m_s,chi)");
+  cmd->add_option("--plot", opts.plot_png, "write a PNG chart of chi(t) and h(t) (needs gnuplot)");
+  cmd->add_option("--model", opts.model, "inertial | overdamped | linear | auto (default: the scene's, else auto)");
+  cmd->add_option("--integrator", opts.integrator, "integrator name, see --list-integrators (default auto)");
+  cmd->add_flag("--list-integrators", opts.list_integrators, "list the registered integrators and exit");
+}
+
+namespace {
+
+std::string json_report(const sinking::SinkReport& r, const std::string& scene) {
+  const auto& res = r.result;
+  io::JsonObject j;
+  j.add("scene", scene)
+      .add("regime", std::string(physics::regime_names.name(r.regime)))
+      .add("gamma", r.gamma).add("pga", r.pga).add("pgv", r.pgv)
+      .add("rho_eff", r.thresholds.rho_eff).add("gamma_hl", r.thresholds.gamma_hl)
+      .add("gamma_gel_immersed", r.thresholds.gamma_gel_immersed)
+      .add("h0", r.h0).add("h_eq", r.h_eq).add("t_half", r.t_half)
+      .add("h_final", r.h_final).add("settlement", r.settlement).add("t_end", r.t_end)
+      .add("model", std::string(r.choice.model ? sinking::model_names.name(*r.choice.model) : "none"))
+      .add("integrator", r.choice.integrator).add("reason", r.choice.reason)
+      .add("sinks_through", r.sinks_through)
+      .add("status", std::string(sinking::status_names.name(res.status))).add("stop_reason", r.stop_reason)
+      .add("t_settled", res.t_settled).add("t_full_immersion", res.t_full_immersion).add("t_bottom", res.t_bottom)
+      .add("drag_t_half", r.drag_t_half).add("alpha", r.alpha).add("beta", r.beta)
+      .add("inertial_time", r.inertial_time)
+      .add("steps", res.stats.steps).add("rhs_evals", res.stats.rhs_evals).add("jac_evals", res.stats.jac_evals)
+      .add("notes", r.notes);
+  return j.str();
+}
+
+}  // namespace
+
+int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
+  if (opts.list_integrators) {
+    for (const auto& e : sinking::integrator_registry())
+      out << e.name << std::string(14 - e.name.size(), ' ') << e.description << "\n";
+    return 0;
+  }
+  auto loaded = load(opts.scene);
+  auto& solver = loaded.solver;
+  // Flags override the scene's [solver] table and are checked against the same registries.
+  std::vector<ConfigProblem> problems;
+  if (!opts.model.empty()) {
+    if (opts.model != "auto" && !sinking::model_names.parse(opts.model))
+      problems.push_back({"", "--model", "= '" + opts.model + "' is not a model: one of auto | " + sinking::model_names.choices()});
+    solver.model = opts.model;
+  }
+  if (!opts.integrator.empty()) {
+    if (opts.integrator != "auto" && !sinking::find_integrator(opts.integrator)) {
+      std::string names = "auto";
+      for (const auto& e : sinking::integrator_registry()) names += " | " + std::string(e.name);
+      problems.push_back({"", "--integrator", "= '" + opts.integrator + "' is not an integrator: one of " + names});
+    }
+    solver.integrator = opts.integrator;
+  }
+  if (!problems.empty()) throw ConfigError(std::move(problems));
+
+  const auto report = sinking::run_sink(loaded.scene, solver);
+  if (!sinking::is_success(report.result.status))
+    throw NumericalError(report.choice.integrator, "integrate", std::string(sinking::status_names.name(report.result.status)),
+                         report.result.t_reached, report.result.message);
+
+  if (!opts.out_csv.empty()) io::write_trajectory_csv(opts.out_csv, report, loaded.source);
+  if (!opts.plot_png.empty()) io::plot_trajectory(opts.plot_png, report, loaded.source + ": " + report.brief());
+
+  if (opts.scene.json) {
+    out << json_report(report, loaded.source) << "\n";
+  } else {
+    out << "scene        " << loaded.source << "\n" << report.summary();
+    if (!opts.out_csv.empty()) out << "wrote        " << opts.out_csv << "\n";
+    if (!opts.plot_png.empty()) out << "wrote        " << opts.plot_png << "\n";
+  }
+  return 0;
+}
+
+}  // namespace liquefy::cli

@@ -1,0 +1,62 @@
+// `liquefy thresholds SCENE`: the analytic regime boundaries and, with shaking, the regime.
+#include <ostream>
+
+#include "commands.hpp"
+#include "liquefy/io/output.hpp"
+#include "liquefy/physics/thresholds.hpp"
+
+namespace liquefy::cli {
+
+void setup_thresholds(CLI::App& app, ThresholdsOptions& opts) {
+  auto* cmd = app.add_subcommand("thresholds", "rho_eff and the rigid / H.L. / G.E.L. boundaries of a scene");
+  add_scene_args(*cmd, opts.scene);
+}
+
+int run_thresholds(const ThresholdsOptions& opts, std::ostream& out) {
+  const auto loaded = load(opts.scene);
+  const auto& s = loaded.scene;
+  const auto t = physics::compute_thresholds(s.medium, s.intruder.shape, s.intruder.density, s.intruder.initial_depth);
+  const double g = standard_gravity;
+
+  if (opts.scene.json) {
+    io::JsonObject j;
+    j.add("scene", loaded.source).add("saturated", s.medium.saturated).add("rho_eff", t.rho_eff)
+        .add("gamma_hl", t.gamma_hl).add("gamma_gel", t.gamma_gel).add("gamma_gel_immersed", t.gamma_gel_immersed)
+        .add("pga_hl", t.gamma_hl * g).add("pga_gel", t.gamma_gel * g).add("pga_gel_immersed", t.gamma_gel_immersed * g);
+    if (s.shaking) {
+      const auto m = physics::regime_margin(s.shaking->gamma(), t);
+      j.add("gamma", s.shaking->gamma()).add("pga", s.shaking->pga())
+          .add("regime", std::string(physics::regime_names.name(m.regime)))
+          .add("nearest_boundary", std::string(m.nearest)).add("margin", m.margin);
+    }
+    out << j.str() << "\n";
+    return 0;
+  }
+
+  auto row = [&](const char* name, double gamma, const char* what) {
+    out << "  " << name << std::string(14 - std::string(name).size(), ' ') << fmt(gamma, 4)
+        << std::string(10 - std::min<std::size_t>(9, fmt(gamma, 4).size()), ' ') << "PGA " << fmt(gamma * g, 4)
+        << " m/s^2 = " << fmt(gamma, 4) << " g   " << what << "\n";
+  };
+  out << "scene         " << loaded.source << "\n";
+  out << "medium        " << (s.medium.saturated ? "saturated" : "dry") << ", rho_eff = " << fmt(t.rho_eff)
+      << " kg/m^3" << (s.medium.saturated ? "  (phi rho_w + (1 - phi) rho_s)" : "  (bulk: (1 - phi) rho_s)") << "\n";
+  out << "boundaries (Gamma = PGA / g):\n";
+  row("Gamma_HL", t.gamma_hl, s.medium.saturated ? "rigid | H.L.: mu (rho_s - rho_w) / rho_s" : "rigid | G.E.L. (dry): mu");
+  row("Gamma_GEL", t.gamma_gel, "H.L. | G.E.L., emerged intruder: mu");
+  row("Gamma_GEL_im", t.gamma_gel_immersed, "H.L. | G.E.L., as immersed at rest: mu (1 - V_im(h0) rho_w / (V rho_B))");
+  if (t.gamma_gel_immersed <= t.gamma_hl)
+    out << "  no H.L. band: the medium goes from rigid straight to G.E.L.\n";
+  if (s.shaking) {
+    const double gamma = s.shaking->gamma();
+    const auto m = physics::regime_margin(gamma, t);
+    out << "shaking       Gamma = " << fmt(gamma, 4) << " (PGA " << fmt(s.shaking->pga(), 4) << " m/s^2)\n";
+    out << "regime        " << physics::regime_names.name(m.regime) << ", " << fmt(std::abs(m.margin), 3)
+        << (m.margin >= 0 ? " above " : " below ") << m.nearest << " = " << fmt(m.boundary, 4) << "\n";
+  } else {
+    out << "shaking       none in the scene: add [shaking] amplitude and frequency for a regime\n";
+  }
+  return 0;
+}
+
+}  // namespace liquefy::cli

@@ -1,0 +1,49 @@
+#include "liquefy/core/error.hpp"
+
+#include <cstdio>
+
+namespace liquefy {
+namespace {
+
+std::string join(const std::vector<ConfigProblem>& problems) {
+  std::string out;
+  for (const auto& p : problems) {
+    if (!out.empty()) out += '\n';
+    out += p.str();
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string ConfigProblem::str() const {
+  std::string out;
+  if (!where.empty()) out += where + ": ";
+  if (!key.empty()) out += key + ' ';
+  out += message;
+  return out;
+}
+
+ConfigError::ConfigError(std::vector<ConfigProblem> problems)
+    : Error(join(problems)), problems_(std::move(problems)) {}
+
+ConfigError::ConfigError(std::string where, std::string key, std::string message)
+    : ConfigError(std::vector<ConfigProblem>{{std::move(where), std::move(key), std::move(message)}}) {}
+
+static std::string numerical_message(const std::string& solver, const std::string& call,
+                                     const std::string& flag, double t, const std::string& detail) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", t);
+  std::string m = solver + ": " + call + " returned " + flag + " at t = " + buf + " s";
+  if (!detail.empty()) m += " (" + detail + ")";
+  return m;
+}
+
+NumericalError::NumericalError(std::string solver, std::string call, std::string flag,
+                               double t_reached, const std::string& detail)
+    : Error(numerical_message(solver, call, flag, t_reached, detail)), t_reached_(t_reached) {}
+
+IoError::IoError(const std::string& path, const std::string& message)
+    : Error(path + ": " + message) {}
+
+}  // namespace liquefy

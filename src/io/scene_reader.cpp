@@ -1,0 +1,355 @@
+#include "liquefy/io/scene_reader.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "liquefy/core/error.hpp"
+#include "liquefy/physics/isostasy.hpp"
+
+namespace liquefy::io {
+namespace {
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+// An allowed interval; open or closed at each end.
+struct Range {
+  double lo = -inf, hi = inf;
+  bool lo_open = true, hi_open = true;
+
+  [[nodiscard]] bool contains(double x) const {
+    const bool above = lo_open ? x > lo : x >= lo;
+    const bool below = hi_open ? x < hi : x <= hi;
+    return above && below && std::isfinite(x);
+  }
+  [[nodiscard]] std::string text(const std::string& key) const {
+    std::string s;
+    if (lo > -inf) s += fmt(lo) + (lo_open ? " < " : " <= ");
+    s += key;
+    if (hi < inf) s += std::string(hi_open ? " < " : " <= ") + fmt(hi);
+    return s;
+  }
+};
+constexpr Range positive{0.0, inf, true, true};
+constexpr Range non_negative{0.0, inf, false, true};
+constexpr Range unit_open{0.0, 1.0, true, true};
+constexpr Range unit_closed{0.0, 1.0, false, false};
+
+std::string type_name(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    default: return "a date/time";
+  }
+}
+
+// Reads typed, range-checked fields and collects every problem it meets.
+class Reader {
+ public:
+  Reader(std::string file, const toml::table& root, std::map<std::string, std::string> overridden)
+      : file_(std::move(file)), root_(root), overridden_(std::move(overridden)) {}
+
+  std::vector<ConfigProblem> problems;
+
+  void problem(const toml::node* n, const std::string& key, std::string message) {
+    problems.push_back({where(n, key), key, std::move(message)});
+  }
+
+  const toml::table* table(const std::string& name) {
+    const toml::node* n = root_.get(name);
+    if (!n) return nullptr;
+    if (!n->is_table()) {
+      problem(n, name, "must be a table, got " + type_name(*n));
+      return nullptr;
+    }
+    return n->as_table();
+  }
+
+  void allow_only(const std::set<std::string>& tables) {
+    for (const auto& [k, v] : root_)
+      if (!tables.count(std::string(k.str())))
+        problem(&v, std::string(k.str()), "is not a known table: one of " + join(tables));
+  }
+
+  void allow_only(const toml::table* t, const std::string& tname, const std::set<std::string>& keys) {
+    if (!t) return;
+    for (const auto& [k, v] : *t)
+      if (!keys.count(std::string(k.str())))
+        problem(&v, tname + "." + std::string(k.str()), "is not a known key of [" + tname + "]: one of " + join(keys));
+  }
+
+  std::optional<double> number(const toml::table* t, const std::string& tname, const std::string& key,
+                               Range range, bool required, std::string_view unit) {
+    const std::string full = tname + "." + key;
+    const toml::node* n = t ? t->get(key) : nullptr;
+    if (!n) {
+      if (required) problem(nullptr, full, "is missing (" + std::string(unit) + ", " + range.text(key) + ")");
+      return std::nullopt;
+    }
+    double x = 0.0;
+    if (auto f = n->as_floating_point()) x = f->get();
+    else if (auto i = n->as_integer()) x = static_cast<double>(i->get());
+    else {
+      problem(n, full, "must be a number (" + std::string(unit) + "), got " + type_name(*n));
+      return std::nullopt;
+    }
+    if (!range.contains(x)) {
+      problem(n, full, "= " + fmt(x) + " violates " + range.text(key));
+      return std::nullopt;
+    }
+    return x;
+  }
+
+  std::optional<long> integer(const toml::table* t, const std::string& tname, const std::string& key, long lo) {
+    const std::string full = tname + "." + key;
+    const toml::node* n = t ? t->get(key) : nullptr;
+    if (!n) return std::nullopt;
+    auto i = n->as_integer();
+    if (!i) {
+      problem(n, full, "must be an integer, got " + type_name(*n));
+      return std::nullopt;
+    }
+    if (i->get() < lo) {
+      problem(n, full, "= " + std::to_string(i->get()) + " violates " + key + " >= " + std::to_string(lo));
+      return std::nullopt;
+    }
+    return static_cast<long>(i->get());
+  }
+
+  std::optional<bool> boolean(const toml::table* t, const std::string& tname, const std::string& key) {
+    const toml::node* n = t ? t->get(key) : nullptr;
+    if (!n) return std::nullopt;
+    if (auto b = n->as_boolean()) return b->get();
+    problem(n, tname + "." + key, "must be true or false, got " + type_name(*n));
+    return std::nullopt;
+  }
+
+  std::optional<std::string> string(const toml::table* t, const std::string& tname, const std::string& key,
+                                    bool required, const std::string& choices) {
+    const std::string full = tname + "." + key;
+    const toml::node* n = t ? t->get(key) : nullptr;
+    if (!n) {
+      if (required) problem(nullptr, full, "is missing (one of " + choices + ")");
+      return std::nullopt;
+    }
+    if (auto s = n->as_string()) return s->get();
+    problem(n, full, "must be a string (one of " + choices + "), got " + type_name(*n));
+    return std::nullopt;
+  }
+
+  const toml::node* node(const toml::table* t, const std::string& key) const {
+    return t ? t->get(key) : nullptr;
+  }
+
+  std::string where(const toml::node* n, const std::string& key) const {
+    if (auto it = overridden_.find(key); it != overridden_.end()) return it->second;
+    if (!n) return file_;
+    const auto& b = n->source().begin;
+    return file_ + ":" + std::to_string(b.line) + ":" + std::to_string(b.column);
+  }
+
+ private:
+  static std::string join(const std::set<std::string>& s) {
+    std::string out;
+    for (const auto& k : s) out += (out.empty() ? "" : ", ") + k;
+    return out;
+  }
+
+  std::string file_;
+  const toml::table& root_;
+  std::map<std::string, std::string> overridden_;
+};
+
+// Applies `table.key=value` overrides; the value is read as TOML, or as a bare string.
+std::map<std::string, std::string> apply_overrides(toml::table& root, const std::vector<std::string>& overrides,
+                                                   std::vector<ConfigProblem>& problems) {
+  std::map<std::string, std::string> where;
+  for (const auto& o : overrides) {
+    const std::string flag = "--set " + o;
+    const auto eq = o.find('=');
+    const std::string path = o.substr(0, eq);
+    const auto dot = path.find('.');
+    if (eq == std::string::npos || dot == std::string::npos || dot == 0 || dot + 1 == path.size() ||
+        path.find('.', dot + 1) != std::string::npos) {
+      problems.push_back({"--set", "'" + o + "'", "is not of the form table.key=value (e.g. shaking.frequency=2.5)"});
+      continue;
+    }
+    const std::string tname = path.substr(0, dot), key = path.substr(dot + 1);
+    const std::string value = o.substr(eq + 1);
+    toml::table parsed;
+    try {
+      parsed = toml::parse("v = " + value);
+    } catch (const toml::parse_error&) {
+      parsed = toml::table{{"v", value}};  // a bare word such as `box`
+    }
+    toml::node* target = root.get(tname);
+    if (!target) target = &root.insert_or_assign(tname, toml::table{}).first->second;
+    if (!target->is_table()) {
+      problems.push_back({flag, tname, "is not a table"});
+      continue;
+    }
+    parsed.get("v")->visit([&](auto& v) { target->as_table()->insert_or_assign(key, v); });
+    where[path] = flag;
+  }
+  return where;
+}
+
+LoadedScene read(const toml::table& root, const std::string& source, std::map<std::string, std::string> overridden,
+                 std::vector<ConfigProblem> problems) {
+  using physics::ShapeKind;
+  LoadedScene out;
+  out.source = source;
+  Reader r(source, root, std::move(overridden));
+  r.problems = std::move(problems);
+  r.allow_only({"medium", "intruder", "shaking", "drag", "solver"});
+
+  // [medium]
+  auto& m = out.scene.medium;
+  const auto* med = r.table("medium");
+  if (!med && !r.node(&root, "medium")) r.problem(nullptr, "medium", "table is missing");
+  r.allow_only(med, "medium", {"grain_density", "fluid_density", "porosity", "friction", "saturated", "layer_thickness"});
+  if (auto b = r.boolean(med, "medium", "saturated")) m.saturated = *b;
+  if (auto x = r.number(med, "medium", "grain_density", positive, true, "kg/m^3")) m.grain_density = *x;
+  if (auto x = r.number(med, "medium", "fluid_density", positive, false, "kg/m^3")) m.fluid_density = *x;
+  if (auto x = r.number(med, "medium", "porosity", unit_open, true, "1")) m.porosity = *x;
+  if (auto x = r.number(med, "medium", "friction", positive, true, "1")) m.friction = *x;
+  m.layer_thickness = r.number(med, "medium", "layer_thickness", positive, false, "m");
+  if (m.saturated && m.fluid_density >= m.grain_density && r.node(med, "grain_density"))
+    r.problem(r.node(med, "fluid_density"), "medium.fluid_density",
+              "= " + fmt(m.fluid_density) + " violates fluid_density < grain_density = " + fmt(m.grain_density) +
+                  " (grains must sink in the pore fluid)");
+
+  // [intruder]
+  auto& in = out.scene.intruder;
+  const auto* itr = r.table("intruder");
+  if (!itr && !r.node(&root, "intruder")) r.problem(nullptr, "intruder", "table is missing");
+  r.allow_only(itr, "intruder", {"shape", "radius", "width", "length", "height", "density", "immersed_fraction", "initial_depth"});
+  std::optional<ShapeKind> kind;
+  if (auto s = r.string(itr, "intruder", "shape", true, physics::shape_names.choices())) {
+    kind = physics::shape_names.parse(*s);
+    if (!kind)
+      r.problem(r.node(itr, "shape"), "intruder.shape", "= '" + *s + "' is not a shape: one of " + physics::shape_names.choices());
+  }
+  if (auto x = r.number(itr, "intruder", "density", positive, true, "kg/m^3")) in.density = *x;
+  bool shape_ok = false;
+  if (kind == ShapeKind::box) {
+    auto b = r.number(itr, "intruder", "width", positive, true, "m");
+    auto l = r.number(itr, "intruder", "length", positive, true, "m");
+    auto h = r.number(itr, "intruder", "height", positive, true, "m");
+    if (r.node(itr, "radius")) r.problem(r.node(itr, "radius"), "intruder.radius", "applies to sphere and disc, not box (use width, length, height)");
+    if (b && l && h) in.shape = physics::Shape::box(*b, *l, *h), shape_ok = true;
+  } else if (kind) {
+    for (const char* k : {"width", "length", "height"})
+      if (r.node(itr, k)) r.problem(r.node(itr, k), std::string("intruder.") + k, "applies to box, not " + std::string(physics::shape_names.name(*kind)) + " (use radius)");
+    if (auto rad = r.number(itr, "intruder", "radius", positive, true, "m"))
+      in.shape = *kind == ShapeKind::sphere ? physics::Shape::sphere(*rad) : physics::Shape::disc(*rad), shape_ok = true;
+  }
+  const toml::node* frac_node = r.node(itr, "immersed_fraction");
+  const toml::node* depth_node = r.node(itr, "initial_depth");
+  if (frac_node && depth_node)
+    r.problem(depth_node, "intruder.initial_depth", "and intruder.immersed_fraction both given: give one");
+  else if (shape_ok) {
+    const double top = physics::shape_height(in.shape);
+    if (frac_node) {
+      if (auto f = r.number(itr, "intruder", "immersed_fraction", unit_closed, false, "1"))
+        in.initial_depth = physics::depth_for_immersed_volume(in.shape, *f * physics::volume(in.shape));
+    } else if (depth_node) {
+      if (auto h0 = r.number(itr, "intruder", "initial_depth", Range{0.0, top, false, false}, false, "m"))
+        in.initial_depth = *h0;
+    }
+    if (m.layer_thickness && in.initial_depth >= *m.layer_thickness)
+      r.problem(depth_node ? depth_node : frac_node, "intruder.initial_depth",
+                "= " + fmt(in.initial_depth) + " m violates initial_depth < medium.layer_thickness = " + fmt(*m.layer_thickness) + " m");
+  }
+
+  // [shaking], optional: without it only thresholds are available.
+  if (const auto* sh = r.table("shaking")) {
+    r.allow_only(sh, "shaking", {"amplitude", "frequency", "duration"});
+    physics::Shaking s;
+    auto a = r.number(sh, "shaking", "amplitude", positive, true, "m");
+    auto f = r.number(sh, "shaking", "frequency", positive, true, "Hz");
+    s.duration = r.number(sh, "shaking", "duration", positive, false, "s");
+    if (a && f) {
+      s.amplitude = *a;
+      s.frequency = *f;
+      out.scene.shaking = s;
+      if (s.gamma() > 1.0)
+        out.warnings.push_back(r.where(r.node(sh, "amplitude"), "shaking.amplitude") + ": Gamma = A (2 pi f)^2 / g = " +
+                               fmt(s.gamma(), 4) + " > 1: grains leave contact (ballistic jumps); allowed, but beyond the paper's model");
+    }
+  }
+
+  // [drag]
+  if (const auto* dr = r.table("drag")) {
+    auto& d = out.scene.drag;
+    r.allow_only(dr, "drag", {"law", "constant", "pgv_exponent", "pgv_reference"});
+    std::string laws;
+    for (const auto& l : physics::drag_laws()) laws += (laws.empty() ? "" : " | ") + std::string(l.name);
+    if (auto s = r.string(dr, "drag", "law", false, laws)) {
+      bool found = false;
+      for (const auto& l : physics::drag_laws())
+        if (l.name == *s) d.law = l.name, found = true;
+      if (!found) r.problem(r.node(dr, "law"), "drag.law", "= '" + *s + "' is not a drag law: one of " + laws);
+    }
+    if (auto x = r.number(dr, "drag", "constant", positive, false, "m")) d.constant = *x;
+    if (auto x = r.number(dr, "drag", "pgv_exponent", Range{0.0, 5.0, true, false}, false, "1")) d.pgv_exponent = *x;
+    if (auto x = r.number(dr, "drag", "pgv_reference", positive, false, "m/s")) d.pgv_reference = *x;
+  }
+
+  // [solver]
+  if (const auto* so = r.table("solver")) {
+    auto& o = out.solver;
+    r.allow_only(so, "solver", {"model", "integrator", "rtol", "atol", "max_steps", "settle_tolerance", "output_points", "max_time_factor"});
+    if (auto s = r.string(so, "solver", "model", false, "auto | " + sinking::model_names.choices())) o.model = *s;
+    if (auto s = r.string(so, "solver", "integrator", false, "auto or a name from --list-integrators")) o.integrator = *s;
+    if (auto x = r.number(so, "solver", "rtol", unit_open, false, "1")) o.integrator_options.rtol = *x;
+    if (auto x = r.number(so, "solver", "atol", non_negative, false, "m")) o.integrator_options.atol = *x;
+    if (auto x = r.integer(so, "solver", "max_steps", 1)) o.integrator_options.max_steps = *x;
+    if (auto x = r.number(so, "solver", "settle_tolerance", unit_open, false, "1")) o.settle_tolerance = *x;
+    if (auto x = r.integer(so, "solver", "output_points", 2)) o.output_points = static_cast<int>(*x);
+    if (auto x = r.number(so, "solver", "max_time_factor", Range{1.0, inf, false, true}, false, "1")) o.max_time_factor = *x;
+    // Names are checked against the registries here, so a typo names the file and line.
+    for (const auto& msg : o.problems()) {
+      const std::string key = msg.substr(0, msg.find(' '));
+      r.problem(r.node(so, key), "solver." + key, msg.substr(msg.find(' ') + 1));
+    }
+  }
+
+  if (!r.problems.empty()) throw ConfigError(std::move(r.problems));
+  return out;
+}
+
+}  // namespace
+
+LoadedScene parse_scene(std::string_view text, const std::string& source, const std::vector<std::string>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw ConfigError(source + ":" + std::to_string(b.line) + ":" + std::to_string(b.column), "",
+                      "malformed TOML: " + std::string(e.description()));
+  }
+  std::vector<ConfigProblem> problems;
+  auto where = apply_overrides(root, overrides, problems);
+  return read(root, source, std::move(where), std::move(problems));
+}
+
+LoadedScene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(path, "", "cannot be read (no such file, or no permission)");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw ConfigError(path, "", "cannot be read");
+  return parse_scene(text.str(), path, overrides);
+}
+
+}  // namespace liquefy::io

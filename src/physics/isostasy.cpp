@@ -1,0 +1,21 @@
+#include "liquefy/physics/isostasy.hpp"
+
+#include "liquefy/core/root_find.hpp"
+
+namespace liquefy::physics {
+
+double depth_for_immersed_volume(const Shape& shape, double target_volume) {
+  const double top = shape_height(shape);
+  // The ends are exact; V_im is monotone in h, so the root inside is unique.
+  if (target_volume <= 0.0) return 0.0;
+  if (target_volume >= volume(shape)) return top;
+  return find_root([&](double h) { return immersed_volume(shape, h) - target_volume; }, 0.0, top,
+                   1e-15 * top);
+}
+
+std::optional<double> isostatic_depth(const Shape& shape, double rho_b, double rho_eff) {
+  if (rho_b >= rho_eff) return std::nullopt;
+  return depth_for_immersed_volume(shape, isostatic_volume(shape, rho_b, rho_eff));
+}
+
+}  // namespace liquefy::physics

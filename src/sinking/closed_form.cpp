@@ -1,0 +1,133 @@
+#include "liquefy/sinking/closed_form.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "liquefy/core/error.hpp"
+#include "liquefy/core/root_find.hpp"
+
+namespace liquefy::sinking {
+namespace {
+
+// Spring constant of the box's buoyancy, k = g rho_eff B L (N/m).
+double box_stiffness(const SinkingParameters& p) {
+  return p.g * p.rho_eff * physics::waterline_area(p.shape, 0.5 * p.shape.height);
+}
+
+bool box_non_oscillating(const SinkingParameters& p) {
+  return p.alpha * p.alpha >= 4.0 * p.mass * box_stiffness(p);
+}
+
+}  // namespace
+
+DampedOscillator DampedOscillator::make(double m, double c, double k) {
+  DampedOscillator o;
+  const double disc = c * c - 4.0 * m * k;
+  // Near critical damping the two-exponential form cancels; below 1e-8 relative
+  // separation of the roots the critical form is accurate to ~1e-8.
+  if (disc <= 1e-16 * c * c) {
+    o.critical = true;
+    o.r_slow = o.r_fast = -c / (2.0 * m);
+    return o;
+  }
+  const double sq = std::sqrt(disc);
+  // Stable quadratic roots: the small one from the product r1 r2 = k / m.
+  o.r_fast = -(c + sq) / (2.0 * m);
+  o.r_slow = k / (m * o.r_fast);
+  return o;
+}
+
+double DampedOscillator::ratio(double t) const {
+  if (critical) return (1.0 - r_slow * t) * std::exp(r_slow * t);
+  return (r_fast * std::exp(r_slow * t) - r_slow * std::exp(r_fast * t)) / (r_fast - r_slow);
+}
+
+double DampedOscillator::velocity_ratio(double t) const {
+  if (critical) return -r_slow * r_slow * t * std::exp(r_slow * t);
+  return r_slow * r_fast * (std::exp(r_slow * t) - std::exp(r_fast * t)) / (r_fast - r_slow);
+}
+
+double DampedOscillator::time_to(double tol) const {
+  // x/x0 <= (|r_fast| / (|r_fast| - |r_slow|)) e^{r_slow t} (critical: (1 + |r| t) e^{r t}),
+  // which brackets the crossing.
+  double hi = 0.0;
+  if (critical) {
+    hi = 1.0 / -r_slow;
+    while (ratio(hi) > tol) hi *= 2.0;  // terminates: the ratio decays exponentially
+  } else {
+    hi = std::log(r_fast / ((r_fast - r_slow) * tol)) / -r_slow;
+  }
+  return find_root([&](double t) { return ratio(t) - tol; }, 0.0, hi, 1e-15 * hi);
+}
+
+bool closed_form_is_exact(const SinkingProblem& problem) {
+  const auto& p = problem.p;
+  if (p.shape.kind != physics::ShapeKind::box || !p.h_eq) return false;
+  return problem.model != Model::inertial || box_non_oscillating(p);
+}
+
+bool ClosedFormIntegrator::supports(const SinkingProblem& problem, const Schedule& schedule,
+                                    std::string* why) const {
+  auto fail = [&](const char* reason) {
+    if (why) *why = reason;
+    return false;
+  };
+  const auto& p = problem.p;
+  if (!p.h_eq) return fail("there is no isostatic equilibrium (rho_B >= rho_eff): it sinks through");
+  if (problem.model != Model::linear && p.shape.kind != physics::ShapeKind::box)
+    return fail("only the linear model, or a box footing, has a closed form");
+  if (problem.model == Model::inertial && !box_non_oscillating(p))
+    return fail("the inertial box is underdamped (alpha^2 < 4 m k): it oscillates about h_eq");
+  if (schedule.h0 > physics::shape_height(p.shape))
+    return fail("the box starts fully immersed, where V_im is no longer linear");
+  if (schedule.bottom_depth && *schedule.bottom_depth <= std::max(schedule.h0, *p.h_eq))
+    return fail("the layer bottom lies on the way to h_eq");
+  return true;
+}
+
+void ClosedFormIntegrator::integrate(const SinkingProblem& problem, const Schedule& schedule,
+                                     IntegrationResult& out) {
+  out.clear();
+  std::string why;
+  if (!supports(problem, schedule, &why)) throw ConfigError("", "--integrator closed-form", why);
+  const auto& p = problem.p;
+  const double h_eq = *p.h_eq;
+  const double x0 = schedule.h0 - h_eq;
+
+  // The linear model and the overdamped box relax with tau; the inertial box oscillator
+  // with the roots of m r^2 + alpha r + k = 0.
+  const bool oscillator = problem.model == Model::inertial;
+  const DampedOscillator osc =
+      oscillator ? DampedOscillator::make(p.mass, p.alpha, box_stiffness(p)) : DampedOscillator{};
+  auto ratio = [&](double t) { return oscillator ? osc.ratio(t) : linear_ratio(t, p.tau); };
+  auto vratio = [&](double t) {
+    return oscillator ? osc.velocity_ratio(t) : -linear_ratio(t, p.tau) / p.tau;
+  };
+
+  double t_stop = schedule.t_end;
+  out.status = IntegrationStatus::reached_end;
+  if (schedule.settle_tolerance) {
+    const double tol = *schedule.settle_tolerance;
+    const double t_settle = x0 == 0.0 ? 0.0
+                            : oscillator ? osc.time_to(tol)
+                                         : p.tau * std::log(1.0 / tol);
+    if (t_settle <= t_stop) {
+      t_stop = t_settle;
+      out.t_settled = t_settle;
+      out.status = IntegrationStatus::settled;
+    }
+  }
+  auto record = [&](double t) {
+    out.t.push_back(t);
+    out.h.push_back(h_eq + x0 * ratio(t));
+    out.v.push_back(x0 * vratio(t));
+  };
+  const double dt = schedule.output_interval;
+  for (long k = 0; static_cast<double>(k) * dt < t_stop * (1.0 - 1e-12); ++k)
+    record(static_cast<double>(k) * dt);
+  record(t_stop);
+  out.t_reached = t_stop;
+  if (schedule.h0 >= physics::shape_height(p.shape)) out.t_full_immersion = 0.0;
+}
+
+}  // namespace liquefy::sinking
