@@ -1,1 +1,32 @@
-# placeholder, replaced below
+# Test executables, one per ctest label (DESIGN/STYLE: unit, physics, cli, slow).
+# The default run (`ctest -LE slow`) must stay well under 10 minutes on 2 cores.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(liquefy_test_main STATIC test_main.cpp)
+target_link_libraries(liquefy_test_main PUBLIC GTest::gtest GSL::gsl)
+
+function(liquefy_test_suite name label)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${ARGN})
+  add_executable(${name} ${sources})
+  target_link_libraries(${name} PRIVATE liquefy_io liquefy_test_main)
+  target_compile_definitions(${name} PRIVATE
+    LIQUEFY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    LIQUEFY_BINARY="$<TARGET_FILE:liquefy>")
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+liquefy_test_suite(unit_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
+liquefy_test_suite(physics_tests physics ${CMAKE_CURRENT_SOURCE_DIR}/physics/*.cpp)
+liquefy_test_suite(cli_tests cli ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+add_dependencies(cli_tests liquefy)
+
+if(LIQUEFY_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_executable(liquefy_bench bench/bench_sinking.cpp)
+  target_link_libraries(liquefy_bench PRIVATE liquefy_io benchmark::benchmark
+    SUNDIALS::cvode_static SUNDIALS::nvecserial_static
+    SUNDIALS::sunmatrixdense_static SUNDIALS::sunlinsoldense_static GSL::gsl)
+  target_compile_definitions(liquefy_bench PRIVATE LIQUEFY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  set_target_properties(liquefy_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+endif()
