@@ -50,13 +50,10 @@ double DampedOscillator::velocity_ratio(double t) const {
 double DampedOscillator::time_to(double tol) const {
   // x/x0 <= (|r_fast| / (|r_fast| - |r_slow|)) e^{r_slow t} (critical: (1 + |r| t) e^{r t}),
   // which brackets the crossing.
-  double hi = 0.0;
-  if (critical) {
-    hi = 1.0 / -r_slow;
-    while (ratio(hi) > tol) hi *= 2.0;  // terminates: the ratio decays exponentially
-  } else {
-    hi = std::log(r_fast / ((r_fast - r_slow) * tol)) / -r_slow;
-  }
+  // The bound is reached with equality, so widen it a little against rounding; the loop
+  // terminates since the ratio decays exponentially.
+  double hi = critical ? 1.0 / -r_slow : 1.05 * std::log(r_fast / ((r_fast - r_slow) * tol)) / -r_slow;
+  while (ratio(hi) > tol) hi *= 2.0;
   return find_root([&](double t) { return ratio(t) - tol; }, 0.0, hi, 1e-15 * hi);
 }
 

@@ -91,7 +91,6 @@ struct CvodeWorkspace {
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
   void* mem = nullptr;
-  bool initialised = false;
 
   CvodeWorkspace(int n, SUNContext ctx, CallbackData* data, std::string* last_message) : dim(n) {
     y = check_ptr(N_VNew_Serial(n, ctx), "N_VNew_Serial");
@@ -195,8 +194,8 @@ void CvodeIntegrator::integrate(const SinkingProblem& problem, const Schedule& s
     return;
   }
 
-  check(w.initialised ? CVodeReInit(w.mem, 0.0, w.y) : 0, "CVodeReInit");
-  w.initialised = true;
+  // CVodeInit copied the workspace's placeholder state: every trajectory re-initialises.
+  check(CVodeReInit(w.mem, 0.0, w.y), "CVodeReInit");
   check(CVodeSVtolerances(w.mem, impl_->options.rtol, w.abstol), "CVodeSVtolerances");
   check(CVodeSetStopTime(w.mem, schedule.t_end), "CVodeSetStopTime");
 

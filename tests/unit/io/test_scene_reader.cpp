@@ -1,0 +1,112 @@
+// The scene reader: what a valid file gives, how overrides apply, and that every problem
+// is named with its place, key and allowed range, all at once.
+#include <gtest/gtest.h>
+
+#include "liquefy/core/error.hpp"
+#include "liquefy/io/scene_reader.hpp"
+#include "liquefy/physics/isostasy.hpp"
+
+using liquefy::ConfigError;
+using liquefy::io::parse_scene;
+
+namespace {
+
+const char* minimal = R"(
+[medium]
+grain_density = 1050.0
+porosity = 0.355
+friction = 0.48
+[intruder]
+shape = "sphere"
+radius = 0.02
+density = 1030.0
+immersed_fraction = 0.12
+)";
+
+std::vector<liquefy::ConfigProblem> problems_of(const std::string& text, const std::vector<std::string>& sets = {}) {
+  try {
+    parse_scene(text, "scene.toml", sets);
+  } catch (const ConfigError& e) {
+    return e.problems();
+  }
+  return {};
+}
+
+}  // namespace
+
+TEST(SceneReader, MinimalSceneTakesDefaultsAndConvertsTheImmersedFraction) {
+  const auto s = parse_scene(minimal, "scene.toml");
+  EXPECT_TRUE(s.scene.medium.saturated);
+  EXPECT_DOUBLE_EQ(s.scene.medium.fluid_density, 1000.0);
+  EXPECT_FALSE(s.scene.shaking);
+  const auto& in = s.scene.intruder;
+  EXPECT_NEAR(liquefy::physics::immersed_volume(in.shape, in.initial_depth) / liquefy::physics::volume(in.shape), 0.12, 1e-12);
+  EXPECT_EQ(s.solver.model, "auto");
+}
+
+TEST(SceneReader, OverridesAreValidatedLikeTheFile) {
+  const auto s = parse_scene(minimal, "scene.toml", {"shaking.amplitude=0.0035", "shaking.frequency=1.6", "intruder.shape=sphere"});
+  ASSERT_TRUE(s.scene.shaking);
+  EXPECT_DOUBLE_EQ(s.scene.shaking->frequency, 1.6);
+  const auto ps = problems_of(minimal, {"medium.porosity=1.3"});
+  ASSERT_EQ(ps.size(), 1u);
+  EXPECT_EQ(ps[0].where, "--set medium.porosity=1.3");
+  EXPECT_EQ(ps[0].key, "medium.porosity");
+  EXPECT_NE(ps[0].message.find("0 < porosity < 1"), std::string::npos);
+}
+
+TEST(SceneReader, EveryProblemIsReportedWithLineAndColumn) {
+  std::string text = minimal;
+  text.replace(text.find("porosity = 0.355"), 16, "porosity = 1.355");
+  text.replace(text.find("friction"), 8, "fricton");
+  const auto ps = problems_of(text);
+  // The out-of-range porosity, the unknown key, and the friction now missing.
+  ASSERT_EQ(ps.size(), 3u);
+  for (const auto& p : ps) EXPECT_EQ(p.where.rfind("scene.toml", 0), 0u) << p.str();
+  EXPECT_EQ(ps[0].key, "medium.fricton");
+  EXPECT_EQ(ps[0].where.rfind("scene.toml:5:", 0), 0u) << ps[0].where;
+}
+
+TEST(SceneReader, MalformedTomlReportsLineAndColumn) {
+  const auto ps = problems_of("[medium]\nporosity = = 3\n");
+  ASSERT_EQ(ps.size(), 1u);
+  EXPECT_EQ(ps[0].where.rfind("scene.toml:2:", 0), 0u) << ps[0].str();
+}
+
+TEST(SceneReader, BadSetSyntaxIsAProblemNotACrash) {
+  for (const char* bad : {"porosity", "porosity=1", "medium.porosity", ".x=1", "a.b.c=1"}) {
+    const auto ps = problems_of(minimal, {bad});
+    ASSERT_EQ(ps.size(), 1u) << bad;
+    EXPECT_EQ(ps[0].where, "--set");
+  }
+}
+
+TEST(SceneReader, InitialDepthMustLieInsideTheShape) {
+  std::string text = minimal;
+  text.replace(text.find("immersed_fraction = 0.12"), 24, "initial_depth = 0.05");
+  const auto ps = problems_of(text);
+  ASSERT_EQ(ps.size(), 1u);
+  EXPECT_NE(ps[0].message.find("0 <= initial_depth <= 0.04"), std::string::npos) << ps[0].str();
+}
+
+TEST(SceneReader, BoxNeedsItsThreeSides) {
+  std::string text = minimal;
+  text.replace(text.find("shape = \"sphere\""), 16, "shape = \"box\"");
+  const auto ps = problems_of(text);
+  // width, length, height missing, radius does not apply to a box
+  EXPECT_EQ(ps.size(), 4u);
+}
+
+TEST(SceneReader, WrongTypesAreNamed) {
+  std::string text = minimal;
+  text.replace(text.find("porosity = 0.355"), 16, "porosity = \"high\"");
+  const auto ps = problems_of(text);
+  ASSERT_EQ(ps.size(), 1u);
+  EXPECT_NE(ps[0].message.find("must be a number"), std::string::npos);
+}
+
+TEST(SceneReader, GammaAboveOneIsWarnedNotRefused) {
+  const auto s = parse_scene(minimal, "scene.toml", {"shaking.amplitude=0.2", "shaking.frequency=3"});
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_NE(s.warnings[0].find("Gamma"), std::string::npos);
+}

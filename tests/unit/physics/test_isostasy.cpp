@@ -1,0 +1,43 @@
+// Isostatic depth and the inverse of V_im by GSL's Brent solver.
+#include <gtest/gtest.h>
+
+#include "liquefy/physics/isostasy.hpp"
+
+using namespace liquefy::physics;
+
+TEST(Isostasy, DepthForImmersedVolumeInvertsImmersedVolume) {
+  for (const Shape& s : {Shape::sphere(0.02), Shape::disc(0.012), Shape::box(1.0, 2.0, 3.0)}) {
+    const double V = volume(s), H = shape_height(s);
+    for (double f : {1e-6, 0.01, 0.12, 0.5, 0.9, 0.9979, 1.0 - 1e-9}) {
+      const double h = depth_for_immersed_volume(s, f * V);
+      EXPECT_GE(h, 0.0);
+      EXPECT_LE(h, H);
+      EXPECT_NEAR(immersed_volume(s, h), f * V, 1e-12 * V) << shape_names.name(s.kind) << " f = " << f;
+    }
+    EXPECT_EQ(depth_for_immersed_volume(s, 0.0), 0.0);
+    EXPECT_EQ(depth_for_immersed_volume(s, V), H);
+  }
+}
+
+TEST(Isostasy, BoxFloatsAtHeightTimesDensityRatio) {
+  const Shape box = Shape::box(12.0, 20.0, 14.0);
+  const auto h = isostatic_depth(box, 400.0, 1990.0);
+  ASSERT_TRUE(h);
+  EXPECT_NEAR(*h, 14.0 * 400.0 / 1990.0, 1e-13 * 14.0);
+}
+
+TEST(Isostasy, NoEquilibriumWhenDenserThanTheMedium) {
+  EXPECT_FALSE(isostatic_depth(Shape::sphere(0.02), 1100.0, 1032.0));
+  EXPECT_FALSE(isostatic_depth(Shape::sphere(0.02), 1032.0, 1032.0));
+}
+
+TEST(Isostasy, ChiIsOneAtStartZeroAtIsostasy) {
+  const Shape s = Shape::sphere(0.02);
+  const double v_inf = isostatic_volume(s, 1030.0, 1032.25);
+  const double h0 = depth_for_immersed_volume(s, 0.12 * volume(s));
+  const double v0 = immersed_volume(s, h0);
+  EXPECT_NEAR(normalized_emerged_volume(s, v_inf, v0, h0), 1.0, 1e-14);
+  EXPECT_NEAR(normalized_emerged_volume(s, v_inf, v0, *isostatic_depth(s, 1030.0, 1032.25)), 0.0, 1e-9);
+  // Starting at isostasy there is nothing to emerge: chi is 0, not 0/0.
+  EXPECT_EQ(normalized_emerged_volume(s, v_inf, v_inf, 0.03), 0.0);
+}

@@ -1,0 +1,83 @@
+// Closed forms: the damped oscillator solves its ODE, starts at rest, and its event time
+// inverts it; the registry builds every integrator and refuses unknown names.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "liquefy/core/error.hpp"
+#include "liquefy/sinking/closed_form.hpp"
+
+using namespace liquefy::sinking;
+
+namespace {
+
+// Residual of m x'' + c x' + k x = 0 by central differences of the closed form, relative
+// to the size of the terms.
+double ode_residual(const DampedOscillator& o, double m, double c, double k, double t) {
+  const double d = 1e-3 * t;
+  const double xpp = (o.ratio(t + d) - 2 * o.ratio(t) + o.ratio(t - d)) / (d * d);
+  const double scale = std::abs(k * o.ratio(t)) + std::abs(c * o.velocity_ratio(t)) + 1e-300;
+  return (m * xpp + c * o.velocity_ratio(t) + k * o.ratio(t)) / scale;
+}
+
+}  // namespace
+
+TEST(DampedOscillator, SolvesItsOdeFromRest) {
+  for (double c : {2.0001, 3.0, 30.0, 3000.0}) {  // critical is c = 2 for m = k = 1
+    const double m = 1.0, k = 1.0;
+    const auto o = DampedOscillator::make(m, c, k);
+    EXPECT_DOUBLE_EQ(o.ratio(0.0), 1.0);
+    EXPECT_NEAR(o.velocity_ratio(0.0), 0.0, 1e-15);
+    for (double t : {0.1, 1.0, 3.0}) EXPECT_LT(std::abs(ode_residual(o, m, c, k, t)), 1e-5) << "c = " << c;
+  }
+}
+
+TEST(DampedOscillator, CriticalCaseJoinsTheOverdampedOne) {
+  const auto crit = DampedOscillator::make(1.0, 2.0, 1.0);
+  const auto near = DampedOscillator::make(1.0, 2.0 * (1.0 + 1e-6), 1.0);
+  EXPECT_TRUE(crit.critical);
+  EXPECT_FALSE(near.critical);
+  for (double t : {0.5, 2.0, 5.0}) EXPECT_NEAR(crit.ratio(t), near.ratio(t), 1e-5);
+}
+
+TEST(DampedOscillator, TimeToInvertsTheRatio) {
+  for (double c : {2.0, 5.0, 500.0}) {
+    const auto o = DampedOscillator::make(1.0, c, 1.0);
+    for (double tol : {0.5, 1e-3, 1e-9}) EXPECT_NEAR(o.ratio(o.time_to(tol)), tol, 1e-9 * tol) << "c = " << c << " tol = " << tol;
+  }
+}
+
+TEST(DampedOscillator, StronglyDampedTendsToTheOverdampedExponential) {
+  // c >> sqrt(m k): x/x0 -> exp(-k t / c), the overdamped limit, with error ~ m k / c^2.
+  const double c = 1e4;
+  const auto o = DampedOscillator::make(1.0, c, 1.0);
+  for (double t : {1e3, 1e4, 3e4}) EXPECT_NEAR(o.ratio(t), std::exp(-t / c), 1e-7);
+}
+
+TEST(Registry, BuildsEveryIntegratorByItsName) {
+  for (const auto& e : integrator_registry()) {
+    const auto integ = make_integrator(e.name, {});
+    ASSERT_TRUE(integ);
+    EXPECT_EQ(integ->name(), e.name);
+    EXPECT_FALSE(e.description.empty());
+  }
+}
+
+TEST(Registry, UnknownNameListsTheKnownOnes) {
+  try {
+    make_integrator("rk99", {});
+    FAIL() << "no error for an unknown integrator";
+  } catch (const liquefy::ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("rk99"), std::string::npos);
+    for (const auto& r : integrator_registry()) EXPECT_NE(msg.find(std::string(r.name)), std::string::npos);
+  }
+}
+
+TEST(IntegratorOptions, RejectsToleranceOutsideZeroOne) {
+  IntegratorOptions o;
+  EXPECT_TRUE(o.problems().empty());
+  o.rtol = 0.0;
+  o.max_steps = 0;
+  EXPECT_EQ(o.problems().size(), 2u);
+}
