@@ -50,24 +50,27 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
       out << e.name << std::string(14 - e.name.size(), ' ') << e.description << "\n";
     return 0;
   }
-  auto loaded = load(opts.scene);
-  auto& solver = loaded.solver;
-  // Flags override the scene's [solver] table and are checked against the same registries.
+  // Flags override the scene's [solver] table and are checked against the same registries;
+  // their problems are reported together with the scene's.
   std::vector<ConfigProblem> problems;
-  if (!opts.model.empty()) {
-    if (opts.model != "auto" && !sinking::model_names.parse(opts.model))
-      problems.push_back({"", "--model", "= '" + opts.model + "' is not a model: one of auto | " + sinking::model_names.choices()});
-    solver.model = opts.model;
+  if (!opts.model.empty() && opts.model != "auto" && !sinking::model_names.parse(opts.model))
+    problems.push_back({"", "--model", "= '" + opts.model + "' is not a model: one of auto | " + sinking::model_names.choices()});
+  if (!opts.integrator.empty() && opts.integrator != "auto" && !sinking::find_integrator(opts.integrator)) {
+    std::string names = "auto";
+    for (const auto& e : sinking::integrator_registry()) names += " | " + std::string(e.name);
+    problems.push_back({"", "--integrator", "= '" + opts.integrator + "' is not an integrator: one of " + names});
   }
-  if (!opts.integrator.empty()) {
-    if (opts.integrator != "auto" && !sinking::find_integrator(opts.integrator)) {
-      std::string names = "auto";
-      for (const auto& e : sinking::integrator_registry()) names += " | " + std::string(e.name);
-      problems.push_back({"", "--integrator", "= '" + opts.integrator + "' is not an integrator: one of " + names});
-    }
-    solver.integrator = opts.integrator;
+  io::LoadedScene loaded;
+  try {
+    loaded = load(opts.scene);
+  } catch (const ConfigError& e) {
+    problems.insert(problems.begin(), e.problems().begin(), e.problems().end());
+    throw ConfigError(std::move(problems));
   }
   if (!problems.empty()) throw ConfigError(std::move(problems));
+  auto& solver = loaded.solver;
+  if (!opts.model.empty()) solver.model = opts.model;
+  if (!opts.integrator.empty()) solver.integrator = opts.integrator;
 
   const auto report = sinking::run_sink(loaded.scene, solver);
   if (!sinking::is_success(report.result.status))

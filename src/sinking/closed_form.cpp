@@ -47,14 +47,15 @@ double DampedOscillator::velocity_ratio(double t) const {
   return r_slow * r_fast * (std::exp(r_slow * t) - std::exp(r_fast * t)) / (r_fast - r_slow);
 }
 
-double DampedOscillator::time_to(double tol) const {
+double DampedOscillator::time_to(double tol, double tau) const {
+  auto measure = [&](double t) { return std::max(ratio(t), tau * std::abs(velocity_ratio(t))); };
   // x/x0 <= (|r_fast| / (|r_fast| - |r_slow|)) e^{r_slow t} (critical: (1 + |r| t) e^{r t}),
   // which brackets the crossing.
   // The bound is reached with equality, so widen it a little against rounding; the loop
   // terminates since the ratio decays exponentially.
   double hi = critical ? 1.0 / -r_slow : 1.05 * std::log(r_fast / ((r_fast - r_slow) * tol)) / -r_slow;
-  while (ratio(hi) > tol) hi *= 2.0;
-  return find_root([&](double t) { return ratio(t) - tol; }, 0.0, hi, 1e-15 * hi);
+  while (measure(hi) > tol) hi *= 2.0;
+  return find_root([&](double t) { return measure(t) - tol; }, 0.0, hi, 1e-15 * hi);
 }
 
 bool closed_form_is_exact(const SinkingProblem& problem) {
@@ -106,7 +107,7 @@ void ClosedFormIntegrator::integrate(const SinkingProblem& problem, const Schedu
   if (schedule.settle_tolerance) {
     const double tol = *schedule.settle_tolerance;
     const double t_settle = x0 == 0.0 ? 0.0
-                            : oscillator ? osc.time_to(tol)
+                            : oscillator ? osc.time_to(tol, p.tau)
                                          : p.tau * std::log(1.0 / tol);
     if (t_settle <= t_stop) {
       t_stop = t_settle;

@@ -8,6 +8,7 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdlib>
@@ -65,12 +66,20 @@ enum Root { root_settled = 0, root_full = 1, root_bottom = 2, n_roots = 3 };
 
 int root_fn(sunrealtype, N_Vector y, sunrealtype* g, void* data) {
   const auto* d = static_cast<const CallbackData*>(data);
-  const double h = N_VGetArrayPointer(y)[0];
+  const double* yy = N_VGetArrayPointer(y);
+  const double h = yy[0];
   const auto& s = *d->schedule;
-  const auto& heq = d->problem->p.h_eq;
-  g[root_settled] = (s.settle_tolerance && heq)
-                        ? (*heq - h) / (*heq - s.h0) - *s.settle_tolerance
-                        : 1.0;
+  const auto& p = d->problem->p;
+  if (s.settle_tolerance && p.h_eq) {
+    // Settled when both the distance to h_eq and the distance the velocity would cover in
+    // one relaxation time are within the tolerance: an inertial intruder that overshoots
+    // h_eq passes the band fast and is not yet settled. Continuous, so CVODE can locate it.
+    double dist = std::abs(*p.h_eq - h);
+    if (model_dimension(d->problem->model) == 2) dist = std::max(dist, std::abs(yy[1]) * p.tau);
+    g[root_settled] = dist / std::abs(*p.h_eq - s.h0) - *s.settle_tolerance;
+  } else {
+    g[root_settled] = 1.0;
+  }
   g[root_full] = s.h0 < d->height ? d->height - h : 1.0;
   g[root_bottom] = s.bottom_depth ? *s.bottom_depth - h : 1.0;
   return 0;

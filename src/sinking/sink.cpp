@@ -91,7 +91,7 @@ std::string stop_reason(const SinkReport& r, const physics::Scene& scene, const 
   const auto& res = r.result;
   switch (res.status) {
     case IntegrationStatus::settled:
-      return "settled (|h - h_eq| <= " + fmt(o.settle_tolerance) + " |h0 - h_eq|) at t = " +
+      return "settled (|h - h_eq| and tau |v| <= " + fmt(o.settle_tolerance) + " |h0 - h_eq|) at t = " +
              fmt(res.t_reached) + " s";
     case IntegrationStatus::reached_bottom:
       return "reached the layer bottom (" + fmt(*scene.medium.layer_thickness) + " m) at t = " +

@@ -243,3 +243,15 @@ TEST(Dynamics, ExplicitIntegratorThatCannotSolveIsAConfigError) {
   opts.integrator = "auto";
   EXPECT_THROW(run_sink(heavy.scene, opts), ConfigError);  // no equilibrium to relax to
 }
+
+TEST(Dynamics, AnOvershootingIntruderIsNotSettledWhileItPassesHeq) {
+  // At f = 2.5 Hz the lab sphere's inertia (m/alpha = 13 % of t_half) carries it past h_eq
+  // nearly to full immersion, and it rises back over seconds. Settling must wait for that.
+  auto lab = scene("lab_experiment.toml", {"shaking.frequency=2.5"});
+  const auto r = run_sink(lab.scene, lab.solver);
+  ASSERT_EQ(r.result.status, IntegrationStatus::settled);
+  const double peak = *std::max_element(r.result.h.begin(), r.result.h.end());
+  EXPECT_GT(peak, *r.h_eq + 0.5 * (physics::shape_height(lab.scene.intruder.shape) - *r.h_eq));
+  EXPECT_LT(std::abs(r.h_final - *r.h_eq), 1.01 * lab.solver.settle_tolerance * std::abs(r.h0 - *r.h_eq));
+  EXPECT_GT(*r.result.t_settled, 3.0 * *r.t_half);
+}

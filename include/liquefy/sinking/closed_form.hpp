@@ -27,8 +27,9 @@ struct DampedOscillator {
   static DampedOscillator make(double m, double c, double k);
   [[nodiscard]] double ratio(double t) const;
   [[nodiscard]] double velocity_ratio(double t) const;
-  // First time x(t)/x0 falls to `tol` (0 < tol < 1); the ratio is monotone from 1 to 0.
-  [[nodiscard]] double time_to(double tol) const;
+  // When max(x/x0, tau |x'/x0|) falls to `tol` (0 < tol < 1): the settling criterion of
+  // Schedule. x/x0 falls monotonically from 1; the velocity term rises from 0 and decays.
+  [[nodiscard]] double time_to(double tol, double tau) const;
 };
 
 class ClosedFormIntegrator final : public Integrator {

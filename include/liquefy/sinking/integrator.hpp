@@ -31,7 +31,8 @@ struct Schedule {
   double v0 = 0.0;        // m/s, initial velocity (inertial model; the paper starts at rest)
   double t_end = 0.0;     // s, hard end: the shaking duration or a safety cap
   double output_interval = 0.0;  // s, spacing of the recorded points
-  // Stop once |h - h_eq| <= settle_tolerance |h0 - h_eq| (needs h_eq).
+  // Stop once max(|h - h_eq|, tau |v|) <= settle_tolerance |h0 - h_eq| (needs h_eq); the
+  // velocity term keeps an overshooting inertial intruder from counting as settled.
   std::optional<double> settle_tolerance;
   std::optional<double> bottom_depth;  // m, stop when h reaches the layer bottom
   bool stop_at_full_immersion = false;  // else full immersion is recorded and passed

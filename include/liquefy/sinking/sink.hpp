@@ -18,7 +18,8 @@ struct SinkOptions {
   std::string model = "auto";       // auto | inertial | overdamped | linear
   std::string integrator = "auto";  // auto: closed-form where it is exact, else cvode-bdf
   IntegratorOptions integrator_options;
-  // 1: without a shaking duration, shaking lasts until |h - h_eq| <= settle_tolerance |h0 - h_eq|.
+  // 1: without a shaking duration, shaking lasts until the intruder has settled:
+  // max(|h - h_eq|, tau |v|) <= settle_tolerance |h0 - h_eq|.
   double settle_tolerance = 1e-3;
   int output_points = 201;          // points over the expected span (duration or settling)
   // Without a duration, give up after this many drag half-lives (never an endless run).

@@ -43,7 +43,14 @@ TEST(DampedOscillator, CriticalCaseJoinsTheOverdampedOne) {
 TEST(DampedOscillator, TimeToInvertsTheRatio) {
   for (double c : {2.0, 5.0, 500.0}) {
     const auto o = DampedOscillator::make(1.0, c, 1.0);
-    for (double tol : {0.5, 1e-3, 1e-9}) EXPECT_NEAR(o.ratio(o.time_to(tol)), tol, 1e-9 * tol) << "c = " << c << " tol = " << tol;
+    for (double tol : {0.5, 1e-3, 1e-9}) {
+      // tau = 0: the displacement alone decides.
+      EXPECT_NEAR(o.ratio(o.time_to(tol, 0.0)), tol, 1e-9 * tol) << "c = " << c << " tol = " << tol;
+      // With the velocity term the measure crosses tol there, and not before.
+      const double tau = 1.0 / -o.r_slow, t = o.time_to(tol, tau);
+      EXPECT_NEAR(std::max(o.ratio(t), tau * std::abs(o.velocity_ratio(t))), tol, 1e-9 * tol);
+      EXPECT_GE(t, o.time_to(tol, 0.0) * (1 - 1e-12));
+    }
   }
 }
 

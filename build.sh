@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Builds liquefy on Debian 12: installs the Debian packages that are missing, configures
+# and compiles into build/, then runs one job.
+#   ./build.sh         build, then run the bundled lab scene (writes build/lab.csv, build/lab.png)
+#   ./build.sh test    build, then run the default test suite (every ctest label but `slow`)
+#   ./build.sh bench   build, then run the benchmarks (figures in README.md)
+set -euo pipefail
+cd "$(dirname "$0")"
+
+packages=(g++ cmake make libsundials-dev libgsl-dev libeigen3-dev libnlopt-cxx-dev
+          libtomlplusplus-dev libcli11-dev libgtest-dev libbenchmark-dev gnuplot-nox)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "build.sh: installing missing packages: ${missing[*]}"
+  if [ "$(id -u)" -eq 0 ]; then sudo=(); elif command -v sudo >/dev/null; then sudo=(sudo); else
+    echo "build.sh: not root and no sudo: install these first: ${missing[*]}" >&2; exit 1
+  fi
+  "${sudo[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq "${missing[@]}"
+fi
+
+jobs=$(nproc)
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build -j "$jobs"
+
+case "${1:-run}" in
+  run)
+    build/liquefy thresholds models/lab_experiment.toml
+    build/liquefy sink models/lab_experiment.toml --out build/lab.csv --plot build/lab.png ;;
+  test)
+    ctest --test-dir build -LE slow --output-on-failure -j "$jobs" ;;
+  bench)
+    build/liquefy_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true ;;
+  *)
+    echo "usage: ./build.sh [run|test|bench]" >&2; exit 2 ;;
+esac
