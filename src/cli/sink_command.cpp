@@ -72,6 +72,8 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
   if (!opts.model.empty()) solver.model = opts.model;
   if (!opts.integrator.empty()) solver.integrator = opts.integrator;
 
+  for (const auto* path : {&opts.out_csv, &opts.plot_png})
+    if (!path->empty()) io::check_writable(*path);
   const auto report = sinking::run_sink(loaded.scene, solver);
   if (!sinking::is_success(report.result.status))
     throw NumericalError(report.choice.integrator, "integrate", std::string(sinking::status_names.name(report.result.status)),

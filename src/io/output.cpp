@@ -13,10 +13,16 @@
 namespace liquefy::io {
 namespace fs = std::filesystem;
 
-void write_atomically(const std::string& path, const std::function<void(std::ostream&)>& fill) {
+void check_writable(const std::string& path) {
   const fs::path target(path);
   if (target.has_parent_path() && !fs::is_directory(target.parent_path()))
     throw IoError(path, "directory " + target.parent_path().string() + " does not exist");
+  if (fs::is_directory(target)) throw IoError(path, "is a directory");
+}
+
+void write_atomically(const std::string& path, const std::function<void(std::ostream&)>& fill) {
+  check_writable(path);
+  const fs::path target(path);
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
@@ -58,6 +64,7 @@ void write_trajectory_csv(const std::string& path, const sinking::SinkReport& r,
 void plot_trajectory(const std::string& path, const sinking::SinkReport& r, const std::string& title) {
   // Data and script go to temporary files; the PNG itself is written atomically by
   // letting gnuplot draw into a temporary name that we rename.
+  check_writable(path);
   const std::string base = path + ".tmp." + std::to_string(::getpid());
   const std::string data = base + ".dat", script = base + ".gp", png = base + ".png";
   {

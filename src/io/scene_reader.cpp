@@ -1,6 +1,7 @@
 #include "liquefy/io/scene_reader.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -344,6 +345,8 @@ LoadedScene parse_scene(std::string_view text, const std::string& source, const 
 }
 
 LoadedScene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ConfigError(path, "", "is a directory, not a scene file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path, "", "cannot be read (no such file, or no permission)");
   std::ostringstream text;

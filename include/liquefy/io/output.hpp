@@ -14,6 +14,11 @@
 
 namespace liquefy::io {
 
+// Throws IoError unless `path` could be created: its directory exists and it is not a
+// directory itself. Checked for every output before any is written, so a run that
+// cannot write all its outputs writes none.
+void check_writable(const std::string& path);
+
 // Writes through `fill` into `path` atomically (temporary + rename). Throws IoError.
 void write_atomically(const std::string& path, const std::function<void(std::ostream&)>& fill);
 
