@@ -21,6 +21,11 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
+# GCC 12 reports false -Wrestrict positives inside libstdc++ for string concatenation
+# (GCC bug 105651); they are not in liquefy code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)
+endif()
 
 function(liquefy_module name)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cpp)

@@ -23,7 +23,7 @@ if ((${#missing[@]})); then
 fi
 
 jobs=$(nproc)
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DLIQUEFY_BUILD_TESTS=ON -DLIQUEFY_BUILD_BENCH=ON >/dev/null
 cmake --build build -j "$jobs"
 
 case "${1:-run}" in

@@ -80,7 +80,7 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
                          report.result.t_reached, report.result.message);
 
   if (!opts.out_csv.empty()) io::write_trajectory_csv(opts.out_csv, report, loaded.source);
-  if (!opts.plot_png.empty()) io::plot_trajectory(opts.plot_png, report, loaded.source + ": " + report.brief());
+  if (!opts.plot_png.empty()) io::plot_trajectory(opts.plot_png, report, loaded.source + "\n" + report.brief());
 
   if (opts.scene.json) {
     out << json_report(report, loaded.source) << "\n";

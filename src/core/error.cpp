@@ -18,9 +18,10 @@ std::string join(const std::vector<ConfigProblem>& problems) {
 
 std::string ConfigProblem::str() const {
   std::string out;
-  if (!where.empty()) out += where + ": ";
-  if (!key.empty()) out += key + ' ';
-  out += message;
+  // append() rather than operator+: GCC 12 warns falsely (-Wrestrict) on the latter.
+  if (!where.empty()) out.append(where).append(": ");
+  if (!key.empty()) out.append(key).append(" ");
+  out.append(message);
   return out;
 }
 

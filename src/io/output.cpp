@@ -75,19 +75,24 @@ void plot_trajectory(const std::string& path, const sinking::SinkReport& r, cons
   }
   {
     std::ofstream g(script);
-    auto esc = [](std::string s) {
-      for (auto& c : s)
-        if (c == '"' || c == '\\') c = '\'';
-      return s;
+    // A gnuplot double-quoted string: no quotes or backslashes of its own, "\n" for newlines.
+    auto esc = [](const std::string& s) {
+      std::string out;
+      for (char c : s) {
+        if (c == '\n') out += "\\n";
+        else if (c == '"' || c == '\\') out += '\'';
+        else out += c;
+      }
+      return out;
     };
-    g << "set terminal pngcairo size 900,700 font 'sans,10'\n"
+    g << "set terminal pngcairo noenhanced size 900,700 font 'sans,10'\n"
       << "set output \"" << esc(png) << "\"\n"
       << "set multiplot layout 2,1 title \"" << esc(title) << "\"\n"
+      << "set key top right\n"
       << "set grid\nset xlabel 't (s)'\n"
       << "set ylabel 'chi (1)'\nset yrange [*:*]\n"
       << "plot \"" << esc(data) << "\" using 1:3 with lines lw 2 title 'chi(t), normalized emerged volume'\n";
-    if (r.h_eq) g << "set arrow from graph 0, first " << *r.h_eq << " to graph 1, first " << *r.h_eq << " nohead dt 2\n";
-    g << "set ylabel 'h (m)'\n"
+    g << "set ylabel 'h (m)'\nset key bottom right\n"
       << "plot \"" << esc(data) << "\" using 1:2 with lines lw 2 title 'h(t), immersed depth'"
       << (r.h_eq ? ", " + fmt(*r.h_eq, 12) + " with lines dt 2 title 'h_eq (isostatic)'" : std::string()) << "\n"
       << "unset multiplot\n";

@@ -86,6 +86,7 @@ bool ClosedFormIntegrator::supports(const SinkingProblem& problem, const Schedul
 void ClosedFormIntegrator::integrate(const SinkingProblem& problem, const Schedule& schedule,
                                      IntegrationResult& out) {
   out.clear();
+  check_schedule(schedule);
   std::string why;
   if (!supports(problem, schedule, &why)) throw ConfigError("", "--integrator closed-form", why);
   const auto& p = problem.p;

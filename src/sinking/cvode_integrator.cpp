@@ -35,11 +35,18 @@ T* check_ptr(T* p, const char* call) {
   return p;
 }
 
+// The events CVODE can locate. Only those a schedule needs are registered: each active
+// root function costs CVODE an interpolation and a sign check per step (about 15 % of
+// the work of a lab-scene trajectory for three of them).
+enum Root { root_settled = 0, root_full = 1, root_bottom = 2, n_roots = 3 };
+
 // What the C callbacks see through user_data.
 struct CallbackData {
   const SinkingProblem* problem = nullptr;
   const Schedule* schedule = nullptr;
   double height = 0.0;
+  std::array<Root, n_roots> active{};  // the registered root functions, in CVODE's order
+  int n_active = 0;
 };
 
 int rhs_fn(sunrealtype, N_Vector y, N_Vector ydot, void* data) {
@@ -60,16 +67,14 @@ int jac_fn(sunrealtype, N_Vector y, N_Vector, SUNMatrix J, void* data, N_Vector,
   return 0;
 }
 
-// Three event functions, always registered (so re-initialisation allocates nothing);
-// an inactive one returns 1 and never crosses zero. All cross downward (+ to -).
-enum Root { root_settled = 0, root_full = 1, root_bottom = 2, n_roots = 3 };
-
-int root_fn(sunrealtype, N_Vector y, sunrealtype* g, void* data) {
+// The active event functions; all cross zero downward (+ to -).
+int root_fn(sunrealtype, N_Vector y, sunrealtype* gout, void* data) {
   const auto* d = static_cast<const CallbackData*>(data);
   const double* yy = N_VGetArrayPointer(y);
   const double h = yy[0];
   const auto& s = *d->schedule;
   const auto& p = d->problem->p;
+  std::array<double, n_roots> g{};
   if (s.settle_tolerance && p.h_eq) {
     // Settled when both the distance to h_eq and the distance the velocity would cover in
     // one relaxation time are within the tolerance: an inertial intruder that overshoots
@@ -80,8 +85,9 @@ int root_fn(sunrealtype, N_Vector y, sunrealtype* g, void* data) {
   } else {
     g[root_settled] = 1.0;
   }
-  g[root_full] = s.h0 < d->height ? d->height - h : 1.0;
+  g[root_full] = d->height - h;
   g[root_bottom] = s.bottom_depth ? *s.bottom_depth - h : 1.0;
+  for (int i = 0; i < d->n_active; ++i) gout[i] = g[d->active[static_cast<std::size_t>(i)]];
   return 0;
 }
 
@@ -100,6 +106,7 @@ struct CvodeWorkspace {
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
   void* mem = nullptr;
+  int n_roots_registered = 0;
 
   CvodeWorkspace(int n, SUNContext ctx, CallbackData* data, std::string* last_message) : dim(n) {
     y = check_ptr(N_VNew_Serial(n, ctx), "N_VNew_Serial");
@@ -115,9 +122,19 @@ struct CvodeWorkspace {
     LS = check_ptr(SUNLinSol_Dense(y, A, ctx), "SUNLinSol_Dense");
     check(CVodeSetLinearSolver(mem, LS, A), "CVodeSetLinearSolver");
     check(CVodeSetJacFn(mem, jac_fn), "CVodeSetJacFn");
-    check(CVodeRootInit(mem, n_roots, root_fn), "CVodeRootInit");
-    std::array<int, n_roots> dirs{-1, -1, -1};
-    check(CVodeSetRootDirection(mem, dirs.data()), "CVodeSetRootDirection");
+  }
+
+  // Registers the active roots; CVODE reallocates only when their number changes, so
+  // repeated solves of one kind of scene allocate nothing.
+  void set_roots(int n) {
+    if (n != n_roots_registered) {
+      check(CVodeRootInit(mem, n, n > 0 ? root_fn : nullptr), "CVodeRootInit");
+      n_roots_registered = n;
+    }
+    if (n > 0) {
+      std::array<int, n_roots> dirs{-1, -1, -1};
+      check(CVodeSetRootDirection(mem, dirs.data()), "CVodeSetRootDirection");
+    }
   }
   ~CvodeWorkspace() {
     CVodeFree(&mem);
@@ -166,6 +183,7 @@ bool CvodeIntegrator::supports(const SinkingProblem& problem, const Schedule&, s
 void CvodeIntegrator::integrate(const SinkingProblem& problem, const Schedule& schedule,
                                 IntegrationResult& out) {
   out.clear();
+  check_schedule(schedule);
   std::string why;
   if (!supports(problem, schedule, &why)) throw ConfigError("", "--integrator cvode-bdf", why);
 
@@ -205,6 +223,11 @@ void CvodeIntegrator::integrate(const SinkingProblem& problem, const Schedule& s
 
   // CVodeInit copied the workspace's placeholder state: every trajectory re-initialises.
   check(CVodeReInit(w.mem, 0.0, w.y), "CVodeReInit");
+  d.n_active = 0;
+  if (schedule.settle_tolerance && heq) d.active[static_cast<std::size_t>(d.n_active++)] = root_settled;
+  if (schedule.h0 < d.height) d.active[static_cast<std::size_t>(d.n_active++)] = root_full;
+  if (schedule.bottom_depth) d.active[static_cast<std::size_t>(d.n_active++)] = root_bottom;
+  w.set_roots(d.n_active);
   check(CVodeSVtolerances(w.mem, impl_->options.rtol, w.abstol), "CVodeSVtolerances");
   check(CVodeSetStopTime(w.mem, schedule.t_end), "CVodeSetStopTime");
 
@@ -233,8 +256,9 @@ void CvodeIntegrator::integrate(const SinkingProblem& problem, const Schedule& s
     }
     record(t);
     if (flag == CV_ROOT_RETURN) {
-      std::array<int, n_roots> found{};
-      check(CVodeGetRootInfo(w.mem, found.data()), "CVodeGetRootInfo");
+      std::array<int, n_roots> info{}, found{};
+      check(CVodeGetRootInfo(w.mem, info.data()), "CVodeGetRootInfo");
+      for (int i = 0; i < d.n_active; ++i) found[d.active[static_cast<std::size_t>(i)]] = info[static_cast<std::size_t>(i)];
       if (found[root_full] && !out.t_full_immersion) out.t_full_immersion = t;
       if (found[root_settled]) {
         out.t_settled = t;

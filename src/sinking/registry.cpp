@@ -2,6 +2,7 @@
 // --list-integrators), the charts and the tests all read this table.
 #include <algorithm>
 #include <array>
+#include <cmath>
 
 #include "liquefy/core/error.hpp"
 #include "liquefy/sinking/closed_form.hpp"
@@ -62,6 +63,15 @@ std::vector<std::string> IntegratorOptions::problems() const {
   if (!(atol >= 0.0)) out.push_back("atol = " + fmt(atol) + " violates atol >= 0");
   if (max_steps < 1) out.push_back("max_steps = " + std::to_string(max_steps) + " violates max_steps >= 1");
   return out;
+}
+
+void check_schedule(const Schedule& s) {
+  std::vector<ConfigProblem> ps;
+  if (!(s.t_end >= 0.0 && std::isfinite(s.t_end))) ps.push_back({"", "schedule.t_end", "= " + fmt(s.t_end) + " violates 0 <= t_end < inf"});
+  if (!(s.output_interval > 0.0 && std::isfinite(s.output_interval)))
+    ps.push_back({"", "schedule.output_interval", "= " + fmt(s.output_interval) + " violates 0 < output_interval < inf"});
+  if (!std::isfinite(s.h0)) ps.push_back({"", "schedule.h0", "is not finite"});
+  if (!ps.empty()) throw ConfigError(std::move(ps));
 }
 
 double absolute_tolerance(const IntegratorOptions& opts, const SinkingProblem& problem) {

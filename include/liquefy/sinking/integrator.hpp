@@ -38,6 +38,10 @@ struct Schedule {
   bool stop_at_full_immersion = false;  // else full immersion is recorded and passed
 };
 
+// Throws ConfigError unless t_end >= 0, output_interval > 0 and h0 finite: what every
+// integrator checks before it starts.
+void check_schedule(const Schedule& s);
+
 enum class IntegrationStatus { reached_end, settled, reached_bottom, fully_immersed, step_limit, failed };
 inline constexpr auto status_names = make_names(
     std::pair{IntegrationStatus::reached_end, "reached_end"},

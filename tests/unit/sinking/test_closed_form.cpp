@@ -88,3 +88,14 @@ TEST(IntegratorOptions, RejectsToleranceOutsideZeroOne) {
   o.max_steps = 0;
   EXPECT_EQ(o.problems().size(), 2u);
 }
+
+TEST(Schedule, EveryIntegratorRefusesAZeroOutputInterval) {
+  SinkingProblem prob;
+  prob.model = Model::linear;
+  prob.p.shape = liquefy::physics::Shape::box(1, 1, 1);
+  prob.p.h_eq = 0.5;
+  prob.p.tau = 1.0;
+  Schedule s;  // output_interval = 0: would divide by zero
+  s.t_end = 1.0;
+  for (const auto& e : integrator_registry()) EXPECT_THROW(e.make({})->integrate(prob, s), liquefy::ConfigError) << e.name;
+}
