@@ -19,6 +19,7 @@ find_package(SUNDIALS 6.4 REQUIRED)
 find_package(GSL REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(OpenMP REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
 # GCC 12 reports false -Wrestrict positives inside libstdc++ for string concatenation
@@ -45,8 +46,15 @@ target_link_libraries(liquefy_sinking PUBLIC liquefy_physics PRIVATE
   SUNDIALS::cvode_static SUNDIALS::nvecserial_static
   SUNDIALS::sunmatrixdense_static SUNDIALS::sunlinsoldense_static GSL::gsl)
 
+liquefy_module(analysis)
+target_link_libraries(liquefy_analysis PUBLIC liquefy_physics PRIVATE GSL::gsl)
+
+# The DEM engine depends on physics only (not on sinking or fit).
+liquefy_module(dem)
+target_link_libraries(liquefy_dem PUBLIC liquefy_physics PRIVATE OpenMP::OpenMP_CXX)
+
 liquefy_module(io)
-target_link_libraries(liquefy_io PUBLIC liquefy_sinking PRIVATE tomlplusplus::tomlplusplus)
+target_link_libraries(liquefy_io PUBLIC liquefy_sinking liquefy_dem liquefy_analysis PRIVATE tomlplusplus::tomlplusplus)
 
 add_executable(liquefy src/cli/main.cpp src/cli/thresholds_command.cpp src/cli/sink_command.cpp
   src/cli/common.cpp)

@@ -1,0 +1,27 @@
+// Regime of a measured trajectory (DEM run or experiment) by the paper's criteria (section
+// "Thresholds delimiting flow types"): rigid if the normalized emerged volume chi dropped by
+// less than chi_drop; otherwise G.E.L. if the s.d. of the intruder's vertical acceleration
+// exceeds accel_sd, else H.L.
+#pragma once
+
+#include <span>
+
+#include "liquefy/physics/thresholds.hpp"
+
+namespace liquefy::analysis {
+
+struct RegimeCriteria {
+  double chi_drop = 0.05;  // 1: 5 % for simulations, 10 % for experiments
+  double accel_sd = 0.6;   // m/s^2
+};
+
+struct RunClass {
+  physics::Regime regime = physics::Regime::rigid;
+  double chi_drop = 0.0;  // 1, 1 - chi at the end
+  double accel_sd = 0.0;  // m/s^2, s.d. of the vertical acceleration samples
+};
+
+// chi and the vertical acceleration ay, sampled over the shaking (same length or not).
+RunClass classify_run(std::span<const double> chi, std::span<const double> ay, const RegimeCriteria& c = {});
+
+}  // namespace liquefy::analysis

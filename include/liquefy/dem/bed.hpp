@@ -1,0 +1,75 @@
+// The DEM scene (the [dem] table with what it needs of [medium] and [intruder]), the packed
+// bed by the paper's protocol, and the measures taken on it: porosity and water level.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "liquefy/dem/engine.hpp"
+
+namespace liquefy::dem {
+
+struct DemScene {
+  int count = 2000;               // grains
+  double grain_radius = 0.002;    // m, mean radius
+  double radius_sd = 0.08;        // 1, relative s.d. of the radii (clipped at 3 s.d.)
+  double box_width = 0.30;        // m
+  std::optional<double> thickness;  // m, l; default 0.1 grain_radius (so dt = 1e-6 s is ~1/10 sqrt(m/k))
+  double stiffness = 20000.0;     // N/m
+  double damping = 0.3;           // N s/m
+  std::optional<double> time_step;  // s; default min(sqrt(m/k) / 10, half the stability limit)
+  double output_interval = 1e-3;  // s
+  std::uint64_t seed = 1;
+  double rest_energy = 1e-6;      // 1, at rest when mean kinetic energy per grain < this x m g r_mean
+  double accel_window = 0.01;     // s, window over which the intruder's acceleration is differenced
+  // From the rest of the scene.
+  double grain_density = 1050.0, fluid_density = 1000.0, friction = 0.6;
+  bool saturated = true;
+  double intruder_radius = 0.012, intruder_density = 1000.0;
+
+  [[nodiscard]] double l() const { return thickness.value_or(0.1 * grain_radius); }
+  [[nodiscard]] double r_min() const { return grain_radius * (1.0 - 3.0 * radius_sd); }
+  [[nodiscard]] double m_min() const;  // kg, lightest possible grain
+  [[nodiscard]] ContactLaw law() const { return {stiffness, damping, friction}; }
+  [[nodiscard]] double stability() const { return stability_limit(law(), m_min()); }
+  [[nodiscard]] double default_time_step() const;
+  [[nodiscard]] double dt() const { return time_step.value_or(default_time_step()); }
+  // Problems with the values, one per line ("time_step = 3e-6 exceeds the stability limit ...").
+  [[nodiscard]] std::vector<std::string> problems() const;
+  // A digest of everything the packed bed depends on, for the bed cache.
+  [[nodiscard]] std::uint64_t bed_key() const;
+};
+
+struct Bed {
+  Particles grains;
+  double water_level = 0.0;  // m, mean centre height of the top layer
+  double porosity = 0.0;     // 1, below the water level
+  double packing_time = 0.0;  // s, simulated
+  long particle_steps = 0;
+  std::vector<std::string> notes;
+};
+
+// Progress of long stages: what, simulated time, and a fraction done in [0, 1].
+using Progress = std::function<void(const std::string& stage, double t, double fraction)>;
+
+// Rows of 100 N_MAX random positions 2 r_mean above the highest grain, overlaps removed,
+// each row falling to rest (dry), until `count` grains. Deterministic for a seed and thread count.
+Bed pack_bed(const DemScene& scene, int threads, const Progress& progress = {});
+
+// Water level: mean of the highest grain centre in columns 2 r_mean wide.
+double top_layer_height(const Particles& grains, double box_width, double r_mean);
+// Porosity of the box below `level`: 1 - (grain area below it) / (width x level).
+double porosity_below(const Particles& grains, double box_width, double level);
+
+// Runs until the mean kinetic energy per particle is below rest_energy x m g r_mean, checked
+// every `check_every` steps; gives up after max_time (s). Returns whether it came to rest.
+bool settle(Engine& engine, const DemScene& scene, double max_time, long& particle_steps,
+            std::optional<Instability>& failure);
+
+void save_bed(std::ostream& out, const Bed& bed);
+Bed load_bed(std::istream& in);
+
+}  // namespace liquefy::dem

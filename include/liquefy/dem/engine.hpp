@@ -1,0 +1,142 @@
+// The bundled 2D DEM engine (paper, "Numerical simulations"): discs of thickness l in a box
+// of two lateral walls and a floor, linear spring-dashpot contacts with Coulomb sliding,
+// rotation, gravity, buoyancy below a water level, leap-frog Verlet. Particle data live in
+// flat arrays; neighbours come from cell lists into a Verlet list with a skin, and each
+// pair's tangential spring survives list rebuilds. The step loop allocates nothing and runs
+// on OpenMP threads with per-thread force buffers (deterministic for a given thread count).
+// Depends only on physics (for the disc's immersed area).
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "liquefy/dem/contact.hpp"
+
+namespace liquefy::dem {
+
+// Flat per-particle arrays. Velocities are the leap-frog half-step ones, v(t - dt/2).
+struct Particles {
+  std::vector<double> x, y;      // m, centre
+  std::vector<double> vx, vy;    // m/s
+  std::vector<double> w;         // rad/s, counter-clockwise
+  std::vector<double> r;         // m
+  std::vector<double> m;         // kg, rho pi r^2 l
+  std::vector<double> inv_m;     // 1/kg
+  std::vector<double> inv_i;     // 1/(kg m^2), 0: rotation locked
+  std::vector<double> density;   // kg/m^3 (for buoyancy and reports)
+
+  [[nodiscard]] std::size_t size() const { return x.size(); }
+  // Appends a disc of radius r (m), density rho (kg/m^3), thickness l (m) at rest at (x, y).
+  void add(double x0, double y0, double radius, double rho, double l);
+  void resize(std::size_t n);
+};
+
+// The walls: a floor at y = 0 and two lateral walls at x = offset(t) and width + offset(t),
+// offset = A sin(omega (t - t0)) while shaking.
+struct Box {
+  double width = 0.30;  // m
+  bool lateral_walls = true;
+  bool floor = true;
+  bool floor_moves = false;  // tests: shake the floor with the walls
+};
+
+struct Shaking {
+  double amplitude = 0.0;  // m
+  double omega = 0.0;      // rad/s
+  double t0 = 0.0;         // s, engine time at which shaking starts
+  bool active = false;
+};
+
+struct EngineConfig {
+  ContactLaw law;
+  double dt = 1e-6;          // s
+  double thickness = 2e-4;   // m, l
+  double gravity = 9.81;     // m/s^2, along -y
+  std::optional<double> water_level;  // m; none: dry
+  double fluid_density = 1000.0;      // kg/m^3
+  Box box;
+  Shaking shaking;
+  double skin = 0.0;         // m, Verlet-list skin; 0: 0.3 x mean radius
+  double max_overlap = 0.1;  // 1, overlap / radius beyond which the run stops as unstable
+  int threads = 1;
+};
+
+// Why a run stopped early, with where and when.
+struct Instability {
+  std::string what;  // "overlap 0.23 r", "non-finite position"
+  long step = 0;
+  double t = 0.0;
+  long particle = -1;
+  [[nodiscard]] std::string str() const;
+};
+
+class Engine {
+ public:
+  Engine(EngineConfig config, Particles particles);
+
+  // Advances `n` steps; returns the first instability met (the state is then left as it
+  // was at that step), or nothing.
+  std::optional<Instability> advance(long n);
+
+  [[nodiscard]] double time() const { return t_; }
+  [[nodiscard]] long step_count() const { return step_; }
+  [[nodiscard]] const Particles& particles() const { return p_; }
+  Particles& mutable_particles();  // invalidates the neighbour list
+  [[nodiscard]] const EngineConfig& config() const { return cfg_; }
+  void set_shaking(const Shaking& s) { cfg_.shaking = s; }
+  void set_water_level(std::optional<double> level) { cfg_.water_level = level; }
+
+  [[nodiscard]] double wall_offset() const;    // m, lateral walls' displacement now
+  [[nodiscard]] double wall_velocity() const;  // m/s
+  [[nodiscard]] double kinetic_energy(std::size_t first = 0, std::size_t last = SIZE_MAX) const;  // J
+  [[nodiscard]] double potential_energy() const;  // J, gravity + springs (no buoyancy)
+  // Contacts each particle has now (for output).
+  [[nodiscard]] std::vector<int> contact_counts() const;
+  [[nodiscard]] long pair_count() const { return static_cast<long>(pair_i_.size()); }
+  [[nodiscard]] long rebuilds() const { return rebuilds_; }
+
+  // Binary state for checkpoints: restoring it continues bit for bit.
+  void save(std::ostream& out) const;
+  void load(std::istream& in);
+
+ private:
+  void rebuild_neighbours();
+  // The pieces of one step, each over an index range, so threads split them statically.
+  void body_forces(std::size_t first, std::size_t last, double* fx, double* fy, double* tq);
+  long pair_forces(std::size_t first, std::size_t last, double* fx, double* fy, double* tq);  // first bad pair or -1
+  double integrate(std::size_t first, std::size_t last);  // largest squared displacement since the rebuild
+  std::optional<Instability> end_step(double max_disp2, long bad_pair);
+
+  EngineConfig cfg_;
+  Particles p_;
+  double t_ = 0.0;
+  long step_ = 0;
+  long rebuilds_ = 0;
+  // Verlet list, sorted by (i, j), with each pair's tangential spring.
+  std::vector<std::uint32_t> pair_i_, pair_j_;
+  std::vector<double> pair_xi_;
+  std::vector<std::uint8_t> pair_touch_;  // 1 while in contact (for counts)
+  // Wall contacts: tangential springs per particle for left, right and floor.
+  std::vector<double> wall_xi_;  // 3 per particle
+  std::vector<double> ref_x_, ref_y_;  // positions at the last rebuild
+  double skin_ = 0.0;
+  // Per-thread force buffers (fx, fy, torque), reduced after each force pass.
+  std::vector<std::vector<double>> fbuf_;
+  // Scratch for rebuilds (kept to avoid allocation).
+  std::vector<std::uint32_t> cell_start_, cell_items_, new_i_, new_j_;
+  std::vector<double> new_xi_;
+  std::vector<std::uint8_t> new_touch_;
+};
+
+// Stability limit of the leap-frog step for these particles and law (s): the smaller of the
+// spring limit 2 sqrt(m_eff / k) and the dashpot limit 2 m_eff / nu, over the normal and the
+// tangential direction (where a disc's contact point moves as if it had a third of its mass)
+// of the lightest grain-grain and grain-wall contacts.
+double stability_limit(const ContactLaw& law, double m_min);
+// Duration scale of a contact, sqrt(m / k) (s), for the lightest grain.
+double contact_time(const ContactLaw& law, double m_min);
+
+}  // namespace liquefy::dem

@@ -1,0 +1,78 @@
+// One DEM run as the paper does it: water added to a packed bed, the intruder placed at the
+// middle of the surface and released to rest, then both lateral walls shaken as A sin(w t)
+// while the intruder's trajectory is recorded at a fixed interval. Restartable: save() and
+// restore() continue the run bit for bit (same thread count). No file I/O here.
+#pragma once
+
+#include <chrono>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "liquefy/dem/bed.hpp"
+
+namespace liquefy::dem {
+
+struct ShakeSpec {
+  double amplitude = 0.0;  // m
+  double frequency = 0.0;  // Hz
+  double duration = 0.0;   // s
+};
+
+// One output row: the DEM trajectory columns of DESIGN.md section 3.
+struct DemRow {
+  double t = 0, x = 0, y = 0, h = 0, chi = 0, vx = 0, vy = 0, ax = 0, ay = 0, box_x = 0;
+};
+
+// What the run measured; its regime is for the analysis module to tell (cli does).
+struct DemSummary {
+  double chi_final = 1.0;  // 1
+  double h0 = 0.0;         // m, immersed depth at rest before shaking
+  double h_final = 0.0;    // m
+  std::optional<double> h_iso;  // m, isostatic depth in the bed's effective density
+  std::optional<double> h_final_over_iso;
+  double porosity = 0.0, water_level = 0.0, rho_eff = 0.0;
+  double gamma = 0.0, pgv = 0.0;
+  double dt = 0.0;
+  long particle_steps = 0;  // over the whole run: settling and shaking (not packing)
+  std::vector<std::string> notes;
+};
+
+class DemRun {
+ public:
+  // Adds water (saturated scenes), places and settles the intruder. Throws NumericalError
+  // if that becomes unstable.
+  DemRun(const DemScene& scene, const Bed& bed, const ShakeSpec& shake, int threads, const Progress& progress = {});
+  // Continues a run saved by save(); throws IoError-free std::runtime_error on a mismatch.
+  static DemRun restore(const DemScene& scene, const ShakeSpec& shake, int threads, std::istream& in);
+  void save(std::ostream& out) const;
+
+  // Advances the shaking by up to `seconds` (never past the duration), recording rows.
+  // Returns the instability that stopped it, if any; the rows so far stay valid.
+  std::optional<Instability> advance(double seconds);
+
+  [[nodiscard]] bool done() const;
+  [[nodiscard]] double shake_time() const;  // s since shaking started
+  [[nodiscard]] const std::vector<DemRow>& rows() const { return rows_; }
+  [[nodiscard]] const Engine& engine() const { return engine_; }
+  [[nodiscard]] DemSummary summary() const;
+  [[nodiscard]] const ShakeSpec& shake() const { return shake_; }
+
+ private:
+  DemRun(const DemScene& scene, const ShakeSpec& shake, Engine engine);
+  void record();
+
+  DemScene scene_;
+  ShakeSpec shake_;
+  Engine engine_;
+  double water_level_ = 0.0, porosity_ = 0.0;
+  double h0_ = 0.0;
+  long shake_step0_ = 0;   // engine step at which shaking started
+  long steps_per_row_ = 1;
+  long settle_particle_steps_ = 0;
+  std::vector<DemRow> rows_;
+  std::vector<std::string> notes_;
+};
+
+}  // namespace liquefy::dem

@@ -1,0 +1,170 @@
+#include "liquefy/dem/bed.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <istream>
+#include <ostream>
+#include <random>
+#include <stdexcept>
+
+#include "liquefy/core/units.hpp"
+#include "liquefy/physics/shape.hpp"
+
+namespace liquefy::dem {
+
+double DemScene::m_min() const { return grain_density * pi * r_min() * r_min() * l(); }
+
+double DemScene::default_time_step() const {
+  const double m_mean = grain_density * pi * grain_radius * grain_radius * l();
+  return std::min(0.1 * contact_time(law(), m_mean), 0.5 * stability());
+}
+
+std::vector<std::string> DemScene::problems() const {
+  std::vector<std::string> out;
+  if (!(radius_sd < 1.0 / 3.0)) out.push_back("radius_sd = " + fmt(radius_sd) + " violates 0 <= radius_sd < 1/3 (radii are clipped at 3 s.d.)");
+  if (box_width < 4.0 * grain_radius) out.push_back("box_width = " + fmt(box_width) + " violates box_width >= 4 grain_radius");
+  if (2.0 * intruder_radius >= box_width) out.push_back("intruder radius " + fmt(intruder_radius) + " m does not fit in box_width = " + fmt(box_width) + " m");
+  if (time_step && *time_step > stability())
+    out.push_back("time_step = " + fmt(*time_step) + " s exceeds the leap-frog stability limit " + fmt(stability(), 3) +
+                  " s (spring 2 sqrt(m_eff/k) and dashpot 2 m_eff/nu of the lightest grains)");
+  if (output_interval < dt()) out.push_back("output_interval = " + fmt(output_interval) + " violates output_interval >= time_step = " + fmt(dt()));
+  return out;
+}
+
+std::uint64_t DemScene::bed_key() const {
+  // FNV-1a over the bytes of every field the packing reads.
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const void* p, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
+  };
+  const double fields[] = {grain_radius, radius_sd, box_width, l(), stiffness, damping, dt(), grain_density, friction, rest_energy};
+  mix(fields, sizeof fields);
+  mix(&count, sizeof count);
+  mix(&seed, sizeof seed);
+  return h;
+}
+
+double top_layer_height(const Particles& g, double box_width, double r_mean) {
+  const auto ncol = static_cast<std::size_t>(std::max(1.0, std::floor(box_width / (2.0 * r_mean))));
+  std::vector<double> top(ncol, -INFINITY);
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    const auto c = std::min(ncol - 1, static_cast<std::size_t>(std::max(0.0, g.x[i] / box_width * static_cast<double>(ncol))));
+    top[c] = std::max(top[c], g.y[i]);
+  }
+  double sum = 0.0;
+  std::size_t used = 0;
+  for (double t : top)
+    if (std::isfinite(t)) sum += t, ++used;
+  return used ? sum / static_cast<double>(used) : 0.0;
+}
+
+double porosity_below(const Particles& g, double box_width, double level) {
+  double area = 0.0;
+  for (std::size_t i = 0; i < g.size(); ++i)
+    area += physics::immersed_volume(physics::Shape::disc(g.r[i]), level - (g.y[i] - g.r[i]));
+  return 1.0 - area / (box_width * level);
+}
+
+bool settle(Engine& engine, const DemScene& scene, double max_time, long& particle_steps,
+            std::optional<Instability>& failure) {
+  const auto& p = engine.particles();
+  const double m_mean = scene.grain_density * pi * scene.grain_radius * scene.grain_radius * scene.l();
+  const double threshold = scene.rest_energy * m_mean * 9.81 * scene.grain_radius * static_cast<double>(p.size());
+  const long chunk = std::max(1L, static_cast<long>(std::round(1e-3 / engine.config().dt)));  // 1 ms
+  const double t_end = engine.time() + max_time;
+  while (engine.time() < t_end) {
+    failure = engine.advance(chunk);
+    particle_steps += chunk * static_cast<long>(p.size());
+    if (failure) return false;
+    if (engine.kinetic_energy() < threshold) return true;
+  }
+  return false;
+}
+
+Bed pack_bed(const DemScene& s, int threads, const Progress& progress) {
+  std::mt19937_64 rng(s.seed);
+  std::normal_distribution<double> radius(s.grain_radius, s.radius_sd * s.grain_radius);
+  const double r_lo = s.r_min(), r_hi = s.grain_radius * (1.0 + 3.0 * s.radius_sd);
+  const auto n_max = static_cast<int>(std::floor(s.box_width / (2.0 * s.grain_radius)));
+
+  EngineConfig cfg;
+  cfg.law = s.law();
+  cfg.dt = s.dt();
+  cfg.thickness = s.l();
+  cfg.box.width = s.box_width;
+  cfg.threads = threads;
+
+  Bed bed;
+  Particles grains;
+  double top = 0.0;  // lowest altitude free of particles
+  std::optional<Engine> engine;
+  while (static_cast<int>(grains.size()) < s.count) {
+    // One row: 100 N_MAX candidates at one height, kept unless they overlap a kept one.
+    const double y_row = top + 2.0 * s.grain_radius;
+    std::vector<std::pair<double, double>> row;  // (x, r)
+    for (int c = 0; c < 100 * n_max && static_cast<int>(grains.size() + row.size()) < s.count; ++c) {
+      const double r = std::clamp(radius(rng), r_lo, r_hi);
+      const double x = std::uniform_real_distribution<double>(r, s.box_width - r)(rng);
+      const bool free = std::none_of(row.begin(), row.end(), [&](const auto& o) { return std::abs(o.first - x) < o.second + r; });
+      if (free) row.emplace_back(x, r);
+    }
+    Particles next = engine ? engine->particles() : grains;
+    for (const auto& [x, r] : row) next.add(x, y_row, r, s.grain_density, s.l());
+    for (auto& v : next.vx) v = 0.0;
+    for (auto& v : next.vy) v = 0.0;
+    for (auto& w : next.w) w = 0.0;
+    engine.emplace(cfg, std::move(next));
+    std::optional<Instability> failure;
+    const bool rest = settle(*engine, s, 2.0, bed.particle_steps, failure);
+    if (failure) throw std::runtime_error("packing became unstable: " + failure->str());
+    if (!rest) bed.notes.push_back("a packing row did not come to rest within 2 s");
+    grains = engine->particles();
+    top = 0.0;
+    for (std::size_t i = 0; i < grains.size(); ++i) top = std::max(top, grains.y[i] + grains.r[i]);
+    bed.packing_time += engine->time();
+    if (progress) progress("packing", bed.packing_time, static_cast<double>(grains.size()) / s.count);
+  }
+  bed.grains = std::move(grains);
+  bed.water_level = top_layer_height(bed.grains, s.box_width, s.grain_radius);
+  bed.porosity = porosity_below(bed.grains, s.box_width, bed.water_level);
+  return bed;
+}
+
+namespace {
+constexpr std::uint64_t bed_magic = 0x316465622d71696cull;  // "liq-bed1"
+}
+
+void save_bed(std::ostream& out, const Bed& bed) {
+  out.write(reinterpret_cast<const char*>(&bed_magic), sizeof bed_magic);
+  for (double v : {bed.water_level, bed.porosity, bed.packing_time}) out.write(reinterpret_cast<const char*>(&v), sizeof v);
+  out.write(reinterpret_cast<const char*>(&bed.particle_steps), sizeof bed.particle_steps);
+  const std::uint64_t n = bed.grains.size();
+  out.write(reinterpret_cast<const char*>(&n), sizeof n);
+  const auto& g = bed.grains;
+  for (const auto* v : {&g.x, &g.y, &g.vx, &g.vy, &g.w, &g.r, &g.m, &g.inv_m, &g.inv_i, &g.density})
+    out.write(reinterpret_cast<const char*>(v->data()), static_cast<std::streamsize>(n * sizeof(double)));
+}
+
+Bed load_bed(std::istream& in) {
+  auto get = [&](auto& v) {
+    if (!in.read(reinterpret_cast<char*>(&v), sizeof v)) throw std::runtime_error("truncated bed file");
+  };
+  std::uint64_t magic = 0, n = 0;
+  get(magic);
+  if (magic != bed_magic) throw std::runtime_error("not a liquefy bed file");
+  Bed bed;
+  get(bed.water_level);
+  get(bed.porosity);
+  get(bed.packing_time);
+  get(bed.particle_steps);
+  get(n);
+  if (n > 100000000ull) throw std::runtime_error("corrupt bed file");
+  auto& g = bed.grains;
+  g.resize(n);
+  for (auto* v : {&g.x, &g.y, &g.vx, &g.vy, &g.w, &g.r, &g.m, &g.inv_m, &g.inv_i, &g.density})
+    if (!in.read(reinterpret_cast<char*>(v->data()), static_cast<std::streamsize>(n * sizeof(double))))
+      throw std::runtime_error("truncated bed file");
+  return bed;
+}
+
+}  // namespace liquefy::dem

@@ -1,0 +1,481 @@
+#include "liquefy/dem/engine.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <atomic>
+#include <thread>
+#include <cmath>
+#include <cstring>
+#include <istream>
+#include <ostream>
+#include <stdexcept>
+
+#include "liquefy/core/error.hpp"
+#include "liquefy/core/units.hpp"
+#include "liquefy/physics/shape.hpp"
+
+namespace liquefy::dem {
+
+void Particles::add(double x0, double y0, double radius, double rho, double l) {
+  const double mass = rho * pi * radius * radius * l;
+  x.push_back(x0);
+  y.push_back(y0);
+  vx.push_back(0.0);
+  vy.push_back(0.0);
+  w.push_back(0.0);
+  r.push_back(radius);
+  m.push_back(mass);
+  inv_m.push_back(1.0 / mass);
+  inv_i.push_back(2.0 / (mass * radius * radius));  // I = m r^2 / 2 for a disc
+  density.push_back(rho);
+}
+
+void Particles::resize(std::size_t n) {
+  for (auto* v : {&x, &y, &vx, &vy, &w, &r, &m, &inv_m, &inv_i, &density}) v->resize(n);
+}
+
+std::string Instability::str() const {
+  return what + " at step " + std::to_string(step) + ", t = " + fmt(t) + " s" +
+         (particle >= 0 ? ", particle " + std::to_string(particle) : "");
+}
+
+double stability_limit(const ContactLaw& law, double m_min) {
+  // Lightest reduced masses: normal grain-grain m/2, grain-wall m; tangential a third of
+  // those (the contact point of a disc, I = m r^2 / 2, responds as if of mass m/3).
+  double limit = INFINITY;
+  for (double m_eff : {m_min / 2.0, m_min, m_min / 6.0, m_min / 3.0}) {
+    limit = std::min(limit, 2.0 * std::sqrt(m_eff / law.k));
+    if (law.nu > 0.0) limit = std::min(limit, 2.0 * m_eff / law.nu);
+  }
+  return limit;
+}
+
+double contact_time(const ContactLaw& law, double m_min) { return std::sqrt(m_min / law.k); }
+
+Engine::Engine(EngineConfig config, Particles particles) : cfg_(std::move(config)), p_(std::move(particles)) {
+  const std::size_t n = p_.size();
+  if (n == 0) throw ConfigError("", "dem", "needs at least one particle");
+  if (cfg_.threads < 1) cfg_.threads = 1;
+  double r_mean = 0.0;
+  for (double r : p_.r) r_mean += r;
+  r_mean /= static_cast<double>(n);
+  skin_ = cfg_.skin > 0.0 ? cfg_.skin : 0.3 * r_mean;
+  wall_xi_.assign(3 * n, 0.0);
+  fbuf_.assign(static_cast<std::size_t>(cfg_.threads), std::vector<double>(3 * n, 0.0));
+  rebuild_neighbours();
+}
+
+Particles& Engine::mutable_particles() {
+  ref_x_.clear();  // forces a rebuild before the next step
+  return p_;
+}
+
+double Engine::wall_offset() const {
+  const auto& s = cfg_.shaking;
+  return s.active ? s.amplitude * std::sin(s.omega * (t_ - s.t0)) : 0.0;
+}
+
+double Engine::wall_velocity() const {
+  const auto& s = cfg_.shaking;
+  return s.active ? s.amplitude * s.omega * std::cos(s.omega * (t_ - s.t0)) : 0.0;
+}
+
+void Engine::rebuild_neighbours() {
+  const std::size_t n = p_.size();
+  ++rebuilds_;
+  // Large particles (the intruder) are paired by brute force; the rest through cells of
+  // side 2 r_max + skin, so each grain needs only its own and the 8 surrounding cells.
+  double r_sum = 0.0;
+  for (double r : p_.r) r_sum += r;
+  const double large = 2.0 * r_sum / static_cast<double>(n);
+  double r_max = 0.0, x_lo = INFINITY, x_hi = -INFINITY, y_lo = INFINITY, y_hi = -INFINITY;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (p_.r[i] <= large) r_max = std::max(r_max, p_.r[i]);
+    x_lo = std::min(x_lo, p_.x[i]);
+    x_hi = std::max(x_hi, p_.x[i]);
+    y_lo = std::min(y_lo, p_.y[i]);
+    y_hi = std::max(y_hi, p_.y[i]);
+  }
+  const double cell = 2.0 * r_max + skin_;
+  // Bounded grid: a particle flung far away shares an edge cell rather than growing it.
+  const auto ncx = static_cast<std::size_t>(std::clamp(std::floor((x_hi - x_lo) / cell) + 1.0, 1.0, 4096.0));
+  const auto ncy = static_cast<std::size_t>(std::clamp(std::floor((y_hi - y_lo) / cell) + 1.0, 1.0, 4096.0));
+  auto cell_of = [&](std::size_t i) {
+    const auto cx = std::min(ncx - 1, static_cast<std::size_t>(std::max(0.0, (p_.x[i] - x_lo) / cell)));
+    const auto cy = std::min(ncy - 1, static_cast<std::size_t>(std::max(0.0, (p_.y[i] - y_lo) / cell)));
+    return cy * ncx + cx;
+  };
+  // Counting sort of the small particles into cells.
+  cell_start_.assign(ncx * ncy + 1, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (p_.r[i] <= large) ++cell_start_[cell_of(i) + 1];
+  for (std::size_t c = 0; c < ncx * ncy; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_items_.resize(cell_start_.back());
+  {
+    std::vector<std::uint32_t>& fill = new_i_;  // reused as a cursor array
+    fill.assign(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i)
+      if (p_.r[i] <= large) cell_items_[fill[cell_of(i)]++] = static_cast<std::uint32_t>(i);
+  }
+
+  new_i_.clear();
+  new_j_.clear();
+  auto near = [&](std::size_t i, std::size_t j) {
+    const double dx = p_.x[j] - p_.x[i], dy = p_.y[j] - p_.y[i];
+    const double reach = p_.r[i] + p_.r[j] + skin_;
+    return dx * dx + dy * dy < reach * reach;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t first = new_j_.size();
+    if (p_.r[i] <= large) {
+      const std::size_t c = cell_of(i), cx = c % ncx, cy = c / ncx;
+      for (std::size_t yy = cy > 0 ? cy - 1 : 0; yy <= std::min(ncy - 1, cy + 1); ++yy)
+        for (std::size_t xx = cx > 0 ? cx - 1 : 0; xx <= std::min(ncx - 1, cx + 1); ++xx) {
+          const std::size_t cc = yy * ncx + xx;
+          for (std::uint32_t k = cell_start_[cc]; k < cell_start_[cc + 1]; ++k) {
+            const std::uint32_t j = cell_items_[k];
+            if (j > i && near(i, j)) new_j_.push_back(j);
+          }
+        }
+    }
+    for (std::size_t j = i + 1; j < n; ++j)  // pairs with a large particle
+      if ((p_.r[i] > large || p_.r[j] > large) && near(i, j)) new_j_.push_back(static_cast<std::uint32_t>(j));
+    std::sort(new_j_.begin() + static_cast<std::ptrdiff_t>(first), new_j_.end());
+    new_i_.resize(new_j_.size(), static_cast<std::uint32_t>(i));
+  }
+
+  // Carry each surviving pair's tangential spring over: both lists are sorted by (i, j).
+  new_xi_.assign(new_j_.size(), 0.0);
+  new_touch_.assign(new_j_.size(), 0);
+  std::size_t o = 0;
+  for (std::size_t k = 0; k < new_j_.size(); ++k) {
+    while (o < pair_i_.size() && (pair_i_[o] < new_i_[k] || (pair_i_[o] == new_i_[k] && pair_j_[o] < new_j_[k]))) ++o;
+    if (o < pair_i_.size() && pair_i_[o] == new_i_[k] && pair_j_[o] == new_j_[k]) {
+      new_xi_[k] = pair_xi_[o];
+      new_touch_[k] = pair_touch_[o];
+    }
+  }
+  pair_i_.swap(new_i_);
+  pair_j_.swap(new_j_);
+  pair_xi_.swap(new_xi_);
+  pair_touch_.swap(new_touch_);
+  ref_x_ = p_.x;
+  ref_y_ = p_.y;
+}
+
+namespace {
+
+// A sense-reversing spin barrier. libgomp's barrier sleeps in the kernel (a futex call per
+// barrier, ~1 us, several per step): spinning keeps a 2-thread step near its compute
+// time. After a while it yields, so an oversubscribed machine still makes progress.
+class SpinBarrier {
+ public:
+  explicit SpinBarrier(int n) : n_(n) {}
+  void wait() {
+    const unsigned gen = generation_.load(std::memory_order_acquire);
+    if (count_.fetch_add(1, std::memory_order_acq_rel) == n_ - 1) {
+      count_.store(0, std::memory_order_relaxed);
+      generation_.fetch_add(1, std::memory_order_release);
+      return;
+    }
+    for (long spins = 0; generation_.load(std::memory_order_acquire) == gen; ++spins) {
+      if (spins > 20000) std::this_thread::yield();
+      else __builtin_ia32_pause();
+    }
+  }
+
+ private:
+  const int n_;
+  std::atomic<int> count_{0};
+  std::atomic<unsigned> generation_{0};
+};
+
+// The static share [first, last) of `n` items for thread `tid` of `nthreads`: the same
+// split every step, so sums happen in the same order and runs are reproducible.
+std::pair<std::size_t, std::size_t> share(std::size_t n, int tid, int nthreads) {
+  const std::size_t chunk = (n + static_cast<std::size_t>(nthreads) - 1) / static_cast<std::size_t>(nthreads);
+  const std::size_t first = std::min(n, chunk * static_cast<std::size_t>(tid));
+  return {first, std::min(n, first + chunk)};
+}
+
+}  // namespace
+
+void Engine::body_forces(std::size_t first, std::size_t last, double* fx, double* fy, double* tq) {
+  const double dt = cfg_.dt, g = cfg_.gravity;
+  const ContactLaw law = cfg_.law;
+  const double rho_w_g_l = cfg_.fluid_density * g * cfg_.thickness;
+  const double offset = wall_offset(), vwall = wall_velocity();
+  const double x_left = offset, x_right = cfg_.box.width + offset;
+  const double v_floor = cfg_.box.floor_moves ? vwall : 0.0;
+  const bool lateral = cfg_.box.lateral_walls, floor = cfg_.box.floor;
+  const bool wet = cfg_.water_level.has_value();
+  const double level = wet ? *cfg_.water_level : 0.0;
+  std::fill(fx + first, fx + last, 0.0);
+  std::fill(fy + first, fy + last, 0.0);
+  std::fill(tq + first, tq + last, 0.0);
+  for (std::size_t i = first; i < last; ++i) {
+    const double r = p_.r[i], xi = p_.x[i], yi = p_.y[i];
+    fy[i] -= p_.m[i] * g;
+    if (wet) {
+      const double depth = level - (yi - r);
+      if (depth >= 2.0 * r) fy[i] += rho_w_g_l * pi * r * r;
+      else if (depth > 0.0) fy[i] += rho_w_g_l * physics::immersed_volume(physics::Shape::disc(r), depth);
+    }
+    double* hist = &wall_xi_[3 * i];
+    const double spin = p_.w[i] * r;
+    // A wall is a body of infinite mass that does not rotate: same law as grain-grain.
+    auto wall = [&](double nx, double ny, double delta, double vrx, double vry, double& h) {
+      if (delta <= 0.0) {
+        h = 0.0;
+        return;
+      }
+      const ContactForce f = contact_force(law, nx, ny, delta, vrx, vry, spin, dt, h);
+      fx[i] += f.fx;
+      fy[i] += f.fy;
+      tq[i] += r * f.ft;
+    };
+    if (lateral) {
+      wall(-1.0, 0.0, r - (xi - x_left), p_.vx[i] - vwall, p_.vy[i], hist[0]);
+      wall(1.0, 0.0, r - (x_right - xi), p_.vx[i] - vwall, p_.vy[i], hist[1]);
+    }
+    if (floor) wall(0.0, -1.0, r - yi, p_.vx[i] - v_floor, p_.vy[i], hist[2]);
+  }
+}
+
+long Engine::pair_forces(std::size_t first, std::size_t last, double* fx, double* fy, double* tq) {
+  const double dt = cfg_.dt;
+  const ContactLaw law = cfg_.law;
+  const double max_overlap = cfg_.max_overlap;
+  long bad = -1;
+  for (std::size_t k = first; k < last; ++k) {
+    const std::uint32_t i = pair_i_[k], j = pair_j_[k];
+    const double dx = p_.x[j] - p_.x[i], dy = p_.y[j] - p_.y[i];
+    const double R = p_.r[i] + p_.r[j];
+    const double d2 = dx * dx + dy * dy;
+    if (d2 >= R * R) {
+      pair_xi_[k] = 0.0;  // the contact opened: its history goes
+      pair_touch_[k] = 0;
+      continue;
+    }
+    const double d = std::sqrt(d2);
+    const double nx = dx / d, ny = dy / d, delta = R - d;
+    if (delta > max_overlap * std::min(p_.r[i], p_.r[j]) && bad < 0) bad = static_cast<long>(k);
+    pair_touch_[k] = 1;
+    const ContactForce f = contact_force(law, nx, ny, delta, p_.vx[i] - p_.vx[j], p_.vy[i] - p_.vy[j],
+                                         p_.w[i] * p_.r[i] + p_.w[j] * p_.r[j], dt, pair_xi_[k]);
+    fx[i] += f.fx;
+    fy[i] += f.fy;
+    fx[j] -= f.fx;
+    fy[j] -= f.fy;
+    tq[i] += p_.r[i] * f.ft;
+    tq[j] += p_.r[j] * f.ft;
+  }
+  return bad;
+}
+
+double Engine::integrate(std::size_t first, std::size_t last) {
+  const std::size_t n = p_.size();
+  const double dt = cfg_.dt;
+  double max_disp2 = 0.0;
+  for (std::size_t i = first; i < last; ++i) {
+    double sx = 0.0, sy = 0.0, st = 0.0;
+    for (const auto& b : fbuf_) {  // fixed order of the threads' buffers
+      sx += b[i];
+      sy += b[n + i];
+      st += b[2 * n + i];
+    }
+    p_.vx[i] += sx * p_.inv_m[i] * dt;
+    p_.vy[i] += sy * p_.inv_m[i] * dt;
+    p_.w[i] += st * p_.inv_i[i] * dt;
+    p_.x[i] += p_.vx[i] * dt;
+    p_.y[i] += p_.vy[i] * dt;
+    const double ddx = p_.x[i] - ref_x_[i], ddy = p_.y[i] - ref_y_[i];
+    const double d2 = ddx * ddx + ddy * ddy;
+    max_disp2 = std::max(max_disp2, d2 == d2 ? d2 : INFINITY);  // NaN: infinitely far
+  }
+  return max_disp2;
+}
+
+// Ends a step on one thread: the clock, the instability checks, a rebuild if needed.
+std::optional<Instability> Engine::end_step(double max_disp2, long bad_pair) {
+  t_ += cfg_.dt;
+  ++step_;
+  if (bad_pair >= 0) {
+    const auto i = pair_i_[static_cast<std::size_t>(bad_pair)], j = pair_j_[static_cast<std::size_t>(bad_pair)];
+    const double d = std::hypot(p_.x[j] - p_.x[i], p_.y[j] - p_.y[i]);
+    const double rmin = std::min(p_.r[i], p_.r[j]);
+    return Instability{"overlap " + fmt((p_.r[i] + p_.r[j] - d) / rmin, 3) + " r exceeds " + fmt(cfg_.max_overlap) + " r (time step too large?)",
+                       step_, t_, static_cast<long>(p_.r[i] <= p_.r[j] ? i : j)};
+  }
+  if (!std::isfinite(max_disp2)) {
+    for (std::size_t i = 0; i < p_.size(); ++i)
+      if (!std::isfinite(p_.x[i]) || !std::isfinite(p_.y[i])) return Instability{"non-finite position", step_, t_, static_cast<long>(i)};
+  }
+  if (max_disp2 > 0.25 * skin_ * skin_) rebuild_neighbours();
+  return std::nullopt;
+}
+
+std::optional<Instability> Engine::advance(long nsteps) {
+  const std::size_t n = p_.size();
+  if (ref_x_.size() != n) {
+    // Particles were edited (mutable_particles): size the buffers, keep wall springs.
+    wall_xi_.resize(3 * n, 0.0);
+    for (auto& b : fbuf_) b.assign(3 * n, 0.0);
+    rebuild_neighbours();
+  }
+  const int nthreads = cfg_.threads;
+  std::optional<Instability> failure;
+
+  if (nthreads == 1) {  // no OpenMP team: its barriers cost a system call each
+    double* f = fbuf_[0].data();
+    for (long s = 0; s < nsteps && !failure; ++s) {
+      body_forces(0, n, f, f + n, f + 2 * n);
+      const long bad = pair_forces(0, pair_i_.size(), f, f + n, f + 2 * n);
+      failure = end_step(integrate(0, n), bad);
+    }
+    return failure;
+  }
+
+  std::vector<double> disp2(static_cast<std::size_t>(nthreads), 0.0);
+  std::vector<long> bad(static_cast<std::size_t>(nthreads), -1);
+  SpinBarrier barrier(nthreads);
+  bool stop = false;
+#pragma omp parallel num_threads(nthreads)
+  {
+    const int tid = omp_get_thread_num();
+    const auto me = static_cast<std::size_t>(tid);
+    double* f = fbuf_[me].data();
+    for (long s = 0; s < nsteps; ++s) {
+      // Each thread fills its whole buffer: body forces for its particles, zeros elsewhere,
+      // then its share of the pairs.
+      const auto [i0, i1] = share(n, tid, nthreads);
+      std::fill(f, f + 3 * n, 0.0);
+      body_forces(i0, i1, f, f + n, f + 2 * n);
+      const auto [k0, k1] = share(pair_i_.size(), tid, nthreads);
+      bad[me] = pair_forces(k0, k1, f, f + n, f + 2 * n);
+      barrier.wait();
+      disp2[me] = integrate(i0, i1);
+      barrier.wait();
+      if (tid == 0) {
+        long first_bad = -1;
+        for (long b : bad)
+          if (b >= 0 && first_bad < 0) first_bad = b;
+        failure = end_step(*std::max_element(disp2.begin(), disp2.end()), first_bad);
+        stop = failure.has_value();
+      }
+      barrier.wait();  // every thread sees `stop` and the rebuilt list
+      if (stop) break;
+    }
+  }
+  return failure;
+}
+
+double Engine::kinetic_energy(std::size_t first, std::size_t last) const {
+  double e = 0.0;
+  for (std::size_t i = first; i < std::min(last, p_.size()); ++i) {
+    e += 0.5 * p_.m[i] * (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i]);
+    if (p_.inv_i[i] > 0.0) e += 0.5 * p_.w[i] * p_.w[i] / p_.inv_i[i];
+  }
+  return e;
+}
+
+double Engine::potential_energy() const {
+  double e = 0.0;
+  const double k = cfg_.law.k;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    e += p_.m[i] * cfg_.gravity * p_.y[i];
+    const double r = p_.r[i];
+    const double off = wall_offset();
+    for (double delta : {cfg_.box.lateral_walls ? r - (p_.x[i] - off) : 0.0,
+                         cfg_.box.lateral_walls ? r - (cfg_.box.width + off - p_.x[i]) : 0.0,
+                         cfg_.box.floor ? r - p_.y[i] : 0.0})
+      if (delta > 0.0) e += 0.5 * k * delta * delta;
+  }
+  for (std::size_t q = 0; q < pair_i_.size(); ++q) {
+    const auto i = pair_i_[q], j = pair_j_[q];
+    const double d = std::hypot(p_.x[j] - p_.x[i], p_.y[j] - p_.y[i]);
+    const double delta = p_.r[i] + p_.r[j] - d;
+    if (delta > 0.0) e += 0.5 * k * delta * delta;
+  }
+  return e;
+}
+
+std::vector<int> Engine::contact_counts() const {
+  std::vector<int> c(p_.size(), 0);
+  for (std::size_t q = 0; q < pair_i_.size(); ++q)
+    if (pair_touch_[q]) ++c[pair_i_[q]], ++c[pair_j_[q]];
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    for (int w = 0; w < 3; ++w) c[i] += wall_xi_[3 * i + static_cast<std::size_t>(w)] != 0.0;
+  return c;
+}
+
+namespace {
+
+template <class T>
+void put(std::ostream& out, const T& v) {
+  out.write(reinterpret_cast<const char*>(&v), sizeof v);
+}
+template <class T>
+void put_vec(std::ostream& out, const std::vector<T>& v) {
+  put(out, static_cast<std::uint64_t>(v.size()));
+  out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
+}
+template <class T>
+void get(std::istream& in, T& v) {
+  if (!in.read(reinterpret_cast<char*>(&v), sizeof v)) throw std::runtime_error("truncated engine state");
+}
+template <class T>
+void get_vec(std::istream& in, std::vector<T>& v) {
+  std::uint64_t size = 0;
+  get(in, size);
+  if (size > (1ull << 32)) throw std::runtime_error("corrupt engine state");
+  v.resize(size);
+  if (!in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(size * sizeof(T))))
+    throw std::runtime_error("truncated engine state");
+}
+
+}  // namespace
+
+void Engine::save(std::ostream& out) const {
+  put(out, t_);
+  put(out, step_);
+  put(out, rebuilds_);
+  put(out, cfg_.shaking);
+  put(out, static_cast<std::uint8_t>(cfg_.water_level.has_value()));
+  put(out, cfg_.water_level.value_or(0.0));
+  for (const auto* v : {&p_.x, &p_.y, &p_.vx, &p_.vy, &p_.w, &p_.r, &p_.m, &p_.inv_m, &p_.inv_i, &p_.density})
+    put_vec(out, *v);
+  put_vec(out, pair_i_);
+  put_vec(out, pair_j_);
+  put_vec(out, pair_xi_);
+  put_vec(out, pair_touch_);
+  put_vec(out, wall_xi_);
+  put_vec(out, ref_x_);
+  put_vec(out, ref_y_);
+}
+
+void Engine::load(std::istream& in) {
+  get(in, t_);
+  get(in, step_);
+  get(in, rebuilds_);
+  get(in, cfg_.shaking);
+  std::uint8_t wet = 0;
+  double level = 0.0;
+  get(in, wet);
+  get(in, level);
+  cfg_.water_level = wet ? std::optional<double>(level) : std::nullopt;
+  for (auto* v : {&p_.x, &p_.y, &p_.vx, &p_.vy, &p_.w, &p_.r, &p_.m, &p_.inv_m, &p_.inv_i, &p_.density}) get_vec(in, *v);
+  get_vec(in, pair_i_);
+  get_vec(in, pair_j_);
+  get_vec(in, pair_xi_);
+  get_vec(in, pair_touch_);
+  get_vec(in, wall_xi_);
+  get_vec(in, ref_x_);
+  get_vec(in, ref_y_);
+  const std::size_t n = p_.size();
+  if (wall_xi_.size() != 3 * n || ref_x_.size() != n) throw std::runtime_error("inconsistent engine state");
+  fbuf_.assign(static_cast<std::size_t>(cfg_.threads), std::vector<double>(3 * n, 0.0));
+}
+
+}  // namespace liquefy::dem

@@ -1,0 +1,209 @@
+#include "liquefy/dem/run.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <istream>
+#include <ostream>
+#include <stdexcept>
+
+#include "liquefy/core/error.hpp"
+#include "liquefy/core/units.hpp"
+#include "liquefy/physics/isostasy.hpp"
+#include "liquefy/physics/medium.hpp"
+
+namespace liquefy::dem {
+namespace {
+
+constexpr std::uint64_t run_magic = 0x316e75722d71696cull;  // "liq-run1"
+
+EngineConfig engine_config(const DemScene& s, int threads) {
+  EngineConfig cfg;
+  cfg.law = s.law();
+  cfg.dt = s.dt();
+  cfg.thickness = s.l();
+  cfg.fluid_density = s.fluid_density;
+  cfg.box.width = s.box_width;
+  cfg.threads = threads;
+  return cfg;
+}
+
+double rho_eff(const DemScene& s, double porosity) {
+  physics::Medium m;
+  m.grain_density = s.grain_density;
+  m.fluid_density = s.fluid_density;
+  m.porosity = porosity;
+  m.saturated = s.saturated;
+  return physics::effective_density(m);
+}
+
+}  // namespace
+
+DemRun::DemRun(const DemScene& scene, const ShakeSpec& shake, Engine engine)
+    : scene_(scene), shake_(shake), engine_(std::move(engine)) {}
+
+DemRun::DemRun(const DemScene& scene, const Bed& bed, const ShakeSpec& shake, int threads, const Progress& progress)
+    : DemRun(scene, shake, Engine(engine_config(scene, threads), bed.grains)) {
+  water_level_ = bed.water_level;
+  porosity_ = bed.porosity;
+  notes_ = bed.notes;
+  // Water up to the top layer, then the intruder hung at the middle of the surface, just
+  // clear of the grains below it, and released at rest.
+  if (scene.saturated) engine_.set_water_level(water_level_);
+  Particles& p = engine_.mutable_particles();
+  const double xb = 0.5 * scene.box_width, rb = scene.intruder_radius;
+  double yb = water_level_ + rb;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double dx = std::abs(p.x[i] - xb), reach = rb + p.r[i];
+    if (dx < reach) yb = std::max(yb, p.y[i] + std::sqrt(reach * reach - dx * dx) + 1e-3 * p.r[i]);
+  }
+  p.add(xb, yb, rb, scene.intruder_density, scene.l());
+  if (progress) progress("settling the intruder", 0.0, 0.0);
+  std::optional<Instability> failure;
+  const bool rest = settle(engine_, scene, 5.0, settle_particle_steps_, failure);
+  if (failure) throw NumericalError("dem", "settle intruder", "unstable", failure->t, failure->str());
+  if (!rest) notes_.push_back("the intruder did not come to rest within 5 s before shaking");
+
+  const double omega = 2.0 * pi * shake.frequency;
+  engine_.set_shaking({shake.amplitude, omega, engine_.time(), shake.amplitude > 0.0});
+  shake_step0_ = engine_.step_count();
+  steps_per_row_ = std::max(1L, std::lround(scene.output_interval / scene.dt()));
+  const auto& q = engine_.particles();
+  h0_ = water_level_ - (q.y.back() - q.r.back());
+  record();
+}
+
+double DemRun::shake_time() const {
+  return static_cast<double>(engine_.step_count() - shake_step0_) * engine_.config().dt;
+}
+
+bool DemRun::done() const { return shake_time() >= shake_.duration * (1.0 - 1e-12); }
+
+void DemRun::record() {
+  const auto& p = engine_.particles();
+  const std::size_t b = p.size() - 1;  // the intruder is the last particle
+  DemRow row;
+  row.t = shake_time();
+  row.x = p.x[b];
+  row.y = p.y[b];
+  row.h = water_level_ - (p.y[b] - p.r[b]);
+  const physics::Shape disc = physics::Shape::disc(p.r[b]);
+  const double v_inf = physics::isostatic_volume(disc, p.density[b], rho_eff(scene_, porosity_));
+  row.chi = physics::normalized_emerged_volume(disc, v_inf, physics::immersed_volume(disc, h0_), row.h);
+  row.vx = p.vx[b];
+  row.vy = p.vy[b];
+  row.box_x = engine_.wall_offset();
+  // Acceleration: velocity differenced over the window (at least one output interval), so
+  // the contact-force noise of single steps does not enter (DESIGN.md, trap 1).
+  const auto lag = static_cast<std::size_t>(std::max(1L, std::lround(scene_.accel_window / scene_.output_interval)));
+  if (!rows_.empty()) {
+    const DemRow& old = rows_[rows_.size() >= lag ? rows_.size() - lag : 0];
+    const double span = row.t - old.t;
+    row.ax = (row.vx - old.vx) / span;
+    row.ay = (row.vy - old.vy) / span;
+  }
+  rows_.push_back(row);
+}
+
+std::optional<Instability> DemRun::advance(double seconds) {
+  const double dt = engine_.config().dt;
+  const long end_step = shake_step0_ + std::lround(shake_.duration / dt);
+  const long stop = std::min(end_step, engine_.step_count() + std::max(1L, std::lround(seconds / dt)));
+  while (engine_.step_count() < stop) {
+    const long into = engine_.step_count() - shake_step0_;
+    const long next_row = (into / steps_per_row_ + 1) * steps_per_row_;
+    const long n = std::min(stop, shake_step0_ + next_row) - engine_.step_count();
+    if (auto failure = engine_.advance(n)) return failure;
+    if ((engine_.step_count() - shake_step0_) % steps_per_row_ == 0 || engine_.step_count() == end_step) record();
+  }
+  return std::nullopt;
+}
+
+DemSummary DemRun::summary() const {
+  DemSummary s;
+  s.water_level = water_level_;
+  s.porosity = porosity_;
+  s.rho_eff = rho_eff(scene_, porosity_);
+  s.h0 = h0_;
+  s.h_final = rows_.back().h;
+  s.chi_final = rows_.back().chi;
+  const double omega = 2.0 * pi * shake_.frequency;
+  s.gamma = shake_.amplitude * omega * omega / standard_gravity;
+  s.pgv = shake_.amplitude * omega;
+  const auto& p = engine_.particles();
+  s.h_iso = physics::isostatic_depth(physics::Shape::disc(p.r.back()), p.density.back(), s.rho_eff);
+  if (s.h_iso) s.h_final_over_iso = s.h_final / *s.h_iso;
+  s.dt = engine_.config().dt;
+  s.particle_steps = settle_particle_steps_ + (engine_.step_count() - shake_step0_) * static_cast<long>(p.size());
+  s.notes = notes_;
+  return s;
+}
+
+void DemRun::save(std::ostream& out) const {
+  auto put = [&](const auto& v) { out.write(reinterpret_cast<const char*>(&v), sizeof v); };
+  put(run_magic);
+  put(scene_.bed_key());
+  put(shake_);
+  put(water_level_);
+  put(porosity_);
+  put(h0_);
+  put(shake_step0_);
+  put(steps_per_row_);
+  put(settle_particle_steps_);
+  const std::uint64_t n = rows_.size();
+  put(n);
+  out.write(reinterpret_cast<const char*>(rows_.data()), static_cast<std::streamsize>(n * sizeof(DemRow)));
+  const std::uint64_t nn = notes_.size();
+  put(nn);
+  for (const auto& note : notes_) {
+    const std::uint64_t len = note.size();
+    put(len);
+    out.write(note.data(), static_cast<std::streamsize>(len));
+  }
+  engine_.save(out);
+}
+
+DemRun DemRun::restore(const DemScene& scene, const ShakeSpec& shake, int threads, std::istream& in) {
+  auto get = [&](auto& v) {
+    if (!in.read(reinterpret_cast<char*>(&v), sizeof v)) throw std::runtime_error("truncated checkpoint");
+  };
+  std::uint64_t magic = 0, key = 0;
+  get(magic);
+  if (magic != run_magic) throw std::runtime_error("not a liquefy DEM checkpoint");
+  get(key);
+  ShakeSpec saved;
+  get(saved);
+  if (key != scene.bed_key() || saved.amplitude != shake.amplitude || saved.frequency != shake.frequency ||
+      saved.duration != shake.duration)
+    throw std::runtime_error("the checkpoint belongs to another scene or shaking");
+  // A placeholder engine, overwritten by the saved state.
+  Particles one;
+  one.add(0.0, 1.0, scene.grain_radius, scene.grain_density, scene.l());
+  DemRun run(scene, shake, Engine(engine_config(scene, threads), one));
+  get(run.water_level_);
+  get(run.porosity_);
+  get(run.h0_);
+  get(run.shake_step0_);
+  get(run.steps_per_row_);
+  get(run.settle_particle_steps_);
+  std::uint64_t n = 0;
+  get(n);
+  if (n > (1ull << 32)) throw std::runtime_error("corrupt checkpoint");
+  run.rows_.resize(n);
+  if (!in.read(reinterpret_cast<char*>(run.rows_.data()), static_cast<std::streamsize>(n * sizeof(DemRow))))
+    throw std::runtime_error("truncated checkpoint");
+  std::uint64_t nn = 0;
+  get(nn);
+  if (nn > 1000) throw std::runtime_error("corrupt checkpoint");
+  for (std::uint64_t k = 0; k < nn; ++k) {
+    std::uint64_t len = 0;
+    get(len);
+    if (len > 100000) throw std::runtime_error("corrupt checkpoint");
+    std::string note(len, '\0');
+    if (!in.read(note.data(), static_cast<std::streamsize>(len))) throw std::runtime_error("truncated checkpoint");
+    run.notes_.push_back(std::move(note));
+  }
+  run.engine_.load(in);
+  return run;
+}
+
+}  // namespace liquefy::dem
