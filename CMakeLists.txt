@@ -57,7 +57,7 @@ liquefy_module(io)
 target_link_libraries(liquefy_io PUBLIC liquefy_sinking liquefy_dem liquefy_analysis PRIVATE tomlplusplus::tomlplusplus)
 
 add_executable(liquefy src/cli/main.cpp src/cli/thresholds_command.cpp src/cli/sink_command.cpp
-  src/cli/common.cpp)
+  src/cli/common.cpp src/cli/dem_command.cpp)
 target_link_libraries(liquefy PRIVATE liquefy_io CLI11::CLI11 GSL::gsl)
 set_target_properties(liquefy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 

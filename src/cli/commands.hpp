@@ -40,4 +40,16 @@ struct SinkCommandOptions {
 void setup_sink(CLI::App& app, SinkCommandOptions& opts);
 int run_sink_command(const SinkCommandOptions& opts, std::ostream& out);
 
+struct DemCommandOptions {
+  SceneArgs scene;
+  std::optional<double> amplitude, gamma, frequency, duration;  // override [shaking]
+  std::string out_csv, plot_png, vtk_dir, checkpoint, bed_cache;
+  double vtk_every = 0.05;         // s
+  double checkpoint_every = 60.0;  // s of wall time
+  int threads = 0;                 // 0: automatic
+  bool no_progress = false;
+};
+void setup_dem(CLI::App& app, DemCommandOptions& opts);
+int run_dem(const DemCommandOptions& opts, std::ostream& out);
+
 }  // namespace liquefy::cli

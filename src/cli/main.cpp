@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   cli::SinkCommandOptions sink;
   cli::setup_thresholds(app, thresholds);
   cli::setup_sink(app, sink);
+  cli::DemCommandOptions dem;
+  cli::setup_dem(app, dem);
 
   try {
     app.parse(argc, argv);
@@ -31,6 +33,7 @@ int main(int argc, char** argv) {
   try {
     if (app.got_subcommand("thresholds")) return cli::run_thresholds(thresholds, std::cout);
     if (app.got_subcommand("sink")) return cli::run_sink_command(sink, std::cout);
+    if (app.got_subcommand("dem")) return cli::run_dem(dem, std::cout);
   } catch (const ConfigError& e) {
     for (const auto& p : e.problems()) std::cerr << "liquefy: error: " << p.str() << "\n";
     return 2;

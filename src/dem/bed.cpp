@@ -23,7 +23,8 @@ std::vector<std::string> DemScene::problems() const {
   std::vector<std::string> out;
   if (!(radius_sd < 1.0 / 3.0)) out.push_back("radius_sd = " + fmt(radius_sd) + " violates 0 <= radius_sd < 1/3 (radii are clipped at 3 s.d.)");
   if (box_width < 4.0 * grain_radius) out.push_back("box_width = " + fmt(box_width) + " violates box_width >= 4 grain_radius");
-  if (2.0 * intruder_radius >= box_width) out.push_back("intruder radius " + fmt(intruder_radius) + " m does not fit in box_width = " + fmt(box_width) + " m");
+  if (2.0 * intruder_radius >= box_width)
+    out.push_back("box_width = " + fmt(box_width) + " violates box_width > 2 x intruder radius = " + fmt(2.0 * intruder_radius));
   if (time_step && *time_step > stability())
     out.push_back("time_step = " + fmt(*time_step) + " s exceeds the leap-frog stability limit " + fmt(stability(), 3) +
                   " s (spring 2 sqrt(m_eff/k) and dashpot 2 m_eff/nu of the lightest grains)");

@@ -1,6 +1,10 @@
 #include "liquefy/io/output.hpp"
 
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <csignal>
 
 #include <cmath>
 #include <cstdio>
@@ -61,59 +65,115 @@ void write_trajectory_csv(const std::string& path, const sinking::SinkReport& r,
   });
 }
 
-void plot_trajectory(const std::string& path, const sinking::SinkReport& r, const std::string& title) {
-  // Data and script go to temporary files; the PNG itself is written atomically by
-  // letting gnuplot draw into a temporary name that we rename.
+namespace {
+
+// Runs gnuplot on `script` through its standard input, without a shell (no path in the
+// script can be taken for a command). Returns gnuplot's exit status and what it printed.
+int run_gnuplot(const std::string& script, std::string& output) {
+  int in_pipe[2], out_pipe[2];
+  if (::pipe(in_pipe) != 0) return -1;
+  if (::pipe(out_pipe) != 0) {
+    ::close(in_pipe[0]);
+    ::close(in_pipe[1]);
+    return -1;
+  }
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, in_pipe[0], 0);
+  posix_spawn_file_actions_adddup2(&actions, out_pipe[1], 1);
+  posix_spawn_file_actions_adddup2(&actions, out_pipe[1], 2);
+  posix_spawn_file_actions_addclose(&actions, in_pipe[1]);
+  posix_spawn_file_actions_addclose(&actions, out_pipe[0]);
+  char arg0[] = "gnuplot";
+  char* argv[] = {arg0, nullptr};
+  pid_t pid = 0;
+  const int spawned = ::posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(in_pipe[0]);
+  ::close(out_pipe[1]);
+  if (spawned != 0) {
+    ::close(in_pipe[1]);
+    ::close(out_pipe[0]);
+    output = "gnuplot not found (install gnuplot-nox)";
+    return -1;
+  }
+  // Write the whole script, then read what gnuplot said: it reads its input as it comes
+  // and prints only short error lines, so neither pipe fills while the other waits.
+  const char* data = script.data();
+  std::size_t left = script.size();
+  ::signal(SIGPIPE, SIG_IGN);
+  while (left > 0) {
+    const ssize_t w = ::write(in_pipe[1], data, left);
+    if (w <= 0) break;
+    data += w;
+    left -= static_cast<std::size_t>(w);
+  }
+  ::close(in_pipe[1]);
+  char buf[512];
+  for (ssize_t r; (r = ::read(out_pipe[0], buf, sizeof buf)) > 0;) output.append(buf, static_cast<std::size_t>(r));
+  ::close(out_pipe[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// A gnuplot double-quoted string: no quotes or backslashes of its own, "\n" for newlines.
+std::string gp_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '\n') out += "\\n";
+    else if (c == '"' || c == '\\') out += '\'';
+    else out += c;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+void plot_panels(const std::string& path, const std::string& title, const std::vector<double>& x,
+                 const std::string& x_label, const std::vector<PlotPanel>& panels) {
   check_writable(path);
-  const std::string base = path + ".tmp." + std::to_string(::getpid());
-  const std::string data = base + ".dat", script = base + ".gp", png = base + ".png";
-  {
-    std::ofstream d(data);
-    d.precision(12);
-    for (std::size_t i = 0; i < r.result.t.size(); ++i)
-      d << r.result.t[i] << ' ' << r.result.h[i] << ' ' << r.chi[i] << '\n';
+  std::ostringstream g;
+  g.precision(10);
+  // Data inline (gnuplot datablocks): no temporary data files to clean up.
+  g << "$data << EOD\n";
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    g << x[i];
+    for (const auto& p : panels)
+      for (const auto& c : p.curves) g << ' ' << (i < c.y.size() ? c.y[i] : 0.0);
+    g << '\n';
   }
-  {
-    std::ofstream g(script);
-    // A gnuplot double-quoted string: no quotes or backslashes of its own, "\n" for newlines.
-    auto esc = [](const std::string& s) {
-      std::string out;
-      for (char c : s) {
-        if (c == '\n') out += "\\n";
-        else if (c == '"' || c == '\\') out += '\'';
-        else out += c;
-      }
-      return out;
-    };
-    g << "set terminal pngcairo noenhanced size 900,700 font 'sans,10'\n"
-      << "set output \"" << esc(png) << "\"\n"
-      << "set multiplot layout 2,1 title \"" << esc(title) << "\"\n"
-      << "set key top right\n"
-      << "set grid\nset xlabel 't (s)'\n"
-      << "set ylabel 'chi (1)'\nset yrange [*:*]\n"
-      << "plot \"" << esc(data) << "\" using 1:3 with lines lw 2 title 'chi(t), normalized emerged volume'\n";
-    g << "set ylabel 'h (m)'\nset key bottom right\n"
-      << "plot \"" << esc(data) << "\" using 1:2 with lines lw 2 title 'h(t), immersed depth'"
-      << (r.h_eq ? ", " + fmt(*r.h_eq, 12) + " with lines dt 2 title 'h_eq (isostatic)'" : std::string()) << "\n"
-      << "unset multiplot\n";
+  g << "EOD\n";
+  const std::string png = path + ".tmp." + std::to_string(::getpid()) + ".png";
+  g << "set terminal pngcairo noenhanced size 900," << 250 + 230 * panels.size() << " font 'sans,10'\n"
+    << "set output " << gp_string(png) << "\n"
+    << "set multiplot layout " << panels.size() << ",1 title " << gp_string(title) << "\n"
+    << "set grid\nset xlabel " << gp_string(x_label) << "\n";
+  int column = 2;
+  for (const auto& p : panels) {
+    g << "set ylabel " << gp_string(p.y_label) << "\nset key " << p.key << "\nplot ";
+    for (std::size_t c = 0; c < p.curves.size(); ++c)
+      g << (c ? ", " : "") << "$data using 1:" << column++ << " with lines lw " << (c ? 1 : 2)
+        << (c ? " dt 2" : "") << " title " << gp_string(p.curves[c].title);
+    g << "\n";
   }
-  const std::string cmd = "gnuplot \"" + script + "\" 2>&1";
+  g << "unset multiplot\n";
   std::string output;
-  int status = -1;
-  if (FILE* p = ::popen(cmd.c_str(), "r")) {
-    char buf[256];
-    while (std::fgets(buf, sizeof buf, p)) output += buf;
-    status = ::pclose(p);
-  }
+  const int status = run_gnuplot(g.str(), output);
   std::error_code ec;
-  fs::remove(data, ec);
-  fs::remove(script, ec);
   if (status != 0 || !fs::exists(png)) {
     fs::remove(png, ec);
-    throw IoError(path, "gnuplot failed (is gnuplot-nox installed?): " + output);
+    throw IoError(path, "gnuplot failed: " + output);
   }
   fs::rename(png, path, ec);
   if (ec) throw IoError(path, "cannot be renamed into place: " + ec.message());
+}
+
+void plot_trajectory(const std::string& path, const sinking::SinkReport& r, const std::string& title) {
+  PlotPanel chi{"chi (1)", "top right", {{"chi(t), normalized emerged volume", r.chi}}};
+  PlotPanel h{"h (m)", "bottom right", {{"h(t), immersed depth", r.result.h}}};
+  if (r.h_eq) h.curves.push_back({"h_eq (isostatic)", std::vector<double>(r.result.t.size(), *r.h_eq)});
+  plot_panels(path, title, r.result.t, "t (s)", {chi, h});
 }
 
 std::string json_quote(const std::string& s) {

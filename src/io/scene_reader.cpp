@@ -210,7 +210,7 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
   out.source = source;
   Reader r(source, root, std::move(overridden));
   r.problems = std::move(problems);
-  r.allow_only({"medium", "intruder", "shaking", "drag", "solver"});
+  r.allow_only({"medium", "intruder", "shaking", "drag", "solver", "dem"});
 
   // [medium]
   auto& m = out.scene.medium;
@@ -322,6 +322,39 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
       const std::string key = msg.substr(0, msg.find(' '));
       r.problem(r.node(so, key), "solver." + key, msg.substr(msg.find(' ') + 1));
     }
+  }
+
+  // [dem], DEM scenes only: the grains and contacts; medium and intruder come from above.
+  if (const auto* dm = r.table("dem")) {
+    dem::DemScene d;
+    r.allow_only(dm, "dem", {"count", "grain_radius", "radius_sd", "box_width", "thickness", "stiffness", "damping",
+                             "time_step", "output_interval", "seed", "rest_energy", "accel_window"});
+    if (auto x = r.integer(dm, "dem", "count", 2)) d.count = static_cast<int>(std::min(*x, 10000000L));
+    if (auto x = r.number(dm, "dem", "grain_radius", positive, false, "m")) d.grain_radius = *x;
+    if (auto x = r.number(dm, "dem", "radius_sd", Range{0.0, 1.0 / 3.0, false, true}, false, "1")) d.radius_sd = *x;
+    if (auto x = r.number(dm, "dem", "box_width", positive, false, "m")) d.box_width = *x;
+    d.thickness = r.number(dm, "dem", "thickness", positive, false, "m");
+    if (auto x = r.number(dm, "dem", "stiffness", positive, false, "N/m")) d.stiffness = *x;
+    if (auto x = r.number(dm, "dem", "damping", non_negative, false, "N s/m")) d.damping = *x;
+    d.time_step = r.number(dm, "dem", "time_step", positive, false, "s");
+    if (auto x = r.number(dm, "dem", "output_interval", positive, false, "s")) d.output_interval = *x;
+    if (auto x = r.integer(dm, "dem", "seed", 0)) d.seed = static_cast<std::uint64_t>(*x);
+    if (auto x = r.number(dm, "dem", "rest_energy", positive, false, "1")) d.rest_energy = *x;
+    if (auto x = r.number(dm, "dem", "accel_window", positive, false, "s")) d.accel_window = *x;
+    d.grain_density = m.grain_density;
+    d.fluid_density = m.fluid_density;
+    d.friction = m.friction;
+    d.saturated = m.saturated;
+    d.intruder_radius = in.shape.radius;
+    d.intruder_density = in.density;
+    if (kind && *kind != ShapeKind::disc)
+      r.problem(r.node(itr, "shape"), "intruder.shape", "must be \"disc\" in a scene with a [dem] table (the DEM is 2D)");
+    else if (r.problems.empty())
+      for (const auto& msg : d.problems()) {
+        const std::string key = msg.substr(0, msg.find(' '));
+        r.problem(r.node(dm, key), "dem." + key, msg.substr(msg.find(' ') + 1));
+      }
+    out.dem = d;
   }
 
   if (!r.problems.empty()) throw ConfigError(std::move(r.problems));

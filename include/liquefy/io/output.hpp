@@ -25,6 +25,21 @@ void write_atomically(const std::string& path, const std::function<void(std::ost
 // The trajectory CSV: columns t_s,h_m,v_m_s,chi.
 void write_trajectory_csv(const std::string& path, const sinking::SinkReport& report, const std::string& scene);
 
+// A chart: panels stacked vertically over one x axis, each with its curves (the first solid,
+// the others dashed), written as PNG through gnuplot. Throws IoError if gnuplot is missing
+// or fails; the PNG appears complete or not at all.
+struct PlotCurve {
+  std::string title;
+  std::vector<double> y;
+};
+struct PlotPanel {
+  std::string y_label;
+  std::string key;  // gnuplot key position, e.g. "top right"
+  std::vector<PlotCurve> curves;
+};
+void plot_panels(const std::string& path, const std::string& title, const std::vector<double>& x,
+                 const std::string& x_label, const std::vector<PlotPanel>& panels);
+
 // A PNG of chi(t) and h(t) through gnuplot. Throws IoError if gnuplot is missing or fails.
 void plot_trajectory(const std::string& path, const sinking::SinkReport& report, const std::string& title);
 

@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "liquefy/dem/bed.hpp"
 #include "liquefy/physics/scene.hpp"
 #include "liquefy/sinking/sink.hpp"
 
@@ -16,6 +17,7 @@ namespace liquefy::io {
 struct LoadedScene {
   physics::Scene scene;
   sinking::SinkOptions solver;        // from the [solver] table
+  std::optional<dem::DemScene> dem;   // from the [dem] table, with the medium and intruder it needs
   std::vector<std::string> warnings;  // allowed but unusual values (Gamma > 1)
   std::string source;                 // the file name, for headers and messages
 };

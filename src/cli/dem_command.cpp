@@ -1,0 +1,220 @@
+// `liquefy dem SCENE`: one run of the bundled 2D DEM, as the paper's simulations: pack (or
+// reuse a cached bed), add water, drop the intruder, shake, record the intruder's trajectory.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include "commands.hpp"
+#include "liquefy/analysis/regime.hpp"
+#include "liquefy/core/error.hpp"
+#include "liquefy/io/dem_output.hpp"
+#include "liquefy/io/output.hpp"
+
+namespace liquefy::cli {
+namespace fs = std::filesystem;
+
+void setup_dem(CLI::App& app, DemCommandOptions& o) {
+  auto* cmd = app.add_subcommand("dem", "run the bundled 2D DEM on a scene with a [dem] table");
+  add_scene_args(*cmd, o.scene);
+  cmd->add_option("--amplitude", o.amplitude, "shaking amplitude A (m); default [shaking] amplitude");
+  cmd->add_option("--gamma", o.gamma, "shaking as Gamma = A w^2 / g (1), instead of --amplitude");
+  cmd->add_option("--frequency", o.frequency, "shaking frequency (Hz); default [shaking] frequency");
+  cmd->add_option("--duration", o.duration, "shaking duration (s); default [shaking] duration");
+  cmd->add_option("--out", o.out_csv, "write the intruder's trajectory CSV");
+  cmd->add_option("--plot", o.plot_png, "write a PNG of chi(t) and of the wall motion");
+  cmd->add_option("--vtk", o.vtk_dir, "write ParaView frames (legacy VTK) into this directory");
+  cmd->add_option("--vtk-every", o.vtk_every, "interval between VTK frames (s), default 0.05");
+  cmd->add_option("--checkpoint", o.checkpoint, "checkpoint file: resumed if it exists, removed when the run ends");
+  cmd->add_option("--checkpoint-every", o.checkpoint_every, "wall-clock seconds between checkpoints, default 60");
+  cmd->add_option("--bed-cache", o.bed_cache, "directory of cached packed beds (default $LIQUEFY_CACHE or ~/.cache/liquefy)");
+  cmd->add_option("--threads", o.threads, "threads (default: 1 below 1000 grains, else all cores)");
+  cmd->add_flag("--no-progress", o.no_progress, "no progress bar even on a terminal");
+}
+
+namespace {
+
+// A one-line progress bar on stderr, only when it is a terminal.
+class ProgressBar {
+ public:
+  explicit ProgressBar(bool enabled) : on_(enabled && ::isatty(2)), start_(std::chrono::steady_clock::now()) {}
+  void show(const std::string& stage, double t, double total, double fraction) {
+    if (!on_) return;
+    const double wall = elapsed();
+    const int width = 30, filled = static_cast<int>(std::clamp(fraction, 0.0, 1.0) * width);
+    std::cerr << "\r" << stage << " [" << std::string(static_cast<std::size_t>(filled), '#')
+              << std::string(static_cast<std::size_t>(width - filled), '.') << "] t = " << fmt(t, 4);
+    if (total > 0) std::cerr << " / " << fmt(total, 4);
+    std::cerr << " s  wall " << fmt(wall, 3) << " s";
+    if (fraction > 0.01) std::cerr << "  ETA " << fmt(wall * (1.0 - fraction) / fraction, 3) << " s";
+    std::cerr << "   " << std::flush;
+  }
+  void done() {
+    if (on_) std::cerr << "\n";
+  }
+  [[nodiscard]] double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  bool on_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace
+
+int run_dem(const DemCommandOptions& o, std::ostream& out) {
+  const auto loaded = load(o.scene);
+  if (!loaded.dem)
+    throw ConfigError(loaded.source, "dem", "table is missing: the DEM needs [dem] (see models/paper_dem.toml)");
+  const dem::DemScene& scene = *loaded.dem;
+
+  // The shaking: flags override the scene's [shaking] table.
+  std::vector<ConfigProblem> problems;
+  const auto& sh = loaded.scene.shaking;
+  dem::ShakeSpec shake;
+  const std::optional<double> f = o.frequency ? o.frequency : (sh ? std::optional(sh->frequency) : std::nullopt);
+  const std::optional<double> d = o.duration ? o.duration : (sh ? sh->duration : std::nullopt);
+  if (!f || !(*f > 0)) problems.push_back({"", "--frequency", "is required (Hz, > 0): give it or [shaking] frequency"});
+  if (!d || !(*d > 0)) problems.push_back({"", "--duration", "is required (s, > 0): give it or [shaking] duration"});
+  if (o.amplitude && o.gamma) problems.push_back({"", "--gamma", "and --amplitude both given: give one"});
+  if (o.amplitude && !(*o.amplitude >= 0)) problems.push_back({"", "--amplitude", "= " + fmt(*o.amplitude) + " violates amplitude >= 0"});
+  if (o.gamma && !(*o.gamma >= 0)) problems.push_back({"", "--gamma", "= " + fmt(*o.gamma) + " violates gamma >= 0"});
+  if (!(o.vtk_every > 0)) problems.push_back({"", "--vtk-every", "= " + fmt(o.vtk_every) + " violates vtk_every > 0"});
+  if (o.threads < 0 || o.threads > 256) problems.push_back({"", "--threads", "= " + std::to_string(o.threads) + " violates 0 <= threads <= 256"});
+  if (!problems.empty()) throw ConfigError(std::move(problems));
+  shake.frequency = f.value_or(0.0);
+  shake.duration = d.value_or(0.0);
+  const double omega = 2.0 * pi * shake.frequency;
+  if (o.gamma) shake.amplitude = *o.gamma * standard_gravity / (omega * omega);
+  else if (o.amplitude) shake.amplitude = *o.amplitude;
+  else if (sh) shake.amplitude = sh->amplitude;
+  for (const auto* p : {&o.out_csv, &o.plot_png})
+    if (!p->empty()) io::check_writable(*p);
+  if (!o.vtk_dir.empty()) fs::create_directories(o.vtk_dir);
+
+  const int threads = o.threads > 0 ? o.threads
+                      : scene.count < 1000 ? 1
+                                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  ProgressBar bar(!o.no_progress && !o.scene.json);
+  std::cerr << "liquefy: dt = " << fmt(scene.dt(), 4) << " s" << (scene.time_step ? "" : " (default: min(sqrt(m/k)/10, half the stability limit))")
+            << ", stability limit " << fmt(scene.stability(), 3) << " s, " << threads << " thread(s)\n";
+
+  // The run: resumed from its checkpoint, or from a (cached) packed bed.
+  std::optional<dem::DemRun> run;
+  if (!o.checkpoint.empty()) run = io::load_checkpoint(o.checkpoint, scene, shake, threads);
+  const bool resumed = run.has_value();
+  if (!run) {
+    const std::string cache = io::bed_cache_path(o.bed_cache.empty() ? io::default_cache_dir() : o.bed_cache, scene);
+    std::optional<dem::Bed> bed = io::load_cached_bed(cache);
+    if (!bed) {
+      bed = dem::pack_bed(scene, threads, [&](const std::string& stage, double t, double frac) { bar.show(stage, t, 0, frac); });
+      bar.done();
+      io::save_cached_bed(cache, *bed);
+    }
+    run.emplace(scene, *bed, shake, threads, [&](const std::string& stage, double t, double frac) { bar.show(stage, t, 0, frac); });
+  }
+
+  // Shake in chunks: progress, VTK frames and checkpoints between them.
+  const double chunk = std::min(o.vtk_every, std::max(0.001, shake.duration / 200.0));
+  double next_frame = run->shake_time(), last_ckpt = bar.elapsed();
+  int frame = static_cast<int>(std::lround(run->shake_time() / o.vtk_every));
+  std::optional<dem::Instability> failure;
+  const double wall_height = 2.0 * run->summary().water_level;
+  const double shake_wall0 = bar.elapsed();
+  const long shake_step0 = run->engine().step_count();
+  while (!run->done() && !failure) {
+    if (!o.vtk_dir.empty() && run->shake_time() >= next_frame - 1e-12) {
+      io::write_vtk_frame(o.vtk_dir, frame++, run->engine(), wall_height);
+      next_frame += o.vtk_every;
+    }
+    failure = run->advance(std::min(chunk, next_frame - run->shake_time() > 1e-12 && !o.vtk_dir.empty() ? next_frame - run->shake_time() : chunk));
+    bar.show("shaking", run->shake_time(), shake.duration, run->shake_time() / shake.duration);
+    if (!o.checkpoint.empty() && bar.elapsed() - last_ckpt > o.checkpoint_every) {
+      io::save_checkpoint(o.checkpoint, *run);
+      last_ckpt = bar.elapsed();
+    }
+  }
+  bar.done();
+  if (!o.vtk_dir.empty() && !failure) io::write_vtk_frame(o.vtk_dir, frame, run->engine(), wall_height);
+
+  // Classification by the paper's criteria on the recorded motion.
+  const auto& rows = run->rows();
+  std::vector<double> chi, ay;
+  for (const auto& r : rows) chi.push_back(r.chi);
+  const double window = std::max(scene.accel_window, scene.output_interval);
+  for (const auto& r : rows)
+    if (r.t >= window) ay.push_back(r.ay);
+  const auto cls = analysis::classify_run(chi, ay);
+  const auto s = run->summary();
+  const double wall_s = bar.elapsed();
+  // Speed of the shaking stage alone (packing and settling excluded): the figure to compare.
+  const double shake_rate = static_cast<double>((run->engine().step_count() - shake_step0) *
+                                                static_cast<long>(run->engine().particles().size())) /
+                            std::max(1e-9, wall_s - shake_wall0);
+
+  std::vector<std::string> header{
+      "scene: " + loaded.source, "seed: " + std::to_string(scene.seed),
+      "shaking: amplitude_m = " + fmt(shake.amplitude, 9) + ", frequency_Hz = " + fmt(shake.frequency, 9) +
+          ", duration_s = " + fmt(shake.duration, 9) + ", gamma = " + fmt(s.gamma, 6) + ", pgv_m_s = " + fmt(s.pgv, 6),
+      "bed: count = " + std::to_string(scene.count) + ", porosity = " + fmt(s.porosity, 6) +
+          ", water_level_m = " + fmt(s.water_level, 9) + ", saturated = " + (scene.saturated ? "true" : "false"),
+      "intruder: radius_m = " + fmt(scene.intruder_radius, 9) + ", density_kg_m3 = " + fmt(scene.intruder_density, 9) +
+          ", h0_m = " + fmt(s.h0, 9) + ", h_iso_m = " + (s.h_iso ? fmt(*s.h_iso, 9) : "none"),
+      "dt_s = " + fmt(s.dt, 6) + ", output_interval_s = " + fmt(scene.output_interval, 6) +
+          ", accel_window_s = " + fmt(window, 6)};
+  if (failure) header.push_back("stopped early: " + failure->str());
+  if (!o.out_csv.empty()) io::write_dem_csv(o.out_csv, rows, header);
+  if (!o.plot_png.empty()) {
+    std::vector<double> t, box;
+    for (const auto& r : rows) t.push_back(r.t), box.push_back(r.box_x);
+    io::plot_panels(o.plot_png, loaded.source + "\nGamma = " + fmt(s.gamma, 3) + ", f = " + fmt(shake.frequency, 3) + " Hz: " +
+                                    std::string(physics::regime_names.name(cls.regime)),
+                    t, "t (s)",
+                    {{"chi (1)", "top right", {{"chi(t), normalized emerged volume", chi}}},
+                     {"box x (m)", "top right", {{"lateral walls' displacement", box}}}});
+  }
+  if (failure)
+    throw NumericalError("dem", "advance", "unstable", failure->t,
+                         failure->str() + (o.out_csv.empty() ? "" : "; the trajectory so far is in " + o.out_csv));
+  if (!o.checkpoint.empty()) {
+    std::error_code ec;
+    fs::remove(o.checkpoint, ec);
+  }
+
+  const double ratio = s.h_final_over_iso.value_or(NAN);
+  if (o.scene.json) {
+    io::JsonObject j;
+    j.add("scene", loaded.source).add("regime", std::string(physics::regime_names.name(cls.regime)))
+        .add("chi_final", s.chi_final).add("chi_drop", cls.chi_drop).add("h_final_over_iso", s.h_final_over_iso)
+        .add("accel_sd", cls.accel_sd).add("porosity", s.porosity).add("water_level", s.water_level)
+        .add("h0", s.h0).add("h_final", s.h_final).add("h_iso", s.h_iso).add("gamma", s.gamma).add("pgv", s.pgv)
+        .add("amplitude", shake.amplitude).add("frequency", shake.frequency).add("duration", shake.duration)
+        .add("dt", s.dt).add("particle_steps", s.particle_steps).add("wall_s", wall_s)
+        .add("shake_particle_steps_per_s", shake_rate)
+        .add("threads", static_cast<long>(threads)).add("resumed", resumed).add("notes", s.notes);
+    out << j.str() << "\n";
+    return 0;
+  }
+  out << "scene        " << loaded.source << " (seed " << scene.seed << ", " << scene.count << " grains)\n"
+      << "shaking      A = " << fmt(shake.amplitude, 4) << " m, f = " << fmt(shake.frequency, 4) << " Hz, Gamma = "
+      << fmt(s.gamma, 4) << ", PGV = " << fmt(s.pgv, 4) << " m/s, " << fmt(shake.duration, 4) << " s\n"
+      << "bed          porosity " << fmt(s.porosity, 4) << ", water level " << fmt(s.water_level, 5) << " m"
+      << (scene.saturated ? "" : " (dry: reference surface only)") << "\n"
+      << "intruder     h0 = " << fmt(s.h0, 4) << " m, h_final = " << fmt(s.h_final, 4) << " m, h_iso = "
+      << (s.h_iso ? fmt(*s.h_iso, 4) + " m" : std::string("none")) << ", h(inf)/h_iso = " << fmt(ratio, 3) << "\n"
+      << "regime       " << physics::regime_names.name(cls.regime) << "  (chi drop " << fmt(100 * cls.chi_drop, 3)
+      << " % vs 5 %, vertical acceleration s.d. " << fmt(cls.accel_sd, 3) << " m/s^2 vs 0.6)\n"
+      << "cost         " << fmt(wall_s, 3) << " s wall, " << s.particle_steps << " particle-steps (settling and shaking), "
+      << "shaking at " << fmt(shake_rate, 3) << " particle-steps/s, dt = " << fmt(s.dt, 3) << " s"
+      << (resumed ? " (resumed from checkpoint)" : "") << "\n";
+  for (const auto& n : s.notes) out << "note         " << n << "\n";
+  if (!o.out_csv.empty()) out << "wrote        " << o.out_csv << "\n";
+  if (!o.plot_png.empty()) out << "wrote        " << o.plot_png << "\n";
+  return 0;
+}
+
+}  // namespace liquefy::cli
