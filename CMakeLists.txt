@@ -52,6 +52,8 @@ target_link_libraries(liquefy_analysis PUBLIC liquefy_physics PRIVATE GSL::gsl)
 # The DEM engine depends on physics only (not on sinking or fit).
 liquefy_module(dem)
 target_link_libraries(liquefy_dem PUBLIC liquefy_physics PRIVATE OpenMP::OpenMP_CXX)
+# sqrt without the errno branch in the contact loop (its argument is never negative).
+target_compile_options(liquefy_dem PRIVATE -fno-math-errno)
 
 liquefy_module(io)
 target_link_libraries(liquefy_io PUBLIC liquefy_sinking liquefy_dem liquefy_analysis PRIVATE tomlplusplus::tomlplusplus)

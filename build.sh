@@ -33,7 +33,8 @@ case "${1:-run}" in
   test)
     ctest --test-dir build -LE slow --output-on-failure -j "$jobs" ;;
   bench)
-    build/liquefy_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true ;;
+    build/liquefy_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+    build/liquefy_dem_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true ;;
   *)
     echo "usage: ./build.sh [run|test|bench]" >&2; exit 2 ;;
 esac

@@ -12,14 +12,17 @@ function(liquefy_test_suite name label)
   target_link_libraries(${name} PRIVATE liquefy_io liquefy_test_main)
   target_compile_definitions(${name} PRIVATE
     LIQUEFY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    LIQUEFY_BINARY_DIR="${PROJECT_BINARY_DIR}"
     LIQUEFY_BINARY="$<TARGET_FILE:liquefy>")
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} TIMEOUT 3600 DISCOVERY_TIMEOUT 60)
 endfunction()
 
 liquefy_test_suite(unit_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 liquefy_test_suite(physics_tests physics ${CMAKE_CURRENT_SOURCE_DIR}/physics/*.cpp)
 liquefy_test_suite(cli_tests cli ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_dependencies(cli_tests liquefy)
+# Long DEM checks on the paper's scene: not in the default run (`ctest -L slow`).
+liquefy_test_suite(slow_tests slow ${CMAKE_CURRENT_SOURCE_DIR}/slow/*.cpp)
 
 if(LIQUEFY_BUILD_BENCH)
   find_package(benchmark REQUIRED)
@@ -29,4 +32,9 @@ if(LIQUEFY_BUILD_BENCH)
     SUNDIALS::sunmatrixdense_static SUNDIALS::sunlinsoldense_static GSL::gsl)
   target_compile_definitions(liquefy_bench PRIVATE LIQUEFY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set_target_properties(liquefy_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+  add_executable(liquefy_dem_bench bench/bench_dem.cpp)
+  target_link_libraries(liquefy_dem_bench PRIVATE liquefy_io benchmark::benchmark GSL::gsl)
+  target_compile_definitions(liquefy_dem_bench PRIVATE LIQUEFY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    LIQUEFY_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  set_target_properties(liquefy_dem_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 endif()

@@ -76,8 +76,9 @@ int run_dem(const DemCommandOptions& o, std::ostream& out) {
   std::vector<ConfigProblem> problems;
   const auto& sh = loaded.scene.shaking;
   dem::ShakeSpec shake;
-  const std::optional<double> f = o.frequency ? o.frequency : (sh ? std::optional(sh->frequency) : std::nullopt);
-  const std::optional<double> d = o.duration ? o.duration : (sh ? sh->duration : std::nullopt);
+  const double f_scene = sh ? sh->frequency : 0.0, d_scene = sh ? sh->duration.value_or(0.0) : 0.0;
+  const std::optional<double> f = o.frequency ? *o.frequency : f_scene > 0 ? std::optional<double>(f_scene) : std::nullopt;
+  const std::optional<double> d = o.duration ? *o.duration : d_scene > 0 ? std::optional<double>(d_scene) : std::nullopt;
   if (!f || !(*f > 0)) problems.push_back({"", "--frequency", "is required (Hz, > 0): give it or [shaking] frequency"});
   if (!d || !(*d > 0)) problems.push_back({"", "--duration", "is required (s, > 0): give it or [shaking] duration"});
   if (o.amplitude && o.gamma) problems.push_back({"", "--gamma", "and --amplitude both given: give one"});
@@ -116,6 +117,8 @@ int run_dem(const DemCommandOptions& o, std::ostream& out) {
       io::save_cached_bed(cache, *bed);
     }
     run.emplace(scene, *bed, shake, threads, [&](const std::string& stage, double t, double frac) { bar.show(stage, t, 0, frac); });
+    // Settled and about to shake: the first point a killed run can resume from.
+    if (!o.checkpoint.empty()) io::save_checkpoint(o.checkpoint, *run);
   }
 
   // Shake in chunks: progress, VTK frames and checkpoints between them.
@@ -194,7 +197,7 @@ int run_dem(const DemCommandOptions& o, std::ostream& out) {
         .add("h0", s.h0).add("h_final", s.h_final).add("h_iso", s.h_iso).add("gamma", s.gamma).add("pgv", s.pgv)
         .add("amplitude", shake.amplitude).add("frequency", shake.frequency).add("duration", shake.duration)
         .add("dt", s.dt).add("particle_steps", s.particle_steps).add("wall_s", wall_s)
-        .add("shake_particle_steps_per_s", shake_rate)
+        .add("shake_wall_s", wall_s - shake_wall0).add("shake_particle_steps_per_s", shake_rate)
         .add("threads", static_cast<long>(threads)).add("resumed", resumed).add("notes", s.notes);
     out << j.str() << "\n";
     return 0;

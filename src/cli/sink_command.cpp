@@ -1,4 +1,5 @@
 // `liquefy sink SCENE`: the intruder's sinking under the scene's shaking.
+#include <filesystem>
 #include <iostream>
 #include <ostream>
 
@@ -19,6 +20,25 @@ void setup_sink(CLI::App& app, SinkCommandOptions& opts) {
 }
 
 namespace {
+
+// Whether two paths name one file: the same file on disk where both exist (links included),
+// else the same normalized absolute path.
+bool same_file(const std::string& a, const std::string& b) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(a, ec) && fs::exists(b, ec)) {
+    const bool same = fs::equivalent(a, b, ec);
+    if (!ec) return same;
+  }
+  auto normalized = [](const std::string& p) {
+    std::error_code err;
+    fs::path abs = fs::absolute(p, err);
+    if (err) abs = p;
+    const fs::path canonical = fs::weakly_canonical(abs, err);
+    return (err ? abs : canonical).lexically_normal();
+  };
+  return normalized(a) == normalized(b);
+}
 
 std::string json_report(const sinking::SinkReport& r, const std::string& scene) {
   const auto& res = r.result;
@@ -55,11 +75,18 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
   std::vector<ConfigProblem> problems;
   if (!opts.model.empty() && opts.model != "auto" && !sinking::model_names.parse(opts.model))
     problems.push_back({"", "--model", "= '" + opts.model + "' is not a model: one of auto | " + sinking::model_names.choices()});
-  if (!opts.integrator.empty() && opts.integrator != "auto" && !sinking::find_integrator(opts.integrator)) {
-    std::string names = "auto";
-    for (const auto& e : sinking::integrator_registry()) names += " | " + std::string(e.name);
-    problems.push_back({"", "--integrator", "= '" + opts.integrator + "' is not an integrator: one of " + names});
+  if (!opts.integrator.empty() && opts.integrator != "auto" && !sinking::find_integrator(opts.integrator))
+    problems.push_back({"", "--integrator", "= '" + opts.integrator + "' is not an integrator: one of auto | " +
+                                                sinking::integrator_choices()});
+  // An output that is an input, or both outputs one file: refused before anything is written.
+  if (!opts.scene.scene.empty()) {
+    if (!opts.out_csv.empty() && same_file(opts.out_csv, opts.scene.scene))
+      problems.push_back({"", "--out", "= '" + opts.out_csv + "' is the scene file: writing it would destroy the scene"});
+    if (!opts.plot_png.empty() && same_file(opts.plot_png, opts.scene.scene))
+      problems.push_back({"", "--plot", "= '" + opts.plot_png + "' is the scene file: writing it would destroy the scene"});
   }
+  if (!opts.out_csv.empty() && !opts.plot_png.empty() && same_file(opts.out_csv, opts.plot_png))
+    problems.push_back({"", "--plot", "= '" + opts.plot_png + "' is also the --out file: give two different paths"});
   io::LoadedScene loaded;
   try {
     loaded = load(opts.scene);
@@ -69,18 +96,38 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
   }
   if (!problems.empty()) throw ConfigError(std::move(problems));
   auto& solver = loaded.solver;
-  if (!opts.model.empty()) solver.model = opts.model;
-  if (!opts.integrator.empty()) solver.integrator = opts.integrator;
+  if (!opts.model.empty()) solver.model = opts.model, solver.model_origin = {"", "--model"};
+  if (!opts.integrator.empty()) solver.integrator = opts.integrator, solver.integrator_origin = {"", "--integrator"};
 
   for (const auto* path : {&opts.out_csv, &opts.plot_png})
     if (!path->empty()) io::check_writable(*path);
-  const auto report = sinking::run_sink(loaded.scene, solver);
+  sinking::SinkReport report;
+  try {
+    report = sinking::run_sink(loaded.scene, solver);
+  } catch (const ConfigError& e) {
+    // The solver knows the scene, not its file: a problem of the scene without a place of
+    // its own (no flag, no line) is the file's.
+    auto ps = e.problems();
+    for (auto& p : ps)
+      if (p.where.empty() && p.key.rfind("--", 0) != 0) p.where = loaded.source;
+    throw ConfigError(std::move(ps));
+  }
   if (!sinking::is_success(report.result.status))
     throw NumericalError(report.choice.integrator, "integrate", std::string(sinking::status_names.name(report.result.status)),
                          report.result.t_reached, report.result.message);
 
-  if (!opts.out_csv.empty()) io::write_trajectory_csv(opts.out_csv, report, loaded.source);
+  // The chart first: it is the output that can fail (gnuplot missing or failing). It is
+  // written atomically, so a failed plot leaves nothing, and the CSV is written only then.
   if (!opts.plot_png.empty()) io::plot_trajectory(opts.plot_png, report, loaded.source + "\n" + report.brief());
+  if (!opts.out_csv.empty()) {
+    try {
+      io::write_trajectory_csv(opts.out_csv, report, loaded.source);
+    } catch (const IoError&) {
+      std::error_code ec;
+      if (!opts.plot_png.empty()) std::filesystem::remove(opts.plot_png, ec);  // all outputs or none
+      throw;
+    }
+  }
 
   if (opts.scene.json) {
     out << json_report(report, loaded.source) << "\n";

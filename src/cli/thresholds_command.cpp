@@ -42,11 +42,19 @@ int run_thresholds(const ThresholdsOptions& opts, std::ostream& out) {
   out << "medium        " << (s.medium.saturated ? "saturated" : "dry") << ", rho_eff = " << fmt(t.rho_eff)
       << " kg/m^3" << (s.medium.saturated ? "  (phi rho_w + (1 - phi) rho_s)" : "  (bulk: (1 - phi) rho_s)") << "\n";
   out << "boundaries (Gamma = PGA / g):\n";
-  row("Gamma_HL", t.gamma_hl, s.medium.saturated ? "rigid | H.L.: mu (rho_s - rho_w) / rho_s" : "rigid | G.E.L. (dry): mu");
-  row("Gamma_GEL", t.gamma_gel, "H.L. | G.E.L., emerged intruder: mu");
-  row("Gamma_GEL_im", t.gamma_gel_immersed, "H.L. | G.E.L., as immersed at rest: mu (1 - V_im(h0) rho_w / (V rho_B))");
-  if (t.gamma_gel_immersed <= t.gamma_hl)
-    out << "  no H.L. band: the medium goes from rigid straight to G.E.L.\n";
+  if (s.medium.saturated) {
+    row("Gamma_HL", t.gamma_hl, "rigid | H.L.: mu (rho_s - rho_w) / rho_s");
+    row("Gamma_GEL", t.gamma_gel, "H.L. | G.E.L., emerged intruder: mu");
+    row("Gamma_GEL_im", t.gamma_gel_immersed, "H.L. | G.E.L., as immersed at rest: mu (1 - V_im(h0) rho_w / (V rho_B))");
+    if (t.gamma_gel_immersed <= t.gamma_hl)
+      out << "  no H.L. band: the medium goes from rigid straight to G.E.L.\n";
+  } else {
+    // eq. thresholddry: no water buoys grains or intruder, so all three boundaries are mu.
+    row("Gamma_HL", t.gamma_hl, "rigid | G.E.L. (dry): mu");
+    row("Gamma_GEL", t.gamma_gel, "rigid | G.E.L. (dry): mu");
+    row("Gamma_GEL_im", t.gamma_gel_immersed, "rigid | G.E.L. (dry): mu, no buoyancy");
+    out << "  dry: no H.L. band: rigid | G.E.L. at mu = " << fmt(s.medium.friction, 4) << "\n";
+  }
   if (s.shaking) {
     const double gamma = s.shaking->gamma();
     const auto m = physics::regime_margin(gamma, t);

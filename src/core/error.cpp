@@ -1,6 +1,7 @@
 #include "liquefy/core/error.hpp"
 
 #include <cstdio>
+#include <limits>
 
 namespace liquefy {
 namespace {
@@ -32,17 +33,25 @@ ConfigError::ConfigError(std::string where, std::string key, std::string message
     : ConfigError(std::vector<ConfigProblem>{{std::move(where), std::move(key), std::move(message)}}) {}
 
 static std::string numerical_message(const std::string& solver, const std::string& call,
-                                     const std::string& flag, double t, const std::string& detail) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", t);
-  std::string m = solver + ": " + call + " returned " + flag + " at t = " + buf + " s";
+                                     const std::string& flag, const double* t, const std::string& detail) {
+  std::string m = solver + ": " + call + " returned " + flag;
+  if (t) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.6g", *t);
+    m.append(" at t = ").append(buf).append(" s");
+  }
   if (!detail.empty()) m += " (" + detail + ")";
   return m;
 }
 
 NumericalError::NumericalError(std::string solver, std::string call, std::string flag,
                                double t_reached, const std::string& detail)
-    : Error(numerical_message(solver, call, flag, t_reached, detail)), t_reached_(t_reached) {}
+    : Error(numerical_message(solver, call, flag, &t_reached, detail)), t_reached_(t_reached) {}
+
+NumericalError::NumericalError(const std::string& solver, const std::string& call, const std::string& flag,
+                               const std::string& detail)
+    : Error(numerical_message(solver, call, flag, nullptr, detail)),
+      t_reached_(std::numeric_limits<double>::quiet_NaN()) {}
 
 IoError::IoError(const std::string& path, const std::string& message)
     : Error(path + ": " + message) {}

@@ -62,6 +62,7 @@ Engine::Engine(EngineConfig config, Particles particles) : cfg_(std::move(config
   r_mean /= static_cast<double>(n);
   skin_ = cfg_.skin > 0.0 ? cfg_.skin : 0.3 * r_mean;
   wall_xi_.assign(3 * n, 0.0);
+  wall_touch_.assign(n, 0);
   fbuf_.assign(static_cast<std::size_t>(cfg_.threads), std::vector<double>(3 * n, 0.0));
   rebuild_neighbours();
 }
@@ -201,7 +202,7 @@ std::pair<std::size_t, std::size_t> share(std::size_t n, int tid, int nthreads) 
 
 }  // namespace
 
-void Engine::body_forces(std::size_t first, std::size_t last, double* fx, double* fy, double* tq) {
+void Engine::body_forces(std::size_t first, std::size_t last, double* fx, double* fy, double* tq, Overlap& bad) {
   const double dt = cfg_.dt, g = cfg_.gravity;
   const ContactLaw law = cfg_.law;
   const double rho_w_g_l = cfg_.fluid_density * g * cfg_.thickness;
@@ -223,31 +224,37 @@ void Engine::body_forces(std::size_t first, std::size_t last, double* fx, double
       else if (depth > 0.0) fy[i] += rho_w_g_l * physics::immersed_volume(physics::Shape::disc(r), depth);
     }
     double* hist = &wall_xi_[3 * i];
+    std::uint8_t& touch = wall_touch_[i];
+    touch = 0;
     const double spin = p_.w[i] * r;
     // A wall is a body of infinite mass that does not rotate: same law as grain-grain.
-    auto wall = [&](double nx, double ny, double delta, double vrx, double vry, double& h) {
+    auto wall = [&](int which, double nx, double ny, double delta, double vrx, double vry) {
+      double& h = hist[which];
       if (delta <= 0.0) {
         h = 0.0;
         return;
       }
+      touch = static_cast<std::uint8_t>(touch | (1u << which));
+      if (delta > cfg_.max_overlap * r && bad.particle < 0)
+        bad = {static_cast<long>(i), delta / r, cfg_.max_overlap,
+               which == 2 ? "overlap with the floor" : which == 0 ? "overlap with the left wall" : "overlap with the right wall"};
       const ContactForce f = contact_force(law, nx, ny, delta, vrx, vry, spin, dt, h);
       fx[i] += f.fx;
       fy[i] += f.fy;
       tq[i] += r * f.ft;
     };
     if (lateral) {
-      wall(-1.0, 0.0, r - (xi - x_left), p_.vx[i] - vwall, p_.vy[i], hist[0]);
-      wall(1.0, 0.0, r - (x_right - xi), p_.vx[i] - vwall, p_.vy[i], hist[1]);
+      wall(0, -1.0, 0.0, r - (xi - x_left), p_.vx[i] - vwall, p_.vy[i]);
+      wall(1, 1.0, 0.0, r - (x_right - xi), p_.vx[i] - vwall, p_.vy[i]);
     }
-    if (floor) wall(0.0, -1.0, r - yi, p_.vx[i] - v_floor, p_.vy[i], hist[2]);
+    if (floor) wall(2, 0.0, -1.0, r - yi, p_.vx[i] - v_floor, p_.vy[i]);
   }
 }
 
-long Engine::pair_forces(std::size_t first, std::size_t last, double* fx, double* fy, double* tq) {
+void Engine::pair_forces(std::size_t first, std::size_t last, double* fx, double* fy, double* tq, Overlap& bad) {
   const double dt = cfg_.dt;
   const ContactLaw law = cfg_.law;
   const double max_overlap = cfg_.max_overlap;
-  long bad = -1;
   for (std::size_t k = first; k < last; ++k) {
     const std::uint32_t i = pair_i_[k], j = pair_j_[k];
     const double dx = p_.x[j] - p_.x[i], dy = p_.y[j] - p_.y[i];
@@ -260,7 +267,11 @@ long Engine::pair_forces(std::size_t first, std::size_t last, double* fx, double
     }
     const double d = std::sqrt(d2);
     const double nx = dx / d, ny = dy / d, delta = R - d;
-    if (delta > max_overlap * std::min(p_.r[i], p_.r[j]) && bad < 0) bad = static_cast<long>(k);
+    if (delta > max_overlap * std::min(p_.r[i], p_.r[j]) && bad.particle < 0) {
+      const bool i_small = p_.r[i] <= p_.r[j];
+      bad = {static_cast<long>(i_small ? i : j), delta / std::min(p_.r[i], p_.r[j]), max_overlap,
+             "overlap with particle " + std::to_string(i_small ? j : i)};
+    }
     pair_touch_[k] = 1;
     const ContactForce f = contact_force(law, nx, ny, delta, p_.vx[i] - p_.vx[j], p_.vy[i] - p_.vy[j],
                                          p_.w[i] * p_.r[i] + p_.w[j] * p_.r[j], dt, pair_xi_[k]);
@@ -271,10 +282,9 @@ long Engine::pair_forces(std::size_t first, std::size_t last, double* fx, double
     tq[i] += p_.r[i] * f.ft;
     tq[j] += p_.r[j] * f.ft;
   }
-  return bad;
 }
 
-double Engine::integrate(std::size_t first, std::size_t last) {
+double Engine::integrate(std::size_t first, std::size_t last, Overlap& bad) {
   const std::size_t n = p_.size();
   const double dt = cfg_.dt;
   double max_disp2 = 0.0;
@@ -290,6 +300,9 @@ double Engine::integrate(std::size_t first, std::size_t last) {
     p_.w[i] += st * p_.inv_i[i] * dt;
     p_.x[i] += p_.vx[i] * dt;
     p_.y[i] += p_.vy[i] * dt;
+    const double step2 = (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i]) * dt * dt;
+    if (step2 > 0.25 * p_.r[i] * p_.r[i] && bad.particle < 0)
+      bad = {static_cast<long>(i), std::sqrt(step2) / p_.r[i], 0.5, "displacement in one step"};
     const double ddx = p_.x[i] - ref_x_[i], ddy = p_.y[i] - ref_y_[i];
     const double d2 = ddx * ddx + ddy * ddy;
     max_disp2 = std::max(max_disp2, d2 == d2 ? d2 : INFINITY);  // NaN: infinitely far
@@ -298,16 +311,13 @@ double Engine::integrate(std::size_t first, std::size_t last) {
 }
 
 // Ends a step on one thread: the clock, the instability checks, a rebuild if needed.
-std::optional<Instability> Engine::end_step(double max_disp2, long bad_pair) {
-  t_ += cfg_.dt;
+std::optional<Instability> Engine::end_step(double max_disp2, const Overlap& bad) {
   ++step_;
-  if (bad_pair >= 0) {
-    const auto i = pair_i_[static_cast<std::size_t>(bad_pair)], j = pair_j_[static_cast<std::size_t>(bad_pair)];
-    const double d = std::hypot(p_.x[j] - p_.x[i], p_.y[j] - p_.y[i]);
-    const double rmin = std::min(p_.r[i], p_.r[j]);
-    return Instability{"overlap " + fmt((p_.r[i] + p_.r[j] - d) / rmin, 3) + " r exceeds " + fmt(cfg_.max_overlap) + " r (time step too large?)",
-                       step_, t_, static_cast<long>(p_.r[i] <= p_.r[j] ? i : j)};
-  }
+  t_ = static_cast<double>(step_) * cfg_.dt;  // not summed: no drift over 1e7 steps
+  if (bad.particle >= 0)
+    return Instability{bad.what + " of " + fmt(bad.ratio, 3) + " r exceeds " + fmt(bad.limit) +
+                           " r (time step too large, or grains too soft?)",
+                       step_, t_, bad.particle};
   if (!std::isfinite(max_disp2)) {
     for (std::size_t i = 0; i < p_.size(); ++i)
       if (!std::isfinite(p_.x[i]) || !std::isfinite(p_.y[i])) return Instability{"non-finite position", step_, t_, static_cast<long>(i)};
@@ -321,6 +331,7 @@ std::optional<Instability> Engine::advance(long nsteps) {
   if (ref_x_.size() != n) {
     // Particles were edited (mutable_particles): size the buffers, keep wall springs.
     wall_xi_.resize(3 * n, 0.0);
+    wall_touch_.resize(n, 0);
     for (auto& b : fbuf_) b.assign(3 * n, 0.0);
     rebuild_neighbours();
   }
@@ -330,15 +341,17 @@ std::optional<Instability> Engine::advance(long nsteps) {
   if (nthreads == 1) {  // no OpenMP team: its barriers cost a system call each
     double* f = fbuf_[0].data();
     for (long s = 0; s < nsteps && !failure; ++s) {
-      body_forces(0, n, f, f + n, f + 2 * n);
-      const long bad = pair_forces(0, pair_i_.size(), f, f + n, f + 2 * n);
-      failure = end_step(integrate(0, n), bad);
+      Overlap bad;
+      body_forces(0, n, f, f + n, f + 2 * n, bad);
+      pair_forces(0, pair_i_.size(), f, f + n, f + 2 * n, bad);
+      const double disp2 = integrate(0, n, bad);
+      failure = end_step(disp2, bad);
     }
     return failure;
   }
 
   std::vector<double> disp2(static_cast<std::size_t>(nthreads), 0.0);
-  std::vector<long> bad(static_cast<std::size_t>(nthreads), -1);
+  std::vector<Overlap> bad(static_cast<std::size_t>(nthreads));
   SpinBarrier barrier(nthreads);
   bool stop = false;
 #pragma omp parallel num_threads(nthreads)
@@ -351,17 +364,21 @@ std::optional<Instability> Engine::advance(long nsteps) {
       // then its share of the pairs.
       const auto [i0, i1] = share(n, tid, nthreads);
       std::fill(f, f + 3 * n, 0.0);
-      body_forces(i0, i1, f, f + n, f + 2 * n);
+      bad[me] = Overlap{};
+      body_forces(i0, i1, f, f + n, f + 2 * n, bad[me]);
       const auto [k0, k1] = share(pair_i_.size(), tid, nthreads);
-      bad[me] = pair_forces(k0, k1, f, f + n, f + 2 * n);
+      pair_forces(k0, k1, f, f + n, f + 2 * n, bad[me]);
       barrier.wait();
-      disp2[me] = integrate(i0, i1);
+      disp2[me] = integrate(i0, i1, bad[me]);
       barrier.wait();
       if (tid == 0) {
-        long first_bad = -1;
-        for (long b : bad)
-          if (b >= 0 && first_bad < 0) first_bad = b;
-        failure = end_step(*std::max_element(disp2.begin(), disp2.end()), first_bad);
+        const Overlap* first_bad = &bad[0];
+        for (const auto& b : bad)
+          if (b.particle >= 0) {
+            first_bad = &b;
+            break;
+          }
+        failure = end_step(*std::max_element(disp2.begin(), disp2.end()), *first_bad);
         stop = failure.has_value();
       }
       barrier.wait();  // every thread sees `stop` and the rebuilt list
@@ -406,7 +423,7 @@ std::vector<int> Engine::contact_counts() const {
   for (std::size_t q = 0; q < pair_i_.size(); ++q)
     if (pair_touch_[q]) ++c[pair_i_[q]], ++c[pair_j_[q]];
   for (std::size_t i = 0; i < p_.size(); ++i)
-    for (int w = 0; w < 3; ++w) c[i] += wall_xi_[3 * i + static_cast<std::size_t>(w)] != 0.0;
+    for (int w = 0; w < 3; ++w) c[i] += (wall_touch_[i] >> w) & 1u;
   return c;
 }
 
@@ -441,6 +458,7 @@ void Engine::save(std::ostream& out) const {
   put(out, t_);
   put(out, step_);
   put(out, rebuilds_);
+  put(out, skin_);  // sets when the list is rebuilt, hence how pairs split between threads
   put(out, cfg_.shaking);
   put(out, static_cast<std::uint8_t>(cfg_.water_level.has_value()));
   put(out, cfg_.water_level.value_or(0.0));
@@ -451,6 +469,7 @@ void Engine::save(std::ostream& out) const {
   put_vec(out, pair_xi_);
   put_vec(out, pair_touch_);
   put_vec(out, wall_xi_);
+  put_vec(out, wall_touch_);
   put_vec(out, ref_x_);
   put_vec(out, ref_y_);
 }
@@ -459,6 +478,7 @@ void Engine::load(std::istream& in) {
   get(in, t_);
   get(in, step_);
   get(in, rebuilds_);
+  get(in, skin_);
   get(in, cfg_.shaking);
   std::uint8_t wet = 0;
   double level = 0.0;
@@ -471,10 +491,11 @@ void Engine::load(std::istream& in) {
   get_vec(in, pair_xi_);
   get_vec(in, pair_touch_);
   get_vec(in, wall_xi_);
+  get_vec(in, wall_touch_);
   get_vec(in, ref_x_);
   get_vec(in, ref_y_);
   const std::size_t n = p_.size();
-  if (wall_xi_.size() != 3 * n || ref_x_.size() != n) throw std::runtime_error("inconsistent engine state");
+  if (wall_xi_.size() != 3 * n || wall_touch_.size() != n || ref_x_.size() != n) throw std::runtime_error("inconsistent engine state");
   fbuf_.assign(static_cast<std::size_t>(cfg_.threads), std::vector<double>(3 * n, 0.0));
 }
 

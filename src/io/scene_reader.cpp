@@ -39,6 +39,13 @@ constexpr Range positive{0.0, inf, true, true};
 constexpr Range non_negative{0.0, inf, false, true};
 constexpr Range unit_open{0.0, 1.0, true, true};
 constexpr Range unit_closed{0.0, 1.0, false, false};
+// Intruder dimensions (m): from a micrometre-scale grain to a kilometre-scale structure.
+// Beyond them V = 4/3 pi r^3 and the waterline areas under- or overflow into 0, inf or NaN.
+constexpr Range dimension{1e-9, 1e6, false, false};
+// s: the shaking durations a scene may ask for. Up to about four months, so that run lengths
+// and output counts stay finite and representable; from a microsecond, below which the
+// intruder moves nothing and CVODE cannot take a first step (tstop within rounding of 0).
+constexpr Range duration_range{1e-6, 1e7, false, false};
 
 std::string type_name(const toml::node& n) {
   switch (n.type()) {
@@ -109,7 +116,8 @@ class Reader {
     return x;
   }
 
-  std::optional<long> integer(const toml::table* t, const std::string& tname, const std::string& key, long lo) {
+  std::optional<long> integer(const toml::table* t, const std::string& tname, const std::string& key, long lo,
+                              std::optional<long> hi = std::nullopt) {
     const std::string full = tname + "." + key;
     const toml::node* n = t ? t->get(key) : nullptr;
     if (!n) return std::nullopt;
@@ -118,8 +126,10 @@ class Reader {
       problem(n, full, "must be an integer, got " + type_name(*n));
       return std::nullopt;
     }
-    if (i->get() < lo) {
-      problem(n, full, "= " + std::to_string(i->get()) + " violates " + key + " >= " + std::to_string(lo));
+    if (i->get() < lo || (hi && i->get() > *hi)) {
+      problem(n, full, "= " + std::to_string(i->get()) + " violates " +
+                           (hi ? std::to_string(lo) + " <= " + key + " <= " + std::to_string(*hi)
+                               : key + " >= " + std::to_string(lo)));
       return std::nullopt;
     }
     return static_cast<long>(i->get());
@@ -152,7 +162,9 @@ class Reader {
 
   std::string where(const toml::node* n, const std::string& key) const {
     if (auto it = overridden_.find(key); it != overridden_.end()) return it->second;
-    if (!n) return file_;
+    // A node without a place in the file (line 0) came from an override: file:0:0 would
+    // point nowhere.
+    if (!n || n->source().begin.line == 0) return file_;
     const auto& b = n->source().begin;
     return file_ + ":" + std::to_string(b.line) + ":" + std::to_string(b.column);
   }
@@ -192,7 +204,12 @@ std::map<std::string, std::string> apply_overrides(toml::table& root, const std:
       parsed = toml::table{{"v", value}};  // a bare word such as `box`
     }
     toml::node* target = root.get(tname);
-    if (!target) target = &root.insert_or_assign(tname, toml::table{}).first->second;
+    if (!target) {
+      target = &root.insert_or_assign(tname, toml::table{}).first->second;
+      // A table the file does not have: problems with the table itself (an unknown table
+      // name) are the flag's, like those of its keys.
+      where.emplace(tname, flag);
+    }
     if (!target->is_table()) {
       problems.push_back({flag, tname, "is not a table"});
       continue;
@@ -242,16 +259,26 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
   if (auto x = r.number(itr, "intruder", "density", positive, true, "kg/m^3")) in.density = *x;
   bool shape_ok = false;
   if (kind == ShapeKind::box) {
-    auto b = r.number(itr, "intruder", "width", positive, true, "m");
-    auto l = r.number(itr, "intruder", "length", positive, true, "m");
-    auto h = r.number(itr, "intruder", "height", positive, true, "m");
+    auto b = r.number(itr, "intruder", "width", dimension, true, "m");
+    auto l = r.number(itr, "intruder", "length", dimension, true, "m");
+    auto h = r.number(itr, "intruder", "height", dimension, true, "m");
     if (r.node(itr, "radius")) r.problem(r.node(itr, "radius"), "intruder.radius", "applies to sphere and disc, not box (use width, length, height)");
     if (b && l && h) in.shape = physics::Shape::box(*b, *l, *h), shape_ok = true;
   } else if (kind) {
     for (const char* k : {"width", "length", "height"})
       if (r.node(itr, k)) r.problem(r.node(itr, k), std::string("intruder.") + k, "applies to box, not " + std::string(physics::shape_names.name(*kind)) + " (use radius)");
-    if (auto rad = r.number(itr, "intruder", "radius", positive, true, "m"))
+    if (auto rad = r.number(itr, "intruder", "radius", dimension, true, "m"))
       in.shape = *kind == ShapeKind::sphere ? physics::Shape::sphere(*rad) : physics::Shape::disc(*rad), shape_ok = true;
+  }
+  // Within those ranges V and the largest waterline are finite and positive; checked anyway,
+  // since everything downstream divides by them.
+  if (shape_ok) {
+    const double v = physics::volume(in.shape), s_max = physics::max_waterline_area(in.shape);
+    if (!(v > 0.0 && std::isfinite(v) && s_max > 0.0 && std::isfinite(s_max))) {
+      r.problem(r.node(itr, kind == ShapeKind::box ? "width" : "radius"), "intruder.shape",
+                "gives volume V = " + fmt(v) + ", violates 0 < V < inf");
+      shape_ok = false;
+    }
   }
   const toml::node* frac_node = r.node(itr, "immersed_fraction");
   const toml::node* depth_node = r.node(itr, "initial_depth");
@@ -277,7 +304,7 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
     physics::Shaking s;
     auto a = r.number(sh, "shaking", "amplitude", positive, true, "m");
     auto f = r.number(sh, "shaking", "frequency", positive, true, "Hz");
-    s.duration = r.number(sh, "shaking", "duration", positive, false, "s");
+    s.duration = r.number(sh, "shaking", "duration", duration_range, false, "s");
     if (a && f) {
       s.amplitude = *a;
       s.frequency = *f;
@@ -309,14 +336,23 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
   if (const auto* so = r.table("solver")) {
     auto& o = out.solver;
     r.allow_only(so, "solver", {"model", "integrator", "rtol", "atol", "max_steps", "settle_tolerance", "output_points", "max_time_factor"});
-    if (auto s = r.string(so, "solver", "model", false, "auto | " + sinking::model_names.choices())) o.model = *s;
-    if (auto s = r.string(so, "solver", "integrator", false, "auto or a name from --list-integrators")) o.integrator = *s;
+    if (auto s = r.string(so, "solver", "model", false, "auto | " + sinking::model_names.choices())) {
+      o.model = *s;
+      o.model_origin = {r.where(r.node(so, "model"), "solver.model"), "solver.model"};
+    }
+    if (auto s = r.string(so, "solver", "integrator", false, "auto | " + sinking::integrator_choices())) {
+      o.integrator = *s;
+      o.integrator_origin = {r.where(r.node(so, "integrator"), "solver.integrator"), "solver.integrator"};
+    }
     if (auto x = r.number(so, "solver", "rtol", unit_open, false, "1")) o.integrator_options.rtol = *x;
     if (auto x = r.number(so, "solver", "atol", non_negative, false, "m")) o.integrator_options.atol = *x;
     if (auto x = r.integer(so, "solver", "max_steps", 1)) o.integrator_options.max_steps = *x;
     if (auto x = r.number(so, "solver", "settle_tolerance", unit_open, false, "1")) o.settle_tolerance = *x;
-    if (auto x = r.integer(so, "solver", "output_points", 2)) o.output_points = static_cast<int>(*x);
-    if (auto x = r.number(so, "solver", "max_time_factor", Range{1.0, inf, false, true}, false, "1")) o.max_time_factor = *x;
+    // Bounded before the narrowing to int.
+    if (auto x = r.integer(so, "solver", "output_points", 2, sinking::max_output_points))
+      o.output_points = static_cast<int>(*x);
+    if (auto x = r.number(so, "solver", "max_time_factor", Range{1.0, sinking::max_max_time_factor, false, false}, false, "1"))
+      o.max_time_factor = *x;
     // Names are checked against the registries here, so a typo names the file and line.
     for (const auto& msg : o.problems()) {
       const std::string key = msg.substr(0, msg.find(' '));

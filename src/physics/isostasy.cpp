@@ -1,5 +1,7 @@
 #include "liquefy/physics/isostasy.hpp"
 
+#include <cmath>
+
 #include "liquefy/core/root_find.hpp"
 
 namespace liquefy::physics {
@@ -14,7 +16,10 @@ double depth_for_immersed_volume(const Shape& shape, double target_volume) {
 }
 
 std::optional<double> isostatic_depth(const Shape& shape, double rho_b, double rho_eff) {
-  if (rho_b >= rho_eff) return std::nullopt;
+  // Neutral buoyancy first: within rounding of rho_eff, "no equilibrium" would send the
+  // intruder through the layer at a speed set by the last digits of the densities.
+  if (std::abs(rho_b - rho_eff) <= neutral_buoyancy_tolerance * rho_eff) return shape_height(shape);
+  if (rho_b > rho_eff) return std::nullopt;
   return depth_for_immersed_volume(shape, isostatic_volume(shape, rho_b, rho_eff));
 }
 

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "liquefy/core/error.hpp"
+
 namespace liquefy::physics {
 
 Thresholds compute_thresholds(const Medium& m, const Shape& shape, double rho_b, double h0) {
@@ -23,6 +25,12 @@ Thresholds compute_thresholds(const Medium& m, const Shape& shape, double rho_b,
 }
 
 Regime classify(double gamma, const Thresholds& t) {
+  // NaN compares false with everything and would fall through to G.E.L.: a regime must come
+  // from numbers. The scene reader bounds every input, so reaching this is a bug upstream.
+  if (std::isnan(gamma) || std::isnan(t.gamma_hl) || std::isnan(t.gamma_gel_immersed))
+    throw NumericalError("physics::classify", "classify", "NaN",
+                         "Gamma = " + fmt(gamma) + ", Gamma_HL = " + fmt(t.gamma_hl) +
+                             ", Gamma_GEL_im = " + fmt(t.gamma_gel_immersed) + ": no regime for NaN");
   if (gamma < t.gamma_hl) return Regime::rigid;
   if (gamma < t.gamma_gel_immersed) return Regime::hl;
   return Regime::gel;

@@ -10,9 +10,7 @@ namespace liquefy::sinking {
 namespace {
 
 // Spring constant of the box's buoyancy, k = g rho_eff B L (N/m).
-double box_stiffness(const SinkingParameters& p) {
-  return p.g * p.rho_eff * physics::waterline_area(p.shape, 0.5 * p.shape.height);
-}
+double box_stiffness(const SinkingParameters& p) { return p.g * p.rho_eff * p.shape.width * p.shape.length; }
 
 bool box_non_oscillating(const SinkingParameters& p) {
   return p.alpha * p.alpha >= 4.0 * p.mass * box_stiffness(p);
@@ -78,8 +76,12 @@ bool ClosedFormIntegrator::supports(const SinkingProblem& problem, const Schedul
     return fail("the inertial box is underdamped (alpha^2 < 4 m k): it oscillates about h_eq");
   if (schedule.h0 > physics::shape_height(p.shape))
     return fail("the box starts fully immersed, where V_im is no longer linear");
-  if (schedule.bottom_depth && *schedule.bottom_depth <= std::max(schedule.h0, *p.h_eq))
-    return fail("the layer bottom lies on the way to h_eq");
+  if (schedule.bottom_depth && *schedule.bottom_depth <= std::max(schedule.h0, *p.h_eq)) {
+    if (why)
+      *why = "the layer bottom at " + fmt(*schedule.bottom_depth) + " m lies on the way to h_eq = " + fmt(*p.h_eq) +
+             " m (from h0 = " + fmt(schedule.h0) + " m)";
+    return false;
+  }
   return true;
 }
 
@@ -104,7 +106,7 @@ void ClosedFormIntegrator::integrate(const SinkingProblem& problem, const Schedu
   };
 
   double t_stop = schedule.t_end;
-  out.status = IntegrationStatus::reached_end;
+  out.status = schedule.t_end_is_cap ? IntegrationStatus::time_cap : IntegrationStatus::reached_end;
   if (schedule.settle_tolerance) {
     const double tol = *schedule.settle_tolerance;
     const double t_settle = x0 == 0.0 ? 0.0

@@ -26,12 +26,12 @@ std::string flag_name(int flag) {
 }
 
 void check(int flag, const char* call) {
-  if (flag < 0) throw NumericalError("cvode-bdf", call, flag_name(flag), 0.0);
+  if (flag < 0) throw NumericalError("cvode-bdf", call, flag_name(flag), std::string());
 }
 
 template <class T>
 T* check_ptr(T* p, const char* call) {
-  if (!p) throw NumericalError("cvode-bdf", call, "NULL", 0.0);
+  if (!p) throw NumericalError("cvode-bdf", call, "NULL", std::string());
   return p;
 }
 
@@ -76,9 +76,10 @@ int root_fn(sunrealtype, N_Vector y, sunrealtype* gout, void* data) {
   const auto& p = d->problem->p;
   std::array<double, n_roots> g{};
   if (s.settle_tolerance && p.h_eq) {
-    // Settled when both the distance to h_eq and the distance the velocity would cover in
-    // one relaxation time are within the tolerance: an inertial intruder that overshoots
-    // h_eq passes the band fast and is not yet settled. Continuous, so CVODE can locate it.
+    // Settled when the distance to h_eq is within the tolerance and, for the inertial model
+    // (the only one whose state holds a velocity), so is the distance the velocity would
+    // cover in one relaxation time: an inertial intruder that overshoots h_eq passes the
+    // band fast and is not yet settled. Continuous, so CVODE can locate it.
     double dist = std::abs(*p.h_eq - h);
     if (model_dimension(d->problem->model) == 2) dist = std::max(dist, std::abs(yy[1]) * p.tau);
     g[root_settled] = dist / std::abs(*p.h_eq - s.h0) - *s.settle_tolerance;
@@ -221,6 +222,12 @@ void CvodeIntegrator::integrate(const SinkingProblem& problem, const Schedule& s
     return;
   }
 
+  // Already fully immersed where that ends the run (sinking through, no layer bottom).
+  if (schedule.stop_at_full_immersion && schedule.h0 >= d.height) {
+    out.status = IntegrationStatus::fully_immersed;
+    return;
+  }
+
   // CVodeInit copied the workspace's placeholder state: every trajectory re-initialises.
   check(CVodeReInit(w.mem, 0.0, w.y), "CVodeReInit");
   d.n_active = 0;
@@ -232,9 +239,14 @@ void CvodeIntegrator::integrate(const SinkingProblem& problem, const Schedule& s
   check(CVodeSetStopTime(w.mem, schedule.t_end), "CVodeSetStopTime");
 
   const double dt_out = schedule.output_interval;
-  const long n_out = std::max(1L, static_cast<long>(std::ceil(schedule.t_end / dt_out - 1e-9)));
+  // check_schedule bounded t_end / dt_out by max_schedule_points, far inside a long: the cast
+  // is defined. Checked again here, since an out-of-range cast is undefined behaviour.
+  const double n_out_real = std::ceil(schedule.t_end / dt_out - 1e-9);
+  if (!(n_out_real <= max_schedule_points))
+    throw ConfigError("", "schedule.output_interval", "gives " + fmt(n_out_real) + " output points, violates <= " + fmt(max_schedule_points));
+  const long n_out = std::max(1L, static_cast<long>(n_out_real));
   long steps_used = 0;
-  out.status = IntegrationStatus::reached_end;
+  out.status = schedule.t_end_is_cap ? IntegrationStatus::time_cap : IntegrationStatus::reached_end;
   for (long k = 1; k <= n_out;) {
     const double tout = k == n_out ? schedule.t_end : static_cast<double>(k) * dt_out;
     // The step budget is per trajectory, not per output interval.

@@ -1,5 +1,6 @@
 #include "liquefy/sinking/sink.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -15,15 +16,16 @@ std::vector<std::string> SinkOptions::problems() const {
   std::vector<std::string> out = integrator_options.problems();
   if (model != "auto" && !model_names.parse(model))
     out.push_back("model = '" + model + "' is not a model: one of auto | " + model_names.choices());
-  if (integrator != "auto" && !find_integrator(integrator)) {
-    std::string names = "auto";
-    for (const auto& e : integrator_registry()) names += " | " + std::string(e.name);
-    out.push_back("integrator = '" + integrator + "' is not an integrator: one of " + names);
-  }
+  if (integrator != "auto" && !find_integrator(integrator))
+    out.push_back("integrator = '" + integrator + "' is not an integrator: one of auto | " + integrator_choices());
   if (!(settle_tolerance > 0.0 && settle_tolerance < 1.0))
     out.push_back("settle_tolerance = " + fmt(settle_tolerance) + " violates 0 < settle_tolerance < 1");
-  if (output_points < 2) out.push_back("output_points = " + std::to_string(output_points) + " violates output_points >= 2");
-  if (!(max_time_factor >= 1.0)) out.push_back("max_time_factor = " + fmt(max_time_factor) + " violates max_time_factor >= 1");
+  if (output_points < 2 || output_points > max_output_points)
+    out.push_back("output_points = " + std::to_string(output_points) + " violates 2 <= output_points <= " +
+                  std::to_string(max_output_points));
+  if (!(max_time_factor >= 1.0 && max_time_factor <= max_max_time_factor))
+    out.push_back("max_time_factor = " + fmt(max_time_factor) + " violates 1 <= max_time_factor <= " +
+                  fmt(max_max_time_factor));
   return out;
 }
 
@@ -34,19 +36,25 @@ SinkingParameters make_parameters(const physics::Scene& scene) {
   p.volume = physics::volume(in.shape);
   p.mass = in.density * p.volume;
   p.rho_eff = physics::effective_density(scene.medium);
-  p.g = standard_gravity;
   // A dry medium has no fluid to float in: no isostasy.
   if (scene.medium.saturated) p.h_eq = physics::isostatic_depth(in.shape, in.density, p.rho_eff);
-  p.beta = p.h_eq ? physics::waterline_area(in.shape, *p.h_eq) : physics::max_waterline_area(in.shape);
+  // beta = S(h_eq), the waterline the intruder has as it arrives at h_eq (a box floating just
+  // fully immersed keeps B L). Where the waterline closes (a sphere or disc near neutral
+  // buoyancy) S -> 0 and so would alpha, with m/alpha and the run's length without bound:
+  // the linearization behind the drag law has broken down there, and run_sink says so.
+  const double s_max = physics::max_waterline_area(in.shape);
+  p.beta = p.h_eq ? physics::waterline_area_below(in.shape, *p.h_eq) : s_max;
+  p.beta = std::max(p.beta, min_beta_fraction * s_max);
   const double pgv = scene.shaking ? scene.shaking->pgv() : 0.0;
   const double t_half = pgv > 0.0 ? physics::half_life(scene.drag, pgv) : 0.0;
   p.alpha = physics::drag_coefficient(p.beta, p.rho_eff, t_half);
-  p.tau = t_half / ln2;  // = alpha / (beta g rho_eff)
+  // eq. t12lettre: the linearized relaxation time, from alpha itself (one source of truth).
+  p.tau = p.alpha / (p.beta * p.g * p.rho_eff);
   return p;
 }
 
 ModelChoice choose_model(const physics::Scene& scene, Regime regime, const SinkingParameters& p,
-                         const SinkOptions& options) {
+                         const Schedule& schedule, const SinkOptions& options) {
   ModelChoice c;
   if (!scene.medium.saturated) {
     c.integrator = "none";
@@ -75,12 +83,21 @@ ModelChoice choose_model(const physics::Scene& scene, Regime regime, const Sinki
   if (options.integrator != "auto") {
     c.integrator = options.integrator;
     c.reason += "; integrator '" + options.integrator + "' requested";
-  } else if (*c.model == Model::linear || closed_form_is_exact({*c.model, p})) {
-    c.integrator = "closed-form";
-    c.reason += *c.model == Model::linear ? "; the linear model has a closed form"
-                                          : "; the box footing's V_im is linear: the closed form is exact";
-  } else {
-    c.integrator = "cvode-bdf";
+    return c;
+  }
+  c.integrator = "cvode-bdf";
+  const bool linear = *c.model == Model::linear;
+  if (linear || closed_form_is_exact({*c.model, p})) {
+    // The closed form is exact here, but only on a schedule it supports (no layer bottom on
+    // the way, not starting past the box's top): otherwise fall back to CVODE.
+    std::string why;
+    if (ClosedFormIntegrator({}).supports({*c.model, p}, schedule, &why)) {
+      c.integrator = "closed-form";
+      c.reason += linear ? "; the linear model has a closed form"
+                         : "; the box footing's V_im is linear: the closed form is exact";
+    } else {
+      c.reason += "; the closed form cannot solve this scene (" + why + "): cvode-bdf";
+    }
   }
   return c;
 }
@@ -90,23 +107,36 @@ namespace {
 std::string stop_reason(const SinkReport& r, const physics::Scene& scene, const SinkOptions& o) {
   const auto& res = r.result;
   switch (res.status) {
-    case IntegrationStatus::settled:
-      return "settled (|h - h_eq| and tau |v| <= " + fmt(o.settle_tolerance) + " |h0 - h_eq|) at t = " +
-             fmt(res.t_reached) + " s";
+    case IntegrationStatus::settled: {
+      if (res.t_settled && *res.t_settled == 0.0) return "already at equilibrium (h0 = h_eq): settled at t = 0 s";
+      const bool inertial = r.choice.model == Model::inertial;
+      return std::string("settled (|h - h_eq|") + (inertial ? " and tau |v|" : "") + " <= " + fmt(o.settle_tolerance) +
+             " |h0 - h_eq|) at t = " + fmt(res.t_reached) + " s";
+    }
     case IntegrationStatus::reached_bottom:
       return "reached the layer bottom (" + fmt(*scene.medium.layer_thickness) + " m) at t = " +
              fmt(res.t_reached) + " s";
     case IntegrationStatus::fully_immersed:
       return "fully immersed at t = " + fmt(res.t_reached) +
              " s; the scene gives no medium.layer_thickness, so it would keep sinking";
+    case IntegrationStatus::time_cap:
+      return "time cap: not settled by t = " + fmt(res.t_reached) + " s (solver.max_time_factor = " +
+             fmt(o.max_time_factor) + " x max(t_half, 2 m/alpha) = " +
+             fmt(std::max(r.drag_t_half, 2.0 * r.inertial_time)) + " s)";
     case IntegrationStatus::reached_end:
       if (scene.shaking->duration) return "shaking stopped at t = " + fmt(*scene.shaking->duration) + " s";
-      return "not settled by the time cap t = " + fmt(res.t_reached) + " s (" +
-             fmt(o.max_time_factor) + " drag half-lives)";
+      return "reached t_end = " + fmt(res.t_reached) + " s";
     case IntegrationStatus::step_limit:
     case IntegrationStatus::failed: return res.message;
   }
   return "";
+}
+
+// "name = value violates ..." from SinkOptions::problems() as a problem keyed solver.name.
+ConfigProblem solver_problem(const std::string& message) {
+  const auto space = message.find(' ');
+  if (space == std::string::npos) return {"", "solver", message};
+  return {"", "solver." + message.substr(0, space), message.substr(space + 1)};
 }
 
 }  // namespace
@@ -116,7 +146,7 @@ SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) {
     throw ConfigError("", "shaking", "is required by sink: add a [shaking] table with amplitude (m) and frequency (Hz)");
   if (auto problems = options.problems(); !problems.empty()) {
     std::vector<ConfigProblem> ps;
-    for (auto& m : problems) ps.push_back({"", "solver.", std::move(m)});
+    for (const auto& m : problems) ps.push_back(solver_problem(m));
     throw ConfigError(std::move(ps));
   }
   const auto& shaking = *scene.shaking;
@@ -128,6 +158,8 @@ SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) {
   r.pgv = shaking.pgv();
   r.regime = physics::classify(r.gamma, r.thresholds);
   r.h0 = in.initial_depth;
+  r.saturated = scene.medium.saturated;
+  r.pgv_exponent = scene.drag.pgv_exponent;
 
   const SinkingParameters p = make_parameters(scene);
   r.h_eq = p.h_eq;
@@ -137,7 +169,36 @@ SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) {
   r.beta = p.beta;
   r.inertial_time = p.mass / p.alpha;
   r.sinks_through = scene.medium.saturated && !p.h_eq;
-  r.choice = choose_model(scene, r.regime, p, options);
+
+  // The schedule first: whether the closed form can answer depends on it (a layer bottom on
+  // the way to h_eq, a box starting past its top).
+  const double height = physics::shape_height(in.shape);
+  Schedule s;
+  s.h0 = r.h0;
+  const auto& duration = shaking.duration;
+  // The slowest relaxation of the linearized dynamics: tau for the overdamped and the
+  // strongly damped inertial motion, the envelope 2 m/alpha of an underdamped oscillation.
+  const double relaxation = std::max(p.tau, 2.0 * r.inertial_time);
+  if (duration) {
+    s.t_end = *duration;
+  } else {
+    s.t_end = options.max_time_factor * std::max(r.drag_t_half, 2.0 * r.inertial_time);
+    s.t_end_is_cap = true;
+  }
+  if (!duration && p.h_eq) s.settle_tolerance = options.settle_tolerance;
+  s.bottom_depth = scene.medium.layer_thickness;
+  s.stop_at_full_immersion = !duration && !p.h_eq && !s.bottom_depth;
+  // Expected span, for the output spacing only: the duration, the linearized settling
+  // time, or the time to cross the remaining height at the initial overdamped speed.
+  double span = 10.0 * relaxation;
+  if (duration) span = *duration;
+  else if (p.h_eq) span = relaxation * std::log(1.0 / options.settle_tolerance);
+  else if (const double f0 = net_force(p, s.h0); f0 > 0.0 && s.h0 < height) span = (height - s.h0) * p.alpha / f0;
+  // A run that goes on far beyond its expected span still records at most
+  // max_recorded_points points.
+  s.output_interval = std::max(std::min(span, s.t_end) / (options.output_points - 1), s.t_end / max_recorded_points);
+
+  r.choice = choose_model(scene, r.regime, p, s, options);
 
   if (r.regime == Regime::gel && scene.medium.saturated)
     r.notes.push_back("G.E.L.: Gamma >= Gamma_GEL_im, the intruder slides too; the drag law is calibrated in the "
@@ -165,29 +226,33 @@ SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) {
     return r;
   }
   if (r.sinks_through)
-    r.notes.push_back("rho_B >= rho_eff: there is no isostatic equilibrium, the intruder sinks through the layer");
-
-  const double height = physics::shape_height(in.shape);
-  Schedule s;
-  s.h0 = r.h0;
-  const auto& duration = shaking.duration;
-  s.t_end = duration ? *duration : options.max_time_factor * r.drag_t_half;
-  if (!duration && p.h_eq) s.settle_tolerance = options.settle_tolerance;
-  s.bottom_depth = scene.medium.layer_thickness;
-  s.stop_at_full_immersion = !duration && !p.h_eq && !s.bottom_depth;
-  // Expected span, for the output spacing only: the duration, the linearized settling
-  // time, or the time to cross the remaining height at the initial overdamped speed.
-  double span = 10.0 * r.drag_t_half;
-  if (duration) span = *duration;
-  else if (p.h_eq) span = p.tau * std::log(1.0 / options.settle_tolerance);
-  else if (const double f0 = net_force(p, s.h0); f0 > 0.0 && s.h0 < height) span = (height - s.h0) * p.alpha / f0;
-  s.output_interval = std::min(span, s.t_end) / (options.output_points - 1);
+    r.notes.push_back("rho_B > rho_eff: there is no isostatic equilibrium, the intruder sinks through the layer");
+  if (p.h_eq && std::abs(in.density - p.rho_eff) <= physics::neutral_buoyancy_tolerance * p.rho_eff)
+    r.notes.push_back("rho_B = rho_eff (within a relative " + fmt(physics::neutral_buoyancy_tolerance) +
+                      "): neutral buoyancy, h_eq is the full height (fully immersed)");
+  if (p.h_eq) {
+    const double s_eq = physics::waterline_area_below(in.shape, *p.h_eq);
+    const double s_max = physics::max_waterline_area(in.shape);
+    if (s_eq < min_beta_fraction * s_max)
+      r.notes.push_back("beta = S(h_eq) = " + fmt(s_eq) + " is below " + fmt(min_beta_fraction) +
+                        " of the largest cross-section " + fmt(s_max) +
+                        ": the waterline closes at h_eq and the drag alpha (proportional to beta) nearly vanishes; "
+                        "beta is floored at " + fmt(p.beta) + ", and the results are unreliable");
+  }
 
   const SinkingProblem problem{*r.choice.model, p};
-  auto integrator = make_integrator(r.choice.integrator, options.integrator_options);
-  if (std::string why; !integrator->supports(problem, s, &why))
-    throw ConfigError("", "--integrator " + r.choice.integrator,
-                      "cannot solve the " + std::string(model_names.name(problem.model)) + " model of this scene: " + why);
+  auto integrator = make_integrator(r.choice.integrator, options.integrator_options, options.integrator_origin.key);
+  if (std::string why; !integrator->supports(problem, s, &why)) {
+    // Under auto the closed form is only picked where it supports the schedule, and CVODE
+    // solves every model but the linear one without equilibrium: the explicit choice is at fault.
+    const std::string model = std::string(model_names.name(problem.model));
+    if (options.integrator != "auto")
+      throw ConfigError(options.integrator_origin.where, options.integrator_origin.key,
+                        "= '" + options.integrator + "' cannot solve the " + model + " model of this scene: " + why);
+    throw ConfigError(options.model_origin.where, options.model_origin.key,
+                      "= '" + options.model + "' cannot be solved for this scene (integrator " + r.choice.integrator +
+                          "): " + why);
+  }
   integrator->integrate(problem, s, r.result);
   r.integrated = true;
 
@@ -199,6 +264,13 @@ SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) {
   r.stop_reason = stop_reason(r, scene, options);
   if (r.result.t_full_immersion && r.sinks_through)
     r.notes.push_back("fully immersed at t = " + fmt(*r.result.t_full_immersion) + " s");
+  if (r.result.status == IntegrationStatus::time_cap) {
+    std::string where;
+    if (p.h_eq && *p.h_eq != r.h0)
+      where = " (|h - h_eq| = " + fmt(std::abs(r.h_final - *p.h_eq) / std::abs(*p.h_eq - r.h0), 3) + " of |h0 - h_eq|)";
+    r.notes.push_back("time cap: the intruder had not settled when the run stopped" + where +
+                      "; h_final is not a final depth: raise solver.max_time_factor or give shaking.duration");
+  }
   return r;
 }
 
@@ -215,19 +287,29 @@ std::string SinkReport::summary() const {
   auto opt = [](const std::optional<double>& x, const char* unit) {
     return x ? fmt(*x) + " " + unit : std::string("none");
   };
+  std::string h_eq_note = "  (isostatic: V_im = V rho_B / rho_eff)";
+  if (!saturated) h_eq_note = "  (dry: no isostasy)";
+  else if (!h_eq) h_eq_note = "  (rho_B > rho_eff: no equilibrium)";
+  // eq. tdemi2 and its PGV-exponent generalization; the half-life is that of the linearized
+  // approach, which the nonlinear models reach asymptotically near h_eq.
+  const std::string law = pgv_exponent == 1.0 ? "C / PGV"
+                                              : "(C/PGV) (PGV/pgv_reference)^(1-n), n = " + fmt(pgv_exponent);
   os << "regime       " << physics::regime_names.name(regime) << "  (Gamma = " << fmt(gamma, 4)
      << "; Gamma_HL = " << fmt(thresholds.gamma_hl, 4) << ", Gamma_GEL_im = "
      << fmt(thresholds.gamma_gel_immersed, 4) << ")\n";
   os << "shaking      PGA = " << fmt(pga, 4) << " m/s^2 (" << fmt(gamma, 4) << " g), PGV = " << fmt(pgv, 4)
      << " m/s\n";
   os << "h0           " << fmt(h0) << " m\n";
-  os << "h_eq         " << opt(h_eq, "m") << (h_eq ? "  (isostatic: V_im = V rho_B / rho_eff)" : "  (rho_B >= rho_eff: no equilibrium)") << "\n";
-  os << "t_half       " << opt(t_half, "s") << (t_half ? "  (C / PGV^n)" : "") << "\n";
+  os << "h_eq         " << opt(h_eq, "m") << h_eq_note << "\n";
+  os << "t_half       " << opt(t_half, "s") << (t_half ? "  (linearized, asymptotic half-life: " + law + ")" : "")
+     << "\n";
   os << "h_final      " << fmt(h_final) << " m  (" << stop_reason << ")\n";
   os << "settlement   " << fmt(settlement) << " m  (h_final - h0)\n";
   os << "model        " << (choice.model ? model_names.name(*choice.model) : "none") << ", integrator "
      << choice.integrator << ": " << choice.reason << "\n";
-  if (integrated && result.stats.steps == 0)
+  if (integrated && result.t_settled && *result.t_settled == 0.0)
+    os << "cost         already at equilibrium: no time steps\n";
+  else if (integrated && choice.integrator == "closed-form")
     os << "cost         closed form: evaluated at " << result.t.size() << " points, no time steps\n";
   else if (integrated)
     os << "cost         " << result.stats.steps << " steps, " << result.stats.rhs_evals << " rhs, "

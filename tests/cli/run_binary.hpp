@@ -33,7 +33,14 @@ inline RunResult run_liquefy(const std::string& args, const std::string& cwd = L
   fs::create_directories(dir);
   const std::string out = (dir / ("out" + std::to_string(counter))).string();
   const std::string err = (dir / ("err" + std::to_string(counter++))).string();
-  const std::string cmd = "cd '" + cwd + "' && '" LIQUEFY_BINARY "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
+  // "__KILL_AFTER__ S rest": run `rest`, killed with SIGKILL after S seconds (crash tests).
+  std::string prefix, rest = args;
+  if (args.rfind("__KILL_AFTER__ ", 0) == 0) {
+    const auto sp = args.find(' ', 15);
+    prefix = "timeout -s KILL " + args.substr(15, sp - 15) + " ";
+    rest = args.substr(sp + 1);
+  }
+  const std::string cmd = "cd '" + cwd + "' && " + prefix + "'" LIQUEFY_BINARY "' " + rest + " >'" + out + "' 2>'" + err + "' </dev/null";
   const int status = std::system(cmd.c_str());
   RunResult r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

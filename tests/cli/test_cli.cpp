@@ -627,3 +627,198 @@ TEST(Cli, DirectoryGivenAsSceneIsReportedAsSuch) {
   EXPECT_TRUE(contains(r.err, "models: is a directory"));
   EXPECT_EQ(lines_of(r.err).size(), 1u);
 }
+
+// ---------------------------------------------------------------------------------------
+// Reviewed behaviour of `sink`: automatic choices, caps, degenerate input, report text,
+// outputs that would overwrite inputs
+
+namespace {
+
+const std::string footing_scene = "models/footing_on_sand.toml";
+
+// The footing scene without its shaking duration (shaking until settled), in `dir`.
+std::string footing_without_duration(const TempDir& dir) {
+  return dir.write("footing.toml", without_line(slurp(source_dir + "/" + footing_scene), "duration ="));
+}
+
+// Like run_liquefy, with `env` (e.g. "PATH=/nonexistent") set for the liquefy process only:
+// the shell that runs the command line keeps its own PATH.
+RunResult run_liquefy_with_env(const std::string& env, const std::string& args) {
+  const TempDir dir;
+  const std::string out = dir.file("stdout"), err = dir.file("stderr");
+  const std::string cmd = "cd '" + source_dir + "' && " + env + " '" LIQUEFY_BINARY "' " + args + " >'" + out + "' 2>'" +
+                          err + "' </dev/null";
+  const int status = std::system(cmd.c_str());
+  RunResult r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+}  // namespace
+
+TEST(Cli, AutoFallsBackToCvodeWhenTheClosedFormCannotSolveTheSchedule) {
+  // The layer bottom (2 m) lies above h_eq (2.81 m): auto used to pick the closed form and
+  // then refuse it (exit 2).
+  std::string args = "sink " + footing_scene + " --set medium.layer_thickness=2 --json";
+  auto r = run_liquefy(args);
+  {
+    SCOPED_TRACE(describe(args, r));
+    ASSERT_EQ(r.code, 0);
+    EXPECT_EQ(json_string(r.out, "integrator"), "cvode-bdf");
+    EXPECT_EQ(json_string(r.out, "status"), "reached_bottom");
+    EXPECT_NEAR(json_number(r.out, "h_final").value_or(0.0), 2.0, 1e-6);
+  }
+  // Explicitly, it is refused against the key the user set.
+  expect_bad_input("sink " + footing_scene + " --set medium.layer_thickness=2 --integrator closed-form",
+                   {"--integrator", "closed-form", "layer bottom"});
+  args = "sink " + footing_scene + " --set medium.layer_thickness=2 --set solver.integrator=closed-form";
+  r = run_liquefy(args);
+  SCOPED_TRACE(describe(args, r));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "--set solver.integrator=closed-form: solver.integrator"));
+}
+
+TEST(Cli, WithoutDurationAnInertialRunIsCappedOnItsOscillationNotTheDragHalfLife) {
+  TempDir dir;
+  const std::string scene = quoted(footing_without_duration(dir));
+  // C = 0.01 m: t_half = 0.024 s, the oscillation decays over 2 m/alpha = 17 s. The cap of
+  // 1000 t_half stopped it mid-swing with status reached_end.
+  std::string args = "sink " + scene + " --set drag.constant=0.01 --json";
+  auto r = run_liquefy(args);
+  {
+    SCOPED_TRACE(describe(args, r));
+    ASSERT_EQ(r.code, 0);
+    EXPECT_EQ(json_string(r.out, "status"), "settled");
+    EXPECT_GT(json_number(r.out, "t_end").value_or(0.0), 1000 * json_number(r.out, "drag_t_half").value_or(1.0));
+  }
+  args = "sink " + scene + " --set drag.constant=0.01 --set solver.max_time_factor=1 --json";
+  r = run_liquefy(args);
+  SCOPED_TRACE(describe(args, r));
+  ASSERT_EQ(r.code, 0);
+  EXPECT_EQ(json_string(r.out, "status"), "time_cap");
+  EXPECT_TRUE(contains(json_string(r.out, "stop_reason").value_or(""), "time cap"));
+  EXPECT_TRUE(contains(r.out, "\"notes\": [\"time cap"));
+  const auto text = run_liquefy("sink " + scene + " --set drag.constant=0.01 --set solver.max_time_factor=1");
+  EXPECT_TRUE(contains(text.out, "time cap")) << text.out;
+  EXPECT_FALSE(contains(text.out, "reached_end")) << text.out;
+}
+
+TEST(Cli, NeutralBuoyancyFloatsAtFullHeightWithAWarningNote) {
+  // rho_B = rho_eff = 1032.25 for the lab pack.
+  const std::string args = "sink " + lab_scene + " --set intruder.density=1032.25 --json";
+  const auto r = run_liquefy(args);
+  SCOPED_TRACE(describe(args, r));
+  ASSERT_EQ(r.code, 0);
+  EXPECT_EQ(json_number(r.out, "h_eq"), 0.04);
+  EXPECT_EQ(raw_value(r.out, "sinks_through"), "false");
+  EXPECT_TRUE(contains(r.out, "unreliable"));
+  EXPECT_FALSE(mentions_nonfinite(r.out + r.err));
+  for (const char* key : {"h_final", "settlement", "t_end", "t_half", "alpha", "beta"})
+    EXPECT_TRUE(json_number(r.out, key).has_value()) << key;
+}
+
+TEST(Cli, DegenerateIntruderSizesAreRefused) {
+  // They gave NaN, regime gel and exit 0.
+  for (const char* r : {"1e-300", "1e300"})
+    expect_bad_input("sink " + lab_scene + " --set intruder.radius=" + r,
+                     {"--set intruder.radius=", "intruder.radius", "1e-09 <= radius <= 1e+06"});
+  expect_bad_input("sink " + footing_scene + " --set intruder.width=1e300", {"intruder.width", "1e-09 <= width <= 1e+06"});
+}
+
+TEST(Cli, ReportSaysAlreadyAtEquilibriumWhenNothingWasIntegrated) {
+  TempDir dir;
+  const std::string scene = quoted(footing_without_duration(dir));
+  for (const char* integ : {"cvode-bdf", "closed-form"}) {
+    const std::string args = "sink " + scene + " --set intruder.initial_depth=2.8140703517587942 --integrator " + integ;
+    const auto r = run_liquefy(args);
+    SCOPED_TRACE(describe(args, r));
+    ASSERT_EQ(r.code, 0);
+    EXPECT_TRUE(contains(r.out, "already at equilibrium: no time steps"));
+    EXPECT_FALSE(contains(r.out, "evaluated at 1 points"));
+  }
+}
+
+TEST(Cli, DryReportsSayDryNotNoEquilibrium) {
+  auto r = run_liquefy("sink " + lab_scene + " --set medium.saturated=false");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "(dry: no isostasy)")) << r.out;
+  EXPECT_FALSE(contains(r.out, "no equilibrium")) << r.out;
+  r = run_liquefy("thresholds " + lab_scene + " --set medium.saturated=false");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(contains(r.out, "rho_w")) << "no buoyancy formula for a dry medium:\n" << r.out;
+  EXPECT_FALSE(contains(r.out, "H.L. |")) << "no H.L. boundary for a dry medium:\n" << r.out;
+  EXPECT_TRUE(contains(r.out, "no H.L. band")) << r.out;
+  EXPECT_TRUE(contains(r.out, "rigid | G.E.L. at mu")) << r.out;
+  // The saturated report keeps them.
+  r = run_liquefy("thresholds " + lab_scene);
+  EXPECT_TRUE(contains(r.out, "rho_w")) << r.out;
+  EXPECT_TRUE(contains(r.out, "H.L. | G.E.L.")) << r.out;
+}
+
+TEST(Cli, HalfLifeLabelStatesTheDragLawInUse) {
+  auto r = run_liquefy("sink " + lab_scene);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "linearized, asymptotic half-life: C / PGV)")) << r.out;
+  r = run_liquefy("sink " + lab_scene + " --set drag.pgv_exponent=1.5");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "(C/PGV) (PGV/pgv_reference)^(1-n)")) << r.out;
+  EXPECT_FALSE(contains(r.out, "PGV^n")) << r.out;
+}
+
+TEST(Cli, UnknownTableFromSetNamesTheFlagNotLineZero) {
+  const std::string args = "sink " + lab_scene + " --set foo.bar=1";
+  expect_bad_input(args, {"--set foo.bar=1", "foo"});
+  EXPECT_FALSE(contains(run_liquefy(args).err, ":0:0"));
+}
+
+TEST(Cli, RunSizesAndDurationsAreBounded) {
+  expect_bad_input("sink " + lab_scene + " --set solver.output_points=10000000000", {"solver.output_points", "1000000"});
+  expect_bad_input("sink " + lab_scene + " --set solver.max_time_factor=1e300", {"solver.max_time_factor", "1e+06"});
+  for (const char* d : {"1e300", "1e-300"}) expect_bad_input("sink " + lab_scene + " --set shaking.duration=" + d, {"shaking.duration"});
+  const auto r = run_liquefy("sink " + lab_scene + " --set solver.max_time_factor=1e6 --json");
+  EXPECT_EQ(r.code, 0) << r.err;
+}
+
+TEST(Cli, SinkWithoutShakingNamesTheSceneFile) {
+  TempDir dir;
+  std::string text = lab_text();
+  text = without_line(without_line(text, "amplitude ="), "frequency =");
+  text = replaced(text, "[shaking]", "");
+  const std::string path = dir.write("still.toml", text);
+  expect_bad_input("sink " + quoted(path), {path + ": shaking is required by sink"});
+  EXPECT_EQ(run_liquefy("thresholds " + quoted(path)).code, 0);
+}
+
+TEST(Cli, OutputOntoTheSceneOrOntoTheOtherOutputIsRefused) {
+  TempDir dir;
+  const std::string scene = dir.write("scene.toml", lab_text());
+  const std::string before = slurp(scene);
+  // --out is the scene, by the same or another spelling of its path.
+  for (const std::string& out : {scene, dir.file("./scene.toml"), dir.file("sub/../scene.toml")}) {
+    expect_bad_input("sink " + quoted(scene) + " --out " + quoted(out), {"--out", "scene file"});
+    EXPECT_EQ(slurp(scene), before) << "the scene was overwritten";
+  }
+  expect_bad_input("sink " + quoted(scene) + " --plot " + quoted(scene), {"--plot", "scene file"});
+  EXPECT_EQ(slurp(scene), before);
+  // --out and --plot one file: nothing is written.
+  const std::string both = dir.file("both.out");
+  expect_bad_input("sink " + quoted(scene) + " --out " + quoted(both) + " --plot " + quoted(both), {"--plot", "--out"});
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"scene.toml"});
+}
+
+TEST(Cli, FailedPlotWritesNoCsv) {
+  // gnuplot missing (PATH without it, for liquefy only): the chart is rendered first and
+  // fails, so the CSV is never written.
+  TempDir dir;
+  const std::string csv = dir.file("lab.csv"), png = dir.file("lab.png");
+  const std::string args = "sink " + lab_scene + " --out " + quoted(csv) + " --plot " + quoted(png);
+  const auto r = run_liquefy_with_env("PATH=/nonexistent", args);
+  SCOPED_TRACE(describe("PATH=/nonexistent liquefy " + args, r));
+  EXPECT_EQ(r.code, 4);
+  EXPECT_TRUE(contains(r.err, "gnuplot"));
+  EXPECT_FALSE(fs::exists(csv));
+  EXPECT_FALSE(fs::exists(png));
+  EXPECT_TRUE(dir.entries().empty()) << "no temporaries left behind";
+}

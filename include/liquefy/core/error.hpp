@@ -33,11 +33,16 @@ class ConfigError : public Error {
   std::vector<ConfigProblem> problems_;
 };
 
-// A solver that failed: which solver, which call, its flag, and the time it reached.
+// A solver that failed: which solver, which call, its flag, and the time it reached (for
+// time integrators; root finders and other solvers without a time use the second form).
 class NumericalError : public Error {
  public:
   NumericalError(std::string solver, std::string call, std::string flag, double t_reached,
                  const std::string& detail = "");
+  // Without a time: "solver: call returned flag (detail)".
+  NumericalError(const std::string& solver, const std::string& call, const std::string& flag,
+                 const std::string& detail);
+  // The time the solver reached; NaN for a solver without a time.
   [[nodiscard]] double t_reached() const { return t_reached_; }
 
  private:

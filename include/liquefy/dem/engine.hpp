@@ -104,11 +104,22 @@ class Engine {
 
  private:
   void rebuild_neighbours();
+  // An overlap beyond max_overlap met during a force pass: which particle, how deep (in
+  // radii), and with what ("grain 12", "the floor"), as seen before the positions move on.
+  struct Overlap {
+    long particle = -1;
+    double ratio = 0.0;  // overlap, or displacement in one step, over the radius
+    double limit = 0.0;  // the ratio allowed
+    std::string what;    // "overlap with particle 12", "overlap with the floor", "displacement in one step"
+  };
   // The pieces of one step, each over an index range, so threads split them statically.
-  void body_forces(std::size_t first, std::size_t last, double* fx, double* fy, double* tq);
-  long pair_forces(std::size_t first, std::size_t last, double* fx, double* fy, double* tq);  // first bad pair or -1
-  double integrate(std::size_t first, std::size_t last);  // largest squared displacement since the rebuild
-  std::optional<Instability> end_step(double max_disp2, long bad_pair);
+  void body_forces(std::size_t first, std::size_t last, double* fx, double* fy, double* tq, Overlap& bad);
+  void pair_forces(std::size_t first, std::size_t last, double* fx, double* fy, double* tq, Overlap& bad);
+  // Leap-frog update; returns the largest squared displacement since the rebuild, and
+  // records in `bad` a particle that moved more than half its radius in one step (a
+  // diverging contact that bounces rather than overlaps: no contact force is resolved then).
+  double integrate(std::size_t first, std::size_t last, Overlap& bad);
+  std::optional<Instability> end_step(double max_disp2, const Overlap& bad);
 
   EngineConfig cfg_;
   Particles p_;
@@ -121,6 +132,7 @@ class Engine {
   std::vector<std::uint8_t> pair_touch_;  // 1 while in contact (for counts)
   // Wall contacts: tangential springs per particle for left, right and floor.
   std::vector<double> wall_xi_;  // 3 per particle
+  std::vector<std::uint8_t> wall_touch_;  // bit w set while touching wall w (for counts)
   std::vector<double> ref_x_, ref_y_;  // positions at the last rebuild
   double skin_ = 0.0;
   // Per-thread force buffers (fx, fy, torque), reduced after each force pass.

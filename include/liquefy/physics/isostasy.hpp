@@ -13,7 +13,12 @@ namespace liquefy::physics {
 // [0, V].
 double depth_for_immersed_volume(const Shape& shape, double target_volume);
 
-// h_eq, or nullopt when rho_b >= rho_eff: no equilibrium, the intruder sinks through.
+// rho_B within this relative distance of rho_eff is neutral buoyancy: the intruder floats
+// fully immersed (h_eq = its height) rather than sinking through at a speed set by rounding.
+inline constexpr double neutral_buoyancy_tolerance = 1e-9;
+
+// h_eq, or nullopt when rho_b > rho_eff (1 + neutral_buoyancy_tolerance): no equilibrium,
+// the intruder sinks through. Within the tolerance of rho_eff: the shape's full height.
 std::optional<double> isostatic_depth(const Shape& shape, double rho_b, double rho_eff);
 
 // Immersed volume at rest in an effective fluid: V rho_B / rho_eff (may exceed V, then

@@ -73,6 +73,20 @@ inline double waterline_area(const Shape& s, double h) {
   return 0.0;
 }
 
+// S just below depth h, lim S(h - d) as d -> 0+: equal to S(h) inside the shape, and at its top
+// the waterline the intruder had on the way there (a box's B L; 0 for round shapes). The
+// waterline of an intruder floating exactly fully immersed (neutral buoyancy).
+inline double waterline_area_below(const Shape& s, double h) {
+  if (h <= 0.0 || h > shape_height(s)) return 0.0;
+  const double r = s.radius;
+  switch (s.kind) {
+    case ShapeKind::sphere: return pi * std::max(0.0, 2.0 * r * h - h * h);
+    case ShapeKind::disc: return 2.0 * std::sqrt(std::max(0.0, 2.0 * r * h - h * h));
+    case ShapeKind::box: return s.width * s.length;
+  }
+  return 0.0;
+}
+
 // Largest waterline area (the shape's horizontal cross-section at its widest).
 inline double max_waterline_area(const Shape& s) {
   switch (s.kind) {

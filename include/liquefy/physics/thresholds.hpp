@@ -27,7 +27,8 @@ Thresholds compute_thresholds(const Medium& medium, const Shape& shape, double r
 
 // Rigid below gamma_hl, H.L. up to gamma_gel_immersed, G.E.L. above. When
 // gamma_gel_immersed <= gamma_hl (dry media, deeply immersed light intruders) there is no
-// H.L. band: the medium goes straight from rigid to G.E.L.
+// H.L. band: the medium goes straight from rigid to G.E.L. Throws NumericalError when gamma or
+// a threshold is NaN (never a regime for NaN).
 Regime classify(double gamma, const Thresholds& t);
 
 // The boundary nearest to gamma and the signed distance to it (gamma - boundary).

@@ -1,7 +1,8 @@
 // Integrators of the sinking models behind one interface, and their registry by name.
 // What to solve is a SinkingProblem, how far and what to watch for is a Schedule, what
 // happened is an IntegrationResult (a status, never an exception, for "did not get there").
-// Adding an integrator is one entry in integrator_registry() (src/sinking/registry.cpp).
+// Adding an integrator is one entry in integrator_registry() (src/sinking/registry.cpp); the
+// shared pieces of the interface (options, schedule checks, results) are in integrator.cpp.
 #pragma once
 
 #include <memory>
@@ -30,27 +31,39 @@ struct Schedule {
   double h0 = 0.0;        // m, initial immersed depth
   double v0 = 0.0;        // m/s, initial velocity (inertial model; the paper starts at rest)
   double t_end = 0.0;     // s, hard end: the shaking duration or a safety cap
+  // t_end is a safety cap, not the end of shaking: reaching it is status time_cap (the
+  // intruder had not settled), not reached_end.
+  bool t_end_is_cap = false;
   double output_interval = 0.0;  // s, spacing of the recorded points
-  // Stop once max(|h - h_eq|, tau |v|) <= settle_tolerance |h0 - h_eq| (needs h_eq); the
-  // velocity term keeps an overshooting inertial intruder from counting as settled.
+  // Stop once |h - h_eq| <= settle_tolerance |h0 - h_eq| (needs h_eq). The inertial model,
+  // whose state has a velocity, must also have tau |v| within that band: an overshooting
+  // intruder passes h_eq fast and is not settled. The first-order models' h' is a function
+  // of h, so the distance alone decides.
   std::optional<double> settle_tolerance;
   std::optional<double> bottom_depth;  // m, stop when h reaches the layer bottom
   bool stop_at_full_immersion = false;  // else full immersion is recorded and passed
 };
 
-// Throws ConfigError unless t_end >= 0, output_interval > 0 and h0 finite: what every
-// integrator checks before it starts.
+// The most output points a schedule may ask for, t_end / output_interval: beyond it the
+// recorded trajectory (three doubles a point) would not fit in memory, and far beyond it the
+// count would overflow a long.
+inline constexpr double max_schedule_points = 1e8;
+
+// Throws ConfigError unless 0 <= t_end < inf, 0 < output_interval < inf, h0 finite and
+// t_end / output_interval <= max_schedule_points: what every integrator checks before it starts.
 void check_schedule(const Schedule& s);
 
-enum class IntegrationStatus { reached_end, settled, reached_bottom, fully_immersed, step_limit, failed };
+enum class IntegrationStatus { reached_end, time_cap, settled, reached_bottom, fully_immersed, step_limit, failed };
 inline constexpr auto status_names = make_names(
     std::pair{IntegrationStatus::reached_end, "reached_end"},
+    std::pair{IntegrationStatus::time_cap, "time_cap"},
     std::pair{IntegrationStatus::settled, "settled"},
     std::pair{IntegrationStatus::reached_bottom, "reached_bottom"},
     std::pair{IntegrationStatus::fully_immersed, "fully_immersed"},
     std::pair{IntegrationStatus::step_limit, "step_limit"},
     std::pair{IntegrationStatus::failed, "failed"});
 
+// time_cap is a success: the integration is correct up to the cap, which the report states.
 inline bool is_success(IntegrationStatus s) {
   return s != IntegrationStatus::step_limit && s != IntegrationStatus::failed;
 }
@@ -65,7 +78,7 @@ struct IntegratorStats {
 
 struct IntegrationResult {
   std::vector<double> t, h, v;  // s, m, m/s at the output points (and the stop time)
-  IntegrationStatus status = IntegrationStatus::failed;
+  IntegrationStatus status = IntegrationStatus::failed;  // reached_end or time_cap: no event
   double t_reached = 0.0;  // s
   std::optional<double> t_settled, t_full_immersion, t_bottom;  // s, events met
   IntegratorStats stats;
@@ -99,6 +112,9 @@ struct IntegratorEntry {
 };
 
 std::span<const IntegratorEntry> integrator_registry();
+// The registered names, "cvode-bdf | closed-form": the one list every message and help text
+// quotes (options that also take "auto" prefix it).
+std::string integrator_choices();
 // Throws ConfigError naming `key` and the registered names when `name` is unknown.
 std::unique_ptr<Integrator> make_integrator(std::string_view name, const IntegratorOptions& opts,
                                             const std::string& key = "--integrator");

@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "liquefy/core/names.hpp"
+#include "liquefy/core/units.hpp"
 #include "liquefy/physics/shape.hpp"
 
 namespace liquefy::sinking {
@@ -28,9 +29,12 @@ struct SinkingParameters {
   double mass = 0.0;     // kg, rho_B V
   double rho_eff = 0.0;  // kg/m^3
   double alpha = 0.0;    // kg/s, drag coefficient
-  double g = 9.81;       // m/s^2
-  std::optional<double> h_eq;  // m, isostatic depth; absent when rho_B >= rho_eff
-  double beta = 0.0;     // m^2, S(h_eq), or the largest cross-section without equilibrium
+  double g = standard_gravity;  // m/s^2
+  // m, isostatic depth; absent without an equilibrium (rho_B > rho_eff, or a dry medium).
+  std::optional<double> h_eq;
+  // m^2, S(h_eq) (the waterline just below it), or the largest cross-section without
+  // equilibrium; never below a floor where the waterline closes (see make_parameters).
+  double beta = 0.0;
   double tau = 0.0;      // s, alpha / (beta g rho_eff): relaxation time of the linear model
 };
 

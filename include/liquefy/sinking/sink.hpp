@@ -14,22 +14,47 @@
 
 namespace liquefy::sinking {
 
+// Where a solver choice was made, so that a choice that cannot solve the scene is reported
+// against the place the user set it: the scene file's line (or the --set flag) and the TOML
+// key, or no place and the command-line flag.
+struct OptionOrigin {
+  std::string where;  // "models/x.toml:30:14", "--set solver.integrator=closed-form", or ""
+  std::string key;    // "solver.integrator", "--integrator"
+};
+
+// Upper bounds of the [solver] fields that size a run (memory and time), checked by
+// SinkOptions::problems() and the scene reader alike.
+inline constexpr int max_output_points = 1000000;
+inline constexpr double max_max_time_factor = 1e6;
+// No run records more points than this, whatever the spacing asks (about 0.3 GB).
+inline constexpr double max_recorded_points = 1e7;
+// beta = S(h_eq) below this fraction of the largest cross-section: the drag (alpha
+// proportional to beta) nearly vanishes; beta is floored here and the report warns.
+inline constexpr double min_beta_fraction = 1e-3;
+
 struct SinkOptions {
   std::string model = "auto";       // auto | inertial | overdamped | linear
   std::string integrator = "auto";  // auto: closed-form where it is exact, else cvode-bdf
+  OptionOrigin model_origin{"", "solver.model"};            // where `model` was set
+  OptionOrigin integrator_origin{"", "solver.integrator"};  // where `integrator` was set
   IntegratorOptions integrator_options;
   // 1: without a shaking duration, shaking lasts until the intruder has settled:
-  // max(|h - h_eq|, tau |v|) <= settle_tolerance |h0 - h_eq|.
+  // |h - h_eq| <= settle_tolerance |h0 - h_eq|, and for the inertial model tau |v| too.
   double settle_tolerance = 1e-3;
-  int output_points = 201;          // points over the expected span (duration or settling)
-  // Without a duration, give up after this many drag half-lives (never an endless run).
+  // Points over the expected span (duration or settling), 2 .. max_output_points.
+  int output_points = 201;
+  // Without a duration, give up after this many relaxation times max(t_half, 2 m/alpha)
+  // (never an endless run): status time_cap. 1 .. max_max_time_factor.
   double max_time_factor = 1e3;
 
+  // Problems with the options, one string each, "name = value violates constraint".
   [[nodiscard]] std::vector<std::string> problems() const;
 };
 
 // Parameters of the sinking equation for a scene with shaking. Without an equilibrium
-// (rho_B >= rho_eff) beta is the largest cross-section, so alpha keeps its PGV scaling.
+// (rho_B > rho_eff) beta is the largest cross-section, so alpha keeps its PGV scaling; where
+// the waterline closes at h_eq (neutral buoyancy, rho_B -> rho_eff) beta is floored at
+// min_beta_fraction of it. tau = alpha / (beta g rho_eff), derived from alpha.
 SinkingParameters make_parameters(const physics::Scene& scene);
 
 // What --model auto (or the user) picked, and why.
@@ -39,12 +64,13 @@ struct ModelChoice {
   std::string reason;
 };
 
-// The cheapest model that answers the scene: no integration for rigid or dry; the closed
-// form when it is exact (box footing); the overdamped ODE when the inertial time m/alpha is
-// under 1 % of t_half; else the inertial ODE. An explicit model or integrator is honoured
-// (and checked: a ConfigError says why it cannot solve the scene).
-ModelChoice choose_model(const physics::Scene& scene, physics::Regime regime,
-                         const SinkingParameters& p, const SinkOptions& options);
+// The cheapest model that answers the scene on `schedule`: no integration for rigid or dry;
+// the closed form when it is exact (box footing) and supports the schedule, else cvode-bdf;
+// the overdamped ODE when the inertial time m/alpha is under 1 % of t_half; else the
+// inertial ODE. An explicit model or integrator is honoured; run_sink checks that it can
+// solve the scene.
+ModelChoice choose_model(const physics::Scene& scene, physics::Regime regime, const SinkingParameters& p,
+                         const Schedule& schedule, const SinkOptions& options);
 
 struct SinkReport {
   physics::Thresholds thresholds;
@@ -52,12 +78,16 @@ struct SinkReport {
   double gamma = 0, pga = 0, pgv = 0;  // 1, m/s^2, m/s
   double h0 = 0;                       // m
   std::optional<double> h_eq;          // m, isostatic depth
-  std::optional<double> t_half;        // s, of the exponential approach (needs h_eq)
-  double drag_t_half = 0;              // s, C / PGV^n: the drag law's time scale
+  // s, the linearized (asymptotic) half-life of the approach to h_eq (needs h_eq).
+  std::optional<double> t_half;
+  // s, the drag law's time scale (C/PGV) (PGV/pgv_reference)^(1-n); t_half where h_eq exists.
+  double drag_t_half = 0;
+  double pgv_exponent = 1;             // 1, n of the drag law
   double alpha = 0, beta = 0;          // kg/s, m^2
   double inertial_time = 0;            // s, m / alpha
   double h_final = 0, settlement = 0;  // m
-  bool sinks_through = false;          // no equilibrium: rho_B >= rho_eff
+  bool sinks_through = false;          // no equilibrium: rho_B > rho_eff
+  bool saturated = true;               // false: dry medium, no isostasy
   bool integrated = false;
   ModelChoice choice;
   IntegrationResult result;            // trajectory (t, h, v), events, statistics
@@ -70,6 +100,8 @@ struct SinkReport {
   [[nodiscard]] std::string summary() const;  // the full human-readable report
 };
 
+// Throws ConfigError for a scene without shaking, bad options, or an explicit model or
+// integrator that cannot solve the scene (named by its OptionOrigin).
 SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options);
 
 }  // namespace liquefy::sinking

@@ -2,6 +2,8 @@
 // is named with its place, key and allowed range, all at once.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "liquefy/core/error.hpp"
 #include "liquefy/io/scene_reader.hpp"
 #include "liquefy/physics/isostasy.hpp"
@@ -109,4 +111,67 @@ TEST(SceneReader, GammaAboveOneIsWarnedNotRefused) {
   const auto s = parse_scene(minimal, "scene.toml", {"shaking.amplitude=0.2", "shaking.frequency=3"});
   ASSERT_EQ(s.warnings.size(), 1u);
   EXPECT_NE(s.warnings[0].find("Gamma"), std::string::npos);
+}
+
+TEST(SceneReader, IntruderDimensionsOutsideTheirRangeAreRefused) {
+  // 1e-300 m or 1e300 m radii gave V = 0 or inf and NaN downstream.
+  for (const char* r : {"1e-300", "1e300", "1e-10", "2e6"}) {
+    const auto ps = problems_of(minimal, {std::string("intruder.radius=") + r});
+    ASSERT_EQ(ps.size(), 1u) << r;
+    EXPECT_EQ(ps[0].key, "intruder.radius");
+    EXPECT_NE(ps[0].message.find("1e-09 <= radius <= 1e+06"), std::string::npos) << ps[0].str();
+  }
+  for (const char* r : {"1e-9", "1e6"}) EXPECT_TRUE(problems_of(minimal, {std::string("intruder.radius=") + r}).empty()) << r;
+  const auto ps = problems_of(minimal, {"intruder.shape=box", "intruder.width=1e300", "intruder.length=1",
+                                        "intruder.height=1e-300"});
+  std::vector<std::string> keys;
+  for (const auto& p : ps) keys.push_back(p.key);
+  EXPECT_NE(std::find(keys.begin(), keys.end(), "intruder.width"), keys.end());
+  EXPECT_NE(std::find(keys.begin(), keys.end(), "intruder.height"), keys.end());
+  EXPECT_EQ(std::find(keys.begin(), keys.end(), "intruder.length"), keys.end());
+}
+
+TEST(SceneReader, AnUnknownTableFromSetNamesTheFlag) {
+  const auto ps = problems_of(minimal, {"foo.bar=1"});
+  ASSERT_EQ(ps.size(), 1u);
+  EXPECT_EQ(ps[0].where, "--set foo.bar=1") << ps[0].str();
+  EXPECT_EQ(ps[0].key, "foo");
+  EXPECT_EQ(ps[0].str().find(":0:0"), std::string::npos) << ps[0].str();
+}
+
+TEST(SceneReader, RunSizesAreBounded) {
+  struct Case {
+    const char* set;
+    const char* key;
+    const char* range;
+  };
+  for (const Case& c : {Case{"solver.output_points=10000000000", "solver.output_points", "2 <= output_points <= 1000000"},
+                        Case{"solver.output_points=1000001", "solver.output_points", "<= 1000000"},
+                        Case{"solver.max_time_factor=1e300", "solver.max_time_factor", "max_time_factor <= 1e+06"},
+                        Case{"solver.max_time_factor=1e-300", "solver.max_time_factor", "1 <= max_time_factor"},
+                        Case{"shaking.duration=1e300", "shaking.duration", "duration <= 1e+07"},
+                        Case{"shaking.duration=1e-300", "shaking.duration", "1e-06 <= duration"}}) {
+    const auto ps = problems_of(minimal, {"shaking.amplitude=0.0035", "shaking.frequency=1.6", c.set});
+    ASSERT_EQ(ps.size(), 1u) << c.set;
+    EXPECT_EQ(ps[0].key, c.key) << c.set;
+    EXPECT_NE(ps[0].message.find(c.range), std::string::npos) << ps[0].str();
+  }
+  const auto s = parse_scene(minimal, "scene.toml", {"solver.output_points=1000000", "solver.max_time_factor=1e6",
+                                                     "shaking.amplitude=0.0035", "shaking.frequency=1.6", "shaking.duration=1e7"});
+  EXPECT_EQ(s.solver.output_points, 1000000);
+  EXPECT_EQ(s.solver.max_time_factor, 1e6);
+}
+
+TEST(SceneReader, SolverChoicesRememberWhereTheyWereSet) {
+  std::string text = std::string(minimal) + "[solver]\nintegrator = \"closed-form\"\n";
+  auto s = parse_scene(text, "scene.toml");
+  EXPECT_EQ(s.solver.integrator_origin.key, "solver.integrator");
+  EXPECT_EQ(s.solver.integrator_origin.where.rfind("scene.toml:12:", 0), 0u) << s.solver.integrator_origin.where;
+  s = parse_scene(minimal, "scene.toml", {"solver.model=linear"});
+  EXPECT_EQ(s.solver.model_origin.where, "--set solver.model=linear");
+  EXPECT_EQ(s.solver.model_origin.key, "solver.model");
+  // An unknown integrator names the registered ones.
+  const auto ps = problems_of(minimal, {"solver.integrator=rk99"});
+  ASSERT_EQ(ps.size(), 1u);
+  EXPECT_NE(ps[0].message.find("auto | cvode-bdf | closed-form"), std::string::npos) << ps[0].str();
 }

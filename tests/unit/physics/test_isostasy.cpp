@@ -28,7 +28,29 @@ TEST(Isostasy, BoxFloatsAtHeightTimesDensityRatio) {
 
 TEST(Isostasy, NoEquilibriumWhenDenserThanTheMedium) {
   EXPECT_FALSE(isostatic_depth(Shape::sphere(0.02), 1100.0, 1032.0));
-  EXPECT_FALSE(isostatic_depth(Shape::sphere(0.02), 1032.0, 1032.0));
+  EXPECT_FALSE(isostatic_depth(Shape::sphere(0.02), 1032.0 * (1.0 + 2e-9), 1032.0));
+}
+
+TEST(Isostasy, NeutralBuoyancyFloatsFullyImmersed) {
+  // Within a relative 1e-9 of rho_eff, either side, the equilibrium is the full height: not
+  // "no equilibrium" (which would send it through the layer on rounding) and not a root
+  // search on a target volume within rounding of V.
+  for (const Shape& s : {Shape::sphere(0.02), Shape::disc(0.012), Shape::box(12.0, 20.0, 14.0)}) {
+    for (double rel : {-9e-10, -1e-12, 0.0, 1e-12, 9e-10}) {
+      const auto h = isostatic_depth(s, 1032.0 * (1.0 + rel), 1032.0);
+      ASSERT_TRUE(h) << shape_names.name(s.kind) << " rel = " << rel;
+      EXPECT_EQ(*h, shape_height(s)) << shape_names.name(s.kind) << " rel = " << rel;
+    }
+    // Just outside the band on the light side: a root below the top.
+    const auto h = isostatic_depth(s, 1032.0 * (1.0 - 1e-6), 1032.0);
+    ASSERT_TRUE(h);
+    EXPECT_LT(*h, shape_height(s));
+  }
+  // The box keeps its waterline B L as it arrives at its top; round shapes close theirs.
+  EXPECT_EQ(waterline_area_below(Shape::box(12.0, 20.0, 14.0), 14.0), 240.0);
+  EXPECT_EQ(waterline_area_below(Shape::sphere(0.02), 0.04), 0.0);
+  EXPECT_EQ(waterline_area_below(Shape::box(12.0, 20.0, 14.0), 14.5), 0.0);
+  EXPECT_DOUBLE_EQ(waterline_area_below(Shape::sphere(0.02), 0.01), waterline_area(Shape::sphere(0.02), 0.01));
 }
 
 TEST(Isostasy, ChiIsOneAtStartZeroAtIsostasy) {

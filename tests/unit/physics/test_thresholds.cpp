@@ -1,6 +1,9 @@
 // Thresholds and regime classification (eqs. pipj, pbpk, threshold, thresholddry).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include "liquefy/core/error.hpp"
 #include "liquefy/physics/thresholds.hpp"
 
 using namespace liquefy::physics;
@@ -56,4 +59,17 @@ TEST(Thresholds, MarginPointsToTheNearestBoundary) {
   EXPECT_EQ(m.nearest, "Gamma_GEL_im");
   EXPECT_NEAR(m.margin, -0.002, 1e-15);
   EXPECT_EQ(m.regime, Regime::hl);
+}
+
+TEST(Thresholds, ClassifyNeverReturnsARegimeForNan) {
+  // NaN compares false with every boundary and used to fall through to G.E.L.
+  const auto t = compute_thresholds(saturated_medium(), Shape::sphere(0.02), 1030.0, 0.0);
+  EXPECT_THROW(classify(std::nan(""), t), liquefy::NumericalError);
+  auto bad = t;
+  bad.gamma_gel_immersed = std::nan("");
+  EXPECT_THROW(classify(0.1, bad), liquefy::NumericalError);
+  EXPECT_THROW(regime_margin(0.1, bad), liquefy::NumericalError);
+  // What NaN sizes used to produce: a zero-volume sphere's immersed fraction is 0/0.
+  const auto degenerate = compute_thresholds(saturated_medium(), Shape::sphere(1e-300), 1030.0, 0.0);
+  EXPECT_THROW(classify(0.1, degenerate), liquefy::NumericalError);
 }

@@ -6,6 +6,7 @@
 
 #include "liquefy/core/error.hpp"
 #include "liquefy/sinking/closed_form.hpp"
+#include "liquefy/sinking/sink.hpp"
 
 using namespace liquefy::sinking;
 
@@ -81,6 +82,34 @@ TEST(Registry, UnknownNameListsTheKnownOnes) {
   }
 }
 
+TEST(Registry, ChoicesListEveryRegisteredNameOnce) {
+  const std::string choices = integrator_choices();
+  std::string expected;
+  for (const auto& e : integrator_registry()) expected += (expected.empty() ? "" : " | ") + std::string(e.name);
+  EXPECT_EQ(choices, expected);
+  EXPECT_EQ(choices, "cvode-bdf | closed-form");
+  // SinkOptions quotes the same list after "auto".
+  liquefy::sinking::SinkOptions o;
+  o.integrator = "rk99";
+  const auto ps = o.problems();
+  ASSERT_EQ(ps.size(), 1u);
+  EXPECT_NE(ps[0].find("one of auto | " + choices), std::string::npos) << ps[0];
+}
+
+TEST(SinkOptions, RunSizesAreBounded) {
+  liquefy::sinking::SinkOptions o;
+  EXPECT_TRUE(o.problems().empty());
+  o.output_points = liquefy::sinking::max_output_points;
+  o.max_time_factor = liquefy::sinking::max_max_time_factor;
+  EXPECT_TRUE(o.problems().empty());
+  o.output_points = liquefy::sinking::max_output_points + 1;
+  o.max_time_factor = 1e300;
+  const auto ps = o.problems();
+  ASSERT_EQ(ps.size(), 2u);
+  EXPECT_EQ(ps[0].rfind("output_points = ", 0), 0u) << ps[0];
+  EXPECT_EQ(ps[1].rfind("max_time_factor = ", 0), 0u) << ps[1];
+}
+
 TEST(IntegratorOptions, RejectsToleranceOutsideZeroOne) {
   IntegratorOptions o;
   EXPECT_TRUE(o.problems().empty());
@@ -98,4 +127,40 @@ TEST(Schedule, EveryIntegratorRefusesAZeroOutputInterval) {
   Schedule s;  // output_interval = 0: would divide by zero
   s.t_end = 1.0;
   for (const auto& e : integrator_registry()) EXPECT_THROW(e.make({})->integrate(prob, s), liquefy::ConfigError) << e.name;
+}
+
+TEST(Schedule, EveryIntegratorRefusesMoreOutputPointsThanALongCanCount) {
+  // t_end / output_interval = 1e300: casting that count to long was undefined behaviour.
+  SinkingProblem prob;
+  prob.model = Model::linear;
+  prob.p.shape = liquefy::physics::Shape::box(1, 1, 1);
+  prob.p.h_eq = 0.5;
+  prob.p.tau = 1.0;
+  Schedule s;
+  s.t_end = 1e300;
+  s.output_interval = 1.0;
+  for (const auto& e : integrator_registry()) EXPECT_THROW(e.make({})->integrate(prob, s), liquefy::ConfigError) << e.name;
+  s.t_end = 1e5;
+  s.output_interval = 1e-5;  // 1e10 points: over max_schedule_points
+  for (const auto& e : integrator_registry()) EXPECT_THROW(e.make({})->integrate(prob, s), liquefy::ConfigError) << e.name;
+  s.output_interval = 1.0;
+  for (const auto& e : integrator_registry()) EXPECT_NO_THROW(e.make({})->integrate(prob, s)) << e.name;
+}
+
+TEST(Schedule, ACappedEndIsReportedAsTheTimeCap) {
+  SinkingProblem prob;
+  prob.model = Model::linear;
+  prob.p.shape = liquefy::physics::Shape::box(1, 1, 1);
+  prob.p.h_eq = 0.5;
+  prob.p.tau = 1.0;
+  Schedule s;
+  s.h0 = 0.1;
+  s.t_end = 2.0;
+  s.output_interval = 0.1;
+  for (const auto& e : integrator_registry()) {
+    s.t_end_is_cap = false;
+    EXPECT_EQ(e.make({})->integrate(prob, s).status, IntegrationStatus::reached_end) << e.name;
+    s.t_end_is_cap = true;
+    EXPECT_EQ(e.make({})->integrate(prob, s).status, IntegrationStatus::time_cap) << e.name;
+  }
 }

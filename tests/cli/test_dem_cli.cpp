@@ -1,0 +1,110 @@
+// `liquefy dem` through the real binary, on a small bed of the paper scene (shrunk with
+// --set so each run takes seconds): outputs, bad input, and resuming a killed run.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <sstream>
+
+#include "run_binary.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using liquefy::test::run_liquefy;
+using liquefy::test::slurp;
+
+// 120 grains in a 5 cm box: packs in about a second; the 12 mm intruder still fits.
+const std::string small = "models/paper_dem.toml --set dem.count=120 --set dem.box_width=0.05 --no-progress";
+
+struct Dir {
+  fs::path path;
+  explicit Dir(const std::string& name)
+      : path(fs::temp_directory_path() / ("liquefy_dem_cli_" + std::to_string(::getpid()) + "_" + name)) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~Dir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  [[nodiscard]] std::string operator/(const std::string& f) const { return (path / f).string(); }
+};
+
+bool has(const std::string& text, const std::string& needle) { return text.find(needle) != std::string::npos; }
+
+double number(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\": ");
+  return at == std::string::npos ? 0.0 : std::stod(json.substr(at + key.size() + 4));
+}
+
+}  // namespace
+
+TEST(DemCli, SmallRunWritesTheTrajectoryAndReportsTheKeys) {
+  Dir d("run");
+  const std::string args = "dem " + small + " --duration 0.05 --bed-cache '" + d / "cache" + "' --out '" + d / "t.csv" +
+                           "' --plot '" + d / "t.png" + "' --json";
+  const auto r = run_liquefy(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* key : {"regime", "chi_final", "h_final_over_iso", "accel_sd", "porosity", "water_level", "h0", "dt",
+                          "particle_steps", "wall_s"})
+    EXPECT_TRUE(has(r.out, std::string("\"") + key + "\":")) << key << " in " << r.out;
+  EXPECT_FALSE(has(r.out, "nan"));
+  const std::string csv = slurp(d / "t.csv");
+  EXPECT_TRUE(has(csv, "\nt_s,x_m,y_m,h_m,chi,vx_m_s,vy_m_s,ax_m_s2,ay_m_s2,box_x_m\n"));
+  for (const char* h : {"# scene: models/paper_dem.toml", "# seed: 1", "porosity = ", "water_level_m = ", "# units: "})
+    EXPECT_TRUE(has(csv, h)) << h;
+  // 0.05 s at one row per ms: 51 rows after the header.
+  std::istringstream in(csv);
+  int rows = 0;
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty() && line[0] != '#' && line[0] != 't') ++rows;
+  EXPECT_EQ(rows, 51);
+  EXPECT_TRUE(fs::exists(d / "t.png"));
+  // The packed bed is cached for the next run of the same scene and seed.
+  EXPECT_EQ(std::distance(fs::directory_iterator(d / "cache"), fs::directory_iterator{}), 1);
+}
+
+TEST(DemCli, TimeStepAboveTheStabilityLimitIsRefusedWithTheLimit) {
+  const auto r = run_liquefy("dem " + small + " --set dem.time_step=5e-6 --duration 0.01");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(has(r.err, "dem.time_step")) << r.err;
+  EXPECT_TRUE(has(r.err, "stability limit 1.69e-06 s")) << r.err;
+}
+
+TEST(DemCli, SceneWithoutDemTableOrWithASphereIsRefused) {
+  auto r = run_liquefy("dem models/lab_experiment.toml --duration 0.01");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(has(r.err, "dem table is missing")) << r.err;
+  r = run_liquefy("dem " + small + " --set intruder.shape=sphere --duration 0.01");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(has(r.err, "intruder.shape")) << r.err;
+  r = run_liquefy("dem " + small + " --set dem.cuont=3 --duration 0.01");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(has(r.err, "dem.cuont")) << r.err;
+  r = run_liquefy("dem " + small + " --gamma 0.1 --amplitude 0.001 --duration 0.01");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(has(r.err, "--gamma")) << r.err;
+}
+
+TEST(DemCli, AKilledRunResumedFromItsCheckpointGivesTheSameTrajectory) {
+  Dir d("resume");
+  const std::string common = "dem " + small + " --duration 0.6 --threads 1 --bed-cache '" + d / "cache" + "'";
+  // Pack the bed into the cache first, so the reference's timing places the kill.
+  auto r = run_liquefy("dem " + small + " --duration 0.001 --bed-cache '" + d / "cache" + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run_liquefy(common + " --out '" + d / "ref.csv" + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const double wall = number(r.out, "wall_s"), shake_wall = number(r.out, "shake_wall_s");
+  // Killed part-way with SIGKILL, checkpointing after every chunk; then the same command again.
+  const std::string resumable = common + " --checkpoint '" + d / "x.ckpt" + "' --checkpoint-every 0 --out '" + d / "run.csv" + "'";
+  // Half-way through the shaking (the packing is cached now); a checkpoint exists from the
+  // moment shaking starts, so a kill after that must resume.
+  r = run_liquefy("__KILL_AFTER__ " + std::to_string(wall - 0.5 * shake_wall) + " " + resumable);
+  const bool resumable_state = r.code != 0 && fs::exists(d / "x.ckpt");
+  r = run_liquefy(resumable + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(resumable_state) << "the kill missed the shaking stage";
+  EXPECT_EQ(has(r.out, "\"resumed\": true"), resumable_state) << r.out;
+  EXPECT_EQ(slurp(d / "run.csv"), slurp(d / "ref.csv"));
+  EXPECT_FALSE(fs::exists(d / "x.ckpt"));  // removed once the run is complete
+}
