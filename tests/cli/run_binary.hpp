@@ -25,28 +25,28 @@ inline std::string slurp(const std::string& path) {
   return s.str();
 }
 
-// `args` is appended to the binary's path verbatim (shell syntax); runs in `cwd` if given.
-inline RunResult run_liquefy(const std::string& args, const std::string& cwd = LIQUEFY_SOURCE_DIR) {
+// Runs `prefix 'liquefy' args` through the shell in `cwd`: `args` in shell syntax, `prefix`
+// a shell prefix for the liquefy process only ("PATH=/nonexistent", "timeout -s KILL 3").
+inline RunResult run_prefixed(const std::string& prefix, const std::string& args,
+                              const std::string& cwd = LIQUEFY_SOURCE_DIR) {
   namespace fs = std::filesystem;
   static int counter = 0;
   const fs::path dir = fs::temp_directory_path() / ("liquefy_cli_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string out = (dir / ("out" + std::to_string(counter))).string();
   const std::string err = (dir / ("err" + std::to_string(counter++))).string();
-  // "__KILL_AFTER__ S rest": run `rest`, killed with SIGKILL after S seconds (crash tests).
-  std::string prefix, rest = args;
-  if (args.rfind("__KILL_AFTER__ ", 0) == 0) {
-    const auto sp = args.find(' ', 15);
-    prefix = "timeout -s KILL " + args.substr(15, sp - 15) + " ";
-    rest = args.substr(sp + 1);
-  }
-  const std::string cmd = "cd '" + cwd + "' && " + prefix + "'" LIQUEFY_BINARY "' " + rest + " >'" + out + "' 2>'" + err + "' </dev/null";
+  const std::string cmd = "cd '" + cwd + "' && " + prefix + (prefix.empty() ? "" : " ") + "'" LIQUEFY_BINARY "' " +
+                          args + " >'" + out + "' 2>'" + err + "' </dev/null";
   const int status = std::system(cmd.c_str());
   RunResult r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = slurp(out);
   r.err = slurp(err);
   return r;
+}
+
+inline RunResult run_liquefy(const std::string& args, const std::string& cwd = LIQUEFY_SOURCE_DIR) {
+  return run_prefixed("", args, cwd);
 }
 
 }  // namespace liquefy::test

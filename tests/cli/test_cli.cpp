@@ -644,16 +644,7 @@ std::string footing_without_duration(const TempDir& dir) {
 // Like run_liquefy, with `env` (e.g. "PATH=/nonexistent") set for the liquefy process only:
 // the shell that runs the command line keeps its own PATH.
 RunResult run_liquefy_with_env(const std::string& env, const std::string& args) {
-  const TempDir dir;
-  const std::string out = dir.file("stdout"), err = dir.file("stderr");
-  const std::string cmd = "cd '" + source_dir + "' && " + env + " '" LIQUEFY_BINARY "' " + args + " >'" + out + "' 2>'" +
-                          err + "' </dev/null";
-  const int status = std::system(cmd.c_str());
-  RunResult r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
+  return liquefy::test::run_prefixed(env, args);
 }
 
 }  // namespace

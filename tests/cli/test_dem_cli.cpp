@@ -99,7 +99,7 @@ TEST(DemCli, AKilledRunResumedFromItsCheckpointGivesTheSameTrajectory) {
   const std::string resumable = common + " --checkpoint '" + d / "x.ckpt" + "' --checkpoint-every 0 --out '" + d / "run.csv" + "'";
   // Half-way through the shaking (the packing is cached now); a checkpoint exists from the
   // moment shaking starts, so a kill after that must resume.
-  r = run_liquefy("__KILL_AFTER__ " + std::to_string(wall - 0.5 * shake_wall) + " " + resumable);
+  r = liquefy::test::run_prefixed("timeout -s KILL " + std::to_string(wall - 0.5 * shake_wall), resumable);
   const bool resumable_state = r.code != 0 && fs::exists(d / "x.ckpt");
   r = run_liquefy(resumable + " --json");
   ASSERT_EQ(r.code, 0) << r.err;
