@@ -38,7 +38,8 @@ std::uint64_t DemScene::bed_key() const {
   auto mix = [&](const void* p, std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) h = (h ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
   };
-  const double fields[] = {grain_radius, radius_sd, box_width, l(), stiffness, damping, dt(), grain_density, friction, rest_energy};
+  const double fields[] = {grain_radius, radius_sd, box_width, l(), stiffness, damping, dt(), grain_density, friction,
+                           packing_rest_energy};
   mix(fields, sizeof fields);
   mix(&count, sizeof count);
   mix(&seed, sizeof seed);
@@ -67,17 +68,20 @@ double porosity_below(const Particles& g, double box_width, double level) {
 }
 
 bool settle(Engine& engine, const DemScene& scene, double max_time, long& particle_steps,
-            std::optional<Instability>& failure) {
+            std::optional<Instability>& failure, std::optional<std::size_t> watch, double watch_rest_energy) {
   const auto& p = engine.particles();
   const double m_mean = scene.grain_density * pi * scene.grain_radius * scene.grain_radius * scene.l();
-  const double threshold = scene.rest_energy * m_mean * 9.81 * scene.grain_radius * static_cast<double>(p.size());
+  const double threshold = packing_rest_energy * m_mean * 9.81 * scene.grain_radius * static_cast<double>(p.size());
   const long chunk = std::max(1L, static_cast<long>(std::round(1e-3 / engine.config().dt)));  // 1 ms
   const double t_end = engine.time() + max_time;
   while (engine.time() < t_end) {
     failure = engine.advance(chunk);
     particle_steps += chunk * static_cast<long>(p.size());
     if (failure) return false;
-    if (engine.kinetic_energy() < threshold) return true;
+    const bool grains_rest = engine.kinetic_energy(0, watch.value_or(p.size())) < threshold;
+    const bool watched_rests = !watch || engine.kinetic_energy(*watch, *watch + 1) <
+                                             watch_rest_energy * p.m[*watch] * 9.81 * p.r[*watch];
+    if (grains_rest && watched_rests) return true;
   }
   return false;
 }

@@ -418,6 +418,19 @@ double Engine::potential_energy() const {
   return e;
 }
 
+std::optional<double> Engine::tangential_spring(std::size_t i, std::size_t j) const {
+  if (i > j) std::swap(i, j);
+  // The list is sorted by (i, j).
+  std::size_t lo = 0, hi = pair_i_.size();
+  while (lo < hi) {
+    const std::size_t mid = (lo + hi) / 2;
+    if (pair_i_[mid] < i || (pair_i_[mid] == i && pair_j_[mid] < j)) lo = mid + 1;
+    else hi = mid;
+  }
+  if (lo < pair_i_.size() && pair_i_[lo] == i && pair_j_[lo] == j) return pair_xi_[lo];
+  return std::nullopt;
+}
+
 std::vector<int> Engine::contact_counts() const {
   std::vector<int> c(p_.size(), 0);
   for (std::size_t q = 0; q < pair_i_.size(); ++q)

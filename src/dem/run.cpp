@@ -59,7 +59,8 @@ DemRun::DemRun(const DemScene& scene, const Bed& bed, const ShakeSpec& shake, in
   p.add(xb, yb, rb, scene.intruder_density, scene.l());
   if (progress) progress("settling the intruder", 0.0, 0.0);
   std::optional<Instability> failure;
-  const bool rest = settle(engine_, scene, 5.0, settle_particle_steps_, failure);
+  const bool rest = settle(engine_, scene, 5.0, settle_particle_steps_, failure, engine_.particles().size() - 1,
+                           scene.rest_energy);
   if (failure) throw NumericalError("dem", "settle intruder", "unstable", failure->t, failure->str());
   if (!rest) notes_.push_back("the intruder did not come to rest within 5 s before shaking");
 

@@ -532,3 +532,43 @@ TEST(DemPacking, SmallBedPorosity) {
   EXPECT_GE(bed.porosity, 0.18);
   EXPECT_LE(bed.porosity, 0.24);
 }
+
+TEST(DemHistory, TangentialSpringSurvivesRebuildsAndResetsWhenTheContactOpens) {
+  // Grain 0 held fixed; grain 1 pressed onto it from above and dragged sideways slowly, so
+  // the contact sticks and its tangential spring stretches.
+  EngineConfig c;
+  c.law = {20000.0, 0.0, 0.6};
+  c.dt = 1e-7;
+  c.gravity = 0.0;
+  c.thickness = 2e-4;
+  c.box.floor = false;
+  c.box.lateral_walls = false;
+  Particles p;
+  const double r = 0.002;
+  p.add(0.0, 0.0, r, 1050.0, c.thickness);
+  p.add(0.0, 2.0 * r - 1e-5, r, 1050.0, c.thickness);  // 10 um overlap
+  p.inv_m[0] = 0.0;
+  p.inv_i[0] = 0.0;
+  p.inv_i[1] = 0.0;  // no rolling: the contact point moves with the grain
+  p.vx[1] = 1e-4;    // m/s, far below the sliding threshold over these few steps
+  Engine e(c, p);
+  ASSERT_FALSE(e.advance(100));
+  const auto before = e.tangential_spring(0, 1);
+  ASSERT_TRUE(before);
+  // It stretched by about vt dt a step (t = (-1, 0), so vt = vx of grain 1), a little less
+  // as the spring slows the grain down.
+  EXPECT_GT(*before, 0.5 * 100 * 1e-4 * 1e-7);
+  EXPECT_LT(*before, 100 * 1e-4 * 1e-7);
+  // A neighbour-list rebuild (forced by editing the particles) keeps the spring: one more
+  // step adds vt dt to it (a lost history would leave only that increment, 1 % of it).
+  const double increment = e.particles().vx[1] * c.dt;
+  e.mutable_particles();
+  ASSERT_FALSE(e.advance(1));
+  ASSERT_TRUE(e.tangential_spring(0, 1));
+  EXPECT_NEAR(*e.tangential_spring(0, 1), *before + increment, 0.05 * std::abs(increment));
+  // Opening the contact (still within the list's skin) resets it.
+  e.mutable_particles().y[1] = 2.0 * r + 1e-5;
+  ASSERT_FALSE(e.advance(1));
+  ASSERT_TRUE(e.tangential_spring(0, 1));
+  EXPECT_EQ(*e.tangential_spring(0, 1), 0.0);
+}

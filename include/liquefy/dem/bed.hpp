@@ -23,7 +23,9 @@ struct DemScene {
   std::optional<double> time_step;  // s; default min(sqrt(m/k) / 10, half the stability limit)
   double output_interval = 1e-3;  // s
   std::uint64_t seed = 1;
-  double rest_energy = 1e-6;      // 1, at rest when mean kinetic energy per grain < this x m g r_mean
+  // 1, the intruder is at rest before shaking when its kinetic energy < this x m g r:
+  // 1e-10 is a speed of ~5e-6 m/s, 10 um of creep over 2 s of shaking.
+  double rest_energy = 1e-10;
   double accel_window = 0.01;     // s, window over which the intruder's acceleration is differenced
   // From the rest of the scene.
   double grain_density = 1050.0, fluid_density = 1000.0, friction = 0.6;
@@ -64,10 +66,19 @@ double top_layer_height(const Particles& grains, double box_width, double r_mean
 // Porosity of the box below `level`: 1 - (grain area below it) / (width x level).
 double porosity_below(const Particles& grains, double box_width, double level);
 
-// Runs until the mean kinetic energy per particle is below rest_energy x m g r_mean, checked
-// every `check_every` steps; gives up after max_time (s). Returns whether it came to rest.
+// Runs until the mean kinetic energy per grain is below packing_rest_energy x m g r_mean and,
+// if `watch` names a particle (the intruder), its own kinetic energy is below
+// watch_rest_energy x its m g r; checked every millisecond; gives up after max_time (s).
+// Returns whether it came to rest. The grains' mean plateaus near 2e-7 (a few rattlers
+// bounce for ever in their cages), but the intruder must be truly still: a loose criterion
+// lets it creep by per cents of chi once shaking starts, which reads as liquefaction at
+// Gamma = 0.01 (DESIGN.md, trap 2).
 bool settle(Engine& engine, const DemScene& scene, double max_time, long& particle_steps,
-            std::optional<Instability>& failure);
+            std::optional<Instability>& failure, std::optional<std::size_t> watch = std::nullopt,
+            double watch_rest_energy = 0.0);
+
+// 1: rest of the grains (packing rows, and the bed under a settling intruder).
+inline constexpr double packing_rest_energy = 1e-6;
 
 void save_bed(std::ostream& out, const Bed& bed);
 Bed load_bed(std::istream& in);

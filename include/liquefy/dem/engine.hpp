@@ -96,6 +96,8 @@ class Engine {
   // Contacts each particle has now (for output).
   [[nodiscard]] std::vector<int> contact_counts() const;
   [[nodiscard]] long pair_count() const { return static_cast<long>(pair_i_.size()); }
+  // The tangential spring (m) of the pair (i, j) while it is in the neighbour list.
+  [[nodiscard]] std::optional<double> tangential_spring(std::size_t i, std::size_t j) const;
   [[nodiscard]] long rebuilds() const { return rebuilds_; }
 
   // Binary state for checkpoints: restoring it continues bit for bit.
