@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "liquefy/core/error.hpp"
 #include "liquefy/io/scene_reader.hpp"
 
 namespace liquefy::cli {
@@ -22,6 +23,9 @@ struct SceneArgs {
 void add_scene_args(CLI::App& cmd, SceneArgs& args);
 // Loads the scene and prints its warnings to stderr.
 io::LoadedScene load(const SceneArgs& args);
+// Problems with output paths (flag, path): one that is the scene file, or two that are one file.
+std::vector<ConfigProblem> output_clashes(const std::string& scene,
+                                          const std::vector<std::pair<std::string, std::string>>& outputs);
 
 struct ThresholdsOptions {
   SceneArgs scene;

@@ -1,9 +1,48 @@
+#include <filesystem>
 #include <iostream>
 
 #include "commands.hpp"
 #include "liquefy/core/error.hpp"
 
 namespace liquefy::cli {
+
+namespace {
+
+// Whether two paths name one file: the same file on disk where both exist (links included),
+// else the same normalized absolute path.
+bool same_file(const std::string& a, const std::string& b) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(a, ec) && fs::exists(b, ec)) {
+    const bool same = fs::equivalent(a, b, ec);
+    if (!ec) return same;
+  }
+  auto normalized = [](const std::string& p) {
+    std::error_code err;
+    fs::path abs = fs::absolute(p, err);
+    if (err) abs = p;
+    const fs::path canonical = fs::weakly_canonical(abs, err);
+    return (err ? abs : canonical).lexically_normal();
+  };
+  return normalized(a) == normalized(b);
+}
+
+}  // namespace
+
+std::vector<ConfigProblem> output_clashes(const std::string& scene,
+                                          const std::vector<std::pair<std::string, std::string>>& outputs) {
+  std::vector<ConfigProblem> out;
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const auto& [flag, path] = outputs[i];
+    if (path.empty()) continue;
+    if (!scene.empty() && same_file(path, scene))
+      out.push_back({"", flag, "= '" + path + "' is the scene file: writing it would destroy the scene"});
+    for (std::size_t j = 0; j < i; ++j)
+      if (!outputs[j].second.empty() && same_file(path, outputs[j].second))
+        out.push_back({"", flag, "= '" + path + "' is also the " + outputs[j].first + " file: give two different paths"});
+  }
+  return out;
+}
 
 void add_scene_args(CLI::App& cmd, SceneArgs& args) {
   cmd.add_option("scene", args.scene, "scene file (TOML, see models/)");

@@ -76,19 +76,20 @@ int run_dem(const DemCommandOptions& o, std::ostream& out) {
   std::vector<ConfigProblem> problems;
   const auto& sh = loaded.scene.shaking;
   dem::ShakeSpec shake;
-  const double f_scene = sh ? sh->frequency : 0.0, d_scene = sh ? sh->duration.value_or(0.0) : 0.0;
-  const std::optional<double> f = o.frequency ? *o.frequency : f_scene > 0 ? std::optional<double>(f_scene) : std::nullopt;
-  const std::optional<double> d = o.duration ? *o.duration : d_scene > 0 ? std::optional<double>(d_scene) : std::nullopt;
-  if (!f || !(*f > 0)) problems.push_back({"", "--frequency", "is required (Hz, > 0): give it or [shaking] frequency"});
-  if (!d || !(*d > 0)) problems.push_back({"", "--duration", "is required (s, > 0): give it or [shaking] duration"});
+  const double f = o.frequency.value_or(sh ? sh->frequency : 0.0);
+  const double d = o.duration.value_or(sh ? sh->duration.value_or(0.0) : 0.0);
+  if (!(f > 0 && std::isfinite(f))) problems.push_back({"", "--frequency", "is required (Hz, > 0): give it or [shaking] frequency"});
+  if (!(d > 0 && d <= 1e7)) problems.push_back({"", "--duration", "is required (s, 0 < duration <= 1e7): give it or [shaking] duration"});
   if (o.amplitude && o.gamma) problems.push_back({"", "--gamma", "and --amplitude both given: give one"});
   if (o.amplitude && !(*o.amplitude >= 0)) problems.push_back({"", "--amplitude", "= " + fmt(*o.amplitude) + " violates amplitude >= 0"});
   if (o.gamma && !(*o.gamma >= 0)) problems.push_back({"", "--gamma", "= " + fmt(*o.gamma) + " violates gamma >= 0"});
   if (!(o.vtk_every > 0)) problems.push_back({"", "--vtk-every", "= " + fmt(o.vtk_every) + " violates vtk_every > 0"});
   if (o.threads < 0 || o.threads > 256) problems.push_back({"", "--threads", "= " + std::to_string(o.threads) + " violates 0 <= threads <= 256"});
+  const auto clashes = output_clashes(o.scene.scene, {{"--out", o.out_csv}, {"--plot", o.plot_png}, {"--checkpoint", o.checkpoint}});
+  problems.insert(problems.end(), clashes.begin(), clashes.end());
   if (!problems.empty()) throw ConfigError(std::move(problems));
-  shake.frequency = f.value_or(0.0);
-  shake.duration = d.value_or(0.0);
+  shake.frequency = f;
+  shake.duration = d;
   const double omega = 2.0 * pi * shake.frequency;
   if (o.gamma) shake.amplitude = *o.gamma * standard_gravity / (omega * omega);
   else if (o.amplitude) shake.amplitude = *o.amplitude;
@@ -134,7 +135,9 @@ int run_dem(const DemCommandOptions& o, std::ostream& out) {
       io::write_vtk_frame(o.vtk_dir, frame++, run->engine(), wall_height);
       next_frame += o.vtk_every;
     }
-    failure = run->advance(std::min(chunk, next_frame - run->shake_time() > 1e-12 && !o.vtk_dir.empty() ? next_frame - run->shake_time() : chunk));
+    // Up to the next chunk, or the next VTK frame if that comes first.
+    const double to_frame = next_frame - run->shake_time();
+    failure = run->advance(!o.vtk_dir.empty() && to_frame > 1e-12 ? std::min(chunk, to_frame) : chunk);
     bar.show("shaking", run->shake_time(), shake.duration, run->shake_time() / shake.duration);
     if (!o.checkpoint.empty() && bar.elapsed() - last_ckpt > o.checkpoint_every) {
       io::save_checkpoint(o.checkpoint, *run);

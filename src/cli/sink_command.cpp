@@ -21,24 +21,6 @@ void setup_sink(CLI::App& app, SinkCommandOptions& opts) {
 
 namespace {
 
-// Whether two paths name one file: the same file on disk where both exist (links included),
-// else the same normalized absolute path.
-bool same_file(const std::string& a, const std::string& b) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::exists(a, ec) && fs::exists(b, ec)) {
-    const bool same = fs::equivalent(a, b, ec);
-    if (!ec) return same;
-  }
-  auto normalized = [](const std::string& p) {
-    std::error_code err;
-    fs::path abs = fs::absolute(p, err);
-    if (err) abs = p;
-    const fs::path canonical = fs::weakly_canonical(abs, err);
-    return (err ? abs : canonical).lexically_normal();
-  };
-  return normalized(a) == normalized(b);
-}
 
 std::string json_report(const sinking::SinkReport& r, const std::string& scene) {
   const auto& res = r.result;
@@ -79,14 +61,8 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
     problems.push_back({"", "--integrator", "= '" + opts.integrator + "' is not an integrator: one of auto | " +
                                                 sinking::integrator_choices()});
   // An output that is an input, or both outputs one file: refused before anything is written.
-  if (!opts.scene.scene.empty()) {
-    if (!opts.out_csv.empty() && same_file(opts.out_csv, opts.scene.scene))
-      problems.push_back({"", "--out", "= '" + opts.out_csv + "' is the scene file: writing it would destroy the scene"});
-    if (!opts.plot_png.empty() && same_file(opts.plot_png, opts.scene.scene))
-      problems.push_back({"", "--plot", "= '" + opts.plot_png + "' is the scene file: writing it would destroy the scene"});
-  }
-  if (!opts.out_csv.empty() && !opts.plot_png.empty() && same_file(opts.out_csv, opts.plot_png))
-    problems.push_back({"", "--plot", "= '" + opts.plot_png + "' is also the --out file: give two different paths"});
+  const auto clashes = output_clashes(opts.scene.scene, {{"--out", opts.out_csv}, {"--plot", opts.plot_png}});
+  problems.insert(problems.end(), clashes.begin(), clashes.end());
   io::LoadedScene loaded;
   try {
     loaded = load(opts.scene);

@@ -4,7 +4,6 @@
 // restore() continue the run bit for bit (same thread count). No file I/O here.
 #pragma once
 
-#include <chrono>
 #include <iosfwd>
 #include <optional>
 #include <string>
