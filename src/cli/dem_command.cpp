@@ -170,6 +170,7 @@ int run_dem(const DemCommandOptions& o, std::ostream& out) {
           ", water_level_m = " + fmt(s.water_level, 9) + ", saturated = " + (scene.saturated ? "true" : "false"),
       "intruder: radius_m = " + fmt(scene.intruder_radius, 9) + ", density_kg_m3 = " + fmt(scene.intruder_density, 9) +
           ", h0_m = " + fmt(s.h0, 9) + ", h_iso_m = " + (s.h_iso ? fmt(*s.h_iso, 9) : "none"),
+      std::string("floor_moves: ") + (scene.floor_moves ? "true" : "false (lateral walls only)"),
       "dt_s = " + fmt(s.dt, 6) + ", output_interval_s = " + fmt(scene.output_interval, 6) +
           ", accel_window_s = " + fmt(window, 6)};
   if (failure) header.push_back("stopped early: " + failure->str());

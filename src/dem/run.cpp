@@ -23,6 +23,7 @@ EngineConfig engine_config(const DemScene& s, int threads) {
   cfg.thickness = s.l();
   cfg.fluid_density = s.fluid_density;
   cfg.box.width = s.box_width;
+  cfg.box.floor_moves = s.floor_moves;
   cfg.threads = threads;
   return cfg;
 }

@@ -27,6 +27,11 @@ struct DemScene {
   // 1e-10 is a speed of ~5e-6 m/s, 10 um of creep over 2 s of shaking.
   double rest_energy = 1e-10;
   double accel_window = 0.01;     // s, window over which the intruder's acceleration is differenced
+  // Whether the floor shakes with the lateral walls. The paper moves the lateral walls only,
+  // but its thresholds assume the medium follows the imposed motion: with a fixed floor the
+  // bed is sheared and the intruder sinks by ~3 % of chi per second even at Gamma = 0.01 on
+  // the paper scene (0.15 % with the floor moving). Default true: the ground shakes.
+  bool floor_moves = true;
   // From the rest of the scene.
   double grain_density = 1050.0, fluid_density = 1000.0, friction = 0.6;
   bool saturated = true;
