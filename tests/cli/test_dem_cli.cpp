@@ -108,3 +108,25 @@ TEST(DemCli, AKilledRunResumedFromItsCheckpointGivesTheSameTrajectory) {
   EXPECT_EQ(slurp(d / "run.csv"), slurp(d / "ref.csv"));
   EXPECT_FALSE(fs::exists(d / "x.ckpt"));  // removed once the run is complete
 }
+
+TEST(DemCli, TheRegimeDoesNotFlipWithTheOutputInterval) {
+  // The acceleration is the velocity differenced over a fixed 10 ms window, not over the
+  // output interval, so its s.d. (the G.E.L. criterion) and the regime must not depend on
+  // how often the trajectory is sampled (DESIGN.md, trap 1). Measured spread: about 3 %.
+  Dir d("interval");
+  std::vector<double> sds;
+  std::vector<std::string> regimes;
+  for (const char* interval : {"0.0005", "0.001", "0.002"}) {
+    const auto r = run_liquefy("dem " + small + " --duration 0.3 --gamma 0.5 --bed-cache '" + d / "cache" +
+                               "' --set dem.output_interval=" + interval + " --json");
+    ASSERT_EQ(r.code, 0) << r.err;
+    sds.push_back(number(r.out, "accel_sd"));
+    const auto at = r.out.find("\"regime\": \"");
+    regimes.push_back(r.out.substr(at + 11, r.out.find('"', at + 11) - at - 11));
+  }
+  EXPECT_GT(sds[1], 0.1);  // the shaking really moves the intruder
+  for (std::size_t i = 1; i < sds.size(); ++i) {
+    EXPECT_EQ(regimes[i], regimes[0]);
+    EXPECT_NEAR(sds[i], sds[0], 0.15 * sds[0]);
+  }
+}
