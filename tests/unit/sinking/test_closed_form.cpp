@@ -118,12 +118,23 @@ TEST(IntegratorOptions, RejectsToleranceOutsideZeroOne) {
   EXPECT_EQ(o.problems().size(), 2u);
 }
 
-TEST(Schedule, EveryIntegratorRefusesAZeroOutputInterval) {
+namespace {
+
+// The linear model of a unit box relaxing to h_eq = 0.5 m with tau = 1 s: the smallest
+// problem every integrator can solve, for schedule checks.
+SinkingProblem linear_box_problem() {
   SinkingProblem prob;
   prob.model = Model::linear;
   prob.p.shape = liquefy::physics::Shape::box(1, 1, 1);
   prob.p.h_eq = 0.5;
   prob.p.tau = 1.0;
+  return prob;
+}
+
+}  // namespace
+
+TEST(Schedule, EveryIntegratorRefusesAZeroOutputInterval) {
+  const SinkingProblem prob = linear_box_problem();
   Schedule s;  // output_interval = 0: would divide by zero
   s.t_end = 1.0;
   for (const auto& e : integrator_registry()) EXPECT_THROW(e.make({})->integrate(prob, s), liquefy::ConfigError) << e.name;
@@ -131,11 +142,7 @@ TEST(Schedule, EveryIntegratorRefusesAZeroOutputInterval) {
 
 TEST(Schedule, EveryIntegratorRefusesMoreOutputPointsThanALongCanCount) {
   // t_end / output_interval = 1e300: casting that count to long was undefined behaviour.
-  SinkingProblem prob;
-  prob.model = Model::linear;
-  prob.p.shape = liquefy::physics::Shape::box(1, 1, 1);
-  prob.p.h_eq = 0.5;
-  prob.p.tau = 1.0;
+  const SinkingProblem prob = linear_box_problem();
   Schedule s;
   s.t_end = 1e300;
   s.output_interval = 1.0;
@@ -148,11 +155,7 @@ TEST(Schedule, EveryIntegratorRefusesMoreOutputPointsThanALongCanCount) {
 }
 
 TEST(Schedule, ACappedEndIsReportedAsTheTimeCap) {
-  SinkingProblem prob;
-  prob.model = Model::linear;
-  prob.p.shape = liquefy::physics::Shape::box(1, 1, 1);
-  prob.p.h_eq = 0.5;
-  prob.p.tau = 1.0;
+  const SinkingProblem prob = linear_box_problem();
   Schedule s;
   s.h0 = 0.1;
   s.t_end = 2.0;
