@@ -58,8 +58,8 @@ target_compile_options(liquefy_dem PRIVATE -fno-math-errno)
 liquefy_module(io)
 target_link_libraries(liquefy_io PUBLIC liquefy_sinking liquefy_dem liquefy_analysis PRIVATE tomlplusplus::tomlplusplus)
 
-add_executable(liquefy src/cli/main.cpp src/cli/thresholds_command.cpp src/cli/sink_command.cpp
-  src/cli/common.cpp src/cli/dem_command.cpp)
+file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
+add_executable(liquefy ${cli_sources})
 target_link_libraries(liquefy PRIVATE liquefy_io CLI11::CLI11 GSL::gsl)
 set_target_properties(liquefy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
