@@ -1,14 +1,14 @@
 // `liquefy dem SCENE`: one run of the bundled 2D DEM, as the paper's simulations: pack (or
 // reuse a cached bed), add water, drop the intruder, shake, record the intruder's trajectory.
-#include <unistd.h>
 
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <thread>
 
 #include "commands.hpp"
+#include "dem_job.hpp"
+#include "progress.hpp"
 #include "liquefy/analysis/regime.hpp"
 #include "liquefy/core/error.hpp"
 #include "liquefy/io/dem_output.hpp"
@@ -34,37 +34,6 @@ void setup_dem(CLI::App& app, DemCommandOptions& o) {
   cmd->add_option("--threads", o.threads, "threads (default: 1 below 1000 grains, else all cores)");
   cmd->add_flag("--no-progress", o.no_progress, "no progress bar even on a terminal");
 }
-
-namespace {
-
-// A one-line progress bar on stderr, only when it is a terminal.
-class ProgressBar {
- public:
-  explicit ProgressBar(bool enabled) : on_(enabled && ::isatty(2)), start_(std::chrono::steady_clock::now()) {}
-  void show(const std::string& stage, double t, double total, double fraction) {
-    if (!on_) return;
-    const double wall = elapsed();
-    const int width = 30, filled = static_cast<int>(std::clamp(fraction, 0.0, 1.0) * width);
-    std::cerr << "\r" << stage << " [" << std::string(static_cast<std::size_t>(filled), '#')
-              << std::string(static_cast<std::size_t>(width - filled), '.') << "] t = " << fmt(t, 4);
-    if (total > 0) std::cerr << " / " << fmt(total, 4);
-    std::cerr << " s  wall " << fmt(wall, 3) << " s";
-    if (fraction > 0.01) std::cerr << "  ETA " << fmt(wall * (1.0 - fraction) / fraction, 3) << " s";
-    std::cerr << "   " << std::flush;
-  }
-  void done() {
-    if (on_) std::cerr << "\n";
-  }
-  [[nodiscard]] double elapsed() const {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  }
-
- private:
-  bool on_;
-  std::chrono::steady_clock::time_point start_;
-};
-
-}  // namespace
 
 int run_dem(const DemCommandOptions& o, std::ostream& out) {
   const auto loaded = load(o.scene);
@@ -104,93 +73,22 @@ int run_dem(const DemCommandOptions& o, std::ostream& out) {
   ProgressBar bar(!o.no_progress && !o.scene.json);
   std::cerr << "liquefy: dt = " << fmt(scene.dt(), 4) << " s" << (scene.time_step ? "" : " (default: min(sqrt(m/k)/10, half the stability limit))")
             << ", stability limit " << fmt(scene.stability(), 3) << " s, " << threads << " thread(s)\n";
+  const JobProgress show = [&](const std::string& stage, double t, double total, double frac) {
+    bar.show(stage, t, total, frac);
+  };
 
-  // The run: resumed from its checkpoint, or from a (cached) packed bed.
-  std::optional<dem::DemRun> run;
-  if (!o.checkpoint.empty()) run = io::load_checkpoint(o.checkpoint, scene, shake, threads);
-  const bool resumed = run.has_value();
-  if (!run) {
-    const std::string cache = io::bed_cache_path(o.bed_cache.empty() ? io::default_cache_dir() : o.bed_cache, scene);
-    std::optional<dem::Bed> bed = io::load_cached_bed(cache);
-    if (!bed) {
-      bed = dem::pack_bed(scene, threads, [&](const std::string& stage, double t, double frac) { bar.show(stage, t, 0, frac); });
-      bar.done();
-      io::save_cached_bed(cache, *bed);
-    }
-    run.emplace(scene, *bed, shake, threads, [&](const std::string& stage, double t, double frac) { bar.show(stage, t, 0, frac); });
-    // Settled and about to shake: the first point a killed run can resume from.
-    if (!o.checkpoint.empty()) io::save_checkpoint(o.checkpoint, *run);
-  }
-
-  // Shake in chunks: progress, VTK frames and checkpoints between them.
-  const double chunk = std::min(o.vtk_every, std::max(0.001, shake.duration / 200.0));
-  double next_frame = run->shake_time(), last_ckpt = bar.elapsed();
-  int frame = static_cast<int>(std::lround(run->shake_time() / o.vtk_every));
-  std::optional<dem::Instability> failure;
-  const double wall_height = 2.0 * run->summary().water_level;
-  const double shake_wall0 = bar.elapsed();
-  const long shake_step0 = run->engine().step_count();
-  while (!run->done() && !failure) {
-    if (!o.vtk_dir.empty() && run->shake_time() >= next_frame - 1e-12) {
-      io::write_vtk_frame(o.vtk_dir, frame++, run->engine(), wall_height);
-      next_frame += o.vtk_every;
-    }
-    // Up to the next chunk, or the next VTK frame if that comes first.
-    const double to_frame = next_frame - run->shake_time();
-    failure = run->advance(!o.vtk_dir.empty() && to_frame > 1e-12 ? std::min(chunk, to_frame) : chunk);
-    bar.show("shaking", run->shake_time(), shake.duration, run->shake_time() / shake.duration);
-    if (!o.checkpoint.empty() && bar.elapsed() - last_ckpt > o.checkpoint_every) {
-      io::save_checkpoint(o.checkpoint, *run);
-      last_ckpt = bar.elapsed();
-    }
-  }
+  const auto res = run_dem_job(
+      DemJob{loaded.source, &scene, shake, threads, o.out_csv, o.plot_png, o.vtk_dir, o.checkpoint, o.vtk_every,
+             o.checkpoint_every, {}},
+      [&] { return cached_or_packed_bed(scene, o.bed_cache, threads, show); }, show);
   bar.done();
-  if (!o.vtk_dir.empty() && !failure) io::write_vtk_frame(o.vtk_dir, frame, run->engine(), wall_height);
-
-  // Classification by the paper's criteria on the recorded motion.
-  const auto& rows = run->rows();
-  std::vector<double> chi, ay;
-  for (const auto& r : rows) chi.push_back(r.chi);
-  const double window = std::max(scene.accel_window, scene.output_interval);
-  for (const auto& r : rows)
-    if (r.t >= window) ay.push_back(r.ay);
-  const auto cls = analysis::classify_run(chi, ay);
-  const auto s = run->summary();
-  const double wall_s = bar.elapsed();
-  // Speed of the shaking stage alone (packing and settling excluded): the figure to compare.
-  const double shake_rate = static_cast<double>((run->engine().step_count() - shake_step0) *
-                                                static_cast<long>(run->engine().particles().size())) /
-                            std::max(1e-9, wall_s - shake_wall0);
-
-  std::vector<std::string> header{
-      "scene: " + loaded.source, "seed: " + std::to_string(scene.seed),
-      "shaking: amplitude_m = " + fmt(shake.amplitude, 9) + ", frequency_Hz = " + fmt(shake.frequency, 9) +
-          ", duration_s = " + fmt(shake.duration, 9) + ", gamma = " + fmt(s.gamma, 6) + ", pgv_m_s = " + fmt(s.pgv, 6),
-      "bed: count = " + std::to_string(scene.count) + ", porosity = " + fmt(s.porosity, 6) +
-          ", water_level_m = " + fmt(s.water_level, 9) + ", saturated = " + (scene.saturated ? "true" : "false"),
-      "intruder: radius_m = " + fmt(scene.intruder_radius, 9) + ", density_kg_m3 = " + fmt(scene.intruder_density, 9) +
-          ", h0_m = " + fmt(s.h0, 9) + ", h_iso_m = " + (s.h_iso ? fmt(*s.h_iso, 9) : "none"),
-      std::string("floor_moves: ") + (scene.floor_moves ? "true" : "false (lateral walls only)"),
-      "dt_s = " + fmt(s.dt, 6) + ", output_interval_s = " + fmt(scene.output_interval, 6) +
-          ", accel_window_s = " + fmt(window, 6)};
-  if (failure) header.push_back("stopped early: " + failure->str());
-  if (!o.out_csv.empty()) io::write_dem_csv(o.out_csv, rows, header);
-  if (!o.plot_png.empty()) {
-    std::vector<double> t, box;
-    for (const auto& r : rows) t.push_back(r.t), box.push_back(r.box_x);
-    io::plot_panels(o.plot_png, loaded.source + "\nGamma = " + fmt(s.gamma, 3) + ", f = " + fmt(shake.frequency, 3) + " Hz: " +
-                                    std::string(physics::regime_names.name(cls.regime)),
-                    t, "t (s)",
-                    {{"chi (1)", "top right", {{"chi(t), normalized emerged volume", chi}}},
-                     {"box x (m)", "top right", {{"lateral walls' displacement", box}}}});
-  }
-  if (failure)
-    throw NumericalError("dem", "advance", "unstable", failure->t,
-                         failure->str() + (o.out_csv.empty() ? "" : "; the trajectory so far is in " + o.out_csv));
-  if (!o.checkpoint.empty()) {
-    std::error_code ec;
-    fs::remove(o.checkpoint, ec);
-  }
+  if (res.failure)
+    throw NumericalError("dem", "advance", "unstable", res.failure->t,
+                         res.failure->str() + (o.out_csv.empty() ? "" : "; the trajectory so far is in " + o.out_csv));
+  const auto& s = res.summary;
+  const auto& cls = res.cls;
+  const bool resumed = res.resumed;
+  const double wall_s = res.wall_s, shake_wall0 = res.wall_s - res.shake_wall_s, shake_rate = res.shake_rate;
 
   const double ratio = s.h_final_over_iso.value_or(NAN);
   if (o.scene.json) {

@@ -1,0 +1,117 @@
+#include "dem_job.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include "liquefy/core/units.hpp"
+#include "liquefy/io/dem_output.hpp"
+#include "liquefy/io/output.hpp"
+
+namespace liquefy::cli {
+namespace fs = std::filesystem;
+
+dem::Bed cached_or_packed_bed(const dem::DemScene& scene, const std::string& cache_dir, int threads,
+                              const JobProgress& progress) {
+  const std::string cache = io::bed_cache_path(cache_dir.empty() ? io::default_cache_dir() : cache_dir, scene);
+  if (auto bed = io::load_cached_bed(cache)) return std::move(*bed);
+  dem::Bed bed = dem::pack_bed(scene, threads, [&](const std::string& stage, double t, double frac) {
+    if (progress) progress(stage, t, 0, frac);
+  });
+  io::save_cached_bed(cache, bed);
+  return bed;
+}
+
+DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed, const JobProgress& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  const dem::DemScene& scene = *job.scene;
+  const auto& shake = job.shake;
+  auto stage_progress = [&](const std::string& stage, double t, double frac) {
+    if (progress) progress(stage, t, 0, frac);
+  };
+
+  // The run: resumed from its checkpoint, or from the packed bed.
+  DemJobResult res;
+  std::optional<dem::DemRun> run;
+  if (!job.checkpoint.empty()) run = io::load_checkpoint(job.checkpoint, scene, shake, job.threads);
+  res.resumed = run.has_value();
+  if (!run) {
+    run.emplace(scene, bed(), shake, job.threads, stage_progress);
+    // Settled and about to shake: the first point a killed run can resume from.
+    if (!job.checkpoint.empty()) io::save_checkpoint(job.checkpoint, *run);
+  }
+
+  // Shake in chunks: progress, VTK frames and checkpoints between them.
+  const double chunk = std::min(job.vtk_every, std::max(0.001, shake.duration / 200.0));
+  double next_frame = run->shake_time(), last_ckpt = elapsed();
+  int frame = static_cast<int>(std::lround(run->shake_time() / job.vtk_every));
+  const double wall_height = 2.0 * run->summary().water_level;
+  const double shake_wall0 = elapsed();
+  const long shake_step0 = run->engine().step_count();
+  while (!run->done() && !res.failure) {
+    if (!job.vtk_dir.empty() && run->shake_time() >= next_frame - 1e-12) {
+      io::write_vtk_frame(job.vtk_dir, frame++, run->engine(), wall_height);
+      next_frame += job.vtk_every;
+    }
+    // Up to the next chunk, or the next VTK frame if that comes first.
+    const double to_frame = next_frame - run->shake_time();
+    res.failure = run->advance(!job.vtk_dir.empty() && to_frame > 1e-12 ? std::min(chunk, to_frame) : chunk);
+    if (progress) progress("shaking", run->shake_time(), shake.duration, run->shake_time() / shake.duration);
+    if (!job.checkpoint.empty() && elapsed() - last_ckpt > job.checkpoint_every) {
+      io::save_checkpoint(job.checkpoint, *run);
+      last_ckpt = elapsed();
+    }
+  }
+  if (!job.vtk_dir.empty() && !res.failure) io::write_vtk_frame(job.vtk_dir, frame, run->engine(), wall_height);
+
+  // Classification by the paper's criteria on the recorded motion; the acceleration only
+  // once a full differencing window has passed.
+  const auto& rows = run->rows();
+  std::vector<double> chi, ay;
+  for (const auto& r : rows) chi.push_back(r.chi);
+  const double window = std::max(scene.accel_window, scene.output_interval);
+  for (const auto& r : rows)
+    if (r.t >= window) ay.push_back(r.ay);
+  res.cls = analysis::classify_run(chi, ay);
+  res.summary = run->summary();
+  res.wall_s = elapsed();
+  res.shake_wall_s = res.wall_s - shake_wall0;
+  // Speed of the shaking stage alone (packing and settling excluded): the figure to compare.
+  res.shake_rate = static_cast<double>((run->engine().step_count() - shake_step0) *
+                                       static_cast<long>(run->engine().particles().size())) /
+                   std::max(1e-9, res.shake_wall_s);
+
+  const auto& s = res.summary;
+  res.header = {
+      "scene: " + job.scene_source, "seed: " + std::to_string(scene.seed),
+      "shaking: amplitude_m = " + fmt(shake.amplitude, 9) + ", frequency_Hz = " + fmt(shake.frequency, 9) +
+          ", duration_s = " + fmt(shake.duration, 9) + ", gamma = " + fmt(s.gamma, 6) + ", pgv_m_s = " + fmt(s.pgv, 6),
+      "bed: count = " + std::to_string(scene.count) + ", porosity = " + fmt(s.porosity, 6) +
+          ", water_level_m = " + fmt(s.water_level, 9) + ", saturated = " + (scene.saturated ? "true" : "false"),
+      "intruder: radius_m = " + fmt(scene.intruder_radius, 9) + ", density_kg_m3 = " + fmt(scene.intruder_density, 9) +
+          ", h0_m = " + fmt(s.h0, 9) + ", h_iso_m = " + (s.h_iso ? fmt(*s.h_iso, 9) : "none"),
+      std::string("floor_moves: ") + (scene.floor_moves ? "true" : "false (lateral walls only)"),
+      "dt_s = " + fmt(s.dt, 6) + ", output_interval_s = " + fmt(scene.output_interval, 6) +
+          ", accel_window_s = " + fmt(window, 6)};
+  res.header.insert(res.header.end(), job.extra_header.begin(), job.extra_header.end());
+  if (res.failure) res.header.push_back("stopped early: " + res.failure->str());
+  if (!job.out_csv.empty()) io::write_dem_csv(job.out_csv, rows, res.header);
+  if (!job.plot_png.empty()) {
+    std::vector<double> t, box;
+    for (const auto& r : rows) t.push_back(r.t), box.push_back(r.box_x);
+    io::plot_panels(job.plot_png,
+                    job.scene_source + "\nGamma = " + fmt(s.gamma, 3) + ", f = " + fmt(shake.frequency, 3) +
+                        " Hz: " + std::string(physics::regime_names.name(res.cls.regime)),
+                    t, "t (s)",
+                    {{"chi (1)", "top right", {{"chi(t), normalized emerged volume", chi}}},
+                     {"box x (m)", "top right", {{"lateral walls' displacement", box}}}});
+  }
+  if (!res.failure && !job.checkpoint.empty()) {
+    std::error_code ec;
+    fs::remove(job.checkpoint, ec);
+  }
+  return res;
+}
+
+}  // namespace liquefy::cli
