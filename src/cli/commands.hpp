@@ -56,4 +56,17 @@ struct DemCommandOptions {
 void setup_dem(CLI::App& app, DemCommandOptions& opts);
 int run_dem(const DemCommandOptions& opts, std::ostream& out);
 
+struct SweepCommandOptions {
+  SceneArgs scene;
+  std::string gamma, amplitude, frequency;  // grid specs (io::parse_grid)
+  std::optional<double> duration;           // s; default [shaking] duration
+  std::string medium = "saturated";         // saturated | dry | both
+  std::string out_dir, bed_cache, shard;
+  double checkpoint_every = 60.0;           // s of wall time
+  int jobs = 0;                             // runs side by side; 0: the machine's cores
+  bool list = false, no_progress = false;
+};
+void setup_sweep(CLI::App& app, SweepCommandOptions& opts);
+int run_sweep(const SweepCommandOptions& opts, std::ostream& out);
+
 }  // namespace liquefy::cli

@@ -94,8 +94,9 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
       std::string("floor_moves: ") + (scene.floor_moves ? "true" : "false (lateral walls only)"),
       "dt_s = " + fmt(s.dt, 6) + ", output_interval_s = " + fmt(scene.output_interval, 6) +
           ", accel_window_s = " + fmt(window, 6)};
-  res.header.insert(res.header.end(), job.extra_header.begin(), job.extra_header.end());
   if (res.failure) res.header.push_back("stopped early: " + res.failure->str());
+  if (job.extra_header)
+    for (auto& line : job.extra_header(res)) res.header.push_back(std::move(line));
   if (!job.out_csv.empty()) io::write_dem_csv(job.out_csv, rows, res.header);
   if (!job.plot_png.empty()) {
     std::vector<double> t, box;

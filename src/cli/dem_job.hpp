@@ -21,7 +21,8 @@ struct DemJob {
   std::string out_csv, plot_png, vtk_dir, checkpoint;  // empty: not written
   double vtk_every = 0.05;           // s of simulated time
   double checkpoint_every = 60.0;    // s of wall time
-  std::vector<std::string> extra_header;  // more '# ' lines for the CSV (the sweep's)
+  // More '# ' lines for the CSV, from the run's result (the sweep's index row).
+  std::function<std::vector<std::string>(const struct DemJobResult&)> extra_header;
 };
 
 struct DemJobResult {

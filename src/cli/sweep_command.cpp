@@ -1,0 +1,273 @@
+// `liquefy sweep SCENE`: DEM runs over a grid of shakings, side by side on the machine's
+// cores, one CSV per run plus index.csv. Resumable: finished runs (their CSV exists, written
+// atomically) are skipped, an interrupted run continues from its checkpoint. --shard I/N
+// takes every N-th run, for a scheduler's job array over several machines.
+#include <atomic>
+#include <condition_variable>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+#include <thread>
+
+#include "commands.hpp"
+#include "dem_job.hpp"
+#include "liquefy/core/error.hpp"
+#include "liquefy/io/output.hpp"
+#include "liquefy/io/sweep.hpp"
+#include "progress.hpp"
+
+namespace liquefy::cli {
+namespace fs = std::filesystem;
+
+void setup_sweep(CLI::App& app, SweepCommandOptions& o) {
+  auto* cmd = app.add_subcommand("sweep", "run the DEM over a grid of shakings (resumable, parallel, shardable)");
+  add_scene_args(*cmd, o.scene);
+  cmd->add_option("--gamma", o.gamma, "Gamma = A w^2 / g values (1): 0.1 | 0.05,0.1 | 0.005:0.8:log12 | 0.1:0.3:lin5");
+  cmd->add_option("--amplitude", o.amplitude, "amplitudes A (m), same forms, instead of --gamma");
+  cmd->add_option("--frequency", o.frequency, "frequencies (Hz), same forms; default [shaking] frequency");
+  cmd->add_option("--duration", o.duration, "shaking duration of every run (s); default [shaking] duration");
+  cmd->add_option("--medium", o.medium, "saturated | dry | both (default saturated)");
+  cmd->add_option("--out", o.out_dir, "directory of the runs' CSVs and index.csv (required)");
+  cmd->add_option("--jobs", o.jobs, "runs side by side (default: the machine's cores)");
+  cmd->add_option("--shard", o.shard, "I/N: only every N-th run, starting with the I-th (1 <= I <= N)");
+  cmd->add_option("--checkpoint-every", o.checkpoint_every, "wall-clock seconds between a run's checkpoints, default 60");
+  cmd->add_option("--bed-cache", o.bed_cache, "directory of cached packed beds (default $LIQUEFY_CACHE or ~/.cache/liquefy)");
+  cmd->add_flag("--list", o.list, "print the runs this command would do (after --shard) and stop");
+  cmd->add_flag("--no-progress", o.no_progress, "no progress bar even on a terminal");
+}
+
+namespace {
+
+std::string key_hex(std::uint64_t k) {
+  char b[24];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(k));
+  return b;
+}
+
+// The grid and the run settings from the flags, every problem at once.
+struct SweepPlan {
+  std::vector<io::SweepPoint> runs;  // this shard's
+  std::size_t total = 0;             // the whole grid's
+  int jobs = 1;
+  double duration = 0;
+};
+
+SweepPlan plan_from(const SweepCommandOptions& o, const io::LoadedScene& loaded) {
+  std::vector<ConfigProblem> problems;
+  auto grid = [&](const std::string& flag, const std::string& spec, double lo, double hi) {
+    try {
+      return io::parse_grid(flag, spec, lo, hi);
+    } catch (const ConfigError& e) {
+      problems.insert(problems.end(), e.problems().begin(), e.problems().end());
+      return std::vector<double>{};
+    }
+  };
+  const auto& sh = loaded.scene.shaking;
+  const bool by_gamma = !o.gamma.empty();
+  if (o.gamma.empty() == o.amplitude.empty()) problems.push_back({"", "--gamma", "or --amplitude: give exactly one grid"});
+  // Gamma up to 20 and A up to 1 m: far past any liquefaction study, short of absurd.
+  const auto values = by_gamma ? grid("--gamma", o.gamma, 0.0, 20.0) : grid("--amplitude", o.amplitude, 0.0, 1.0);
+  std::vector<double> freqs;
+  if (!o.frequency.empty()) freqs = grid("--frequency", o.frequency, 1e-3, 1e4);
+  else if (sh) freqs = {sh->frequency};
+  else problems.push_back({"", "--frequency", "is required (Hz, 1e-3 .. 1e4): give it or [shaking] frequency"});
+  SweepPlan plan;
+  plan.duration = o.duration.value_or(sh ? sh->duration.value_or(0.0) : 0.0);
+  if (!(plan.duration > 0 && plan.duration <= 1e7))
+    problems.push_back({"", "--duration", "is required (s, 0 < duration <= 1e7): give it or [shaking] duration"});
+  std::vector<bool> media;
+  if (o.medium == "saturated") media = {true};
+  else if (o.medium == "dry") media = {false};
+  else if (o.medium == "both") media = {true, false};
+  else problems.push_back({"", "--medium", "= '" + o.medium + "' is not one of saturated, dry, both"});
+  if (o.out_dir.empty()) problems.push_back({"", "--out", "is required: the directory of the runs"});
+  if (o.jobs < 0 || o.jobs > 256) problems.push_back({"", "--jobs", "= " + std::to_string(o.jobs) + " violates 0 <= jobs <= 256"});
+  if (!(o.checkpoint_every > 0))
+    problems.push_back({"", "--checkpoint-every", "= " + fmt(o.checkpoint_every) + " violates checkpoint_every > 0"});
+  io::Shard shard;
+  if (!o.shard.empty()) {
+    try {
+      shard = io::parse_shard(o.shard);
+    } catch (const ConfigError& e) {
+      problems.insert(problems.end(), e.problems().begin(), e.problems().end());
+    }
+  }
+  if (!problems.empty()) throw ConfigError(std::move(problems));
+  const auto all = io::plan_sweep(values, by_gamma, freqs, media, plan.duration);
+  plan.total = all.size();
+  plan.runs = io::select_shard(all, shard);
+  plan.jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return plan;
+}
+
+// What the progress line shows: runs finished and the fraction of each running one.
+struct SweepState {
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<std::pair<std::string, double>> running;  // per worker: run name, fraction
+  std::size_t finished = 0;
+  std::exception_ptr error;
+};
+
+}  // namespace
+
+int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
+  const auto loaded = load(o.scene);
+  if (!loaded.dem)
+    throw ConfigError(loaded.source, "dem", "table is missing: the sweep needs [dem] (see models/paper_dem.toml)");
+  const SweepPlan plan = plan_from(o, loaded);
+  const dem::DemScene& base = *loaded.dem;
+
+  if (o.list) {
+    out << plan.runs.size() << " of " << plan.total << " runs (name, Gamma, A_m, f_Hz, PGV_m_s, duration_s)\n";
+    for (const auto& p : plan.runs)
+      out << p.name << "  " << fmt(p.gamma, 4) << "  " << fmt(p.shake.amplitude, 4) << "  " << fmt(p.shake.frequency, 4)
+          << "  " << fmt(p.shake.amplitude * 2 * pi * p.shake.frequency, 4) << "  " << fmt(p.shake.duration, 4) << "\n";
+    return 0;
+  }
+
+  // Finished runs are skipped; a CSV from another sweep is refused, never overwritten.
+  const fs::path dir = o.out_dir;
+  fs::create_directories(dir / "checkpoints");
+  const std::uint64_t key = io::sweep_key(base, plan.duration);
+  std::vector<io::SweepPoint> todo;
+  std::vector<ConfigProblem> foreign;
+  for (const auto& p : plan.runs) {
+    const fs::path csv = dir / (p.name + ".csv");
+    if (!fs::exists(csv)) {
+      todo.push_back(p);
+      continue;
+    }
+    const auto info = io::read_run_file_info(csv.string());
+    if (!info.key || *info.key != key || !info.index_row)
+      foreign.push_back({csv.string(), "sweep.key",
+                         "is not a run of this sweep (another scene, [dem] table or duration: key " +
+                             (info.key ? key_hex(*info.key) : std::string("none")) + ", this sweep " + key_hex(key) +
+                             "): remove it or give another --out"});
+  }
+  if (!foreign.empty()) throw ConfigError(std::move(foreign));
+
+  const int workers = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(plan.jobs), std::max<std::size_t>(1, todo.size())));
+  const int threads = std::max(1, plan.jobs / workers);
+  std::cerr << "liquefy: sweep of " << plan.runs.size() << " runs" << (plan.runs.size() < plan.total ? " (this shard of " + std::to_string(plan.total) + ")" : "")
+            << ": " << plan.runs.size() - todo.size() << " already done, " << todo.size() << " to run, " << workers
+            << " side by side, " << threads << " thread(s) each, dt = " << fmt(base.dt(), 4) << " s\n";
+
+  ProgressBar bar(!o.no_progress && !o.scene.json);
+  // One packed bed for every run (packing uses all the threads); none if all resume.
+  std::optional<dem::Bed> bed;
+  std::mutex bed_mutex;
+  auto shared_bed = [&]() -> dem::Bed {
+    std::lock_guard lock(bed_mutex);
+    if (!bed) bed = cached_or_packed_bed(base, o.bed_cache, plan.jobs, [&](const std::string& stage, double t, double, double f) {
+      bar.show(stage, t, 0, f);
+    });
+    return *bed;
+  };
+  const bool needs_bed = std::any_of(todo.begin(), todo.end(), [&](const io::SweepPoint& p) {
+    return !fs::exists(dir / "checkpoints" / (p.name + ".ckpt"));
+  });
+  if (needs_bed) {
+    shared_bed();
+    bar.done();
+  }
+
+  SweepState state;
+  state.running.assign(static_cast<std::size_t>(workers), {"", 0.0});
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
+  auto worker = [&](std::size_t slot) {
+    for (std::size_t i; !stop && (i = next++) < todo.size();) {
+      const auto& p = todo[i];
+      try {
+        dem::DemScene scene = base;
+        scene.saturated = p.saturated;
+        {
+          std::lock_guard lock(state.m);
+          state.running[slot] = {p.name, 0.0};
+        }
+        DemJob job{loaded.source, &scene, p.shake, threads, (dir / (p.name + ".csv")).string(), "", "",
+                   (dir / "checkpoints" / (p.name + ".ckpt")).string(), 0.05, o.checkpoint_every, {}};
+        job.extra_header = [&](const DemJobResult& r) {
+          io::IndexRow row;
+          row.run = p.name;
+          row.file = p.name + ".csv";
+          row.saturated = p.saturated;
+          row.gamma = r.summary.gamma;
+          row.amplitude = p.shake.amplitude;
+          row.frequency = p.shake.frequency;
+          row.pgv = r.summary.pgv;
+          row.duration = p.shake.duration;
+          row.status = r.failure ? "unstable" : "done";
+          row.regime = physics::regime_names.name(r.cls.regime);
+          row.chi_final = r.summary.chi_final;
+          row.h_final_over_iso = r.summary.h_final_over_iso;
+          row.accel_sd = r.cls.accel_sd;
+          row.dt = r.summary.dt;
+          row.particle_steps = r.summary.particle_steps;
+          row.wall_s = r.wall_s;
+          return std::vector<std::string>{"sweep: key = " + key_hex(key), "index: " + row.csv()};
+        };
+        run_dem_job(job, shared_bed, [&](const std::string&, double, double, double f) {
+          std::lock_guard lock(state.m);
+          state.running[slot].second = f;
+        });
+      } catch (...) {
+        std::lock_guard lock(state.m);
+        if (!state.error) state.error = std::current_exception();
+        stop = true;
+      }
+      std::lock_guard lock(state.m);
+      state.running[slot] = {"", 0.0};
+      ++state.finished;
+      state.cv.notify_all();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 0; w < workers && !todo.empty(); ++w) pool.emplace_back(worker, static_cast<std::size_t>(w));
+  {
+    std::unique_lock lock(state.m);
+    while (state.finished < todo.size() && !stop) {
+      state.cv.wait_for(lock, std::chrono::milliseconds(500));
+      double done = static_cast<double>(state.finished);
+      std::string names;
+      for (const auto& [name, f] : state.running)
+        if (!name.empty()) done += f, names += "  " + name + " " + fmt(100 * f, 2) + " %";
+      const double frac = done / static_cast<double>(todo.size()), wall = bar.elapsed();
+      bar.line("sweep " + std::to_string(state.finished) + "/" + std::to_string(todo.size()) + names + "  wall " +
+               fmt(wall, 3) + " s" + (frac > 0.01 ? "  ETA " + fmt(wall * (1 - frac) / frac, 3) + " s" : ""));
+    }
+  }
+  for (auto& t : pool) t.join();
+  bar.done();
+  const int indexed = io::write_sweep_index(dir.string(), loaded.source);
+  if (state.error) std::rethrow_exception(state.error);
+
+  // The whole plan's outcome (earlier invocations and shards included), from the files.
+  int unstable = 0, done = 0;
+  for (const auto& p : plan.runs) {
+    const auto info = io::read_run_file_info((dir / (p.name + ".csv")).string());
+    if (!info.index_row) continue;
+    ++done;
+    if (info.index_row->find(",unstable,") != std::string::npos) ++unstable;
+  }
+  if (o.scene.json) {
+    io::JsonObject j;
+    j.add("scene", loaded.source).add("runs", static_cast<long>(plan.runs.size())).add("ran_now", static_cast<long>(todo.size()))
+        .add("finished", static_cast<long>(done)).add("unstable", static_cast<long>(unstable))
+        .add("index_rows", static_cast<long>(indexed)).add("index", (dir / "index.csv").string()).add("wall_s", bar.elapsed());
+    out << j.str() << "\n";
+  } else {
+    out << "sweep        " << loaded.source << ": " << done << " of " << plan.runs.size() << " runs finished ("
+        << todo.size() << " now, " << fmt(bar.elapsed(), 3) << " s wall), " << unstable << " unstable\n"
+        << "index        " << (dir / "index.csv").string() << " (" << indexed << " runs in the directory)\n";
+  }
+  if (unstable > 0)
+    throw NumericalError("dem", "sweep", "unstable", std::to_string(unstable) + " run(s) became unstable: see the status column of " +
+                                                         (dir / "index.csv").string());
+  return 0;
+}
+
+}  // namespace liquefy::cli

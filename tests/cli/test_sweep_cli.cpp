@@ -1,0 +1,143 @@
+// `liquefy sweep` through the real binary on a tiny bed: the grid, the index, shards merging
+// into one directory, resuming a killed sweep without losing or redoing finished runs, and
+// refusing runs of another sweep.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "run_binary.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using liquefy::test::run_liquefy;
+using liquefy::test::run_prefixed;
+using liquefy::test::slurp;
+
+// 120 grains in a 5 cm box (packs in about a second); a bed cache per test directory.
+struct Dir {
+  fs::path path;
+  explicit Dir(const std::string& name)
+      : path(fs::temp_directory_path() / ("liquefy_sweep_cli_" + std::to_string(::getpid()) + "_" + name)) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~Dir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  [[nodiscard]] std::string operator/(const std::string& f) const { return (path / f).string(); }
+  [[nodiscard]] std::string small() const {
+    return "models/paper_dem.toml --set dem.count=120 --set dem.box_width=0.05 --no-progress --bed-cache '" +
+           (path / "cache").string() + "'";
+  }
+};
+
+bool has(const std::string& text, const std::string& needle) { return text.find(needle) != std::string::npos; }
+
+std::vector<std::string> data_rows(const std::string& csv) {
+  std::vector<std::string> rows;
+  std::istringstream in(csv);
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty() && line[0] != '#' && line.rfind("run,", 0) != 0) rows.push_back(line);
+  return rows;
+}
+
+// The finished runs in a directory: file name -> content.
+std::map<std::string, std::string> finished(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".csv" && e.path().filename() != "index.csv")
+      out[e.path().filename().string()] = slurp(e.path().string());
+  return out;
+}
+
+TEST(SweepCli, RunsTheGridAndIndexesEveryRun) {
+  Dir d("grid");
+  const auto r = run_liquefy("sweep " + d.small() + " --gamma 0.05,0.2 --frequency 12 --medium both --duration 0.02 --out '" +
+                             d / "runs" + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(has(r.out, "\"finished\": 4")) << r.out;
+  const auto index = slurp(d / "runs/index.csv");
+  EXPECT_TRUE(has(index, "\nrun,file,saturated,gamma,amplitude_m,frequency_Hz,pgv_m_s,duration_s,status,regime,"));
+  const auto rows = data_rows(index);
+  ASSERT_EQ(rows.size(), 4u) << index;
+  std::set<std::string> names;
+  for (const auto& row : rows) {
+    names.insert(row.substr(0, row.find(',')));
+    EXPECT_TRUE(has(row, ",done,")) << row;
+  }
+  EXPECT_EQ(names, (std::set<std::string>{"dry_g0.05_f12", "dry_g0.2_f12", "sat_g0.05_f12", "sat_g0.2_f12"}));
+  // Each run is a complete trajectory: 0.02 s at one row per ms.
+  EXPECT_EQ(data_rows(slurp(d / "runs/sat_g0.2_f12.csv")).size(), 22u);  // column line + 21 rows
+  EXPECT_TRUE(has(slurp(d / "runs/dry_g0.2_f12.csv"), "saturated = false"));
+}
+
+TEST(SweepCli, ShardsOfOneSweepMergeIntoOneIndex) {
+  Dir d("shards");
+  const std::string base = "sweep " + d.small() + " --gamma 0.05,0.1,0.2 --frequency 12 --duration 0.01 --out '" + d / "runs" + "'";
+  const auto list = run_liquefy(base + " --shard 2/2 --list");
+  ASSERT_EQ(list.code, 0) << list.err;
+  EXPECT_TRUE(has(list.out, "1 of 3 runs")) << list.out;
+  EXPECT_TRUE(has(list.out, "sat_g0.1_f12")) << list.out;
+  for (const char* shard : {"1/2", "2/2"}) {
+    const auto r = run_liquefy(base + " --shard " + shard);
+    ASSERT_EQ(r.code, 0) << shard << r.err;
+  }
+  EXPECT_EQ(data_rows(slurp(d / "runs/index.csv")).size(), 3u);
+}
+
+TEST(SweepCli, AKilledSweepResumesLosingAndRedoingNothingFinished) {
+  Dir d("resume");
+  // Six runs one after the other, each about a second; killed after about two of them.
+  const std::string args = "sweep " + d.small() + " --gamma 0.05,0.1,0.2 --frequency 12,18 --duration 0.1 --jobs 1 " +
+                           "--checkpoint-every 0.2 --out '" + d / "runs" + "'";
+  const auto killed = run_prefixed("timeout -s KILL 6", args);
+  ASSERT_NE(killed.code, 0) << "the sweep finished before it was killed: lengthen the runs";
+  const auto before = finished(d.path / "runs");
+  for (const auto& [name, text] : before) EXPECT_TRUE(has(text, "# index: ")) << name << " is incomplete";
+  const auto resumed = run_liquefy(args);
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_TRUE(has(resumed.err, std::to_string(before.size()) + " already done")) << resumed.err;
+  const auto after = finished(d.path / "runs");
+  EXPECT_EQ(after.size(), 6u);
+  for (const auto& [name, text] : before) EXPECT_EQ(after.at(name), text) << name << " was rerun";
+  EXPECT_EQ(data_rows(slurp(d / "runs/index.csv")).size(), 6u);
+  EXPECT_TRUE(fs::is_empty(d.path / "runs" / "checkpoints"));
+}
+
+TEST(SweepCli, RunsOfAnotherSweepAreRefusedNotOverwritten) {
+  Dir d("foreign");
+  const std::string base = "sweep " + d.small() + " --gamma 0.1 --frequency 12 --out '" + d / "runs" + "'";
+  ASSERT_EQ(run_liquefy(base + " --duration 0.01").code, 0);
+  const auto old = slurp(d / "runs/sat_g0.1_f12.csv");
+  const auto r = run_liquefy(base + " --duration 0.02");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(has(r.err, "sat_g0.1_f12.csv")) << r.err;
+  EXPECT_TRUE(has(r.err, "not a run of this sweep")) << r.err;
+  EXPECT_EQ(slurp(d / "runs/sat_g0.1_f12.csv"), old);
+}
+
+TEST(SweepCli, BadFlagsNameTheFlagAndExit2) {
+  Dir d("bad");
+  const std::string base = "sweep " + d.small() + " --out '" + d / "runs" + "' --duration 0.01";
+  struct Case {
+    std::string flags, names;
+  };
+  for (const auto& c : std::vector<Case>{{"--gamma 0.1:0.5:log0 --frequency 12", "--gamma"},
+                                         {"--gamma 0.1 --amplitude 0.001 --frequency 12", "--gamma"},
+                                         {"--gamma 0.1 --frequency 0", "--frequency"},
+                                         {"--gamma 0.1 --frequency 12 --shard 3/2", "--shard"},
+                                         {"--gamma 0.1 --frequency 12 --medium wet", "--medium"},
+                                         {"--gamma 0.1 --frequency 12 --jobs -1", "--jobs"}}) {
+    const auto r = run_liquefy(base + " " + c.flags);
+    EXPECT_EQ(r.code, 2) << c.flags << "\n" << r.err;
+    EXPECT_TRUE(has(r.err, c.names)) << c.flags << "\n" << r.err;
+  }
+  EXPECT_FALSE(fs::exists(d.path / "runs"));  // nothing written for bad flags
+}
+
+}  // namespace
