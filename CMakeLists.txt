@@ -14,6 +14,19 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(LIQUEFY_BUILD_TESTS "Build the test suite" ON)
 option(LIQUEFY_BUILD_BENCH "Build the Google Benchmark target" ON)
+# AddressSanitizer + UndefinedBehaviorSanitizer over liquefy and its tests (./build.sh
+# sanitize): any report aborts the test that caused it.
+option(LIQUEFY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# libFuzzer targets for the readers (clang; ./build.sh fuzz): implies the sanitizers.
+option(LIQUEFY_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+if(LIQUEFY_FUZZ)
+  set(LIQUEFY_SANITIZE ON)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(LIQUEFY_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(SUNDIALS 6.4 REQUIRED)
 find_package(GSL REQUIRED)

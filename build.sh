@@ -4,11 +4,17 @@
 #   ./build.sh         build, then run the bundled lab scene (writes build/lab.csv, build/lab.png)
 #   ./build.sh test    build, then run the default test suite (every ctest label but `slow`)
 #   ./build.sh bench   build, then run the benchmarks (figures in README.md)
+#   ./build.sh sanitize  build with AddressSanitizer + UBSan into build-sanitize/, run the
+#                        default test suite there (CI runs it after `test`)
+#   ./build.sh fuzz    build the libFuzzer targets with clang into build-fuzz/ and run each
+#                      for LIQUEFY_FUZZ_SECONDS (default 60) from the committed seeds
 set -euo pipefail
 cd "$(dirname "$0")"
 
 packages=(g++ cmake make libsundials-dev libgsl-dev libeigen3-dev libnlopt-cxx-dev
           libtomlplusplus-dev libcli11-dev libgtest-dev libbenchmark-dev gnuplot-nox)
+# libFuzzer comes with clang's runtime; OpenMP under clang needs LLVM's.
+[ "${1:-run}" = fuzz ] && packages+=(clang libclang-rt-14-dev libomp-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -23,6 +29,24 @@ if ((${#missing[@]})); then
 fi
 
 jobs=$(nproc)
+if [ "${1:-run}" = sanitize ]; then
+  # Optimised (the DEM tests would crawl at -O0) but with line numbers in the reports.
+  cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLIQUEFY_SANITIZE=ON \
+        -DLIQUEFY_BUILD_TESTS=ON -DLIQUEFY_BUILD_BENCH=OFF >/dev/null
+  cmake --build build-sanitize -j "$jobs"
+  # Leaks, heap misuse and undefined behaviour all fail the test that caused them.
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --test-dir build-sanitize -LE slow --output-on-failure -j "$jobs"
+  exit
+fi
+if [ "${1:-run}" = fuzz ]; then
+  CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLIQUEFY_FUZZ=ON \
+        -DLIQUEFY_FUZZ_SECONDS="${LIQUEFY_FUZZ_SECONDS:-60}" -DLIQUEFY_BUILD_BENCH=OFF >/dev/null
+  cmake --build build-fuzz -j "$jobs" --target fuzz_scene
+  ASAN_OPTIONS=detect_leaks=1 ctest --test-dir build-fuzz -L fuzz --output-on-failure
+  exit
+fi
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DLIQUEFY_BUILD_TESTS=ON -DLIQUEFY_BUILD_BENCH=ON >/dev/null
 cmake --build build -j "$jobs"
 
@@ -36,5 +60,5 @@ case "${1:-run}" in
     build/liquefy_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
     build/liquefy_dem_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true ;;
   *)
-    echo "usage: ./build.sh [run|test|bench]" >&2; exit 2 ;;
+    echo "usage: ./build.sh [run|test|bench|sanitize|fuzz]" >&2; exit 2 ;;
 esac

@@ -38,3 +38,23 @@ if(LIQUEFY_BUILD_BENCH)
     LIQUEFY_BINARY_DIR="${PROJECT_BINARY_DIR}")
   set_target_properties(liquefy_dem_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 endif()
+
+# libFuzzer targets (clang only: ./build.sh fuzz). Each runs as a ctest with label `fuzz` for
+# a bounded time from the committed seeds (the bundled scenes, runs and calibrations, plus
+# every crasher found, kept in fuzz/regressions/<target>/); new inputs go to the build tree.
+if(LIQUEFY_FUZZ)
+  set(LIQUEFY_FUZZ_SECONDS 60 CACHE STRING "seconds each fuzz target runs under ctest")
+  function(liquefy_fuzz_target name)
+    add_executable(${name} fuzz/${name}.cpp)
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+    target_link_libraries(${name} PRIVATE liquefy_io)
+    set(corpus ${CMAKE_CURRENT_BINARY_DIR}/fuzz-corpus/${name})
+    file(MAKE_DIRECTORY ${corpus})
+    add_test(NAME ${name} COMMAND ${name} -max_total_time=${LIQUEFY_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
+             -print_final_stats=1 -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/fuzz-crash-${name}-
+             ${corpus} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions/${name} ${ARGN})
+    set_tests_properties(${name} PROPERTIES LABELS fuzz TIMEOUT 1200)
+  endfunction()
+  liquefy_fuzz_target(fuzz_scene ${PROJECT_SOURCE_DIR}/models)
+endif()
