@@ -1,6 +1,6 @@
 # liquefy: drained soil liquefaction under earthquake shaking (C++20, SI units).
 # One library target per module, so the link graph enforces the dependency DAG of
-# the design: cli -> io -> sinking -> physics -> core.
+# the design: cli -> io -> {fit -> {sinking, analysis}, dem} -> physics -> core.
 cmake_minimum_required(VERSION 3.25)
 project(liquefy VERSION 0.1.0 LANGUAGES C CXX)
 
@@ -20,6 +20,9 @@ find_package(GSL REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenMP REQUIRED)
+# The fitter: NLopt's optimizers (Debian libnlopt-cxx-dev) and Eigen for the Gauss-Newton errors.
+find_package(NLopt REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
 # GCC 12 reports false -Wrestrict positives inside libstdc++ for string concatenation
@@ -55,8 +58,14 @@ target_link_libraries(liquefy_dem PUBLIC liquefy_physics PRIVATE OpenMP::OpenMP_
 # sqrt without the errno branch in the contact loop (its argument is never negative).
 target_compile_options(liquefy_dem PRIVATE -fno-math-errno)
 
+# The drag calibration uses the sinking models and the trajectory analysis; NLopt stays
+# behind its one backend file and Eigen behind the uncertainty estimate (both private).
+liquefy_module(fit)
+target_link_libraries(liquefy_fit PUBLIC liquefy_sinking liquefy_analysis PRIVATE NLopt::nlopt Eigen3::Eigen)
+
 liquefy_module(io)
-target_link_libraries(liquefy_io PUBLIC liquefy_sinking liquefy_dem liquefy_analysis PRIVATE tomlplusplus::tomlplusplus)
+target_link_libraries(liquefy_io PUBLIC liquefy_sinking liquefy_dem liquefy_analysis liquefy_fit
+  PRIVATE tomlplusplus::tomlplusplus)
 
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(liquefy ${cli_sources})

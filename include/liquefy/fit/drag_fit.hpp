@@ -1,0 +1,168 @@
+// Calibration of the PGV drag law against reference runs (DESIGN.md section 1, "Sinking
+// dynamics"; section 3, "Calibration"): the drag constant C (m), optionally the PGV exponent n
+// and a final-depth factor h_inf / h_iso, fitted by least squares of the model's chi(t) against
+// each H.L. run's chi(t), with Gauss-Newton standard errors, a leave-one-run-out check and a
+// comparison of the three sinking models. The model runs through the same sinking integrators
+// as `liquefy sink`. Pure computation: reading files is io's job.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "liquefy/analysis/trajectory.hpp"
+#include "liquefy/fit/optimizer.hpp"
+#include "liquefy/physics/scene.hpp"
+#include "liquefy/sinking/integrator.hpp"
+#include "liquefy/sinking/model.hpp"
+
+namespace liquefy::fit {
+
+// One reference run: a measured trajectory and the scene it was measured in.
+struct ReferenceRun {
+  std::string name;                 // its file, for messages and the report
+  analysis::Trajectory trajectory;  // t_s, chi (1) are fitted
+  physics::Scene scene;             // the run's porosity, shaking and h0; its [drag] is replaced
+  std::optional<double> t_half;     // s, a measured half-life (optional): the C cross-check
+};
+
+// The trajectory metadata a run's scene is built from (the DEM header's keys).
+inline constexpr const char* meta_pgv = "shaking.pgv_m_s";          // m/s, required
+inline constexpr const char* meta_frequency = "shaking.frequency_Hz";  // Hz, or shaking.gamma
+inline constexpr const char* meta_gamma = "shaking.gamma";          // 1, PGA / g
+inline constexpr const char* meta_porosity = "bed.porosity";        // 1, required
+inline constexpr const char* meta_h0 = "intruder.h0_m";             // m, required
+
+// A run's scene: `base` (intruder shape and density, grain and fluid densities, friction) with
+// the trajectory's bed porosity, shaking (amplitude PGV / (2 pi f), frequency f, no duration)
+// and initial depth h0. Throws ConfigError naming the trajectory's file, the key and its range.
+physics::Scene run_scene(const physics::Scene& base, const analysis::Trajectory& trajectory);
+
+// A reference run from a trajectory: run_scene, plus an optional measured half-life (s).
+ReferenceRun make_reference_run(const physics::Scene& base, analysis::Trajectory trajectory,
+                                std::optional<double> t_half = std::nullopt);
+
+// The values of the drag model. C and n define t_half = (C / PGV) (PGV / pgv_reference)^(1 - n);
+// final_depth_factor moves the model's equilibrium to factor x h_iso by the effective density
+// the ODE sees, rho_eff' = rho_B V / V_im(factor h_iso) (chi is still measured against the true
+// isostatic volume, like the data's).
+struct DragModel {
+  double constant = 0.02;           // m, C
+  double pgv_exponent = 1.0;        // 1, n
+  double pgv_reference = 0.01;      // m/s
+  double final_depth_factor = 1.0;  // 1, h_inf / h_iso
+};
+
+// The model's chi at each of the run's times (chi(h0) for t <= 0: at rest before shaking),
+// integrated on the run's span with `model` through the sinking integrator registry (closed
+// form where it is exact, else cvode-bdf). Throws NumericalError when the integrator fails,
+// ConfigError when the model cannot solve the run (the linear model without equilibrium).
+std::vector<double> model_chi(const ReferenceRun& run, const DragModel& drag, sinking::Model model,
+                              const sinking::IntegratorOptions& integrator = {});
+
+enum class Parameter { constant, pgv_exponent, final_depth_factor };
+inline constexpr auto parameter_names =
+    make_names(std::pair{Parameter::constant, "constant"}, std::pair{Parameter::pgv_exponent, "pgv_exponent"},
+               std::pair{Parameter::final_depth_factor, "final_depth_factor"});
+// "m" or "1".
+const char* parameter_unit(Parameter p);
+
+// Initial value and bounds of one parameter (its unit: parameter_unit).
+struct ParameterRange {
+  double initial = 0.0;
+  double lower = 0.0;
+  double upper = 0.0;
+};
+
+struct FitOptions {
+  sinking::Model model = sinking::Model::inertial;  // the sinking model fitted
+  bool fit_exponent = false;                        // also n (needs runs at two PGVs or more)
+  bool fit_depth_factor = false;                    // also h_inf / h_iso
+  // m: C. From 0.1 mm to 10 m: t_half from milliseconds to hours at centimetre-per-second PGVs.
+  ParameterRange constant{0.02, 1e-4, 10.0};
+  ParameterRange pgv_exponent{1.0, 0.1, 5.0};  // 1: the scene reader's range (0, 5]
+  ParameterRange final_depth_factor{1.0, 0.5, 1.5};  // 1: the paper's G.E.L. range 0.7-1, widened
+  double pgv_reference = 0.01;  // m/s, where t_half = C / PGV whatever n
+  OptimizerOptions optimizer;
+  // The integrator's tolerances: the misfit must be smooth to well below the fitted change,
+  // rtol 1e-9 keeps the integration noise ~1e-9 in chi, far below any data's noise.
+  sinking::IntegratorOptions integrator{1e-9, 0.0, 100000};
+  // Relative step of the central-difference Jacobian: the truncation error ~ step^2 and the
+  // integration noise ~ rtol / step balance near 1e-4 at rtol 1e-9 (both ~ 1e-5 relative).
+  double jacobian_step = 1e-4;
+  bool leave_one_out = true;  // refit without each run (costs one fit per run)
+
+  // Problems with the options, one string each, "name = value violates constraint".
+  [[nodiscard]] std::vector<std::string> problems() const;
+};
+
+struct ParameterEstimate {
+  Parameter parameter = Parameter::constant;
+  double value = 0.0;         // parameter_unit
+  bool fitted = false;        // false: held at its initial value
+  std::optional<double> se;   // standard error; none when not fitted or not identifiable
+  bool identifiable = true;   // false: the data cannot tell it apart (J^T J singular along it)
+};
+
+struct RunFit {
+  std::string name;
+  double pgv = 0.0;                // m/s
+  long points = 0;                 // fitted points
+  double rms_misfit = 0.0;         // 1, sqrt(mean (chi_model - chi)^2) over the run
+  std::vector<double> t, chi, chi_model;  // s, 1, 1
+};
+
+struct LeaveOneOut {
+  std::string held_out;            // the run left out
+  double constant = 0.0;           // m, C fitted without it
+  double held_out_rms = 0.0;       // 1, rms misfit of that fit on the held-out run
+  OptimizeStatus status = OptimizeStatus::failed;
+};
+
+struct FitResult {
+  sinking::Model model = sinking::Model::inertial;
+  OptimizeResult optimizer;        // status, evaluations, NLopt's code, algorithm
+  DragModel drag;                  // the fitted values (held parameters at their initial value)
+  std::vector<ParameterEstimate> parameters;  // C first, then n and the factor where fitted
+  // The objective: sum over runs of the mean squared misfit, (1/N_r) sum_i (chi_model - chi)^2,
+  // so that a long run does not outweigh a short one.
+  double objective = 0.0;
+  double rss = 0.0;                // 1, unweighted sum of squares over all points
+  long points = 0;                 // n, all fitted points
+  int free_parameters = 0;         // k
+  double aic = 0.0;                // n ln(RSS / n) + 2 k
+  double rms_misfit = 0.0;         // 1, sqrt(objective / runs): the typical run's rms misfit
+  std::vector<RunFit> runs;
+  std::vector<LeaveOneOut> leave_one_out;  // empty unless asked and at least two runs
+  // m, median over runs with a measured half-life of t_half x PGV: C for n = 1.
+  std::optional<double> median_thalf_pgv;
+  std::vector<std::string> notes;
+
+  [[nodiscard]] bool converged() const { return optimizer.status == OptimizeStatus::converged; }
+  [[nodiscard]] const ParameterEstimate* estimate(Parameter p) const;
+  [[nodiscard]] std::string brief() const;    // one line
+  [[nodiscard]] std::string summary() const;  // the full report
+};
+
+// Fits the drag model to `runs` (at least one). Throws ConfigError for bad options or a run the
+// model cannot solve; an error inside the objective (a NumericalError of the integrator)
+// surfaces as itself. Not converging is the status optimizer.status.
+FitResult fit_drag(const std::vector<ReferenceRun>& runs, const FitOptions& options);
+
+// Which reduction the data supports: the same fit for each sinking model (no leave-one-out).
+struct ModelScore {
+  sinking::Model model = sinking::Model::inertial;
+  double constant = 0.0;     // m, fitted C
+  double rms_misfit = 0.0;   // 1
+  double rss = 0.0;          // 1
+  long points = 0;
+  int free_parameters = 0;
+  double aic = 0.0;          // lower is better; differences above ~10 are decisive
+  OptimizeStatus status = OptimizeStatus::failed;
+  std::string error;         // why the model could not be fitted ("" when it was)
+};
+std::vector<ModelScore> compare_models(const std::vector<ReferenceRun>& runs, const FitOptions& options);
+// A table of the scores, best AIC marked.
+std::string comparison_table(const std::vector<ModelScore>& scores);
+
+}  // namespace liquefy::fit

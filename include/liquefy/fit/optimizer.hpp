@@ -1,0 +1,73 @@
+// A bound-constrained minimizer behind one interface (the NLopt backend, src/fit/nlopt_backend.cpp,
+// is the only file that includes NLopt). What to minimize is a callable, how is an
+// OptimizerOptions, what happened is an OptimizeResult whose status says whether it converged:
+// running out of evaluations is a status, not an exception. An exception thrown by the
+// objective is rethrown, unchanged, after the optimizer has stopped.
+#pragma once
+
+#include <functional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "liquefy/core/names.hpp"
+
+namespace liquefy::fit {
+
+// The recommended algorithms, with what each is for: the one list --help and the tests quote.
+// Any other NLopt algorithm name is accepted too (optimizer_problems checks it exists);
+// gradient-based ones (LD_*, GD_*) get forward-difference gradients.
+struct AlgorithmInfo {
+  std::string_view name;
+  std::string_view description;
+};
+std::span<const AlgorithmInfo> algorithm_registry();
+// "LN_BOBYQA | LN_SBPLX | ...", for messages.
+std::string algorithm_choices();
+// Whether NLopt knows `name` (e.g. "LN_BOBYQA", "GN_DIRECT_L").
+bool algorithm_exists(std::string_view name);
+// Global algorithms (G*_): explore the whole box, then a local polish refines the optimum.
+bool algorithm_is_global(std::string_view name);
+
+struct OptimizerOptions {
+  std::string algorithm = "LN_BOBYQA";  // any NLopt name; global ones are followed by `polish`
+  std::string polish = "LN_BOBYQA";     // local algorithm after a global one ("" for none)
+  // Objective evaluations, all stages together (the global stage gets 3/4 of them). More: a
+  // surer optimum, each evaluation integrates every run once.
+  int max_evaluations = 2000;
+  // Stop when a step changes every parameter by less than this fraction of its value.
+  double x_rel_tol = 1e-8;
+  // Stop when a step changes the objective by less than this fraction of it.
+  double f_rel_tol = 1e-12;
+
+  // Problems with the options, one string each, "name = value violates constraint".
+  [[nodiscard]] std::vector<std::string> problems() const;
+};
+
+enum class OptimizeStatus { converged, max_evaluations, failed };
+inline constexpr auto optimize_status_names =
+    make_names(std::pair{OptimizeStatus::converged, "converged"},
+               std::pair{OptimizeStatus::max_evaluations, "max_evaluations"},
+               std::pair{OptimizeStatus::failed, "failed"});
+
+struct OptimizeResult {
+  std::vector<double> x;  // the best point found (the initial point if none was evaluated)
+  double f = 0.0;         // objective there
+  int evaluations = 0;    // objective evaluations, all stages
+  OptimizeStatus status = OptimizeStatus::failed;
+  std::string code;       // NLopt's result name of the last stage ("XTOL_REACHED", "MAXEVAL_REACHED")
+  std::string algorithm;  // what ran, "GN_DIRECT_L + LN_BOBYQA"
+};
+
+// The objective: f(x), finite; a non-finite value is treated as +inf (the optimizer backs off).
+using Objective = std::function<double(std::span<const double>)>;
+
+// Minimizes `f` over lower <= x <= upper from x0 (clamped into the box). `step` is the initial
+// step per parameter (its scale). Throws ConfigError for bad options or bounds; rethrows what
+// `f` threw.
+OptimizeResult minimize(const Objective& f, std::vector<double> x0, const std::vector<double>& lower,
+                        const std::vector<double>& upper, const std::vector<double>& step,
+                        const OptimizerOptions& options);
+
+}  // namespace liquefy::fit

@@ -1,0 +1,536 @@
+#include "liquefy/fit/drag_fit.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <memory>
+#include <numeric>
+#include <sstream>
+
+#include "liquefy/core/error.hpp"
+#include "liquefy/physics/isostasy.hpp"
+#include "liquefy/physics/thresholds.hpp"
+#include "liquefy/sinking/sink.hpp"
+#include "uncertainty.hpp"
+
+namespace liquefy::fit {
+
+const char* parameter_unit(Parameter p) { return p == Parameter::constant ? "m" : "1"; }
+
+namespace {
+
+// A number from the trajectory's header, in (lo, hi); ConfigError naming the file and key.
+std::optional<double> meta_number(const analysis::Trajectory& t, const std::string& key, double lo, double hi,
+                                  bool required) {
+  const auto it = t.meta.find(key);
+  if (it == t.meta.end()) {
+    if (required) throw ConfigError(t.source, key, "is missing from the trajectory's header (needed to rebuild its scene)");
+    return std::nullopt;
+  }
+  const std::string& s = it->second;
+  double x = 0.0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), x);
+  if (ec != std::errc() || end != s.data() + s.size() || !std::isfinite(x))
+    throw ConfigError(t.source, key, "= '" + s + "' is not a number");
+  if (!(x > lo && x < hi))
+    throw ConfigError(t.source, key, "= " + s + " violates " + fmt(lo) + " < " + key + " < " + fmt(hi));
+  return x;
+}
+
+void check_range(std::vector<std::string>& out, const std::string& name, const ParameterRange& r, double lo, double hi) {
+  if (!(r.lower >= lo && r.upper <= hi && r.lower < r.upper))
+    out.push_back(name + " bounds [" + fmt(r.lower) + ", " + fmt(r.upper) + "] violate " + fmt(lo) + " <= lower < upper <= " +
+                  fmt(hi));
+  else if (!(r.initial >= r.lower && r.initial <= r.upper))
+    out.push_back(name + " initial = " + fmt(r.initial) + " violates " + fmt(r.lower) + " <= initial <= " + fmt(r.upper));
+}
+
+// Cubic Hermite interpolation of h(t) from the recorded (t, h, v) at increasing times `tq`:
+// third order in the spacing, so a coarse output grid costs no accuracy.
+void interpolate(const sinking::IntegrationResult& r, const std::vector<double>& tq, double h0,
+                 std::vector<double>& hq) {
+  hq.resize(tq.size());
+  std::size_t k = 0;
+  const std::size_t n = r.t.size();
+  for (std::size_t q = 0; q < tq.size(); ++q) {
+    const double t = tq[q];
+    if (t <= 0.0 || n == 0) {
+      hq[q] = h0;  // at rest before shaking
+      continue;
+    }
+    while (k + 1 < n && r.t[k + 1] < t) ++k;
+    if (k + 1 >= n) {
+      hq[q] = r.h[n - 1];
+      continue;
+    }
+    const double dt = r.t[k + 1] - r.t[k];
+    if (!(dt > 0.0)) {
+      hq[q] = r.h[k + 1];
+      continue;
+    }
+    const double s = std::clamp((t - r.t[k]) / dt, 0.0, 1.0);
+    const double s2 = s * s, s3 = s2 * s;
+    hq[q] = (2 * s3 - 3 * s2 + 1) * r.h[k] + (s3 - 2 * s2 + s) * dt * r.v[k] + (-2 * s3 + 3 * s2) * r.h[k + 1] +
+            (s3 - s2) * dt * r.v[k + 1];
+  }
+}
+
+// At most this many output points per run: with the Hermite interpolation the error on a
+// 10 s run is ~ (10 ms)^4 / t_half^4, far below any noise.
+constexpr long max_model_points = 1000;
+
+// Sinking parameters of a run under a drag model: make_parameters of its scene with the drag,
+// then the equilibrium moved to factor x h_iso through the effective density (t_half kept).
+sinking::SinkingParameters parameters_for(const ReferenceRun& run, const DragModel& d) {
+  physics::Scene scene = run.scene;
+  scene.drag.constant = d.constant;
+  scene.drag.pgv_exponent = d.pgv_exponent;
+  scene.drag.pgv_reference = d.pgv_reference;
+  sinking::SinkingParameters p = sinking::make_parameters(scene);
+  if (d.final_depth_factor != 1.0) {
+    if (!p.h_eq)
+      throw ConfigError(run.name, "final_depth_factor", "needs an isostatic equilibrium (rho_B < rho_eff), the run has none");
+    const double t_half = p.tau * ln2;
+    const double height = physics::shape_height(p.shape);
+    // Within the shape: V_im must lie strictly between 0 and V for an equilibrium to exist.
+    const double h_target = std::clamp(d.final_depth_factor * *p.h_eq, 1e-9 * height, (1.0 - 1e-9) * height);
+    p.rho_eff = p.mass / physics::immersed_volume(p.shape, h_target);
+    p.h_eq = h_target;
+    const double s_max = physics::max_waterline_area(p.shape);
+    p.beta = std::max(physics::waterline_area_below(p.shape, h_target), sinking::min_beta_fraction * s_max);
+    p.alpha = physics::drag_coefficient(p.beta, p.rho_eff, t_half);
+    p.tau = p.alpha / (p.beta * p.g * p.rho_eff);
+  }
+  return p;
+}
+
+// The model of each run, with its integrator and workspace kept between evaluations.
+class Evaluator {
+ public:
+  Evaluator(const std::vector<const ReferenceRun*>& runs, sinking::Model model, const sinking::IntegratorOptions& io,
+            const DragModel& initial)
+      : runs_(runs), model_(model) {
+    for (const auto* run : runs) {
+      Slot s;
+      const auto& t = run->trajectory.t;
+      s.schedule.h0 = run->scene.intruder.initial_depth;
+      s.schedule.t_end = t.empty() ? 0.0 : t.back();
+      if (!(s.schedule.t_end > 0.0))
+        throw ConfigError(run->name, "t_s", "has no point after t = 0 s: nothing to fit");
+      const long positive = static_cast<long>(std::count_if(t.begin(), t.end(), [](double x) { return x > 0.0; }));
+      s.schedule.output_interval = s.schedule.t_end / static_cast<double>(std::min(positive, max_model_points));
+      const auto p = parameters_for(*run, initial);
+      sinking::SinkOptions so;
+      so.model = std::string(sinking::model_names.name(model));
+      const auto choice = sinking::choose_model(run->scene, physics::Regime::hl, p, s.schedule, so);
+      s.integrator = sinking::make_integrator(choice.integrator, io);
+      if (std::string why; !s.integrator->supports({model, p}, s.schedule, &why))
+        throw ConfigError(run->name, "--model", "= " + so.model + " cannot be integrated on this run: " + why);
+      const auto& in = run->scene.intruder;
+      s.v_inf = physics::isostatic_volume(in.shape, in.density, physics::effective_density(run->scene.medium));
+      s.v0 = physics::immersed_volume(in.shape, s.schedule.h0);
+      slots_.push_back(std::move(s));
+    }
+  }
+
+  [[nodiscard]] std::size_t size() const { return runs_.size(); }
+  [[nodiscard]] const ReferenceRun& run(std::size_t i) const { return *runs_[i]; }
+
+  // The model's chi at run i's times.
+  const std::vector<double>& chi(std::size_t i, const DragModel& d) {
+    auto& s = slots_[i];
+    const auto& run = *runs_[i];
+    const sinking::SinkingProblem problem{model_, parameters_for(run, d)};
+    s.integrator->integrate(problem, s.schedule, s.result);
+    if (!sinking::is_success(s.result.status))
+      throw NumericalError(std::string(s.integrator->name()), "integrate",
+                           std::string(sinking::status_names.name(s.result.status)), s.result.t_reached,
+                           s.result.message + " (run " + run.name + ", C = " + fmt(d.constant) + " m)");
+    interpolate(s.result, run.trajectory.t, s.schedule.h0, s.h);
+    s.chi.resize(s.h.size());
+    const auto& shape = run.scene.intruder.shape;
+    for (std::size_t q = 0; q < s.h.size(); ++q)
+      s.chi[q] = physics::normalized_emerged_volume(shape, s.v_inf, s.v0, s.h[q]);
+    return s.chi;
+  }
+
+  // Mean squared misfit of run i.
+  double mean_square(std::size_t i, const DragModel& d) {
+    const auto& m = chi(i, d);
+    const auto& data = runs_[i]->trajectory.chi;
+    double sum = 0.0;
+    for (std::size_t q = 0; q < m.size(); ++q) sum += (m[q] - data[q]) * (m[q] - data[q]);
+    return sum / static_cast<double>(m.size());
+  }
+
+  // The objective: sum over runs of the mean squared misfit.
+  double objective(const DragModel& d) {
+    double f = 0.0;
+    for (std::size_t i = 0; i < size(); ++i) f += mean_square(i, d);
+    return f;
+  }
+
+ private:
+  struct Slot {
+    sinking::Schedule schedule;
+    std::unique_ptr<sinking::Integrator> integrator;
+    sinking::IntegrationResult result;
+    std::vector<double> h, chi;
+    double v_inf = 0.0, v0 = 0.0;
+  };
+  std::vector<const ReferenceRun*> runs_;
+  sinking::Model model_;
+  std::vector<Slot> slots_;
+};
+
+// The free parameters of the options, in order, and the mapping x <-> DragModel.
+struct Layout {
+  std::vector<Parameter> free;
+  DragModel base;
+
+  explicit Layout(const FitOptions& o) {
+    free.push_back(Parameter::constant);
+    if (o.fit_exponent) free.push_back(Parameter::pgv_exponent);
+    if (o.fit_depth_factor) free.push_back(Parameter::final_depth_factor);
+    base = {o.constant.initial, o.pgv_exponent.initial, o.pgv_reference, o.final_depth_factor.initial};
+  }
+  [[nodiscard]] DragModel drag(std::span<const double> x) const {
+    DragModel d = base;
+    for (std::size_t j = 0; j < free.size(); ++j) field(d, free[j]) = x[j];
+    return d;
+  }
+  static double& field(DragModel& d, Parameter p) {
+    switch (p) {
+      case Parameter::constant: return d.constant;
+      case Parameter::pgv_exponent: return d.pgv_exponent;
+      case Parameter::final_depth_factor: return d.final_depth_factor;
+    }
+    return d.constant;
+  }
+  static const ParameterRange& range(const FitOptions& o, Parameter p) {
+    switch (p) {
+      case Parameter::constant: return o.constant;
+      case Parameter::pgv_exponent: return o.pgv_exponent;
+      case Parameter::final_depth_factor: return o.final_depth_factor;
+    }
+    return o.constant;
+  }
+};
+
+OptimizeResult optimize(Evaluator& ev, const Layout& layout, const FitOptions& o, const DragModel& start) {
+  std::vector<double> x0, lo, hi, step;
+  DragModel s = start;
+  for (auto p : layout.free) {
+    const auto& r = Layout::range(o, p);
+    x0.push_back(Layout::field(s, p));
+    lo.push_back(r.lower);
+    hi.push_back(r.upper);
+    // A tenth of the value (C spans decades) but within the box.
+    step.push_back(std::min(0.1 * std::max(std::abs(x0.back()), 1e-3), 0.25 * (r.upper - r.lower)));
+  }
+  return minimize([&](std::span<const double> x) { return ev.objective(layout.drag(x)); }, x0, lo, hi, step, o.optimizer);
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+void check_runs(const std::vector<ReferenceRun>& runs) {
+  if (runs.empty()) throw ConfigError("", "runs", "is empty: give at least one H.L. reference run");
+  for (const auto& r : runs) {
+    const auto& t = r.trajectory;
+    if (t.chi.size() != t.t.size() || t.t.empty())
+      throw ConfigError(r.name, "chi", "needs one value per time (" + std::to_string(t.t.size()) + " times, " +
+                                           std::to_string(t.chi.size()) + " values)");
+    if (!r.scene.shaking) throw ConfigError(r.name, "shaking", "is missing: the run's scene needs its shaking");
+    for (std::size_t i = 0; i < t.t.size(); ++i)
+      if (!std::isfinite(t.t[i]) || !std::isfinite(t.chi[i]) || (i && !(t.t[i] > t.t[i - 1])))
+        throw ConfigError(r.name, "t_s", "row " + std::to_string(i + 1) + ": times must be finite and strictly increasing, chi finite");
+  }
+}
+
+}  // namespace
+
+physics::Scene run_scene(const physics::Scene& base, const analysis::Trajectory& t) {
+  physics::Scene s = base;
+  const double pgv = *meta_number(t, meta_pgv, 0.0, 1e3, true);
+  auto f = meta_number(t, meta_frequency, 0.0, 1e6, false);
+  if (!f) {
+    const auto gamma = meta_number(t, meta_gamma, 0.0, 1e3, false);
+    if (!gamma)
+      throw ConfigError(t.source, meta_frequency, "is missing, and so is shaking.gamma: one gives the shaking's frequency");
+    f = *gamma * standard_gravity / (2.0 * pi * pgv);  // PGA = Gamma g = PGV omega
+  }
+  s.medium.porosity = *meta_number(t, meta_porosity, 0.0, 1.0, true);
+  s.shaking = physics::Shaking{pgv / (2.0 * pi * *f), *f, std::nullopt};
+  const double height = physics::shape_height(s.intruder.shape);
+  const auto h0 = meta_number(t, meta_h0, -1e-12, height * (1.0 + 1e-12), true);
+  s.intruder.initial_depth = std::clamp(*h0, 0.0, height);
+  return s;
+}
+
+ReferenceRun make_reference_run(const physics::Scene& base, analysis::Trajectory trajectory, std::optional<double> t_half) {
+  ReferenceRun r;
+  r.name = trajectory.source;
+  r.scene = run_scene(base, trajectory);
+  r.trajectory = std::move(trajectory);
+  r.t_half = t_half;
+  return r;
+}
+
+std::vector<double> model_chi(const ReferenceRun& run, const DragModel& drag, sinking::Model model,
+                              const sinking::IntegratorOptions& integrator) {
+  Evaluator ev({&run}, model, integrator, drag);
+  return ev.chi(0, drag);
+}
+
+std::vector<std::string> FitOptions::problems() const {
+  std::vector<std::string> out = optimizer.problems();
+  for (const auto& p : integrator.problems()) out.push_back("integrator." + p);
+  check_range(out, "constant", constant, 1e-9, 1e6);
+  check_range(out, "pgv_exponent", pgv_exponent, 1e-3, 5.0);
+  check_range(out, "final_depth_factor", final_depth_factor, 0.01, 10.0);
+  if (!(pgv_reference > 0.0 && std::isfinite(pgv_reference)))
+    out.push_back("pgv_reference = " + fmt(pgv_reference) + " violates pgv_reference > 0");
+  if (!(jacobian_step > 1e-10 && jacobian_step < 0.1))
+    out.push_back("jacobian_step = " + fmt(jacobian_step) + " violates 1e-10 < jacobian_step < 0.1");
+  return out;
+}
+
+const ParameterEstimate* FitResult::estimate(Parameter p) const {
+  for (const auto& e : parameters)
+    if (e.parameter == p) return &e;
+  return nullptr;
+}
+
+FitResult fit_drag(const std::vector<ReferenceRun>& runs, const FitOptions& o) {
+  if (auto ps = o.problems(); !ps.empty()) {
+    std::vector<ConfigProblem> problems;
+    for (const auto& p : ps) problems.push_back({"", "fit." + p.substr(0, p.find(' ')), p.substr(p.find(' ') + 1)});
+    throw ConfigError(std::move(problems));
+  }
+  check_runs(runs);
+  const Layout layout(o);
+  std::vector<const ReferenceRun*> all;
+  for (const auto& r : runs) all.push_back(&r);
+  Evaluator ev(all, o.model, o.integrator, layout.base);
+
+  FitResult res;
+  res.model = o.model;
+  res.optimizer = optimize(ev, layout, o, layout.base);
+  res.drag = layout.drag(res.optimizer.x);
+  res.free_parameters = static_cast<int>(layout.free.size());
+
+  // Residuals at the optimum: per-run fits, RSS, AIC.
+  std::vector<double> residuals, weights;
+  for (std::size_t i = 0; i < ev.size(); ++i) {
+    const auto& run = ev.run(i);
+    const auto& m = ev.chi(i, res.drag);
+    RunFit rf;
+    rf.name = run.name;
+    rf.pgv = run.scene.shaking->pgv();
+    rf.points = static_cast<long>(m.size());
+    rf.t = run.trajectory.t;
+    rf.chi = run.trajectory.chi;
+    rf.chi_model = m;
+    double sum = 0.0;
+    for (std::size_t q = 0; q < m.size(); ++q) {
+      const double r = m[q] - rf.chi[q];
+      residuals.push_back(r);
+      weights.push_back(1.0 / static_cast<double>(m.size()));
+      sum += r * r;
+    }
+    rf.rms_misfit = std::sqrt(sum / static_cast<double>(m.size()));
+    res.rss += sum;
+    res.objective += sum / static_cast<double>(m.size());
+    res.runs.push_back(std::move(rf));
+  }
+  res.points = static_cast<long>(residuals.size());
+  res.rms_misfit = std::sqrt(res.objective / static_cast<double>(runs.size()));
+  // A perfect fit (RSS = 0) would make ln(RSS/n) -inf: floor it at rounding level.
+  const double n = static_cast<double>(res.points);
+  res.aic = n * std::log(std::max(res.rss / n, 1e-300)) + 2.0 * res.free_parameters;
+
+  // Gauss-Newton standard errors: central-difference Jacobian of the residuals at the optimum.
+  const std::size_t k = layout.free.size();
+  std::vector<std::vector<double>> jac(k);
+  std::vector<double> scale(k);
+  for (std::size_t j = 0; j < k; ++j) {
+    std::vector<double> xp = res.optimizer.x, xm = res.optimizer.x;
+    const double h = o.jacobian_step * std::max(std::abs(res.optimizer.x[j]), 1e-6);
+    xp[j] += h;
+    xm[j] -= h;
+    const DragModel dp = layout.drag(xp), dm = layout.drag(xm);
+    scale[j] = std::max(std::abs(res.optimizer.x[j]), 1e-6);
+    for (std::size_t i = 0; i < ev.size(); ++i) {
+      const std::vector<double> cp = ev.chi(i, dp);
+      const auto& cm = ev.chi(i, dm);
+      for (std::size_t q = 0; q < cp.size(); ++q) jac[j].push_back((cp[q] - cm[q]) / (2.0 * h));
+    }
+  }
+  std::optional<detail::Uncertainty> u;
+  if (res.points > res.free_parameters)
+    u = detail::gauss_newton(jac, weights, scale, res.rss / (n - res.free_parameters));
+  else
+    res.notes.push_back("no standard errors: " + std::to_string(res.points) + " points for " +
+                        std::to_string(res.free_parameters) + " parameters");
+
+  for (auto p : {Parameter::constant, Parameter::pgv_exponent, Parameter::final_depth_factor}) {
+    ParameterEstimate e;
+    e.parameter = p;
+    DragModel d = res.drag;
+    e.value = Layout::field(d, p);
+    const auto it = std::find(layout.free.begin(), layout.free.end(), p);
+    e.fitted = it != layout.free.end();
+    if (e.fitted && u) {
+      const auto j = static_cast<std::size_t>(it - layout.free.begin());
+      e.se = u->se[j];
+      e.identifiable = u->identifiable[j];
+      if (!e.identifiable)
+        res.notes.push_back(std::string(parameter_names.name(p)) +
+                            " is not identifiable from these runs (J^T J is singular along it)" +
+                            (p == Parameter::pgv_exponent ? ": n needs runs at two PGVs or more" : ""));
+      const auto& r = Layout::range(o, p);
+      const double tol = 1e-6 * (r.upper - r.lower);
+      if (e.value <= r.lower + tol || e.value >= r.upper - tol)
+        res.notes.push_back(std::string(parameter_names.name(p)) + " = " + fmt(e.value) + " is at a bound of [" +
+                            fmt(r.lower) + ", " + fmt(r.upper) + "]: widen the bounds, the optimum may lie beyond");
+    }
+    res.parameters.push_back(e);
+  }
+  if (!res.converged())
+    res.notes.push_back("the optimizer did not converge (" + res.optimizer.code + " after " +
+                        std::to_string(res.optimizer.evaluations) + " evaluations): the values are its best point so far");
+
+  // Leave-one-run-out: refit without each run, from the full fit's optimum.
+  if (o.leave_one_out && runs.size() >= 2) {
+    for (std::size_t r = 0; r < runs.size(); ++r) {
+      std::vector<const ReferenceRun*> rest;
+      for (std::size_t i = 0; i < runs.size(); ++i)
+        if (i != r) rest.push_back(&runs[i]);
+      Evaluator sub(rest, o.model, o.integrator, res.drag);
+      const auto opt = optimize(sub, layout, o, res.drag);
+      LeaveOneOut l;
+      l.held_out = runs[r].name;
+      const DragModel d = layout.drag(opt.x);
+      l.constant = d.constant;
+      l.status = opt.status;
+      Evaluator held({&runs[r]}, o.model, o.integrator, d);
+      l.held_out_rms = std::sqrt(held.mean_square(0, d));
+      res.leave_one_out.push_back(l);
+    }
+  }
+
+  // Cross-check: C against the median of t_half x PGV (the paper's T0 V0), for n = 1.
+  std::vector<double> products;
+  for (const auto& r : runs)
+    if (r.t_half) products.push_back(*r.t_half * r.scene.shaking->pgv());
+  if (!products.empty()) res.median_thalf_pgv = median(products);
+  return res;
+}
+
+std::string FitResult::brief() const {
+  std::ostringstream s;
+  s << "C = " << fmt(drag.constant) << " m";
+  if (const auto* e = estimate(Parameter::constant); e && e->se) s << " +- " << fmt(*e->se, 3);
+  s << ", " << sinking::model_names.name(model) << ", rms misfit " << fmt(rms_misfit, 3) << ", "
+    << optimize_status_names.name(optimizer.status);
+  return s.str();
+}
+
+std::string FitResult::summary() const {
+  std::ostringstream s;
+  s << "fit          " << sinking::model_names.name(model) << " model, " << runs.size() << " H.L. run(s), " << points
+    << " points; " << optimizer.algorithm << ": " << optimize_status_names.name(optimizer.status) << " ("
+    << optimizer.code << ") after " << optimizer.evaluations << " evaluations\n";
+  for (const auto& e : parameters) {
+    std::string name(parameter_names.name(e.parameter));
+    // Dimensionless parameters print without the unit "1".
+    const std::string unit = e.parameter == Parameter::constant ? " m" : "";
+    s << name << std::string(name.size() < 20 ? 20 - name.size() : 1, ' ') << fmt(e.value) << unit;
+    if (!e.fitted) s << "  (held)";
+    else if (!e.identifiable) s << "  (not identifiable)";
+    else if (e.se) s << "  +- " << fmt(*e.se, 3) << unit << " (1 s.e., Gauss-Newton)";
+    s << "\n";
+  }
+  s << "law          t_half = (C / PGV) (PGV / " << fmt(drag.pgv_reference) << " m/s)^(1 - n)\n";
+  s << "misfit       rms " << fmt(rms_misfit, 4) << " (objective: sum over runs of the mean squared misfit = "
+    << fmt(objective, 4) << "), RSS " << fmt(rss, 4) << ", AIC " << fmt(aic, 6) << " (n = " << points
+    << ", k = " << free_parameters << ")\n";
+  s << "runs         PGV (m/s)    points  rms misfit\n";
+  for (const auto& r : runs)
+    s << "  " << fmt(r.pgv, 4) << "  " << r.points << "  " << fmt(r.rms_misfit, 3) << "  " << r.name << "\n";
+  if (!leave_one_out.empty()) {
+    double lo = leave_one_out.front().constant, hi = lo;
+    for (const auto& l : leave_one_out) lo = std::min(lo, l.constant), hi = std::max(hi, l.constant);
+    s << "leave-one-out C from " << fmt(lo) << " to " << fmt(hi) << " m (spread " << fmt(100.0 * (hi - lo) / drag.constant, 3)
+      << " % of C)\n";
+    for (const auto& l : leave_one_out)
+      s << "  without " << l.held_out << ": C = " << fmt(l.constant) << " m, held-out rms misfit " << fmt(l.held_out_rms, 3)
+        << (l.status == OptimizeStatus::converged ? "" : " (" + std::string(optimize_status_names.name(l.status)) + ")")
+        << "\n";
+  }
+  if (median_thalf_pgv) {
+    s << "cross-check  median(t_half x PGV) = " << fmt(*median_thalf_pgv) << " m vs C = " << fmt(drag.constant) << " m ("
+      << fmt(100.0 * (drag.constant - *median_thalf_pgv) / *median_thalf_pgv, 3) << " %)";
+    if (drag.pgv_exponent != 1.0) s << "; comparable only for n = 1";
+    s << "\n";
+  }
+  for (const auto& n : notes) s << "note         " << n << "\n";
+  return s.str();
+}
+
+std::vector<ModelScore> compare_models(const std::vector<ReferenceRun>& runs, const FitOptions& options) {
+  std::vector<ModelScore> out;
+  for (auto m : {sinking::Model::inertial, sinking::Model::overdamped, sinking::Model::linear}) {
+    FitOptions o = options;
+    o.model = m;
+    o.leave_one_out = false;
+    ModelScore sc;
+    sc.model = m;
+    try {
+      const auto r = fit_drag(runs, o);
+      sc.constant = r.drag.constant;
+      sc.rms_misfit = r.rms_misfit;
+      sc.rss = r.rss;
+      sc.points = r.points;
+      sc.free_parameters = r.free_parameters;
+      sc.aic = r.aic;
+      sc.status = r.optimizer.status;
+    } catch (const Error& e) {
+      // A model that cannot solve the runs (the linear model without equilibrium, an
+      // integration failure) is reported in the table, not fatal for the comparison.
+      sc.error = e.what();
+    }
+    out.push_back(sc);
+  }
+  return out;
+}
+
+std::string comparison_table(const std::vector<ModelScore>& scores) {
+  std::ostringstream s;
+  const ModelScore* best = nullptr;
+  for (const auto& sc : scores)
+    if (sc.error.empty() && (!best || sc.aic < best->aic)) best = &sc;
+  s << "models       model        C (m)       rms misfit  AIC          delta AIC\n";
+  for (const auto& sc : scores) {
+    std::string name(sinking::model_names.name(sc.model));
+    s << "  " << name << std::string(12 - name.size(), ' ');
+    if (!sc.error.empty()) {
+      s << "not fitted: " << sc.error << "\n";
+      continue;
+    }
+    auto col = [&](const std::string& v, std::size_t w) { s << v << std::string(v.size() < w ? w - v.size() : 1, ' '); };
+    col(fmt(sc.constant), 12);
+    col(fmt(sc.rms_misfit, 4), 12);
+    col(fmt(sc.aic, 7), 13);
+    s << fmt(sc.aic - best->aic, 4) << (&sc == best ? "  <- best" : "")
+      << (sc.status == OptimizeStatus::converged ? "" : " (" + std::string(optimize_status_names.name(sc.status)) + ")")
+      << "\n";
+  }
+  return s.str();
+}
+
+}  // namespace liquefy::fit

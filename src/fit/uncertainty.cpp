@@ -1,0 +1,58 @@
+#include "uncertainty.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+
+namespace liquefy::fit::detail {
+
+// Eigenvalues of the scaled A below this fraction of the largest are a null direction: the
+// data do not constrain that combination (e.g. C and n from runs at one PGV, whose columns are
+// parallel up to the finite-difference noise, ~1e-5 relative, i.e. ~1e-10 in the eigenvalues).
+constexpr double null_eigenvalue_fraction = 1e-8;
+// A parameter with a component above this in a null direction is reported unidentifiable.
+constexpr double null_component = 0.1;
+
+Uncertainty gauss_newton(const std::vector<std::vector<double>>& jacobian, const std::vector<double>& weights,
+                         const std::vector<double>& scale, double sigma2) {
+  const auto k = static_cast<Eigen::Index>(jacobian.size());
+  const auto n = static_cast<Eigen::Index>(weights.size());
+  Eigen::MatrixXd J(n, k);
+  // Columns scaled by the parameters' sizes, so that the eigenvalue test compares like with like.
+  for (Eigen::Index j = 0; j < k; ++j)
+    for (Eigen::Index i = 0; i < n; ++i)
+      J(i, j) = jacobian[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)] * scale[static_cast<std::size_t>(j)];
+  const Eigen::VectorXd w = Eigen::Map<const Eigen::VectorXd>(weights.data(), n);
+  const Eigen::MatrixXd A = J.transpose() * w.asDiagonal() * J;
+  const Eigen::MatrixXd B = J.transpose() * w.cwiseProduct(w).asDiagonal() * J;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(A);
+  Uncertainty u;
+  u.se.assign(static_cast<std::size_t>(k), std::nullopt);
+  u.identifiable.assign(static_cast<std::size_t>(k), true);
+  if (eig.info() != Eigen::Success) {
+    u.identifiable.assign(static_cast<std::size_t>(k), false);
+    return u;
+  }
+  const Eigen::VectorXd lambda = eig.eigenvalues();
+  const Eigen::MatrixXd V = eig.eigenvectors();
+  const double lmax = lambda.cwiseAbs().maxCoeff();
+  // Pseudo-inverse over the constrained directions; the null ones mark their parameters.
+  Eigen::MatrixXd pinv = Eigen::MatrixXd::Zero(k, k);
+  for (Eigen::Index m = 0; m < k; ++m) {
+    if (!(lmax > 0.0) || lambda(m) <= null_eigenvalue_fraction * lmax) {
+      for (Eigen::Index j = 0; j < k; ++j)
+        if (std::abs(V(j, m)) > null_component) u.identifiable[static_cast<std::size_t>(j)] = false;
+      continue;
+    }
+    pinv += V.col(m) * V.col(m).transpose() / lambda(m);
+  }
+  const Eigen::MatrixXd cov = sigma2 * pinv * B * pinv;
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const auto sj = static_cast<std::size_t>(j);
+    const double var = cov(j, j) * scale[sj] * scale[sj];
+    if (u.identifiable[sj] && std::isfinite(var) && var >= 0.0) u.se[sj] = std::sqrt(var);
+    else u.identifiable[sj] = false;
+  }
+  return u;
+}
+
+}  // namespace liquefy::fit::detail

@@ -1,0 +1,263 @@
+// The drag fitter: it recovers known parameters from synthetic trajectories made by the same
+// ODE with noise (fixed seed), for each parameter combination; not converging is a status;
+// an error inside the objective surfaces as itself; standard errors match the noise; an
+// exponent from one PGV is reported unidentifiable; the model comparison picks the model
+// that made the data.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+#include <random>
+#include <stdexcept>
+
+#include "liquefy/core/error.hpp"
+#include "liquefy/fit/drag_fit.hpp"
+
+using namespace liquefy;
+using namespace liquefy::fit;
+
+namespace {
+
+// The lab scene (DESIGN.md: 40 mm sphere, rho_B = 1030, rho_s = 1050): inertia matters there
+// (m/alpha ~ 5 % of t_half), so the three models differ.
+physics::Scene lab_base() {
+  physics::Scene s;
+  s.medium = {1050.0, 1000.0, 0.355, 0.48, true, std::nullopt};
+  s.intruder.shape = physics::Shape::sphere(0.02);
+  s.intruder.density = 1030.0;
+  return s;
+}
+
+constexpr double noise_sd = 0.005;  // 1, on chi: about a DEM run's scatter after smoothing
+
+// A synthetic run: the model's chi at `points` times over 6 half-lives, plus Gaussian noise.
+ReferenceRun synthetic_run(const DragModel& truth, double pgv, sinking::Model model, std::uint64_t seed,
+                           double sd = noise_sd, int points = 201) {
+  analysis::Trajectory t;
+  t.source = "synthetic_pgv_" + fmt(pgv) + ".csv";
+  t.meta = {{meta_pgv, fmt(pgv, 17)}, {meta_frequency, "2"}, {meta_porosity, "0.355"}, {meta_h0, "0.0086"}};
+  const double t_half = physics::half_life({"pgv", truth.constant, truth.pgv_exponent, truth.pgv_reference}, pgv);
+  for (int i = 0; i < points; ++i) t.t.push_back(6.0 * t_half * i / (points - 1));
+  auto run = make_reference_run(lab_base(), t);
+  run.trajectory.chi = model_chi(run, truth, model);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, sd);
+  for (auto& c : run.trajectory.chi) c += noise(rng);
+  run.t_half = t_half;
+  return run;
+}
+
+std::vector<ReferenceRun> synthetic_runs(const DragModel& truth, sinking::Model model, std::vector<double> pgvs = {0.02, 0.035, 0.06, 0.1}) {
+  std::vector<ReferenceRun> runs;
+  std::uint64_t seed = 42;
+  for (double pgv : pgvs) runs.push_back(synthetic_run(truth, pgv, model, seed++));
+  return runs;
+}
+
+struct Combination {
+  bool exponent, factor;
+};
+
+class Recovery : public ::testing::TestWithParam<Combination> {};
+
+}  // namespace
+
+// The truth is away from the initial values (C 0.02, n 1, factor 1), so the optimizer must move.
+// Tolerances: with 4 runs x 201 points and noise 0.005 the standard errors come out well under
+// 0.3 % for C, so 1 % is a real check that still never fails by chance; and 3 s.e. is the
+// consistency of the error estimate with the actual error (fails 0.3 % of the time if right,
+// always if the s.e. were ten times too small).
+TEST_P(Recovery, RecoversKnownParametersFromNoisySyntheticRuns) {
+  const auto c = GetParam();
+  DragModel truth;
+  truth.constant = 0.027;
+  if (c.exponent) truth.pgv_exponent = 1.3;
+  if (c.factor) truth.final_depth_factor = 0.9;
+  const auto runs = synthetic_runs(truth, sinking::Model::inertial);
+  FitOptions o;
+  o.fit_exponent = c.exponent;
+  o.fit_depth_factor = c.factor;
+  o.leave_one_out = false;
+  const auto r = fit_drag(runs, o);
+  ASSERT_TRUE(r.converged()) << r.summary();
+  if (std::getenv("LIQUEFY_PRINT")) std::cerr << r.summary();
+  auto check = [&](Parameter p, double want) {
+    const auto* e = r.estimate(p);
+    ASSERT_NE(e, nullptr);
+    ASSERT_TRUE(e->fitted);
+    ASSERT_TRUE(e->se) << r.summary();
+    EXPECT_LT(std::abs(e->value - want), 0.01 * want) << parameter_names.name(p) << "\n" << r.summary();
+    EXPECT_LT(std::abs(e->value - want), 3.0 * *e->se) << parameter_names.name(p) << "\n" << r.summary();
+    EXPECT_GT(*e->se, 0.0);
+  };
+  check(Parameter::constant, truth.constant);
+  if (c.exponent) check(Parameter::pgv_exponent, truth.pgv_exponent);
+  if (c.factor) check(Parameter::final_depth_factor, truth.final_depth_factor);
+  // The misfit is the noise: rms within 10 % of its s.d. (804 points: the rms scatters ~2.5 %).
+  EXPECT_NEAR(r.rms_misfit, noise_sd, 0.1 * noise_sd) << r.summary();
+}
+
+INSTANTIATE_TEST_SUITE_P(Fit, Recovery,
+                         ::testing::Values(Combination{false, false}, Combination{true, false}, Combination{false, true},
+                                           Combination{true, true}),
+                         [](const auto& param_info) {
+                           return std::string("C") + (param_info.param.exponent ? "_n" : "") + (param_info.param.factor ? "_factor" : "");
+                         });
+
+TEST(Fit, StandardErrorScalesWithTheNoise) {
+  // Ten times the noise, ten times the standard error (Gauss-Newton: s.e. proportional to s).
+  DragModel truth;
+  truth.constant = 0.027;
+  FitOptions o;
+  o.leave_one_out = false;
+  o.model = sinking::Model::overdamped;
+  std::vector<ReferenceRun> quiet{synthetic_run(truth, 0.03, o.model, 7, 0.001)};
+  std::vector<ReferenceRun> loud{synthetic_run(truth, 0.03, o.model, 7, 0.01)};
+  const auto a = fit_drag(quiet, o), b = fit_drag(loud, o);
+  const double ratio = *b.estimate(Parameter::constant)->se / *a.estimate(Parameter::constant)->se;
+  // The same noise draw scaled: the ratio is 10 up to the nonlinearity, a few per cent.
+  EXPECT_NEAR(ratio, 10.0, 0.5) << a.summary() << b.summary();
+}
+
+TEST(Fit, MaxEvaluationsReachedIsAStatusNotACrash) {
+  DragModel truth;
+  truth.constant = 0.027;
+  const auto runs = synthetic_runs(truth, sinking::Model::overdamped, {0.03});
+  FitOptions o;
+  o.model = sinking::Model::overdamped;
+  o.optimizer.max_evaluations = 3;
+  o.leave_one_out = false;
+  const auto r = fit_drag(runs, o);
+  EXPECT_EQ(r.optimizer.status, OptimizeStatus::max_evaluations) << r.summary();
+  EXPECT_FALSE(r.converged());
+  EXPECT_EQ(r.optimizer.evaluations, 3);
+  EXPECT_NE(r.summary().find("did not converge"), std::string::npos) << r.summary();
+}
+
+TEST(Fit, AnErrorInsideTheObjectiveSurfacesAsItsOriginalType) {
+  struct Custom : std::runtime_error {
+    using std::runtime_error::runtime_error;
+  };
+  int calls = 0;
+  const Objective f = [&](std::span<const double> x) -> double {
+    if (++calls == 5) throw Custom("thrown at call 5");
+    return (x[0] - 1.0) * (x[0] - 1.0);
+  };
+  for (const char* alg : {"LN_BOBYQA", "GN_DIRECT_L", "LD_LBFGS"}) {
+    calls = 0;
+    OptimizerOptions o;
+    o.algorithm = alg;
+    EXPECT_THROW(minimize(f, {0.0}, {-5.0}, {5.0}, {0.5}, o), Custom) << alg;
+    EXPECT_EQ(calls, 5) << alg << ": the optimizer went on after the error";
+  }
+  // And through the fitter: an integrator allowed 2 steps fails, as a NumericalError.
+  DragModel truth;
+  const auto runs = synthetic_runs(truth, sinking::Model::inertial, {0.03});
+  FitOptions o;
+  o.integrator.max_steps = 2;
+  EXPECT_THROW(fit_drag(runs, o), NumericalError);
+}
+
+TEST(Fit, GlobalAlgorithmsArePolishedLocally) {
+  DragModel truth;
+  truth.constant = 0.027;
+  const auto runs = synthetic_runs(truth, sinking::Model::overdamped, {0.03, 0.06});
+  FitOptions o;
+  o.model = sinking::Model::overdamped;
+  o.leave_one_out = false;
+  o.constant = {0.02, 0.005, 0.1};
+  for (const char* alg : {"GN_DIRECT_L", "GN_CRS2_LM"}) {
+    o.optimizer.algorithm = alg;
+    const auto r = fit_drag(runs, o);
+    EXPECT_EQ(r.optimizer.algorithm, std::string(alg) + " + LN_BOBYQA");
+    EXPECT_TRUE(r.converged()) << r.summary();
+    EXPECT_LT(std::abs(r.drag.constant - truth.constant), 0.01 * truth.constant) << r.summary();
+  }
+}
+
+TEST(Fit, ExponentFromOnePgvIsUnidentifiable) {
+  DragModel truth;
+  const auto runs = synthetic_runs(truth, sinking::Model::overdamped, {0.03, 0.03});
+  FitOptions o;
+  o.model = sinking::Model::overdamped;
+  o.fit_exponent = true;
+  o.leave_one_out = false;
+  const auto r = fit_drag(runs, o);
+  EXPECT_FALSE(r.estimate(Parameter::pgv_exponent)->identifiable) << r.summary();
+  EXPECT_FALSE(r.estimate(Parameter::pgv_exponent)->se);
+  EXPECT_NE(r.summary().find("not identifiable"), std::string::npos);
+}
+
+TEST(Fit, LeaveOneOutAndHalfLifeCrossCheck) {
+  DragModel truth;
+  truth.constant = 0.027;
+  const auto runs = synthetic_runs(truth, sinking::Model::overdamped, {0.02, 0.04, 0.08});
+  FitOptions o;
+  o.model = sinking::Model::overdamped;
+  const auto r = fit_drag(runs, o);
+  ASSERT_EQ(r.leave_one_out.size(), 3u);
+  for (const auto& l : r.leave_one_out) {
+    EXPECT_LT(std::abs(l.constant - truth.constant), 0.01 * truth.constant);
+    // The held-out run is predicted to its noise level.
+    EXPECT_LT(l.held_out_rms, 1.3 * noise_sd);
+  }
+  // The synthetic runs carry their exact half-lives: median(t_half PGV) = C for n = 1.
+  ASSERT_TRUE(r.median_thalf_pgv);
+  EXPECT_NEAR(*r.median_thalf_pgv, truth.constant, 1e-12);
+  EXPECT_NE(r.summary().find("leave-one-out"), std::string::npos);
+  EXPECT_NE(r.summary().find("cross-check"), std::string::npos);
+}
+
+TEST(Fit, ModelComparisonPrefersTheModelThatMadeTheData) {
+  DragModel truth;
+  truth.constant = 0.027;
+  const auto runs = synthetic_runs(truth, sinking::Model::inertial, {0.03, 0.06});
+  FitOptions o;
+  const auto scores = compare_models(runs, o);
+  ASSERT_EQ(scores.size(), 3u);
+  for (const auto& s : scores) ASSERT_TRUE(s.error.empty()) << s.error;
+  EXPECT_LT(scores[0].aic, scores[1].aic - 10.0) << comparison_table(scores);
+  EXPECT_LT(scores[0].aic, scores[2].aic - 10.0) << comparison_table(scores);
+  EXPECT_NE(comparison_table(scores).find("<- best"), std::string::npos);
+}
+
+TEST(Fit, RunSceneNamesTheFileAndKeyOfMissingMetadata) {
+  analysis::Trajectory t;
+  t.source = "runs/a.csv";
+  t.meta = {{meta_pgv, "0.03"}, {meta_frequency, "2"}, {meta_h0, "0.0086"}};
+  try {
+    run_scene(lab_base(), t);
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.problems().at(0).where, "runs/a.csv");
+    EXPECT_EQ(e.problems().at(0).key, "bed.porosity");
+  }
+  t.meta[meta_porosity] = "1.2";
+  try {
+    run_scene(lab_base(), t);
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("violates 0 < bed.porosity < 1"), std::string::npos) << e.what();
+  }
+  // The frequency from Gamma when the header gives no frequency: PGA = Gamma g = PGV omega.
+  t.meta[meta_porosity] = "0.3";
+  t.meta.erase(meta_frequency);
+  t.meta[meta_gamma] = fmt(0.03 * 2 * pi * 2 / standard_gravity, 17);
+  const auto s = run_scene(lab_base(), t);
+  EXPECT_NEAR(s.shaking->frequency, 2.0, 1e-12);
+  EXPECT_NEAR(s.shaking->pgv(), 0.03, 1e-15);
+  EXPECT_DOUBLE_EQ(s.medium.porosity, 0.3);
+}
+
+TEST(Fit, OptionsProblemsNameTheField) {
+  FitOptions o;
+  o.constant = {0.5, 0.01, 0.1};
+  o.optimizer.algorithm = "NOPE";
+  o.optimizer.max_evaluations = 0;
+  const auto ps = o.problems();
+  ASSERT_EQ(ps.size(), 3u);
+  DragModel truth;
+  const auto runs = synthetic_runs(truth, sinking::Model::overdamped, {0.03});
+  EXPECT_THROW(fit_drag(runs, o), ConfigError);
+}
