@@ -1,0 +1,289 @@
+#include "liquefy/io/calibration.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "liquefy/core/error.hpp"
+#include "liquefy/io/output.hpp"
+
+namespace liquefy::io {
+namespace {
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+// Reads typed, range-checked fields of a calibration and collects every problem.
+class CalReader {
+ public:
+  explicit CalReader(std::string file) : file_(std::move(file)) {}
+  std::vector<ConfigProblem> problems;
+
+  std::string where(const toml::node* n) const {
+    if (!n || n->source().begin.line == 0) return file_;
+    return file_ + ":" + std::to_string(n->source().begin.line) + ":" + std::to_string(n->source().begin.column);
+  }
+  void problem(const toml::node* n, const std::string& key, const std::string& message) {
+    problems.push_back({where(n), key, message});
+  }
+  void allow_only(const toml::table& t, const std::string& prefix, const std::set<std::string>& keys) {
+    for (const auto& [k, v] : t)
+      if (!keys.count(std::string(k.str()))) {
+        std::string list;
+        for (const auto& s : keys) list += (list.empty() ? "" : ", ") + s;
+        problem(&v, prefix + std::string(k.str()), "is not a known key: one of " + list);
+      }
+  }
+  // A number in (lo, hi) (or [lo, hi) with lo_closed).
+  std::optional<double> number(const toml::table& t, const std::string& prefix, const std::string& key, double lo,
+                               double hi, bool lo_closed, bool required, const std::string& unit) {
+    const toml::node* n = t.get(key);
+    const std::string full = prefix + key;
+    const std::string range = fmt(lo) + (lo_closed ? " <= " : " < ") + key + (hi < inf ? " <= " + fmt(hi) : "");
+    if (!n) {
+      if (required) problem(nullptr, full, "is missing (" + unit + ", " + range + ")");
+      return std::nullopt;
+    }
+    double x = 0.0;
+    if (auto f = n->as_floating_point()) x = f->get();
+    else if (auto i = n->as_integer()) x = static_cast<double>(i->get());
+    else {
+      problem(n, full, "must be a number (" + unit + ")");
+      return std::nullopt;
+    }
+    if (!std::isfinite(x) || !(lo_closed ? x >= lo : x > lo) || !(x <= hi)) {
+      problem(n, full, "= " + fmt(x) + " violates " + range);
+      return std::nullopt;
+    }
+    return x;
+  }
+  std::optional<std::string> text(const toml::table& t, const std::string& prefix, const std::string& key, bool required) {
+    const toml::node* n = t.get(key);
+    if (!n) {
+      if (required) problem(nullptr, prefix + key, "is missing (a string)");
+      return std::nullopt;
+    }
+    auto s = n->as_string();
+    if (!s) {
+      problem(n, prefix + key, "must be a string");
+      return std::nullopt;
+    }
+    return s->get();
+  }
+  std::optional<long> integer(const toml::table& t, const std::string& prefix, const std::string& key) {
+    const toml::node* n = t.get(key);
+    if (!n) return std::nullopt;
+    auto i = n->as_integer();
+    if (!i || i->get() < 0) {
+      problem(n, prefix + key, "must be an integer >= 0");
+      return std::nullopt;
+    }
+    return static_cast<long>(i->get());
+  }
+  // A string that must be one of `choices` ("a | b").
+  template <class Names>
+  std::optional<std::string> choice(const toml::table& t, const std::string& prefix, const std::string& key,
+                                    const Names& names, bool required) {
+    auto s = text(t, prefix, key, required);
+    if (s && !names.parse(*s)) {
+      problem(t.get(key), prefix + key, "= '" + *s + "' is not one of " + names.choices());
+      return std::nullopt;
+    }
+    return s;
+  }
+
+ private:
+  std::string file_;
+};
+
+bool is_hash(const std::string& s) {
+  if (s.size() != 18 || s.rfind("0x", 0) != 0) return false;
+  for (std::size_t i = 2; i < s.size(); ++i)
+    if (!std::isxdigit(static_cast<unsigned char>(s[i]))) return false;
+  return true;
+}
+
+// A TOML string literal for a file name or message (basic string, escaped).
+std::string quoted(const std::string& s) {
+  std::ostringstream o;
+  o << toml::value<std::string>(s);
+  return o.str();
+}
+
+}  // namespace
+
+std::string fnv1a64_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path, "cannot be read (to hash it)");
+  std::uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a 64 offset basis
+  char buf[65536];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    for (std::streamsize i = 0; i < in.gcount(); ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= 0x100000001b3ULL;  // FNV 64 prime
+    }
+    if (!in) break;
+  }
+  char out[24];
+  std::snprintf(out, sizeof out, "0x%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+std::string utc_now() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+Calibration calibration_from_fit(const fit::FitResult& f, const std::vector<std::string>& files, const std::string& date) {
+  Calibration c;
+  c.drag.law = physics::drag_laws()[0].name;  // the fit calibrates the pgv law
+  c.drag.constant = f.drag.constant;
+  c.drag.pgv_exponent = f.drag.pgv_exponent;
+  c.drag.pgv_reference = f.drag.pgv_reference;
+  c.final_depth_factor = f.drag.final_depth_factor;
+  auto se = [&](fit::Parameter p) { const auto* e = f.estimate(p); return e ? e->se : std::nullopt; };
+  c.constant_se = se(fit::Parameter::constant);
+  c.pgv_exponent_se = se(fit::Parameter::pgv_exponent);
+  c.final_depth_factor_se = se(fit::Parameter::final_depth_factor);
+  c.model = sinking::model_names.name(f.model);
+  c.algorithm = f.optimizer.algorithm;
+  c.status = fit::optimize_status_names.name(f.optimizer.status);
+  c.evaluations = f.optimizer.evaluations;
+  c.points = f.points;
+  c.rms_misfit = f.rms_misfit;
+  c.aic = f.aic;
+  c.program_version = LIQUEFY_VERSION;
+  c.date = date;
+  for (std::size_t i = 0; i < f.runs.size(); ++i) {
+    const std::string file = i < files.size() ? files[i] : f.runs[i].name;
+    c.runs.push_back({file, fnv1a64_file(file), f.runs[i].rms_misfit, f.runs[i].pgv});
+  }
+  return c;
+}
+
+void write_calibration(const std::string& path, const Calibration& c) {
+  write_atomically(path, [&](std::ostream& os) {
+    auto num = [](double x) { return fmt(x, 17); };
+    os << "# liquefy " << LIQUEFY_VERSION << " drag calibration (SI units): written by `liquefy fit`, read by\n"
+       << "# `liquefy sink --calibration`. *_se are 1 standard error (Gauss-Newton); absent: not fitted.\n\n";
+    os << "[drag]\n"
+       << "law = " << quoted(std::string(c.drag.law)) << "\n"
+       << "constant = " << num(c.drag.constant) << "  # m, C: t_half = (C / PGV) (PGV / pgv_reference)^(1 - n)\n";
+    if (c.constant_se) os << "constant_se = " << num(*c.constant_se) << "  # m\n";
+    os << "pgv_exponent = " << num(c.drag.pgv_exponent) << "  # 1, n\n";
+    if (c.pgv_exponent_se) os << "pgv_exponent_se = " << num(*c.pgv_exponent_se) << "  # 1\n";
+    os << "pgv_reference = " << num(c.drag.pgv_reference) << "  # m/s\n"
+       << "final_depth_factor = " << num(c.final_depth_factor) << "  # 1, h_inf / h_iso of the fitted model\n";
+    if (c.final_depth_factor_se) os << "final_depth_factor_se = " << num(*c.final_depth_factor_se) << "  # 1\n";
+    os << "\n[fit]\n"
+       << "model = " << quoted(c.model) << "  # sinking model fitted: inertial | overdamped | linear\n"
+       << "algorithm = " << quoted(c.algorithm) << "  # NLopt\n"
+       << "evaluations = " << c.evaluations << "  # objective evaluations\n"
+       << "status = " << quoted(c.status) << "  # " << fit::optimize_status_names.choices() << "\n"
+       << "points = " << c.points << "  # fitted trajectory points, all runs\n"
+       << "rms_misfit = " << num(c.rms_misfit) << "  # 1, chi: sqrt of the mean over runs of each run's mean squared misfit\n";
+    if (c.aic) os << "aic = " << num(*c.aic) << "  # 1, n ln(RSS / n) + 2 k\n";
+    os << "program_version = " << quoted(c.program_version) << "\n"
+       << "date = " << quoted(c.date) << "  # UTC, ISO 8601\n";
+    for (const auto& r : c.runs)
+      os << "\n[[runs]]\n"
+         << "file = " << quoted(r.file) << "\n"
+         << "fnv1a64 = " << quoted(r.fnv1a64) << "  # FNV-1a 64-bit hash of the file's bytes\n"
+         << "rms_misfit = " << num(r.rms_misfit) << "  # 1, chi\n"
+         << "pgv_m_s = " << num(r.pgv_m_s) << "  # m/s\n";
+  });
+}
+
+Calibration parse_calibration(std::string_view text, const std::string& source) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw ConfigError(source + ":" + std::to_string(b.line) + ":" + std::to_string(b.column), "",
+                      "malformed TOML: " + std::string(e.description()));
+  }
+  CalReader r(source);
+  Calibration c;
+  c.source = source;
+  r.allow_only(root, "", {"drag", "fit", "runs"});
+  const toml::table* drag = root.get_as<toml::table>("drag");
+  if (!drag) {
+    r.problem(root.get("drag"), "drag", root.get("drag") ? "must be a table" : "is missing: a calibration needs a [drag] table");
+  } else {
+    r.allow_only(*drag, "drag.", {"law", "constant", "constant_se", "pgv_exponent", "pgv_exponent_se", "pgv_reference",
+                                  "final_depth_factor", "final_depth_factor_se"});
+    if (auto law = r.text(*drag, "drag.", "law", false)) {
+      bool known = false;
+      for (const auto& l : physics::drag_laws())
+        if (l.name == *law) c.drag.law = l.name, known = true;
+      if (!known) r.problem(drag->get("law"), "drag.law", "= '" + *law + "' is not a drag law: one of pgv");
+    }
+    // The scene reader's ranges for the law; the factor within the fit's widest bounds.
+    if (auto x = r.number(*drag, "drag.", "constant", 0.0, inf, false, true, "m")) c.drag.constant = *x;
+    c.constant_se = r.number(*drag, "drag.", "constant_se", 0.0, inf, true, false, "m");
+    if (auto x = r.number(*drag, "drag.", "pgv_exponent", 0.0, 5.0, false, false, "1")) c.drag.pgv_exponent = *x;
+    c.pgv_exponent_se = r.number(*drag, "drag.", "pgv_exponent_se", 0.0, inf, true, false, "1");
+    if (auto x = r.number(*drag, "drag.", "pgv_reference", 0.0, inf, false, false, "m/s")) c.drag.pgv_reference = *x;
+    if (auto x = r.number(*drag, "drag.", "final_depth_factor", 0.0, 10.0, false, false, "1")) c.final_depth_factor = *x;
+    c.final_depth_factor_se = r.number(*drag, "drag.", "final_depth_factor_se", 0.0, inf, true, false, "1");
+  }
+  if (const toml::node* fn = root.get("fit")) {
+    if (const toml::table* f = fn->as_table()) {
+      r.allow_only(*f, "fit.", {"model", "algorithm", "evaluations", "status", "points", "rms_misfit", "aic",
+                                "program_version", "date"});
+      c.model = r.choice(*f, "fit.", "model", sinking::model_names, false).value_or("");
+      c.algorithm = r.text(*f, "fit.", "algorithm", false).value_or("");
+      c.status = r.choice(*f, "fit.", "status", fit::optimize_status_names, false).value_or("");
+      c.evaluations = r.integer(*f, "fit.", "evaluations").value_or(0);
+      c.points = r.integer(*f, "fit.", "points").value_or(0);
+      c.rms_misfit = r.number(*f, "fit.", "rms_misfit", 0.0, inf, true, false, "1").value_or(0.0);
+      c.aic = r.number(*f, "fit.", "aic", -inf, inf, false, false, "1");
+      c.program_version = r.text(*f, "fit.", "program_version", false).value_or("");
+      c.date = r.text(*f, "fit.", "date", false).value_or("");
+    } else {
+      r.problem(fn, "fit", "must be a table");
+    }
+  }
+  if (const toml::node* rn = root.get("runs")) {
+    const toml::array* runs = rn->as_array();
+    if (!runs) r.problem(rn, "runs", "must be an array of tables ([[runs]])");
+    for (std::size_t i = 0; runs && i < runs->size(); ++i) {
+      const std::string prefix = "runs[" + std::to_string(i) + "].";
+      const toml::table* t = runs->get(i)->as_table();
+      if (!t) {
+        r.problem(runs->get(i), "runs[" + std::to_string(i) + "]", "must be a table");
+        continue;
+      }
+      r.allow_only(*t, prefix, {"file", "fnv1a64", "rms_misfit", "pgv_m_s"});
+      CalibrationRun run;
+      run.file = r.text(*t, prefix, "file", true).value_or("");
+      run.fnv1a64 = r.text(*t, prefix, "fnv1a64", true).value_or("");
+      if (!run.fnv1a64.empty() && !is_hash(run.fnv1a64))
+        r.problem(t->get("fnv1a64"), prefix + "fnv1a64", "= '" + run.fnv1a64 + "' is not 0x followed by 16 hex digits");
+      run.rms_misfit = r.number(*t, prefix, "rms_misfit", 0.0, inf, true, false, "1").value_or(0.0);
+      run.pgv_m_s = r.number(*t, prefix, "pgv_m_s", 0.0, inf, false, true, "m/s").value_or(0.0);
+      c.runs.push_back(run);
+    }
+  }
+  if (!r.problems.empty()) throw ConfigError(std::move(r.problems));
+  return c;
+}
+
+Calibration read_calibration(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path, "cannot be read");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return parse_calibration(s.str(), path);
+}
+
+}  // namespace liquefy::io
