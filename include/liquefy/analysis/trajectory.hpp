@@ -16,6 +16,7 @@ struct Trajectory {
   // (`# scene: path` gives "scene"). DEM runs carry e.g. "shaking.pgv_m_s", "shaking.gamma",
   // "shaking.frequency_Hz", "bed.porosity", "bed.saturated", "intruder.h0_m", "intruder.h_iso_m".
   std::map<std::string, std::string> meta;
+  std::map<std::string, int> meta_line;  // the header line each meta entry came from (messages)
   std::vector<double> t;    // s, strictly increasing
   std::vector<double> h;    // m, immersed depth of the intruder's lowest point (downward)
   std::vector<double> chi;  // 1, normalized emerged volume

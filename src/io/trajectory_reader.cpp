@@ -1,0 +1,176 @@
+// Trajectory CSVs of `liquefy dem --out`, `liquefy sink --out` and experiments: a '#' header
+// of metadata, a column line, rows of numbers. Every defect is collected (up to a cap, so a
+// broken file of 10^5 rows does not print 10^5 lines) and thrown as one ConfigError.
+#include "liquefy/io/trajectory_reader.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string_view>
+
+#include "liquefy/core/error.hpp"
+#include "liquefy/core/units.hpp"
+
+namespace liquefy::io {
+namespace {
+
+constexpr std::size_t max_problems = 20;  // enough to see a pattern, short enough to read
+
+std::string_view trim(std::string_view s) {
+  const auto first = s.find_first_not_of(" \t");
+  if (first == std::string_view::npos) return {};
+  const auto last = s.find_last_not_of(" \t");
+  return s.substr(first, last - first + 1);
+}
+
+std::vector<std::string_view> split(std::string_view s, char sep) {
+  std::vector<std::string_view> out;
+  for (std::size_t start = 0;;) {
+    const auto at = s.find(sep, start);
+    out.push_back(trim(s.substr(start, at == std::string_view::npos ? std::string_view::npos : at - start)));
+    if (at == std::string_view::npos) return out;
+    start = at + 1;
+  }
+}
+
+// `section: key = value, key = value` -> "section.key"; `section: text` -> "section" (the text
+// whole); `key = value, ...` without a section -> "key". A line whose comma pieces do not all
+// hold '=' is free text (e.g. "stopped early: ..., t = 0.3 s"), kept whole under its section.
+void parse_header_line(std::string_view body, int line, analysis::Trajectory& t) {
+  const auto colon = body.find(':');
+  const auto equals = body.find('=');
+  std::string section;
+  std::string_view rest = body;
+  if (colon != std::string_view::npos && (equals == std::string_view::npos || colon < equals)) {
+    section = std::string(trim(body.substr(0, colon)));
+    rest = trim(body.substr(colon + 1));
+  }
+  const auto put = [&](const std::string& key, std::string_view value) {
+    t.meta[key] = std::string(value);
+    t.meta_line[key] = line;
+  };
+  bool pairs = rest.find('=') != std::string_view::npos;
+  const auto pieces = split(rest, ',');
+  for (auto p : pieces) pairs = pairs && p.find('=') != std::string_view::npos;
+  if (pairs) {
+    for (auto p : pieces) {
+      const auto eq = p.find('=');
+      const std::string key(trim(p.substr(0, eq)));
+      put(section.empty() ? key : section + "." + key, trim(p.substr(eq + 1)));
+    }
+  } else if (!section.empty()) {
+    put(section, rest);
+  }
+}
+
+// A finite number filling the whole field, or why not.
+std::optional<std::string> parse_number(std::string_view field, double& x) {
+  if (field.empty()) return "is empty (a number is required)";
+  const std::string s(field);
+  char* end = nullptr;
+  errno = 0;
+  x = std::strtod(s.c_str(), &end);
+  if (end != s.c_str() + s.size()) return "= '" + s + "' is not a number";
+  if (!std::isfinite(x) || errno == ERANGE) return "= " + s + " is not finite (NaN and inf are not allowed)";
+  return std::nullopt;
+}
+
+}  // namespace
+
+analysis::Trajectory read_trajectory_csv(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw IoError(path, "is a directory, not a trajectory CSV");
+  std::ifstream in(path);
+  if (!in) throw IoError(path, "cannot be read");
+
+  analysis::Trajectory t;
+  t.source = path;
+  std::vector<ConfigProblem> problems;
+  const auto problem = [&](int line, const std::string& key, const std::string& message) {
+    if (problems.size() < max_problems) problems.push_back({path + ":" + std::to_string(line), key, message});
+  };
+
+  std::vector<std::string> columns;
+  int column_line = 0, i_t = -1, i_h = -1, i_chi = -1, i_ay = -1;
+  int line_no = 0, last_t_line = 0;
+  bool first_header = true;
+  std::vector<double> values;
+  for (std::string raw; std::getline(in, raw);) {
+    ++line_no;
+    if (!raw.empty() && raw.back() == '\r') raw.pop_back();
+    const std::string_view line = trim(raw);
+    if (line.empty()) continue;
+    if (line.front() == '#') {
+      if (column_line) continue;  // a comment among the rows
+      const std::string_view body = trim(line.substr(1));
+      if (first_header && body.starts_with("liquefy ")) {
+        // "# liquefy VERSION what": only the version is data.
+        const auto words = split(body, ' ');
+        if (words.size() > 1) {
+          t.meta["version"] = std::string(words[1]);
+          t.meta_line["version"] = line_no;
+        }
+      } else {
+        parse_header_line(body, line_no, t);
+      }
+      first_header = false;
+      continue;
+    }
+    if (!column_line) {
+      column_line = line_no;
+      for (auto c : split(line, ',')) columns.emplace_back(c);
+      for (int i = 0; i < static_cast<int>(columns.size()); ++i) {
+        int* slot = columns[i] == "t_s" ? &i_t : columns[i] == "h_m" ? &i_h : columns[i] == "chi" ? &i_chi
+                    : columns[i] == "ay_m_s2"                         ? &i_ay
+                                                                      : nullptr;
+        if (slot && *slot >= 0) problem(line_no, columns[i], "column appears twice");
+        else if (slot) *slot = i;
+      }
+      for (auto [name, index] : {std::pair{"t_s", i_t}, {"h_m", i_h}, {"chi", i_chi}})
+        if (index < 0)
+          problem(line_no, name,
+                  "column is missing: the column line needs t_s (s), h_m (m) and chi (1); ay_m_s2 (m/s^2) is optional");
+      if (!problems.empty()) break;  // rows cannot be read without their columns
+      continue;
+    }
+    const auto fields = split(line, ',');
+    if (fields.size() != columns.size()) {
+      problem(line_no, "", "row has " + std::to_string(fields.size()) + " fields, the column line (line " +
+                               std::to_string(column_line) + ") has " + std::to_string(columns.size()));
+      continue;
+    }
+    values.assign(fields.size(), 0.0);
+    bool ok = true;
+    for (std::size_t i = 0; i < fields.size(); ++i)
+      if (auto why = parse_number(fields[i], values[i])) {
+        problem(line_no, columns[i], *why);
+        ok = false;
+      }
+    if (!ok) continue;
+    const double time = values[static_cast<std::size_t>(i_t)];
+    if (!t.t.empty() && !(time > t.t.back())) {
+      problem(line_no, "t_s", "= " + fmt(time, 17) + " is not after " + fmt(t.t.back(), 17) + " (line " +
+                                  std::to_string(last_t_line) + "): time must increase strictly");
+      continue;
+    }
+    last_t_line = line_no;
+    t.t.push_back(time);
+    t.h.push_back(values[static_cast<std::size_t>(i_h)]);
+    t.chi.push_back(values[static_cast<std::size_t>(i_chi)]);
+    if (i_ay >= 0) t.ay.push_back(values[static_cast<std::size_t>(i_ay)]);
+  }
+  if (in.bad()) throw IoError(path, "read failed");
+  if (!problems.empty()) throw ConfigError(std::move(problems));
+  if (line_no == 0) throw ConfigError(path, "", "is empty: expected a '#' header, a column line (t_s,h_m,chi,...) and rows");
+  if (!column_line)
+    throw ConfigError(path + ":" + std::to_string(line_no), "", "has no column line: expected t_s,h_m,chi,... after the header");
+  if (t.t.empty())
+    throw ConfigError(path + ":" + std::to_string(line_no), "", "has no data rows after the column line (line " +
+                                                                     std::to_string(column_line) + ")");
+  return t;
+}
+
+}  // namespace liquefy::io
