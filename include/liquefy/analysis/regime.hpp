@@ -15,6 +15,15 @@ struct RegimeCriteria {
   double accel_sd = 0.6;   // m/s^2
 };
 
+// The paper's two rigid thresholds: a simulation is rigid below a 5 % drop of chi, an
+// experiment (noisier: the sphere's position is read from images) below 10 %.
+enum class DataKind { simulation, experiment };
+inline RegimeCriteria regime_criteria(DataKind kind) {
+  RegimeCriteria c;
+  c.chi_drop = kind == DataKind::experiment ? 0.10 : 0.05;
+  return c;
+}
+
 struct RunClass {
   physics::Regime regime = physics::Regime::rigid;
   double chi_drop = 0.0;  // 1, 1 - chi at the end

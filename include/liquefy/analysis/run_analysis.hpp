@@ -1,0 +1,63 @@
+// One measured run analysed as the paper does: its conditions from the header metadata, its
+// regime (classify_run), its half-life and sinking law (half_life.hpp), and t_half * PGV, the
+// quantity that collapses all H.L. runs. Pure: the Trajectory comes from io's reader.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "liquefy/analysis/half_life.hpp"
+#include "liquefy/analysis/regime.hpp"
+#include "liquefy/analysis/trajectory.hpp"
+
+namespace liquefy::analysis {
+
+// The shaking and the bed a run was made with, from its metadata (keys as `liquefy dem`
+// writes them). Missing or non-numeric required keys throw one ConfigError naming the file
+// (with the header line where there is one) and every key at fault.
+struct RunConditions {
+  double gamma = 0.0;      // 1, "shaking.gamma", PGA / g
+  double frequency = 0.0;  // Hz, "shaking.frequency_Hz"
+  double pgv = 0.0;        // m/s, "shaking.pgv_m_s"
+  bool saturated = true;   // "bed.saturated" (true | false)
+  double h0 = 0.0;         // m, "intruder.h0_m"; absent: the first sample's h, by definition h0
+  std::optional<double> h_iso;       // m, "intruder.h_iso_m"; "none": no isostatic depth
+  bool h_iso_given = false;          // the key was present (possibly "none")
+  std::optional<double> porosity;    // 1, "bed.porosity" when present
+  double accel_window = 0.0;         // s, "accel_window_s": ay before it is start-up noise (0: none)
+};
+RunConditions run_conditions(const Trajectory& t);
+
+// The regime by the paper's criteria, ay from accel_window on (the first window of the
+// differenced velocity straddles the start of shaking, as in `liquefy dem`).
+RunClass classify_trajectory(const Trajectory& t, double accel_window, const RegimeCriteria& c = {});
+
+struct AnalysisOptions {
+  RegimeCriteria criteria;   // default: simulations (5 %); regime_criteria(DataKind::experiment) for 10 %
+  HalfLifeOptions half_life;
+};
+
+// The sinking law of a run: exp, log, or slow (log fits better and the run is not rigid:
+// the paper's *slow liquefaction*); none when it could not be fitted.
+enum class SinkingLaw { none, exp, log, slow };
+inline constexpr auto sinking_law_names =
+    make_names(std::pair{SinkingLaw::none, "none"}, std::pair{SinkingLaw::exp, "exp"},
+               std::pair{SinkingLaw::log, "log"}, std::pair{SinkingLaw::slow, "slow"});
+
+struct RunAnalysis {
+  std::string source;
+  RunConditions conditions;
+  RunClass cls;                  // regime, chi_drop, accel_sd (m/s^2)
+  double chi_final = 0.0;        // 1
+  HalfLifeResult half_life;      // attempted for H.L. and G.E.L. runs; rigid: not_sinking
+  LawComparison laws;
+  SinkingLaw law = SinkingLaw::none;
+  std::optional<double> t_half_pgv;  // m, t_half * PGV when the half-life is ok
+  [[nodiscard]] std::string summary() const;  // a few lines for a report
+};
+
+// Throws ConfigError (file, key) when a key the analysis needs is missing: the shaking keys
+// always, intruder.h_iso_m when the run is not rigid.
+RunAnalysis analyze_trajectory(const Trajectory& t, const AnalysisOptions& options = {});
+
+}  // namespace liquefy::analysis
