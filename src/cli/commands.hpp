@@ -40,9 +40,30 @@ struct SinkCommandOptions {
   std::string model;     // --model: overrides [solver] model
   std::string integrator;  // --integrator: overrides [solver] integrator
   bool list_integrators = false;
+  std::string calibration;  // --calibration: a drag.toml whose [drag] replaces the scene's
 };
 void setup_sink(CLI::App& app, SinkCommandOptions& opts);
 int run_sink_command(const SinkCommandOptions& opts, std::ostream& out);
+
+struct FitCommandOptions {
+  std::vector<std::string> paths;  // CSV files, or directories: every *.csv but index.csv
+  std::string scene;               // --scene: intruder and grains; default: the runs' "# scene:"
+  std::string out_toml;            // --out: the calibration file
+  std::string plot_png;            // --plot: each run's chi(t) over the model's
+  std::string model = "inertial";  // --model
+  std::string algorithm = "LN_BOBYQA";
+  std::string initial;             // --initial: a calibration file giving the start values
+  bool fit_exponent = false, fit_depth_factor = false;
+  std::optional<double> constant, exponent, factor;  // start values (m, 1, 1)
+  std::vector<double> constant_range, exponent_range, factor_range;  // LO HI each
+  int max_evaluations = 2000;
+  double x_rel_tol = 1e-8, f_rel_tol = 1e-12;
+  std::vector<std::string> half_lives;  // FILE=SECONDS: measured half-lives (override the analysis)
+  bool no_leave_one_out = false, no_compare = false;
+  bool json = false;
+};
+void setup_fit(CLI::App& app, FitCommandOptions& opts);
+int run_fit(const FitCommandOptions& opts, std::ostream& out);
 
 struct DemCommandOptions {
   SceneArgs scene;

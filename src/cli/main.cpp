@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   cli::setup_sink(app, sink);
   cli::DemCommandOptions dem;
   cli::setup_dem(app, dem);
+  cli::FitCommandOptions fit;
+  cli::setup_fit(app, fit);
 
   try {
     app.parse(argc, argv);
@@ -34,6 +36,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("thresholds")) return cli::run_thresholds(thresholds, std::cout);
     if (app.got_subcommand("sink")) return cli::run_sink_command(sink, std::cout);
     if (app.got_subcommand("dem")) return cli::run_dem(dem, std::cout);
+    if (app.got_subcommand("fit")) return cli::run_fit(fit, std::cout);
   } catch (const ConfigError& e) {
     for (const auto& p : e.problems()) std::cerr << "liquefy: error: " << p.str() << "\n";
     return 2;

@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "liquefy/core/error.hpp"
+#include "liquefy/io/calibration.hpp"
 #include "liquefy/io/output.hpp"
 
 namespace liquefy::cli {
@@ -16,6 +17,7 @@ void setup_sink(CLI::App& app, SinkCommandOptions& opts) {
   cmd->add_option("--plot", opts.plot_png, "write a PNG chart of chi(t) and h(t) (needs gnuplot)");
   cmd->add_option("--model", opts.model, "inertial | overdamped | linear | auto (default: the scene's, else auto)");
   cmd->add_option("--integrator", opts.integrator, "integrator name, see --list-integrators (default auto)");
+  cmd->add_option("--calibration", opts.calibration, "a calibration file (liquefy fit --out) whose [drag] replaces the scene's");
   cmd->add_flag("--list-integrators", opts.list_integrators, "list the registered integrators and exit");
 }
 
@@ -75,6 +77,17 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
   if (!opts.model.empty()) solver.model = opts.model, solver.model_origin = {"", "--model"};
   if (!opts.integrator.empty()) solver.integrator = opts.integrator, solver.integrator_origin = {"", "--integrator"};
 
+  // A calibration's drag law replaces the scene's [drag] (the report says so).
+  std::string calibration_note;
+  if (!opts.calibration.empty()) {
+    const auto cal = io::read_calibration(opts.calibration);
+    loaded.scene.drag = cal.drag;
+    calibration_note = "drag from " + opts.calibration + " replaces the scene's [drag]: C = " + fmt(cal.drag.constant) +
+                       " m, n = " + fmt(cal.drag.pgv_exponent) + ", pgv_reference = " + fmt(cal.drag.pgv_reference) + " m/s";
+    if (cal.final_depth_factor != 1.0)
+      calibration_note += "; its final_depth_factor = " + fmt(cal.final_depth_factor) +
+                          " is a property of the fit, not applied (sink sinks to isostasy)";
+  }
   for (const auto* path : {&opts.out_csv, &opts.plot_png})
     if (!path->empty()) io::check_writable(*path);
   sinking::SinkReport report;
@@ -88,6 +101,7 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
       if (p.where.empty() && p.key.rfind("--", 0) != 0) p.where = loaded.source;
     throw ConfigError(std::move(ps));
   }
+  if (!calibration_note.empty()) report.notes.insert(report.notes.begin(), calibration_note);
   if (!sinking::is_success(report.result.status))
     throw NumericalError(report.choice.integrator, "integrate", std::string(sinking::status_names.name(report.result.status)),
                          report.result.t_reached, report.result.message);
@@ -106,7 +120,10 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
   }
 
   if (opts.scene.json) {
-    out << json_report(report, loaded.source) << "\n";
+    std::string j = json_report(report, loaded.source);
+    // The calibration file used, null without one.
+    j.insert(j.size() - 1, ", \"calibration\": " + (opts.calibration.empty() ? std::string("null") : io::json_quote(opts.calibration)));
+    out << j << "\n";
   } else {
     out << "scene        " << loaded.source << "\n" << report.summary();
     if (!opts.out_csv.empty()) out << "wrote        " << opts.out_csv << "\n";

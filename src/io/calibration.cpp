@@ -183,16 +183,17 @@ void write_calibration(const std::string& path, const Calibration& c) {
     os << "pgv_reference = " << num(c.drag.pgv_reference) << "  # m/s\n"
        << "final_depth_factor = " << num(c.final_depth_factor) << "  # 1, h_inf / h_iso of the fitted model\n";
     if (c.final_depth_factor_se) os << "final_depth_factor_se = " << num(*c.final_depth_factor_se) << "  # 1\n";
-    os << "\n[fit]\n"
-       << "model = " << quoted(c.model) << "  # sinking model fitted: inertial | overdamped | linear\n"
-       << "algorithm = " << quoted(c.algorithm) << "  # NLopt\n"
-       << "evaluations = " << c.evaluations << "  # objective evaluations\n"
-       << "status = " << quoted(c.status) << "  # " << fit::optimize_status_names.choices() << "\n"
-       << "points = " << c.points << "  # fitted trajectory points, all runs\n"
+    // [fit]: what a hand-made calibration does not know is left out (the reader allows that).
+    os << "\n[fit]\n";
+    if (!c.model.empty()) os << "model = " << quoted(c.model) << "  # sinking model fitted: inertial | overdamped | linear\n";
+    if (!c.algorithm.empty()) os << "algorithm = " << quoted(c.algorithm) << "  # NLopt\n";
+    os << "evaluations = " << c.evaluations << "  # objective evaluations\n";
+    if (!c.status.empty()) os << "status = " << quoted(c.status) << "  # " << fit::optimize_status_names.choices() << "\n";
+    os << "points = " << c.points << "  # fitted trajectory points, all runs\n"
        << "rms_misfit = " << num(c.rms_misfit) << "  # 1, chi: sqrt of the mean over runs of each run's mean squared misfit\n";
     if (c.aic) os << "aic = " << num(*c.aic) << "  # 1, n ln(RSS / n) + 2 k\n";
-    os << "program_version = " << quoted(c.program_version) << "\n"
-       << "date = " << quoted(c.date) << "  # UTC, ISO 8601\n";
+    if (!c.program_version.empty()) os << "program_version = " << quoted(c.program_version) << "\n";
+    if (!c.date.empty()) os << "date = " << quoted(c.date) << "  # UTC, ISO 8601\n";
     for (const auto& r : c.runs)
       os << "\n[[runs]]\n"
          << "file = " << quoted(r.file) << "\n"

@@ -169,6 +169,39 @@ void plot_panels(const std::string& path, const std::string& title, const std::v
   if (ec) throw IoError(path, "cannot be renamed into place: " + ec.message());
 }
 
+void plot_series(const std::string& path, const std::string& title, const std::string& x_label,
+                 const std::string& y_label, const std::vector<PlotSeries>& series) {
+  check_writable(path);
+  std::ostringstream g;
+  g.precision(10);
+  // One datablock per series: their x values differ.
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    g << "$s" << k << " << EOD\n";
+    const auto& s = series[k];
+    for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) g << s.x[i] << ' ' << s.y[i] << '\n';
+    g << "EOD\n";
+  }
+  const std::string png = path + ".tmp." + std::to_string(::getpid()) + ".png";
+  g << "set terminal pngcairo noenhanced size 900,600 font 'sans,10'\n"
+    << "set output " << gp_string(png) << "\n"
+    << "set title " << gp_string(title) << "\nset grid\nset key top right\n"
+    << "set xlabel " << gp_string(x_label) << "\nset ylabel " << gp_string(y_label) << "\nplot ";
+  for (std::size_t k = 0; k < series.size(); ++k)
+    g << (k ? ", " : "") << "$s" << k << " using 1:2 with lines lw " << (series[k].dashed ? 2 : 1) << " lc "
+      << series[k].color << (series[k].dashed ? " dt 2" : "") << " title " << gp_string(series[k].title);
+  if (series.empty()) g << "0 notitle";
+  g << "\n";
+  std::string output;
+  const int status = run_gnuplot(g.str(), output);
+  std::error_code ec;
+  if (status != 0 || !fs::exists(png)) {
+    fs::remove(png, ec);
+    throw IoError(path, "gnuplot failed: " + output);
+  }
+  fs::rename(png, path, ec);
+  if (ec) throw IoError(path, "cannot be renamed into place: " + ec.message());
+}
+
 void plot_trajectory(const std::string& path, const sinking::SinkReport& r, const std::string& title) {
   PlotPanel chi{"chi (1)", "top right", {{"chi(t), normalized emerged volume", r.chi}}};
   PlotPanel h{"h (m)", "bottom right", {{"h(t), immersed depth", r.result.h}}};

@@ -40,6 +40,18 @@ struct PlotPanel {
 void plot_panels(const std::string& path, const std::string& title, const std::vector<double>& x,
                  const std::string& x_label, const std::vector<PlotPanel>& panels);
 
+// A chart of series that each have their own x values (runs on different time grids), on one
+// pair of axes: series i is drawn in colour `color`, solid or dashed. PNG through gnuplot;
+// throws IoError like plot_panels.
+struct PlotSeries {
+  std::string title;
+  std::vector<double> x, y;
+  int color = 1;        // gnuplot line colour index
+  bool dashed = false;  // e.g. the model over the data
+};
+void plot_series(const std::string& path, const std::string& title, const std::string& x_label,
+                 const std::string& y_label, const std::vector<PlotSeries>& series);
+
 // A PNG of chi(t) and h(t) through gnuplot. Throws IoError if gnuplot is missing or fails.
 void plot_trajectory(const std::string& path, const sinking::SinkReport& report, const std::string& title);
 

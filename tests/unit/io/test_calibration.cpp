@@ -82,6 +82,18 @@ TEST(Calibration, RoundTripsEveryField) {
   EXPECT_EQ(r.runs[1].rms_misfit, c.runs[1].rms_misfit);
 }
 
+TEST(Calibration, AHandMadeCalibrationWithOnlyTheDragRoundTrips) {
+  const std::string path = temp_path("bare.toml");
+  io::Calibration c;
+  c.drag.constant = 0.04;
+  io::write_calibration(path, c);
+  const auto r = io::read_calibration(path);
+  fs::remove(path);
+  EXPECT_EQ(r.drag.constant, 0.04);
+  EXPECT_TRUE(r.model.empty());
+  EXPECT_TRUE(r.runs.empty());
+}
+
 TEST(Calibration, HashIsFnv1a64OfTheBytes) {
   const std::string path = temp_path("hash.bin");
   { std::ofstream(path, std::ios::binary) << "a"; }

@@ -1,0 +1,254 @@
+// `liquefy fit PATH...`: calibrates the PGV drag law against reference runs (H.L. only) and
+// writes the calibration file that `liquefy sink --calibration` reads.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <ostream>
+
+#include "commands.hpp"
+#include "liquefy/analysis/run_analysis.hpp"
+#include "liquefy/core/error.hpp"
+#include "liquefy/fit/drag_fit.hpp"
+#include "liquefy/io/calibration.hpp"
+#include "liquefy/io/output.hpp"
+#include "liquefy/io/trajectory_reader.hpp"
+
+namespace liquefy::cli {
+namespace fs = std::filesystem;
+
+void setup_fit(CLI::App& app, FitCommandOptions& o) {
+  auto* cmd = app.add_subcommand("fit", "calibrate the drag law (C, optionally n and h_inf/h_iso) against H.L. runs");
+  cmd->add_option("paths", o.paths, "trajectory CSVs, or directories (every *.csv except index.csv)")->required();
+  cmd->add_option("--scene", o.scene, "scene TOML giving the intruder and grains (default: the runs' '# scene:')");
+  cmd->add_option("--out", o.out_toml, "write the calibration (TOML), e.g. fits/dem/drag.toml");
+  cmd->add_option("--plot", o.plot_png, "write a PNG of each run's chi(t) over the fitted model's (needs gnuplot)");
+  cmd->add_option("--model", o.model, "sinking model fitted: inertial | overdamped | linear (default inertial)");
+  cmd->add_option("--algorithm", o.algorithm, "NLopt algorithm (default LN_BOBYQA; global ones, e.g. GN_DIRECT_L, "
+                                              "are polished by LN_BOBYQA): " + fit::algorithm_choices());
+  cmd->add_flag("--fit-exponent", o.fit_exponent, "also fit the PGV exponent n (needs runs at two PGVs or more)");
+  cmd->add_flag("--fit-depth-factor", o.fit_depth_factor, "also fit the final-depth factor h_inf / h_iso");
+  cmd->add_option("--initial", o.initial, "start from a calibration file's values");
+  cmd->add_option("--constant", o.constant, "start value of C (m, default 0.02)");
+  cmd->add_option("--exponent", o.exponent, "start value of n (1, default 1)");
+  cmd->add_option("--factor", o.factor, "start value of h_inf / h_iso (1, default 1)");
+  cmd->add_option("--constant-range", o.constant_range, "bounds of C: LO HI (m, default 1e-4 10)")->expected(2);
+  cmd->add_option("--exponent-range", o.exponent_range, "bounds of n: LO HI (default 0.1 5)")->expected(2);
+  cmd->add_option("--factor-range", o.factor_range, "bounds of h_inf / h_iso: LO HI (default 0.5 1.5)")->expected(2);
+  cmd->add_option("--max-evaluations", o.max_evaluations, "objective evaluations per fit (default 2000)");
+  cmd->add_option("--xtol", o.x_rel_tol, "relative parameter tolerance (default 1e-8)");
+  cmd->add_option("--ftol", o.f_rel_tol, "relative objective tolerance (default 1e-12)");
+  cmd->add_option("--half-life", o.half_lives, "FILE=SECONDS: a run's measured half-life for the C cross-check "
+                                               "(default: the automated analysis')");
+  cmd->add_flag("--no-leave-one-out", o.no_leave_one_out, "skip the leave-one-run-out refits");
+  cmd->add_flag("--no-compare", o.no_compare, "skip the comparison of the three sinking models");
+  cmd->add_flag("--json", o.json, "print one JSON object instead of the report");
+}
+
+namespace {
+
+// The CSV files of the paths: files as given, directories' *.csv (sorted) except index.csv.
+std::vector<std::string> expand_paths(const std::vector<std::string>& paths) {
+  std::vector<std::string> out;
+  std::vector<ConfigProblem> problems;
+  for (const auto& p : paths) {
+    std::error_code ec;
+    if (fs::is_directory(p, ec)) {
+      std::vector<std::string> found;
+      for (const auto& e : fs::directory_iterator(p, ec))
+        if (e.is_regular_file() && e.path().extension() == ".csv" && e.path().filename() != "index.csv")
+          found.push_back(e.path().string());
+      std::sort(found.begin(), found.end());
+      if (found.empty()) problems.push_back({"", "paths", "= '" + p + "' is a directory without *.csv runs"});
+      out.insert(out.end(), found.begin(), found.end());
+    } else if (fs::is_regular_file(p, ec)) {
+      out.push_back(p);
+    } else {
+      problems.push_back({"", "paths", "= '" + p + "' is neither a file nor a directory"});
+    }
+  }
+  if (!problems.empty()) throw ConfigError(std::move(problems));
+  return out;
+}
+
+void set_range(fit::ParameterRange& r, const std::vector<double>& v) {
+  if (v.size() == 2) r.lower = v[0], r.upper = v[1];
+}
+
+// The options struct of the fit from the flags (and --initial), validated by FitOptions::problems.
+fit::FitOptions fit_options(const FitCommandOptions& o, std::vector<ConfigProblem>& problems) {
+  fit::FitOptions f;
+  if (auto m = sinking::model_names.parse(o.model)) f.model = *m;
+  else problems.push_back({"", "--model", "= '" + o.model + "' is not a model: one of " + sinking::model_names.choices()});
+  f.fit_exponent = o.fit_exponent;
+  f.fit_depth_factor = o.fit_depth_factor;
+  if (!o.initial.empty()) {
+    const auto c = io::read_calibration(o.initial);
+    f.constant.initial = c.drag.constant;
+    f.pgv_exponent.initial = c.drag.pgv_exponent;
+    f.pgv_reference = c.drag.pgv_reference;
+    f.final_depth_factor.initial = c.final_depth_factor;
+  }
+  if (o.constant) f.constant.initial = *o.constant;
+  if (o.exponent) f.pgv_exponent.initial = *o.exponent;
+  if (o.factor) f.final_depth_factor.initial = *o.factor;
+  set_range(f.constant, o.constant_range);
+  set_range(f.pgv_exponent, o.exponent_range);
+  set_range(f.final_depth_factor, o.factor_range);
+  f.optimizer.algorithm = o.algorithm;
+  f.optimizer.max_evaluations = o.max_evaluations;
+  f.optimizer.x_rel_tol = o.x_rel_tol;
+  f.optimizer.f_rel_tol = o.f_rel_tol;
+  f.leave_one_out = !o.no_leave_one_out;
+  for (const auto& p : f.problems()) {
+    const auto space = p.find(' ');
+    problems.push_back({"", "--" + p.substr(0, space), p.substr(space + 1)});
+  }
+  return f;
+}
+
+std::map<std::string, double> half_life_flags(const std::vector<std::string>& flags, std::vector<ConfigProblem>& problems) {
+  std::map<std::string, double> out;
+  for (const auto& f : flags) {
+    const auto eq = f.rfind('=');
+    char* end = nullptr;
+    const double v = eq == std::string::npos ? 0.0 : std::strtod(f.c_str() + eq + 1, &end);
+    if (eq == std::string::npos || end == f.c_str() + eq + 1 || *end != '\0' || !(v > 0.0) || !std::isfinite(v))
+      problems.push_back({"", "--half-life", "= '" + f + "' must be FILE=SECONDS with SECONDS > 0"});
+    else
+      out[fs::path(f.substr(0, eq)).lexically_normal().string()] = v;
+  }
+  return out;
+}
+
+}  // namespace
+
+int run_fit(const FitCommandOptions& o, std::ostream& out) {
+  std::vector<ConfigProblem> problems;
+  const auto files = expand_paths(o.paths);
+  auto options = fit_options(o, problems);
+  const auto half_lives = half_life_flags(o.half_lives, problems);
+  std::vector<std::pair<std::string, std::string>> outputs{{"--out", o.out_toml}, {"--plot", o.plot_png}};
+  for (const auto& f : files) {
+    for (const auto& c : output_clashes(f, outputs))
+      problems.push_back({c.where, c.key, c.message.substr(0, c.message.find(" is the scene file")) + " is a run file"});
+  }
+  for (const auto& c : output_clashes("", outputs)) problems.push_back(c);
+  if (!problems.empty()) throw ConfigError(std::move(problems));
+  for (const auto* p : {&o.out_toml, &o.plot_png})
+    if (!p->empty()) io::check_writable(*p);
+
+  // Read and classify every run: only H.L. runs are fitted (the drag law is calibrated there).
+  std::vector<analysis::Trajectory> hl;
+  std::vector<std::string> hl_files, skipped;
+  std::vector<std::optional<double>> measured;
+  for (const auto& f : files) {
+    auto t = io::read_trajectory_csv(f);
+    const auto cond = analysis::run_conditions(t);
+    const auto cls = analysis::classify_trajectory(t, cond.accel_window);
+    if (cls.regime != physics::Regime::hl) {
+      skipped.push_back(f + ": " + std::string(physics::regime_names.name(cls.regime)) + " (chi drop " +
+                        fmt(cls.chi_drop, 3) + ", acceleration s.d. " + fmt(cls.accel_sd, 3) + " m/s^2), not H.L.");
+      continue;
+    }
+    if (!cond.saturated) {
+      skipped.push_back(f + ": dry bed (bed.saturated = false): no isostasy to sink towards");
+      continue;
+    }
+    std::optional<double> th;
+    if (auto it = half_lives.find(fs::path(f).lexically_normal().string()); it != half_lives.end()) {
+      th = it->second;
+    } else {
+      try {
+        const auto a = analysis::analyze_trajectory(t);
+        if (a.half_life.ok()) th = a.half_life.t_half;
+      } catch (const ConfigError&) {
+        // No half-life without h_iso: the cross-check skips the run, the fit does not need it.
+      }
+    }
+    hl.push_back(std::move(t));
+    hl_files.push_back(f);
+    measured.push_back(th);
+  }
+  if (hl.empty()) {
+    std::string why;
+    for (const auto& s : skipped) why += "\n  " + s;
+    throw ConfigError("", "paths", "hold no H.L. run to fit (" + std::to_string(files.size()) + " file(s)):" + why);
+  }
+
+  // The scene: --scene, else the one the runs name (all the same one).
+  std::string scene_path = o.scene;
+  if (scene_path.empty()) {
+    for (std::size_t i = 0; i < hl.size(); ++i) {
+      const auto it = hl[i].meta.find("scene");
+      if (it == hl[i].meta.end())
+        throw ConfigError(hl_files[i], "scene", "is not in the header: give --scene SCENE (the intruder and grains)");
+      if (scene_path.empty()) scene_path = it->second;
+      else if (it->second != scene_path)
+        throw ConfigError(hl_files[i], "scene", "= '" + it->second + "' differs from '" + scene_path +
+                                                    "' of the other runs: give --scene SCENE");
+    }
+  }
+  const auto loaded = io::load_scene(scene_path);
+  std::vector<fit::ReferenceRun> runs;
+  for (std::size_t i = 0; i < hl.size(); ++i) runs.push_back(fit::make_reference_run(loaded.scene, std::move(hl[i]), measured[i]));
+
+  const auto result = fit::fit_drag(runs, options);
+  std::vector<fit::ModelScore> scores;
+  if (!o.no_compare) scores = fit::compare_models(runs, options);
+
+  // The chart first (the output that can fail), then the calibration: all outputs or none.
+  if (!o.plot_png.empty()) {
+    std::vector<io::PlotSeries> series;
+    for (std::size_t i = 0; i < result.runs.size(); ++i) {
+      const auto& r = result.runs[i];
+      const int color = static_cast<int>(i % 8) + 1;
+      const std::string name = fs::path(r.name).filename().string() + " (PGV " + fmt(r.pgv, 3) + " m/s)";
+      series.push_back({name, r.t, r.chi, color, false});
+      series.push_back({"model", r.t, r.chi_model, color, true});
+    }
+    io::plot_series(o.plot_png, "liquefy fit: " + result.brief(), "t (s)", "chi (1), normalized emerged volume", series);
+  }
+  if (!o.out_toml.empty()) {
+    try {
+      io::write_calibration(o.out_toml, io::calibration_from_fit(result, hl_files, io::utc_now()));
+    } catch (const Error&) {
+      std::error_code ec;
+      if (!o.plot_png.empty()) fs::remove(o.plot_png, ec);
+      throw;
+    }
+  }
+
+  if (o.json) {
+    io::JsonObject j;
+    auto se = [&](fit::Parameter p) { const auto* e = result.estimate(p); return e ? e->se : std::nullopt; };
+    j.add("model", std::string(sinking::model_names.name(result.model)))
+        .add("algorithm", result.optimizer.algorithm)
+        .add("status", std::string(fit::optimize_status_names.name(result.optimizer.status)))
+        .add("code", result.optimizer.code).add("evaluations", static_cast<long>(result.optimizer.evaluations))
+        .add("constant", result.drag.constant).add("constant_se", se(fit::Parameter::constant))
+        .add("pgv_exponent", result.drag.pgv_exponent).add("pgv_exponent_se", se(fit::Parameter::pgv_exponent))
+        .add("pgv_reference", result.drag.pgv_reference)
+        .add("final_depth_factor", result.drag.final_depth_factor)
+        .add("final_depth_factor_se", se(fit::Parameter::final_depth_factor))
+        .add("rms_misfit", result.rms_misfit).add("rss", result.rss).add("points", result.points)
+        .add("aic", result.aic).add("median_thalf_pgv", result.median_thalf_pgv)
+        .add("runs", hl_files).add("skipped", skipped);
+    for (const auto& s : scores) {
+      const std::string m(sinking::model_names.name(s.model));
+      if (s.error.empty()) j.add("aic_" + m, s.aic).add("rms_misfit_" + m, s.rms_misfit).add("constant_" + m, s.constant);
+      else j.add("aic_" + m, std::optional<double>{});
+    }
+    j.add("notes", result.notes);
+    out << j.str() << "\n";
+    return 0;
+  }
+  out << "scene        " << loaded.source << "\n" << result.summary();
+  if (!scores.empty()) out << fit::comparison_table(scores);
+  for (const auto& s : skipped) out << "skipped      " << s << "\n";
+  if (!o.out_toml.empty()) out << "wrote        " << o.out_toml << "\n";
+  if (!o.plot_png.empty()) out << "wrote        " << o.plot_png << "\n";
+  return 0;
+}
+
+}  // namespace liquefy::cli

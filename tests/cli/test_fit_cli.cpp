@@ -1,0 +1,192 @@
+// `liquefy fit` and `liquefy sink --calibration` end to end: synthetic DEM-style runs (the ODE's
+// chi with fixed-seed noise, written with the DEM header keys) in a directory are fitted, only
+// the H.L. ones; the calibration file gives the constant back; sink with it changes t_half as C
+// does; bad inputs exit with code 2 naming the file and the key.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include "liquefy/fit/drag_fit.hpp"
+#include "liquefy/io/calibration.hpp"
+#include "liquefy/io/scene_reader.hpp"
+#include "liquefy/physics/isostasy.hpp"
+#include "run_binary.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace liquefy;
+using liquefy::test::run_liquefy;
+
+const std::string lab_scene = "models/lab_experiment.toml";
+
+struct Dir {
+  fs::path path;
+  Dir() {
+    static int n = 0;
+    path = fs::temp_directory_path() / ("liquefy_fit_cli_" + std::to_string(::getpid()) + "_" + std::to_string(n++));
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~Dir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  [[nodiscard]] std::string file(const std::string& name) const { return (path / name).string(); }
+};
+
+// A DEM-style CSV of the lab sphere sinking under PGV `pgv` with drag constant `c` (inertial
+// ODE, noise s.d. 0.003 on chi); `rigid`: chi stays at 1 (a run below Gamma_HL).
+void write_run(const std::string& path, double pgv, double c, std::uint64_t seed, bool rigid = false) {
+  const auto base = io::load_scene(std::string(LIQUEFY_SOURCE_DIR) + "/" + lab_scene).scene;
+  const double f = 2.0;
+  const double h0 = base.intruder.initial_depth;
+  analysis::Trajectory t;
+  t.source = path;
+  t.meta = {{fit::meta_pgv, fmt(pgv, 17)}, {fit::meta_frequency, fmt(f)}, {fit::meta_porosity, "0.355"},
+            {fit::meta_h0, fmt(h0, 17)}};
+  const double t_half = c / pgv;
+  for (int i = 0; i <= 150; ++i) t.t.push_back(6.0 * t_half * i / 150.0);
+  const auto run = fit::make_reference_run(base, t);
+  fit::DragModel d;
+  d.constant = c;
+  auto chi = fit::model_chi(run, d, sinking::Model::inertial);
+  const auto& in = run.scene.intruder;
+  const double rho_eff = physics::effective_density(run.scene.medium);
+  const double v_inf = physics::isostatic_volume(in.shape, in.density, rho_eff);
+  const double v0 = physics::immersed_volume(in.shape, h0);
+  const double h_iso = *physics::isostatic_depth(in.shape, in.density, rho_eff);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.003);
+  std::ofstream os(path);
+  os.precision(12);
+  os << "# liquefy test dem trajectory of the intruder\n# scene: " << lab_scene << "\n"
+     << "# shaking: amplitude_m = " << pgv / (2 * pi * f) << ", frequency_Hz = " << f << ", duration_s = " << t.t.back()
+     << ", gamma = " << pgv * 2 * pi * f / standard_gravity << ", pgv_m_s = " << pgv << "\n"
+     << "# bed: count = 0, porosity = 0.355, water_level_m = 0, saturated = true\n"
+     << "# intruder: radius_m = 0.02, density_kg_m3 = 1030, h0_m = " << h0 << ", h_iso_m = " << h_iso << "\n"
+     << "# dt_s = 1e-06, output_interval_s = 0.01, accel_window_s = 0\n"
+     << "t_s,x_m,y_m,h_m,chi,vx_m_s,vy_m_s,ax_m_s2,ay_m_s2,box_x_m\n";
+  for (std::size_t i = 0; i < t.t.size(); ++i) {
+    const double x = rigid ? 1.0 : chi[i] + noise(rng);
+    const double h = physics::depth_for_immersed_volume(in.shape, std::clamp(v_inf - x * (v_inf - v0), 0.0, physics::volume(in.shape)));
+    os << t.t[i] << ",0,0," << h << ',' << x << ",0,0,0,0,0\n";
+  }
+}
+
+// A number after `"key": ` in a JSON line.
+double json_number(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\": ");
+  if (at == std::string::npos) return NAN;
+  return std::stod(json.substr(at + key.size() + 4));
+}
+
+}  // namespace
+
+TEST(FitCli, FitsTheHlRunsOfADirectoryAndWritesTheCalibrationAndChart) {
+  Dir d;
+  const fs::path runs = d.path / "runs";
+  fs::create_directories(runs);
+  write_run((runs / "a.csv").string(), 0.02, 0.027, 1);
+  write_run((runs / "b.csv").string(), 0.04, 0.027, 2);
+  write_run((runs / "c.csv").string(), 0.07, 0.027, 3);
+  write_run((runs / "rigid.csv").string(), 0.01, 0.027, 4, true);
+  { std::ofstream((runs / "index.csv").string()) << "not,a,run\n"; }  // skipped by name
+  const auto r = run_liquefy("fit '" + runs.string() + "' --out '" + d.file("drag.toml") + "' --plot '" + d.file("fit.png") + "'");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("skipped      " + (runs / "rigid.csv").string() + ": rigid"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("leave-one-out"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("models       model"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("<- best"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::file_size(d.file("fit.png")) > 1000);
+  const auto cal = io::read_calibration(d.file("drag.toml"));
+  // 3 runs x 151 points, noise 0.003: the s.e. of C is ~0.1 %, so 1 % never fails by chance.
+  EXPECT_NEAR(cal.drag.constant, 0.027, 0.01 * 0.027);
+  ASSERT_TRUE(cal.constant_se);
+  EXPECT_LT(std::abs(cal.drag.constant - 0.027), 3.0 * *cal.constant_se);
+  EXPECT_EQ(cal.status, "converged");
+  EXPECT_EQ(cal.model, "inertial");
+  ASSERT_EQ(cal.runs.size(), 3u);
+  EXPECT_EQ(cal.runs[0].fnv1a64, io::fnv1a64_file((runs / "a.csv").string()));
+  EXPECT_DOUBLE_EQ(cal.runs[1].pgv_m_s, 0.04);
+  // Nothing but the outputs in the directory (no temporaries left).
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(d.path)) ++entries;
+  EXPECT_EQ(entries, 3);
+}
+
+TEST(FitCli, JsonCarriesTheFittedValuesAndTheModelComparison) {
+  Dir d;
+  write_run(d.file("a.csv"), 0.03, 0.02, 5);
+  write_run(d.file("b.csv"), 0.06, 0.02, 6);
+  const auto r = run_liquefy("fit '" + d.file("a.csv") + "' '" + d.file("b.csv") + "' --model overdamped --no-leave-one-out --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* key : {"constant", "constant_se", "rms_misfit", "aic", "aic_inertial", "aic_overdamped", "aic_linear"})
+    EXPECT_TRUE(std::isfinite(json_number(r.out, key))) << key << "\n" << r.out;
+  EXPECT_NE(r.out.find("\"status\": \"converged\""), std::string::npos) << r.out;
+  // The data are inertial: the inertial model wins on AIC.
+  EXPECT_LT(json_number(r.out, "aic_inertial"), json_number(r.out, "aic_overdamped"));
+  // The bad values the program must never print.
+  EXPECT_EQ(r.out.find("nan"), std::string::npos);
+}
+
+TEST(FitCli, SinkWithACalibrationUsesItsConstant) {
+  Dir d;
+  const auto base = run_liquefy("sink " + lab_scene + " --json");
+  ASSERT_EQ(base.code, 0) << base.err;
+  for (double c : {0.01, 0.04}) {
+    io::Calibration cal;
+    cal.drag.constant = c;
+    io::write_calibration(d.file("drag.toml"), cal);
+    const auto r = run_liquefy("sink " + lab_scene + " --calibration '" + d.file("drag.toml") + "' --json");
+    ASSERT_EQ(r.code, 0) << r.err;
+    // The lab scene's C is 0.02 m and t_half = C / PGV: t_half scales with the calibrated C.
+    EXPECT_NEAR(json_number(r.out, "t_half") / json_number(base.out, "t_half"), c / 0.02, 1e-9) << r.out;
+    EXPECT_NE(r.out.find("replaces the scene's [drag]"), std::string::npos) << r.out;
+  }
+  const auto text = run_liquefy("sink " + lab_scene + " --calibration '" + d.file("drag.toml") + "'");
+  EXPECT_NE(text.out.find("note         drag from"), std::string::npos) << text.out;
+}
+
+TEST(FitCli, BadInputExitsWithCode2NamingFileAndKey) {
+  Dir d;
+  { std::ofstream(d.file("bad.toml")) << "[drag]\nconstant = -1\n"; }
+  auto r = run_liquefy("sink " + lab_scene + " --calibration '" + d.file("bad.toml") + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find(d.file("bad.toml") + ":2:12: drag.constant = -1 violates 0 < constant"), std::string::npos) << r.err;
+
+  write_run(d.file("rigid.csv"), 0.01, 0.02, 1, true);
+  r = run_liquefy("fit '" + d.file("rigid.csv") + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("no H.L. run"), std::string::npos) << r.err;
+
+  write_run(d.file("a.csv"), 0.03, 0.02, 1);
+  r = run_liquefy("fit '" + d.file("a.csv") + "' --initial '" + d.file("bad.toml") + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("drag.constant"), std::string::npos) << r.err;
+
+  r = run_liquefy("fit '" + d.file("a.csv") + "' --algorithm NOPE --constant-range 0.1 0.01 --model fast");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--algorithm = 'NOPE' is not an NLopt algorithm"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--constant bounds [0.1, 0.01]"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--model = 'fast'"), std::string::npos) << r.err;
+
+  r = run_liquefy("fit '" + d.file("a.csv") + "' --out '" + d.file("a.csv") + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("is a run file"), std::string::npos) << r.err;
+}
+
+TEST(FitCli, NonConvergenceIsAStatusInTheCalibration) {
+  Dir d;
+  write_run(d.file("a.csv"), 0.03, 0.027, 1);
+  const auto r = run_liquefy("fit '" + d.file("a.csv") + "' --max-evaluations 3 --no-compare --no-leave-one-out --out '" +
+                             d.file("drag.toml") + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("did not converge"), std::string::npos) << r.out;
+  EXPECT_EQ(io::read_calibration(d.file("drag.toml")).status, "max_evaluations");
+}
