@@ -205,7 +205,7 @@ int run_fit(const FitCommandOptions& o, std::ostream& out) {
       const int color = static_cast<int>(i % 8) + 1;
       const std::string name = fs::path(r.name).filename().string() + " (PGV " + fmt(r.pgv, 3) + " m/s)";
       series.push_back({name, r.t, r.chi, color, false});
-      series.push_back({"model", r.t, r.chi_model, color, true});
+      series.push_back({"fitted " + std::string(sinking::model_names.name(result.model)) + " model", r.t, r.chi_model, color, true});
     }
     io::plot_series(o.plot_png, "liquefy fit: " + result.brief(), "t (s)", "chi (1), normalized emerged volume", series);
   }
