@@ -6,8 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
-#include <iostream>
 #include <random>
 #include <stdexcept>
 
@@ -81,7 +79,6 @@ TEST_P(Recovery, RecoversKnownParametersFromNoisySyntheticRuns) {
   o.leave_one_out = false;
   const auto r = fit_drag(runs, o);
   ASSERT_TRUE(r.converged()) << r.summary();
-  if (std::getenv("LIQUEFY_PRINT")) std::cerr << r.summary();
   auto check = [&](Parameter p, double want) {
     const auto* e = r.estimate(p);
     ASSERT_NE(e, nullptr);
