@@ -56,4 +56,33 @@ struct DemCommandOptions {
 void setup_dem(CLI::App& app, DemCommandOptions& opts);
 int run_dem(const DemCommandOptions& opts, std::ostream& out);
 
+// Trajectory CSVs named by PATH arguments: files as given, directories as every *.csv in
+// them except index.csv (the sweep's), sorted; paths in `skip` (this command's outputs) are
+// left out. A path that does not exist is a ConfigError.
+std::vector<std::string> expand_run_paths(const std::vector<std::string>& paths, const std::vector<std::string>& skip);
+// Problems with outputs that are also inputs (flag, path).
+std::vector<ConfigProblem> outputs_among_inputs(const std::vector<std::string>& inputs,
+                                                const std::vector<std::pair<std::string, std::string>>& outputs);
+
+struct AnalyzeOptions {
+  std::vector<std::string> paths;  // trajectory CSVs or directories of them
+  bool json = false;               // one JSON object {runs, summary} instead of the table
+  bool experiment = false;         // rigid below a 10 % drop of chi (experiments), not 5 %
+  std::string out_csv;             // --out: the table as CSV
+  std::string master_png;          // --master-curve: chi against t * PGV for the H.L. runs
+};
+void setup_analyze(CLI::App& app, AnalyzeOptions& opts);
+int run_analyze(const AnalyzeOptions& opts, std::ostream& out);
+
+struct PhaseOptions {
+  std::vector<std::string> paths;  // trajectory CSVs or directories of them
+  std::string plot_png;            // --plot: the (f, Gamma) phase diagram
+  std::string scene;               // --scene: the scene for the analytic boundaries (default: the runs' "scene")
+  std::string out_csv;             // --out: the points with measured and predicted regime
+  bool json = false;
+  bool experiment = false;
+};
+void setup_phase(CLI::App& app, PhaseOptions& opts);
+int run_phase(const PhaseOptions& opts, std::ostream& out);
+
 }  // namespace liquefy::cli

@@ -21,6 +21,10 @@ int main(int argc, char** argv) {
   cli::setup_sink(app, sink);
   cli::DemCommandOptions dem;
   cli::setup_dem(app, dem);
+  cli::AnalyzeOptions analyze;
+  cli::setup_analyze(app, analyze);
+  cli::PhaseOptions phase;
+  cli::setup_phase(app, phase);
 
   try {
     app.parse(argc, argv);
@@ -34,6 +38,8 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("thresholds")) return cli::run_thresholds(thresholds, std::cout);
     if (app.got_subcommand("sink")) return cli::run_sink_command(sink, std::cout);
     if (app.got_subcommand("dem")) return cli::run_dem(dem, std::cout);
+    if (app.got_subcommand("analyze")) return cli::run_analyze(analyze, std::cout);
+    if (app.got_subcommand("phase")) return cli::run_phase(phase, std::cout);
   } catch (const ConfigError& e) {
     for (const auto& p : e.problems()) std::cerr << "liquefy: error: " << p.str() << "\n";
     return 2;

@@ -6,6 +6,7 @@
 
 #include <csignal>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -158,6 +159,61 @@ void plot_panels(const std::string& path, const std::string& title, const std::v
     g << "\n";
   }
   g << "unset multiplot\n";
+  std::string output;
+  const int status = run_gnuplot(g.str(), output);
+  std::error_code ec;
+  if (status != 0 || !fs::exists(png)) {
+    fs::remove(png, ec);
+    throw IoError(path, "gnuplot failed: " + output);
+  }
+  fs::rename(png, path, ec);
+  if (ec) throw IoError(path, "cannot be renamed into place: " + ec.message());
+}
+
+void plot_xy(const std::string& path, const XYChart& c) {
+  check_writable(path);
+  const auto shown = [&](double x, double y) {
+    return std::isfinite(x) && std::isfinite(y) && (!c.log_x || x > 0) && (!c.log_y || y > 0);
+  };
+  std::ostringstream g;
+  g.precision(10);
+  // One datablock per series with data: series need not share x.
+  std::vector<std::size_t> drawn;
+  for (std::size_t s = 0; s < c.series.size(); ++s) {
+    const auto& ser = c.series[s];
+    std::ostringstream block;
+    block.precision(10);
+    long points = 0;
+    for (std::size_t i = 0; i < ser.x.size() && i < ser.y.size(); ++i)
+      if (shown(ser.x[i], ser.y[i])) block << ser.x[i] << ' ' << ser.y[i] << '\n', ++points;
+    if (points == 0) continue;
+    g << "$s" << s << " << EOD\n" << block.str() << "EOD\n";
+    drawn.push_back(s);
+  }
+  if (drawn.empty()) throw IoError(path, "no point to plot (every series is empty or off its log axis)");
+  const std::string png = path + ".tmp." + std::to_string(::getpid()) + ".png";
+  g << "set terminal pngcairo noenhanced size 900,650 font 'sans,10'\n"
+    << "set output " << gp_string(png) << "\n"
+    << "set title " << gp_string(c.title) << "\nset grid\nset key " << c.key << "\n"
+    << "set xlabel " << gp_string(c.x_label) << "\nset ylabel " << gp_string(c.y_label) << "\n"
+    << (c.log_x ? "set logscale x\n" : "") << (c.log_y ? "set logscale y\n" : "");
+  // Markers on the frame's edge (or all at one x, as a sweep at one frequency) stay visible.
+  if (std::any_of(c.series.begin(), c.series.end(), [](const XYSeries& s) { return s.style == SeriesStyle::points; }))
+    g << "set offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n";
+  g << "plot ";
+  bool first = true;
+  for (std::size_t s : drawn) {
+    const auto& ser = c.series[s];
+    g << (first ? "" : ", ") << "$s" << s << " using 1:2 with "
+      << (ser.style == SeriesStyle::points ? "points pt " + std::to_string(ser.point_type) + " ps 1.5" : std::string("lines lw 1.5"))
+      << " title " << gp_string(ser.title);
+    first = false;
+  }
+  // Reference lines as constant functions: they span the axis and appear in the key.
+  for (const auto& l : c.hlines)
+    if (std::isfinite(l.y) && (!c.log_y || l.y > 0))
+      g << ", " << fmt(l.y, 10) << " with lines lw 1 dt 2 title " << gp_string(l.title);
+  g << "\n";
   std::string output;
   const int status = run_gnuplot(g.str(), output);
   std::error_code ec;

@@ -40,6 +40,31 @@ struct PlotPanel {
 void plot_panels(const std::string& path, const std::string& title, const std::vector<double>& x,
                  const std::string& x_label, const std::vector<PlotPanel>& panels);
 
+// A chart of series that each have their own x: curves (master curves) or markers (phase
+// diagrams), optional log axes, and horizontal reference lines listed in the key. Points
+// that a log axis cannot show (<= 0) and non-finite ones are left out; at least one point
+// must remain. Throws IoError if gnuplot is missing or fails; the PNG appears complete or
+// not at all.
+enum class SeriesStyle { line, points };
+struct XYSeries {
+  std::string title;
+  std::vector<double> x, y;
+  SeriesStyle style = SeriesStyle::line;
+  int point_type = 7;  // gnuplot pt: 7 filled circle, 5 filled square, 9 filled triangle, 6/4/8 their open forms
+};
+struct HLine {
+  std::string title;
+  double y = 0.0;
+};
+struct XYChart {
+  std::string title, x_label, y_label;
+  std::string key = "top right";  // gnuplot key position
+  bool log_x = false, log_y = false;
+  std::vector<XYSeries> series;
+  std::vector<HLine> hlines;
+};
+void plot_xy(const std::string& path, const XYChart& chart);
+
 // A PNG of chi(t) and h(t) through gnuplot. Throws IoError if gnuplot is missing or fails.
 void plot_trajectory(const std::string& path, const sinking::SinkReport& report, const std::string& title);
 

@@ -1,0 +1,204 @@
+// `liquefy analyze PATH...`: the paper's analysis of measured runs (DEM sweeps, experiments),
+// one table row per run: regime, chi at the end, acceleration s.d., half-life, t_half * PGV,
+// sinking law; then the count per regime and the spread of t_half * PGV over the H.L. runs.
+#include <algorithm>
+#include <filesystem>
+#include <iomanip>
+#include <optional>
+#include <sstream>
+
+#include "commands.hpp"
+#include "liquefy/analysis/run_analysis.hpp"
+#include "liquefy/io/output.hpp"
+#include "liquefy/io/trajectory_reader.hpp"
+
+namespace liquefy::cli {
+namespace {
+
+using analysis::RunAnalysis;
+
+std::string opt(const std::optional<double>& x, int digits = 4) { return x ? fmt(*x, digits) : "-"; }
+std::string csv_num(const std::optional<double>& x) { return x ? fmt(*x, 9) : ""; }
+std::string csv_text(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+// The half-life figures exist only when the procedure gave a fit (ok, or a best fit that was
+// not straight enough: its r is still worth seeing).
+bool has_fit(const RunAnalysis& a) {
+  return a.half_life.ok() || (a.half_life.status == analysis::HalfLifeStatus::not_straight && a.half_life.points > 0);
+}
+std::optional<double> t_half(const RunAnalysis& a) {
+  return a.half_life.ok() ? std::optional(a.half_life.t_half) : std::nullopt;
+}
+std::optional<double> r_of(const RunAnalysis& a) { return has_fit(a) ? std::optional(a.half_life.r) : std::nullopt; }
+std::string regime_of(const RunAnalysis& a) { return std::string(physics::regime_names.name(a.cls.regime)); }
+bool counts_as_hl(const RunAnalysis& a) { return a.cls.regime == physics::Regime::hl && a.conditions.saturated; }
+
+const char* csv_columns =
+    "file,saturated,gamma,f_Hz,pgv_m_s,regime,chi_final,chi_drop,accel_sd_m_s2,t_half_s,t_half_pgv_m,h_inf_m,r,"
+    "window_start_s,window_end_s,law,r2_exp,r2_log,half_life_status\n";
+
+void write_csv_row(std::ostream& os, const RunAnalysis& a) {
+  const auto& c = a.conditions;
+  const bool fit = has_fit(a);
+  os << csv_text(a.source) << ',' << (c.saturated ? "true" : "false") << ',' << fmt(c.gamma, 9) << ','
+     << fmt(c.frequency, 9) << ',' << fmt(c.pgv, 9) << ',' << regime_of(a) << ',' << fmt(a.chi_final, 9) << ','
+     << fmt(a.cls.chi_drop, 9) << ',' << fmt(a.cls.accel_sd, 9) << ',' << csv_num(t_half(a)) << ','
+     << csv_num(a.t_half_pgv) << ',' << csv_num(fit ? std::optional(a.half_life.h_inf) : std::nullopt) << ','
+     << csv_num(r_of(a)) << ',' << csv_num(fit ? std::optional(a.half_life.window_start) : std::nullopt) << ','
+     << csv_num(fit ? std::optional(a.half_life.window_end) : std::nullopt) << ','
+     << analysis::sinking_law_names.name(a.law) << ','
+     << csv_num(a.laws.fitted ? std::optional(a.laws.r2_exp) : std::nullopt) << ','
+     << csv_num(a.laws.fitted ? std::optional(a.laws.r2_log) : std::nullopt) << ','
+     << analysis::half_life_status_names.name(a.half_life.status) << '\n';
+}
+
+io::JsonObject json_of(const RunAnalysis& a) {
+  const auto& c = a.conditions;
+  const bool fit = has_fit(a);
+  const auto when = [&](bool b, double x) { return b ? std::optional(x) : std::nullopt; };
+  io::JsonObject j;
+  j.add("file", a.source).add("saturated", c.saturated).add("gamma", c.gamma).add("f_Hz", c.frequency)
+      .add("pgv_m_s", c.pgv).add("regime", regime_of(a)).add("chi_final", a.chi_final).add("chi_drop", a.cls.chi_drop)
+      .add("accel_sd_m_s2", a.cls.accel_sd).add("t_half_s", t_half(a)).add("t_half_pgv_m", a.t_half_pgv)
+      .add("h_inf_m", when(fit, a.half_life.h_inf)).add("r", r_of(a))
+      .add("window_start_s", when(fit, a.half_life.window_start)).add("window_end_s", when(fit, a.half_life.window_end))
+      .add("law", std::string(analysis::sinking_law_names.name(a.law)))
+      .add("r2_exp", when(a.laws.fitted, a.laws.r2_exp)).add("r2_log", when(a.laws.fitted, a.laws.r2_log))
+      .add("half_life_status", std::string(analysis::half_life_status_names.name(a.half_life.status)))
+      .add("half_life_why", a.half_life.why);
+  return j;
+}
+
+struct Summary {
+  long rigid = 0, hl = 0, gel = 0, dry = 0;
+  analysis::Spread t_half_pgv;  // m, over the saturated H.L. runs with a half-life
+};
+Summary summarize(const std::vector<RunAnalysis>& runs) {
+  Summary s;
+  std::vector<double> products;
+  for (const auto& a : runs) {
+    (a.cls.regime == physics::Regime::rigid ? s.rigid : a.cls.regime == physics::Regime::hl ? s.hl : s.gel)++;
+    if (!a.conditions.saturated) ++s.dry;
+    if (counts_as_hl(a) && a.t_half_pgv) products.push_back(*a.t_half_pgv);
+  }
+  s.t_half_pgv = analysis::spread_of(products);
+  return s;
+}
+
+void plot_master_curve(const std::string& path, const std::vector<RunAnalysis>& runs,
+                       const std::vector<analysis::Trajectory>& trajectories) {
+  io::XYChart chart;
+  chart.title = "master curve: chi against t * PGV, H.L. runs";
+  chart.x_label = "t * PGV (m)";
+  chart.y_label = "chi, normalized emerged volume (1)";
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    if (counts_as_hl(runs[i]))
+      chart.series.push_back({std::filesystem::path(runs[i].source).stem().string() + " (PGV " +
+                                  fmt(runs[i].conditions.pgv, 3) + " m/s)",
+                              analysis::scaled_time(trajectories[i].t, runs[i].conditions.pgv), trajectories[i].chi});
+  io::plot_xy(path, chart);
+}
+
+}  // namespace
+
+void setup_analyze(CLI::App& app, AnalyzeOptions& o) {
+  auto* cmd = app.add_subcommand("analyze", "regime, half-life, t_half * PGV and sinking law of measured runs (CSV)");
+  cmd->add_option("paths", o.paths, "trajectory CSVs, or directories: every *.csv in them but index.csv")->required();
+  cmd->add_flag("--json", o.json, "print one JSON object {runs, summary} instead of the table");
+  cmd->add_flag("--experiment", o.experiment, "experiments: rigid below a 10 % drop of chi (simulations: 5 %)");
+  cmd->add_option("--out", o.out_csv, "write the table as CSV");
+  cmd->add_option("--master-curve", o.master_png, "write a PNG of chi against t * PGV for the H.L. runs");
+}
+
+int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
+  const auto paths = expand_run_paths(o.paths, {o.out_csv, o.master_png});
+  {
+    auto problems = outputs_among_inputs(paths, {{"--out", o.out_csv}, {"--master-curve", o.master_png}});
+    if (!problems.empty()) throw ConfigError(std::move(problems));
+  }
+  for (const auto* p : {&o.out_csv, &o.master_png})
+    if (!p->empty()) io::check_writable(*p);
+  analysis::AnalysisOptions options;
+  if (o.experiment) options.criteria = analysis::regime_criteria(analysis::DataKind::experiment);
+
+  // Every file's problems at once, so a sweep with several bad runs is fixed in one pass.
+  std::vector<ConfigProblem> problems;
+  std::vector<analysis::Trajectory> trajectories;
+  std::vector<RunAnalysis> runs;
+  for (const auto& p : paths) {
+    try {
+      auto t = io::read_trajectory_csv(p);
+      runs.push_back(analysis::analyze_trajectory(t, options));
+      trajectories.push_back(std::move(t));
+    } catch (const ConfigError& e) {
+      problems.insert(problems.end(), e.problems().begin(), e.problems().end());
+    }
+  }
+  if (!problems.empty()) throw ConfigError(std::move(problems));
+  const Summary s = summarize(runs);
+  if (!o.master_png.empty() && std::none_of(runs.begin(), runs.end(), counts_as_hl))
+    throw ConfigError("", "--master-curve", "has no H.L. run to draw among the " + std::to_string(runs.size()) + " runs");
+
+  if (!o.out_csv.empty())
+    io::write_atomically(o.out_csv, [&](std::ostream& os) {
+      os << "# liquefy " << LIQUEFY_VERSION << " analyze: one row per run; rigid below a "
+         << fmt(100 * options.criteria.chi_drop, 3) << " % drop of chi, G.E.L. above an acceleration s.d. of "
+         << fmt(options.criteria.accel_sd, 3) << " m/s^2\n"
+         << "# units: gamma = PGA/g (1), f_Hz (Hz), pgv_m_s (m/s), chi (1), accel_sd_m_s2 (m/s^2), t_half_s (s), "
+            "t_half_pgv_m (m), h_inf_m (m), window_*_s (s); empty: does not exist for the run\n"
+         << csv_columns;
+      for (const auto& a : runs) write_csv_row(os, a);
+    });
+  if (!o.master_png.empty()) plot_master_curve(o.master_png, runs, trajectories);
+
+  const auto& sp = s.t_half_pgv;
+  if (o.json) {
+    std::string array = "[";
+    for (std::size_t i = 0; i < runs.size(); ++i) array += (i ? ", " : "") + json_of(runs[i]).str();
+    const auto when = [&](double x) { return sp.count ? std::optional(x) : std::nullopt; };
+    io::JsonObject j;
+    j.add("runs", static_cast<long>(runs.size())).add("rigid", s.rigid).add("hl", s.hl).add("gel", s.gel)
+        .add("dry", s.dry).add("chi_drop_threshold", options.criteria.chi_drop)
+        .add("t_half_pgv_count", sp.count).add("t_half_pgv_median_m", when(sp.median))
+        .add("t_half_pgv_q1_m", when(sp.q1)).add("t_half_pgv_q3_m", when(sp.q3))
+        .add("t_half_pgv_min_m", when(sp.min)).add("t_half_pgv_max_m", when(sp.max));
+    out << "{\"runs\": " << array << "], \"summary\": " << j.str() << "}\n";
+    return 0;
+  }
+
+  std::size_t file_w = 4;
+  for (const auto& a : runs) file_w = std::max(file_w, a.source.size());
+  std::ostringstream t;
+  t << std::left << std::setw(static_cast<int>(file_w) + 2) << "file" << std::setw(5) << "sat" << std::right
+    << std::setw(9) << "Gamma" << std::setw(8) << "f_Hz" << std::setw(10) << "PGV_m_s" << std::setw(7) << "regime"
+    << std::setw(10) << "chi_final" << std::setw(14) << "accel_sd_m_s2" << std::setw(9) << "t_half_s"
+    << std::setw(14) << "t_half*PGV_m" << std::setw(5) << "law" << std::setw(9) << "r" << "  half_life\n";
+  for (const auto& a : runs) {
+    const auto& c = a.conditions;
+    t << std::left << std::setw(static_cast<int>(file_w) + 2) << a.source << std::setw(5) << (c.saturated ? "yes" : "dry")
+      << std::right << std::setw(9) << fmt(c.gamma, 4) << std::setw(8) << fmt(c.frequency, 4) << std::setw(10)
+      << fmt(c.pgv, 4) << std::setw(7) << regime_of(a) << std::setw(10) << fmt(a.chi_final, 4) << std::setw(14)
+      << fmt(a.cls.accel_sd, 3) << std::setw(9) << opt(t_half(a)) << std::setw(14) << opt(a.t_half_pgv)
+      << std::setw(5) << analysis::sinking_law_names.name(a.law) << std::setw(9) << opt(r_of(a), 5) << "  "
+      << analysis::half_life_status_names.name(a.half_life.status) << "\n";
+  }
+  out << t.str() << "\n"
+      << "runs         " << runs.size() << ": rigid " << s.rigid << ", hl " << s.hl << ", gel " << s.gel
+      << " (dry " << s.dry << "); rigid below a " << fmt(100 * options.criteria.chi_drop, 3) << " % drop of chi\n";
+  if (sp.count)
+    out << "t_half*PGV   over " << sp.count << " H.L. run(s) with a half-life: median " << fmt(sp.median, 4)
+        << " m, IQR " << fmt(sp.q1, 4) << " .. " << fmt(sp.q3, 4) << " m, range " << fmt(sp.min, 4) << " .. "
+        << fmt(sp.max, 4) << " m (paper: C = 0.02 m)\n";
+  else
+    out << "t_half*PGV   no H.L. run with a half-life\n";
+  if (!o.out_csv.empty()) out << "wrote        " << o.out_csv << "\n";
+  if (!o.master_png.empty()) out << "wrote        " << o.master_png << "\n";
+  return 0;
+}
+
+}  // namespace liquefy::cli

@@ -1,0 +1,202 @@
+// `liquefy phase PATH...`: the paper's phase diagram of measured runs in the (f, Gamma) plane,
+// each run marked by its measured regime, against the analytic boundaries of the scene; and
+// how often the measured regime is the analytic one.
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+#include "commands.hpp"
+#include "liquefy/analysis/run_analysis.hpp"
+#include "liquefy/io/output.hpp"
+#include "liquefy/io/trajectory_reader.hpp"
+#include "liquefy/physics/thresholds.hpp"
+
+namespace liquefy::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using physics::Regime;
+
+struct PhasePoint {
+  std::string file;
+  analysis::RunConditions conditions;
+  analysis::RunClass measured;
+  Regime predicted = Regime::rigid;
+  physics::Thresholds thresholds;
+  std::string scene;
+  [[nodiscard]] bool match() const { return measured.regime == predicted; }
+};
+
+// The scene a run names in its header, as written (relative to where `liquefy dem` ran): tried
+// as given, then beside the CSV.
+std::string scene_of(const analysis::Trajectory& t) {
+  const auto it = t.meta.find("scene");
+  if (it == t.meta.end())
+    throw ConfigError(t.source, "scene", "is missing from the header ('# scene: path'): give --scene SCENE");
+  const fs::path p(it->second);
+  std::error_code ec;
+  if (fs::exists(p, ec)) return p.string();
+  const fs::path beside = fs::path(t.source).parent_path() / p;
+  if (p.is_relative() && fs::exists(beside, ec)) return beside.string();
+  throw ConfigError(t.source + ":" + std::to_string(t.meta_line.at("scene")), "scene",
+                    "= '" + it->second + "' not found (tried as given and beside the CSV): give --scene SCENE");
+}
+
+// The thresholds for one run: the scene's medium and intruder, with the run's own bed (its
+// measured porosity, its saturation), as the analytic model would see that run.
+physics::Thresholds thresholds_for(const io::LoadedScene& scene, const analysis::RunConditions& c) {
+  physics::Medium m = scene.scene.medium;
+  if (c.porosity) m.porosity = *c.porosity;
+  m.saturated = c.saturated;
+  const auto& in = scene.scene.intruder;
+  return physics::compute_thresholds(m, in.shape, in.density, in.initial_depth);
+}
+
+std::string name(Regime r) { return std::string(physics::regime_names.name(r)); }
+
+void plot_phase(const std::string& path, const std::vector<PhasePoint>& points, const physics::Thresholds& lines,
+                const std::string& scene) {
+  io::XYChart chart;
+  chart.title = "phase diagram: measured regime of each run\nanalytic boundaries of " + scene;
+  chart.x_label = "f (Hz)";
+  chart.y_label = "Gamma = PGA / g (1)";
+  chart.log_y = true;
+  chart.key = "outside right top";
+  // Filled markers for saturated runs, open ones for dry runs (a dry bed has no H.L. band).
+  struct Kind {
+    bool saturated;
+    Regime regime;
+    int pt;
+    const char* title;
+  };
+  const Kind kinds[] = {{true, Regime::rigid, 5, "rigid"},      {true, Regime::hl, 7, "H.L."},
+                        {true, Regime::gel, 9, "G.E.L."},       {false, Regime::rigid, 4, "dry, rigid"},
+                        {false, Regime::hl, 6, "dry, H.L."},    {false, Regime::gel, 8, "dry, G.E.L."}};
+  for (const auto& k : kinds) {
+    io::XYSeries s{k.title, {}, {}, io::SeriesStyle::points, k.pt};
+    for (const auto& p : points)
+      if (p.conditions.saturated == k.saturated && p.measured.regime == k.regime)
+        s.x.push_back(p.conditions.frequency), s.y.push_back(p.conditions.gamma);
+    if (!s.x.empty()) chart.series.push_back(std::move(s));
+  }
+  chart.hlines = {{"Gamma_HL = " + fmt(lines.gamma_hl, 4) + " (rigid | H.L.)", lines.gamma_hl},
+                  {"Gamma_GEL_im = " + fmt(lines.gamma_gel_immersed, 4) + " (H.L. | G.E.L., immersed)", lines.gamma_gel_immersed},
+                  {"Gamma_GEL = " + fmt(lines.gamma_gel, 4) + " (emerged; dry: rigid | G.E.L.)", lines.gamma_gel}};
+  io::plot_xy(path, chart);
+}
+
+}  // namespace
+
+void setup_phase(CLI::App& app, PhaseOptions& o) {
+  auto* cmd = app.add_subcommand("phase", "phase diagram of measured runs in (f, Gamma) against the analytic boundaries");
+  cmd->add_option("paths", o.paths, "trajectory CSVs, or directories: every *.csv in them but index.csv")->required();
+  cmd->add_option("--plot", o.plot_png, "write the phase diagram PNG (log Gamma axis)");
+  cmd->add_option("--scene", o.scene, "scene for the analytic boundaries (default: each run's '# scene:')");
+  cmd->add_option("--out", o.out_csv, "write the points with measured and predicted regime as CSV");
+  cmd->add_flag("--json", o.json, "print one JSON object instead of the report");
+  cmd->add_flag("--experiment", o.experiment, "experiments: rigid below a 10 % drop of chi (simulations: 5 %)");
+}
+
+int run_phase(const PhaseOptions& o, std::ostream& out) {
+  const auto paths = expand_run_paths(o.paths, {o.out_csv, o.plot_png});
+  {
+    auto problems = outputs_among_inputs(paths, {{"--out", o.out_csv}, {"--plot", o.plot_png}});
+    if (!o.scene.empty())
+      for (const auto& p : output_clashes(o.scene, {{"--out", o.out_csv}, {"--plot", o.plot_png}})) problems.push_back(p);
+    if (!problems.empty()) throw ConfigError(std::move(problems));
+  }
+  for (const auto* p : {&o.out_csv, &o.plot_png})
+    if (!p->empty()) io::check_writable(*p);
+  const auto criteria = analysis::regime_criteria(o.experiment ? analysis::DataKind::experiment : analysis::DataKind::simulation);
+
+  std::map<std::string, io::LoadedScene> scenes;  // each scene loaded once
+  const auto scene_at = [&](const std::string& path) -> const io::LoadedScene& {
+    auto it = scenes.find(path);
+    if (it == scenes.end()) it = scenes.emplace(path, load(SceneArgs{path, {}, false})).first;
+    return it->second;
+  };
+  if (!o.scene.empty()) scene_at(o.scene);  // a bad --scene is reported before any run
+
+  std::vector<ConfigProblem> problems;
+  std::vector<PhasePoint> points;
+  for (const auto& p : paths) {
+    try {
+      const auto t = io::read_trajectory_csv(p);
+      PhasePoint pt;
+      pt.file = p;
+      pt.conditions = analysis::run_conditions(t);
+      pt.measured = analysis::classify_trajectory(t, pt.conditions.accel_window, criteria);
+      pt.scene = o.scene.empty() ? scene_of(t) : o.scene;
+      pt.thresholds = thresholds_for(scene_at(pt.scene), pt.conditions);
+      pt.predicted = physics::classify(pt.conditions.gamma, pt.thresholds);
+      points.push_back(std::move(pt));
+    } catch (const ConfigError& e) {
+      problems.insert(problems.end(), e.problems().begin(), e.problems().end());
+    }
+  }
+  if (!problems.empty()) throw ConfigError(std::move(problems));
+
+  // The lines drawn: the first saturated run's (a dry bed's coincide at mu), else the first run's.
+  const PhasePoint* ref = &points.front();
+  for (const auto& p : points)
+    if (p.conditions.saturated) {
+      ref = &p;
+      break;
+    }
+  bool several = false;
+  for (const auto& p : points)
+    if (p.conditions.saturated && (std::abs(p.thresholds.gamma_hl - ref->thresholds.gamma_hl) > 1e-9 ||
+                                   std::abs(p.thresholds.gamma_gel_immersed - ref->thresholds.gamma_gel_immersed) > 1e-9))
+      several = true;
+  long matches = 0;
+  std::vector<std::string> mismatches;
+  for (const auto& p : points) {
+    if (p.match()) ++matches;
+    else
+      mismatches.push_back(p.file + ": Gamma = " + fmt(p.conditions.gamma, 4) + ", f = " + fmt(p.conditions.frequency, 4) +
+                           " Hz" + (p.conditions.saturated ? "" : " (dry)") + ": measured " + name(p.measured.regime) +
+                           ", predicted " + name(p.predicted));
+  }
+  const double share = static_cast<double>(matches) / static_cast<double>(points.size());
+
+  if (!o.out_csv.empty())
+    io::write_atomically(o.out_csv, [&](std::ostream& os) {
+      os << "# liquefy " << LIQUEFY_VERSION << " phase: measured (DEM or experiment) and analytic regime per run\n"
+         << "# units: f_Hz (Hz), gamma = PGA/g (1), pgv_m_s (m/s), chi_drop (1), accel_sd_m_s2 (m/s^2), gamma_hl and "
+            "gamma_gel_im the run's analytic boundaries (1)\n"
+         << "file,saturated,f_Hz,gamma,pgv_m_s,regime_measured,regime_predicted,match,chi_drop,accel_sd_m_s2,gamma_hl,"
+            "gamma_gel_im\n";
+      for (const auto& p : points)
+        os << (p.file.find_first_of(",\"") == std::string::npos ? p.file : "\"" + p.file + "\"") << ','
+           << (p.conditions.saturated ? "true" : "false") << ',' << fmt(p.conditions.frequency, 9) << ','
+           << fmt(p.conditions.gamma, 9) << ',' << fmt(p.conditions.pgv, 9) << ',' << name(p.measured.regime) << ','
+           << name(p.predicted) << ',' << (p.match() ? "true" : "false") << ',' << fmt(p.measured.chi_drop, 9) << ','
+           << fmt(p.measured.accel_sd, 9) << ',' << fmt(p.thresholds.gamma_hl, 9) << ','
+           << fmt(p.thresholds.gamma_gel_immersed, 9) << '\n';
+    });
+  if (!o.plot_png.empty()) plot_phase(o.plot_png, points, ref->thresholds, ref->scene);
+
+  const auto& th = ref->thresholds;
+  if (o.json) {
+    io::JsonObject j;
+    j.add("runs", static_cast<long>(points.size())).add("matches", matches).add("share", share)
+        .add("scene", ref->scene).add("gamma_hl", th.gamma_hl).add("gamma_gel_immersed", th.gamma_gel_immersed)
+        .add("gamma_gel", th.gamma_gel).add("several_boundaries", several).add("mismatches", mismatches);
+    out << j.str() << "\n";
+    return 0;
+  }
+  out << "runs         " << points.size() << " (boundaries from " << ref->scene
+      << (ref->conditions.porosity ? ", porosity " + fmt(*ref->conditions.porosity, 4) + " from the run" : std::string())
+      << ")\n"
+      << "boundaries   Gamma_HL = " << fmt(th.gamma_hl, 4) << ", Gamma_GEL_im = " << fmt(th.gamma_gel_immersed, 4)
+      << ", Gamma_GEL = " << fmt(th.gamma_gel, 4) << (several ? "  (runs differ: each run is judged by its own)" : "")
+      << "\n"
+      << "agreement    " << matches << " of " << points.size() << " runs (" << fmt(100 * share, 3)
+      << " %): measured regime = analytic prediction\n";
+  for (const auto& m : mismatches) out << "mismatch     " << m << "\n";
+  if (!o.out_csv.empty()) out << "wrote        " << o.out_csv << "\n";
+  if (!o.plot_png.empty()) out << "wrote        " << o.plot_png << "\n";
+  return 0;
+}
+
+}  // namespace liquefy::cli
