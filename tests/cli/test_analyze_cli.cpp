@@ -1,0 +1,170 @@
+// `liquefy analyze` and `liquefy phase` through the real binary, on a directory of synthetic
+// DEM-like runs written here (headers as `liquefy dem` writes them; known regimes and
+// half-lives), and on bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "run_binary.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using liquefy::test::run_liquefy;
+using liquefy::test::slurp;
+
+struct Dir {
+  fs::path path;
+  explicit Dir(const std::string& name)
+      : path(fs::temp_directory_path() / ("liquefy_analyze_cli_" + std::to_string(::getpid()) + "_" + name)) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~Dir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  [[nodiscard]] std::string operator/(const std::string& f) const { return (path / f).string(); }
+};
+
+bool has(const std::string& text, const std::string& needle) { return text.find(needle) != std::string::npos; }
+
+double number(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\": ");
+  return at == std::string::npos ? NAN : std::stod(json.substr(at + key.size() + 4));
+}
+
+// The paper's DEM scale: h0 = 12 mm (half immersed), h_iso = 21.5 mm.
+constexpr double h0 = 0.012, h_iso = 0.0215;
+
+struct Run {
+  std::string name;
+  double gamma, pgv;
+  bool saturated;
+  double t_half;  // s; 0: does not sink
+  double ay_sd;   // m/s^2
+};
+
+// 10 s at 100 Hz: h = h_iso - (h_iso - h0) 2^(-t / t_half) plus 2e-5 m of noise, chi linear in h.
+void write_run(const std::string& path, const Run& r) {
+  std::ofstream os(path);
+  os << "# liquefy 0.1.0 dem trajectory of the intruder\n# scene: models/paper_dem.toml\n# seed: 1\n"
+     << "# shaking: amplitude_m = 0.0005, frequency_Hz = 12, duration_s = 10, gamma = " << r.gamma
+     << ", pgv_m_s = " << r.pgv << "\n"
+     << "# bed: count = 2000, porosity = 0.197, water_level_m = 0.1, saturated = " << (r.saturated ? "true" : "false") << "\n"
+     << "# intruder: radius_m = 0.012, density_kg_m3 = 1000, h0_m = " << h0 << ", h_iso_m = " << h_iso << "\n"
+     << "# dt_s = 1e-06, output_interval_s = 0.01, accel_window_s = 0.01\n"
+     << "t_s,x_m,y_m,h_m,chi,vx_m_s,vy_m_s,ax_m_s2,ay_m_s2,box_x_m\n";
+  os.precision(12);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 2e-5), accel(0.0, r.ay_sd);
+  for (int i = 0; i <= 1000; ++i) {
+    const double t = i * 0.01;
+    const double h = (r.t_half > 0 ? h_iso - (h_iso - h0) * std::exp2(-t / r.t_half) : h0 + 1e-5 * t / 10) + noise(rng);
+    os << t << ",0,0," << h << ',' << 1.0 - (h - h0) / (h_iso - h0) << ",0,0,0," << accel(rng) << ",0\n";
+  }
+}
+
+// Six runs: three H.L. (one below Gamma_HL = 0.0286, which the analytic model calls rigid),
+// one rigid, one G.E.L., one dry and rigid; and an index.csv the directory scan must skip.
+void write_sweep(const Dir& d) {
+  write_run(d / "hl1.csv", {"hl1", 0.2, 0.0265, true, 1.7, 0.2});
+  write_run(d / "hl2.csv", {"hl2", 0.25, 0.053, true, 0.85, 0.2});
+  write_run(d / "hl3.csv", {"hl3", 0.02, 0.002, true, 1.0, 0.2});
+  write_run(d / "rigid.csv", {"rigid", 0.01, 0.0013, true, 0.0, 0.05});
+  write_run(d / "gel.csv", {"gel", 0.5, 0.065, true, 0.5, 1.5});
+  write_run(d / "dry.csv", {"dry", 0.3, 0.04, false, 0.0, 0.05});
+  std::ofstream(d / "index.csv") << "file,gamma\nhl1.csv,0.2\n";
+}
+
+}  // namespace
+
+TEST(AnalyzeCli, DirectoryGivesOneRowPerRunAndTheSummary) {
+  Dir d("sweep");
+  write_sweep(d);
+  Dir o("out");
+  const auto r = run_liquefy("analyze '" + d.path.string() + "' --out '" + o / "table.csv" + "' --master-curve '" +
+                             o / "master.png" + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"hl1.csv", "hl2.csv", "hl3.csv", "rigid.csv", "gel.csv", "dry.csv"}) EXPECT_TRUE(has(r.out, f)) << f;
+  EXPECT_FALSE(has(r.out, "index.csv"));
+  EXPECT_TRUE(has(r.out, "runs         6: rigid 2, hl 3, gel 1 (dry 1)")) << r.out;
+  EXPECT_TRUE(has(r.out, "over 3 H.L. run(s) with a half-life")) << r.out;
+  EXPECT_FALSE(has(r.out, "nan"));
+  const std::string csv = slurp(o / "table.csv");
+  EXPECT_TRUE(has(csv, "\nfile,saturated,gamma,f_Hz,pgv_m_s,regime,chi_final,chi_drop,accel_sd_m_s2,t_half_s,t_half_pgv_m,"));
+  EXPECT_TRUE(fs::file_size(o / "master.png") > 1000);
+}
+
+TEST(AnalyzeCli, JsonHalfLivesAndTheMedianOfTHalfTimesPgv) {
+  Dir d("json");
+  write_sweep(d);
+  const auto r = run_liquefy("analyze '" + (d / "hl1.csv") + "' '" + (d / "hl2.csv") + "' '" + (d / "hl3.csv") + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(has(r.out, "nan"));
+  EXPECT_TRUE(has(r.out, "\"law\": \"exp\""));
+  // hl1 and hl2 have t_half * PGV = 1.7 s x 0.0265 m/s = 0.85 s x 0.053 m/s = 0.04505 m, hl3
+  // 0.002 m: the median is 0.04505 m. 3 %: the half-life test's tolerance for noise on h on
+  // the grid point h_inf = h_iso (here 2e-5 m of noise: less than there).
+  EXPECT_NEAR(number(r.out, "t_half_pgv_median_m"), 0.04505, 0.03 * 0.04505) << r.out;
+  EXPECT_NEAR(number(r.out, "t_half_s"), 1.7, 0.03 * 1.7) << r.out;  // the first run's
+  EXPECT_EQ(number(r.out, "hl"), 3);
+}
+
+TEST(PhaseCli, WritesThePlotAndReportsTheAgreementShare) {
+  Dir d("phase");
+  write_sweep(d);
+  Dir o("phase_out");
+  const auto r = run_liquefy("phase '" + d.path.string() + "' --plot '" + o / "phase.png" + "' --out '" + o / "phase.csv" + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // paper_dem.toml: Gamma_HL = 0.6 x 50 / 1050 = 0.02857, Gamma_GEL_im = 0.3. hl3 sinks at
+  // Gamma = 0.02 < Gamma_HL: the one mismatch; the dry run (Gamma 0.3 < mu) is rigid as predicted.
+  EXPECT_TRUE(has(r.out, "Gamma_HL = 0.02857, Gamma_GEL_im = 0.3")) << r.out;
+  EXPECT_TRUE(has(r.out, "agreement    5 of 6 runs (83.3 %)")) << r.out;
+  EXPECT_TRUE(has(r.out, "hl3.csv: Gamma = 0.02, f = 12 Hz: measured hl, predicted rigid")) << r.out;
+  EXPECT_TRUE(fs::file_size(o / "phase.png") > 1000);
+  const std::string csv = slurp(o / "phase.csv");
+  EXPECT_TRUE(has(csv, "hl3.csv,true,12,0.02,0.002,hl,rigid,false,")) << csv;
+  EXPECT_TRUE(has(csv, "dry.csv,false,12,0.3,0.04,rigid,rigid,true,")) << csv;
+}
+
+TEST(PhaseCli, SceneFlagOverridesTheRunsScene) {
+  Dir d("phase_scene");
+  write_sweep(d);
+  // lab_experiment.toml: mu = 0.48, rho_s = 1050: Gamma_HL = 0.02286, so hl3 at 0.02 stays a mismatch.
+  const auto r = run_liquefy("phase '" + (d / "hl1.csv") + "' --scene models/lab_experiment.toml --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NEAR(number(r.out, "gamma_hl"), 0.48 * 50.0 / 1050.0, 1e-9) << r.out;
+  EXPECT_EQ(number(r.out, "share"), 1.0);
+}
+
+TEST(AnalyzeCli, BadRunsExitTwoNamingEveryFileAndLine) {
+  Dir d("bad");
+  std::ofstream(d / "a_nochi.csv") << "# liquefy 0.1.0 x\nt_s,h_m\n0,0.01\n";
+  std::ofstream(d / "b_nan.csv") << "t_s,h_m,chi\n0,0.01,1\n0.1,nan,1\n";
+  std::ofstream(d / "c_back.csv") << "t_s,h_m,chi\n0,0.01,1\n0.1,0.01,1\n0.05,0.01,1\n";
+  const auto r = run_liquefy("analyze '" + d.path.string() + "'");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_TRUE(has(r.err, "a_nochi.csv:2: chi column is missing")) << r.err;
+  EXPECT_TRUE(has(r.err, "b_nan.csv:3: h_m = nan is not finite")) << r.err;
+  EXPECT_TRUE(has(r.err, "c_back.csv:4: t_s")) << r.err;
+  const auto none = run_liquefy("analyze /nonexistent/runs");
+  EXPECT_EQ(none.code, 2);
+  EXPECT_TRUE(has(none.err, "/nonexistent/runs' does not exist")) << none.err;
+  const auto phase = run_liquefy("phase '" + (d / "b_nan.csv") + "' --plot '" + (d / "p.png") + "'");
+  EXPECT_EQ(phase.code, 2);
+  EXPECT_TRUE(has(phase.err, "b_nan.csv:3")) << phase.err;
+  EXPECT_FALSE(fs::exists(d / "p.png"));
+}
+
+TEST(AnalyzeCli, MissingMetadataNamesFileAndKey) {
+  Dir d("meta");
+  std::ofstream(d / "sink.csv") << "# liquefy 0.1.0 sink trajectory\n# scene: models/lab_experiment.toml\n"
+                                   "t_s,h_m,v_m_s,chi\n0,0.0086,0,1\n0.5,0.02,0.01,0.6\n";
+  const auto r = run_liquefy("analyze '" + (d / "sink.csv") + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(has(r.err, "sink.csv: shaking.pgv_m_s is missing")) << r.err;
+}
