@@ -168,3 +168,27 @@ TEST(AnalyzeCli, MissingMetadataNamesFileAndKey) {
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(has(r.err, "sink.csv: shaking.pgv_m_s is missing")) << r.err;
 }
+
+TEST(AnalyzeCli, RealDemRunGivesTheDemsOwnRegimeAndAccelerationSd) {
+  // A tiny real run (120 grains, 0.05 s: a few seconds): the header keys analyze reads are the
+  // ones `liquefy dem` writes, and the classification is the same one on the same samples.
+  Dir d("dem");
+  // A bed cache that outlives the test (keyed by the scene, so never stale): packing the bed
+  // is most of the cost, ~15 s the first time.
+  const std::string cache = (fs::temp_directory_path() / "liquefy_analyze_cli_bed_cache").string();
+  const auto dem = run_liquefy("dem models/paper_dem.toml --set dem.count=120 --set dem.box_width=0.05 --no-progress "
+                               "--duration 0.05 --gamma 0.2 --bed-cache '" + cache + "' --out '" + d / "run.csv" + "' --json");
+  ASSERT_EQ(dem.code, 0) << dem.err;
+  const auto r = run_liquefy("analyze '" + d.path.string() + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto regime_of = [](const std::string& json) {
+    const auto at = json.find("\"regime\": \"");
+    return at == std::string::npos ? std::string() : json.substr(at + 11, json.find('"', at + 11) - at - 11);
+  };
+  EXPECT_EQ(regime_of(r.out), regime_of(dem.out)) << r.out;
+  EXPECT_NEAR(number(r.out, "accel_sd_m_s2"), number(dem.out, "accel_sd"), 1e-6 * (1 + number(dem.out, "accel_sd")));
+  EXPECT_NEAR(number(r.out, "gamma"), 0.2, 1e-6);
+  // 0.05 s is far below the 3 s window: a status, never a number.
+  EXPECT_TRUE(has(r.out, "\"t_half_s\": null")) << r.out;
+  EXPECT_FALSE(has(r.out, "nan"));
+}
