@@ -173,13 +173,14 @@ HalfLifeResult fit_half_life(std::span<const double> t, std::span<const double> 
     return failed(HalfLifeStatus::not_straight, "ln H is not straight (|r| >= " + fmt(o.min_abs_r, 4) + ") over any window of >= " +
                                                     fmt(o.min_window, 3) + " s for h_inf within " +
                                                     fmt(100 * o.h_inf_spread, 3) + " % of h_iso");
-  std::optional<Candidate> best;
-  for (int round = 0; round < 4; ++round) {
-    best = best_h_inf(t, h, h0, h_iso, end, o);
-    if (!best) break;
+  std::optional<Candidate> best = best_h_inf(t, h, h0, h_iso, end, o);
+  for (int round = 1; best && round < 4; ++round) {
     const std::size_t next = longest_straight_window(t, h, h0, best->h_inf, o);
     if (next == 0 || next == end) break;
+    auto again = best_h_inf(t, h, h0, h_iso, next, o);
+    if (!again) break;  // keep the last window that gave a fit
     end = next;
+    best = again;
   }
   if (!best)
     return failed(HalfLifeStatus::not_straight, "no h_inf of the grid gives a sinking straight line on the window");

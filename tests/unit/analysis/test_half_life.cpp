@@ -56,7 +56,7 @@ double grid_point(int k) { return h_iso * (0.85 + 0.30 * k / 14.0); }
 }  // namespace
 
 TEST(HalfLife, RecoversTheHalfLifeAndTheOffsetHInfFromANoisyExponential) {
-  // True h_inf 4.3 % above h_iso, on the paper's grid (k = 10), so what remains is the
+  // True h_inf 6.4 % above h_iso, on the paper's grid (k = 10), so what remains is the
   // noise's error, not the grid's. t_half = 1.7 s (the paper's T0), 10 s at 1 kHz.
   const double h_inf = grid_point(10), t_half = 1.7, lambda = std::log(2.0) / t_half;
   const double noise = 5e-5;  // m: 0.5 % of h_inf - h0 = 0.0104 m
