@@ -199,15 +199,19 @@ int run_fit(const FitCommandOptions& o, std::ostream& out) {
 
   // The chart first (the output that can fail), then the calibration: all outputs or none.
   if (!o.plot_png.empty()) {
-    std::vector<io::PlotSeries> series;
+    io::XYChart chart;
+    chart.title = "liquefy fit: " + result.brief();
+    chart.x_label = "t (s)";
+    chart.y_label = "chi (1), normalized emerged volume";
     for (std::size_t i = 0; i < result.runs.size(); ++i) {
       const auto& r = result.runs[i];
       const int color = static_cast<int>(i % 8) + 1;
       const std::string name = fs::path(r.name).filename().string() + " (PGV " + fmt(r.pgv, 3) + " m/s)";
-      series.push_back({name, r.t, r.chi, color, false});
-      series.push_back({"fitted " + std::string(sinking::model_names.name(result.model)) + " model", r.t, r.chi_model, color, true});
+      chart.series.push_back({name, r.t, r.chi, io::SeriesStyle::line, 7, color, false});
+      chart.series.push_back({"fitted " + std::string(sinking::model_names.name(result.model)) + " model", r.t, r.chi_model,
+                              io::SeriesStyle::line, 7, color, true});
     }
-    io::plot_series(o.plot_png, "liquefy fit: " + result.brief(), "t (s)", "chi (1), normalized emerged volume", series);
+    io::plot_xy(o.plot_png, chart);
   }
   if (!o.out_toml.empty()) {
     try {

@@ -25,6 +25,10 @@ int main(int argc, char** argv) {
   cli::setup_sweep(app, sweep);
   cli::FitCommandOptions fit;
   cli::setup_fit(app, fit);
+  cli::AnalyzeOptions analyze;
+  cli::setup_analyze(app, analyze);
+  cli::PhaseOptions phase;
+  cli::setup_phase(app, phase);
 
   try {
     app.parse(argc, argv);
@@ -40,6 +44,8 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("dem")) return cli::run_dem(dem, std::cout);
     if (app.got_subcommand("sweep")) return cli::run_sweep(sweep, std::cout);
     if (app.got_subcommand("fit")) return cli::run_fit(fit, std::cout);
+    if (app.got_subcommand("analyze")) return cli::run_analyze(analyze, std::cout);
+    if (app.got_subcommand("phase")) return cli::run_phase(phase, std::cout);
   } catch (const ConfigError& e) {
     for (const auto& p : e.problems()) std::cerr << "liquefy: error: " << p.str() << "\n";
     return 2;
