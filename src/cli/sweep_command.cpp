@@ -150,7 +150,9 @@ int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
   if (!foreign.empty()) throw ConfigError(std::move(foreign));
 
   const int workers = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(plan.jobs), std::max<std::size_t>(1, todo.size())));
-  const int threads = std::max(1, plan.jobs / workers);
+  // Below 1000 grains a step is too short to share: one thread, as `liquefy dem` decides
+  // (two threads spinning at a barrier on a loaded machine can be many times slower).
+  const int threads = base.count < 1000 ? 1 : std::max(1, plan.jobs / workers);
   std::cerr << "liquefy: sweep of " << plan.runs.size() << " runs" << (plan.runs.size() < plan.total ? " (this shard of " + std::to_string(plan.total) + ")" : "")
             << ": " << plan.runs.size() - todo.size() << " already done, " << todo.size() << " to run, " << workers
             << " side by side, " << threads << " thread(s) each, dt = " << fmt(base.dt(), 4) << " s\n";
@@ -161,7 +163,7 @@ int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
   std::mutex bed_mutex;
   auto shared_bed = [&]() -> dem::Bed {
     std::lock_guard lock(bed_mutex);
-    if (!bed) bed = cached_or_packed_bed(base, o.bed_cache, plan.jobs, [&](const std::string& stage, double t, double, double f) {
+    if (!bed) bed = cached_or_packed_bed(base, o.bed_cache, base.count < 1000 ? 1 : plan.jobs, [&](const std::string& stage, double t, double, double f) {
       bar.show(stage, t, 0, f);
     });
     return *bed;
