@@ -43,7 +43,7 @@ fi
 if [ "${1:-run}" = fuzz ]; then
   CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLIQUEFY_FUZZ=ON \
         -DLIQUEFY_FUZZ_SECONDS="${LIQUEFY_FUZZ_SECONDS:-60}" -DLIQUEFY_BUILD_BENCH=OFF >/dev/null
-  cmake --build build-fuzz -j "$jobs" --target fuzz_scene
+  cmake --build build-fuzz -j "$jobs" --target fuzz_scene fuzz_trajectory fuzz_calibration
   ASAN_OPTIONS=detect_leaks=1 ctest --test-dir build-fuzz -L fuzz --output-on-failure
   exit
 fi

@@ -85,7 +85,10 @@ analysis::Trajectory read_trajectory_csv(const std::string& path) {
   if (fs::is_directory(path, ec)) throw IoError(path, "is a directory, not a trajectory CSV");
   std::ifstream in(path);
   if (!in) throw IoError(path, "cannot be read");
+  return parse_trajectory_csv(in, path);
+}
 
+analysis::Trajectory parse_trajectory_csv(std::istream& in, const std::string& path) {
   analysis::Trajectory t;
   t.source = path;
   std::vector<ConfigProblem> problems;

@@ -4,6 +4,7 @@
 // file, the line and the column.
 #pragma once
 
+#include <iosfwd>
 #include <string>
 
 #include "liquefy/analysis/trajectory.hpp"
@@ -11,5 +12,7 @@
 namespace liquefy::io {
 
 analysis::Trajectory read_trajectory_csv(const std::string& path);
+// The same from a stream; `source` names it in messages.
+analysis::Trajectory parse_trajectory_csv(std::istream& in, const std::string& source);
 
 }  // namespace liquefy::io
