@@ -43,7 +43,7 @@ target_link_libraries(liquefy_physics PUBLIC liquefy_core)
 
 liquefy_module(sinking)
 target_link_libraries(liquefy_sinking PUBLIC liquefy_physics PRIVATE
-  SUNDIALS::cvode_static SUNDIALS::nvecserial_static
+  SUNDIALS::cvode_static SUNDIALS::arkode_static SUNDIALS::nvecserial_static
   SUNDIALS::sunmatrixdense_static SUNDIALS::sunlinsoldense_static GSL::gsl)
 
 liquefy_module(analysis)

@@ -1,4 +1,5 @@
 // `liquefy sink SCENE`: the intruder's sinking under the scene's shaking.
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <ostream>
@@ -48,8 +49,11 @@ std::string json_report(const sinking::SinkReport& r, const std::string& scene) 
 
 int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
   if (opts.list_integrators) {
+    // Names padded to the longest one, plus two spaces.
+    std::size_t width = 0;
+    for (const auto& e : sinking::integrator_registry()) width = std::max(width, e.name.size());
     for (const auto& e : sinking::integrator_registry())
-      out << e.name << std::string(14 - e.name.size(), ' ') << e.description << "\n";
+      out << e.name << std::string(width + 2 - e.name.size(), ' ') << e.description << "\n";
     return 0;
   }
   // Flags override the scene's [solver] table and are checked against the same registries;

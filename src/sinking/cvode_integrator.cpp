@@ -1,8 +1,12 @@
 // The only file of liquefy that includes SUNDIALS headers. Set-up follows the SUNDIALS
-// examples' fixed order: context, vectors, CVodeCreate, CVodeInit, tolerances, matrix and
-// linear solver, Jacobian, roots; every return code is checked and reported by name.
+// examples' fixed order: context, vectors, Create/Init, tolerances, matrix and linear
+// solver, Jacobian, roots; every return code is checked and reported by name.
+// CVODE and ARKODE differ only in their function names: each is a Backend below, and one
+// driver loop (integrate) serves them all.
 #include "liquefy/sinking/cvode_integrator.hpp"
 
+#include <arkode/arkode_arkstep.h>
+#include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_dense.h>
@@ -18,26 +22,48 @@
 namespace liquefy::sinking {
 namespace {
 
-std::string flag_name(int flag) {
-  char* name = CVodeGetReturnFlagName(flag);  // malloc'd by SUNDIALS
+std::string_view method_name(SundialsMethod m) {
+  switch (m) {
+    case SundialsMethod::cvode_bdf: return "cvode-bdf";
+    case SundialsMethod::cvode_adams: return "cvode-adams";
+    case SundialsMethod::arkode_erk: return "arkode-erk";
+    case SundialsMethod::arkode_dirk: return "arkode-dirk";
+  }
+  return "sundials";
+}
+
+// SUNDIALS returns malloc'd names.
+std::string take_name(char* name, int flag) {
   std::string out = name ? name : std::to_string(flag);
   std::free(name);
   return out;
 }
 
-void check(int flag, const char* call) {
-  if (flag < 0) throw NumericalError("cvode-bdf", call, flag_name(flag), std::string());
+std::string flag_name(SundialsMethod m, int flag) {
+  switch (m) {
+    case SundialsMethod::cvode_bdf:
+    case SundialsMethod::cvode_adams: return take_name(CVodeGetReturnFlagName(flag), flag);
+    case SundialsMethod::arkode_erk: return take_name(ERKStepGetReturnFlagName(flag), flag);
+    case SundialsMethod::arkode_dirk: return take_name(ARKStepGetReturnFlagName(flag), flag);
+  }
+  return std::to_string(flag);
 }
 
-template <class T>
-T* check_ptr(T* p, const char* call) {
-  if (!p) throw NumericalError("cvode-bdf", call, "NULL", std::string());
-  return p;
-}
+struct Checker {
+  SundialsMethod method;
+  void operator()(int flag, const char* call) const {
+    if (flag < 0) throw NumericalError(std::string(method_name(method)), call, flag_name(method, flag), std::string());
+  }
+  template <class T>
+  T* ptr(T* p, const char* call) const {
+    if (!p) throw NumericalError(std::string(method_name(method)), call, "NULL", std::string());
+    return p;
+  }
+};
 
-// The events CVODE can locate. Only those a schedule needs are registered: each active
-// root function costs CVODE an interpolation and a sign check per step (about 15 % of
-// the work of a lab-scene trajectory for three of them).
+// The events SUNDIALS can locate. Only those a schedule needs are registered: each active
+// root function costs an interpolation and a sign check per step (about 15 % of the work
+// of a lab-scene trajectory for three of them).
 enum Root { root_settled = 0, root_full = 1, root_bottom = 2, n_roots = 3 };
 
 // What the C callbacks see through user_data.
@@ -45,14 +71,14 @@ struct CallbackData {
   const SinkingProblem* problem = nullptr;
   const Schedule* schedule = nullptr;
   double height = 0.0;
-  std::array<Root, n_roots> active{};  // the registered root functions, in CVODE's order
+  std::array<Root, n_roots> active{};  // the registered root functions, in SUNDIALS' order
   int n_active = 0;
 };
 
 int rhs_fn(sunrealtype, N_Vector y, N_Vector ydot, void* data) {
   const auto* d = static_cast<const CallbackData*>(data);
   const double* yy = N_VGetArrayPointer(y);
-  if (!std::isfinite(yy[0])) return 1;  // recoverable: CVODE retries with a smaller step
+  if (!std::isfinite(yy[0])) return 1;  // recoverable: the solver retries with a smaller step
   rhs(*d->problem, yy, N_VGetArrayPointer(ydot));
   return 0;
 }
@@ -79,7 +105,7 @@ int root_fn(sunrealtype, N_Vector y, sunrealtype* gout, void* data) {
     // Settled when the distance to h_eq is within the tolerance and, for the inertial model
     // (the only one whose state holds a velocity), so is the distance the velocity would
     // cover in one relaxation time: an inertial intruder that overshoots h_eq passes the
-    // band fast and is not yet settled. Continuous, so CVODE can locate it.
+    // band fast and is not yet settled. Continuous, so the solver can locate it.
     double dist = std::abs(*p.h_eq - h);
     if (model_dimension(d->problem->model) == 2) dist = std::max(dist, std::abs(yy[1]) * p.tau);
     g[root_settled] = dist / std::abs(*p.h_eq - s.h0) - *s.settle_tolerance;
@@ -93,85 +119,215 @@ int root_fn(sunrealtype, N_Vector y, sunrealtype* gout, void* data) {
 }
 
 void silent_error_handler(int, const char*, const char*, char* msg, void* data) {
-  // Library code never prints: keep CVODE's last message for the result instead.
+  // Library code never prints: keep the solver's last message for the result instead.
   *static_cast<std::string*>(data) = msg ? msg : "";
 }
 
-}  // namespace
+// What the driver needs of one SUNDIALS package, with the package's flags mapped to these.
+enum class Outcome { reached, root, too_much_work, failed };
 
-// One CVODE instance for one state dimension.
-struct CvodeWorkspace {
+// One SUNDIALS memory for one state dimension and method.
+struct SundialsWorkspace {
+  SundialsMethod method;
+  Checker check;
   int dim = 0;
   N_Vector y = nullptr;
   N_Vector abstol = nullptr;
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
   void* mem = nullptr;
-  int n_roots_registered = 0;
+  int n_roots_registered = -1;
 
-  CvodeWorkspace(int n, SUNContext ctx, CallbackData* data, std::string* last_message) : dim(n) {
-    y = check_ptr(N_VNew_Serial(n, ctx), "N_VNew_Serial");
-    abstol = check_ptr(N_VNew_Serial(n, ctx), "N_VNew_Serial");
+  [[nodiscard]] bool is_cvode() const {
+    return method == SundialsMethod::cvode_bdf || method == SundialsMethod::cvode_adams;
+  }
+  [[nodiscard]] bool implicit() const { return method != SundialsMethod::arkode_erk; }
+
+  SundialsWorkspace(SundialsMethod m, int n, SUNContext ctx, CallbackData* data, std::string* last_message)
+      : method(m), check{m}, dim(n) {
+    y = check.ptr(N_VNew_Serial(n, ctx), "N_VNew_Serial");
+    abstol = check.ptr(N_VNew_Serial(n, ctx), "N_VNew_Serial");
     N_VConst(0.0, y);
     N_VConst(1.0, abstol);
-    mem = check_ptr(CVodeCreate(CV_BDF, ctx), "CVodeCreate");
-    check(CVodeSetErrHandlerFn(mem, silent_error_handler, last_message), "CVodeSetErrHandlerFn");
-    check(CVodeInit(mem, rhs_fn, 0.0, y), "CVodeInit");
-    check(CVodeSVtolerances(mem, 1e-6, abstol), "CVodeSVtolerances");
-    check(CVodeSetUserData(mem, data), "CVodeSetUserData");
-    A = check_ptr(SUNDenseMatrix(n, n, ctx), "SUNDenseMatrix");
-    LS = check_ptr(SUNLinSol_Dense(y, A, ctx), "SUNLinSol_Dense");
-    check(CVodeSetLinearSolver(mem, LS, A), "CVodeSetLinearSolver");
-    check(CVodeSetJacFn(mem, jac_fn), "CVodeSetJacFn");
+    switch (method) {
+      case SundialsMethod::cvode_bdf:
+      case SundialsMethod::cvode_adams:
+        mem = check.ptr(CVodeCreate(method == SundialsMethod::cvode_bdf ? CV_BDF : CV_ADAMS, ctx), "CVodeCreate");
+        check(CVodeSetErrHandlerFn(mem, silent_error_handler, last_message), "CVodeSetErrHandlerFn");
+        check(CVodeInit(mem, rhs_fn, 0.0, y), "CVodeInit");
+        check(CVodeSVtolerances(mem, 1e-6, abstol), "CVodeSVtolerances");
+        check(CVodeSetUserData(mem, data), "CVodeSetUserData");
+        break;
+      case SundialsMethod::arkode_erk:
+        mem = check.ptr(ERKStepCreate(rhs_fn, 0.0, y, ctx), "ERKStepCreate");
+        check(ERKStepSetErrHandlerFn(mem, silent_error_handler, last_message), "ERKStepSetErrHandlerFn");
+        check(ERKStepSVtolerances(mem, 1e-6, abstol), "ERKStepSVtolerances");
+        check(ERKStepSetUserData(mem, data), "ERKStepSetUserData");
+        break;
+      case SundialsMethod::arkode_dirk:
+        // Fully implicit: the whole right-hand side is fi (fe = NULL), the default DIRK table.
+        mem = check.ptr(ARKStepCreate(nullptr, rhs_fn, 0.0, y, ctx), "ARKStepCreate");
+        check(ARKStepSetErrHandlerFn(mem, silent_error_handler, last_message), "ARKStepSetErrHandlerFn");
+        check(ARKStepSVtolerances(mem, 1e-6, abstol), "ARKStepSVtolerances");
+        check(ARKStepSetUserData(mem, data), "ARKStepSetUserData");
+        break;
+    }
+    if (implicit()) {
+      A = check.ptr(SUNDenseMatrix(n, n, ctx), "SUNDenseMatrix");
+      LS = check.ptr(SUNLinSol_Dense(y, A, ctx), "SUNLinSol_Dense");
+      if (is_cvode()) {
+        check(CVodeSetLinearSolver(mem, LS, A), "CVodeSetLinearSolver");
+        check(CVodeSetJacFn(mem, jac_fn), "CVodeSetJacFn");
+      } else {
+        check(ARKStepSetLinearSolver(mem, LS, A), "ARKStepSetLinearSolver");
+        check(ARKStepSetJacFn(mem, jac_fn), "ARKStepSetJacFn");
+      }
+    }
+  }
+  ~SundialsWorkspace() {
+    if (is_cvode()) CVodeFree(&mem);
+    else if (method == SundialsMethod::arkode_erk) ERKStepFree(&mem);
+    else ARKStepFree(&mem);
+    if (LS) SUNLinSolFree(LS);
+    if (A) SUNMatDestroy(A);
+    N_VDestroy(abstol);
+    N_VDestroy(y);
+  }
+  SundialsWorkspace(const SundialsWorkspace&) = delete;
+  SundialsWorkspace& operator=(const SundialsWorkspace&) = delete;
+
+  // A new trajectory from y at t = 0: the packages copied the placeholder state at Init.
+  void reinit() {
+    if (is_cvode()) check(CVodeReInit(mem, 0.0, y), "CVodeReInit");
+    else if (method == SundialsMethod::arkode_erk) check(ERKStepReInit(mem, rhs_fn, 0.0, y), "ERKStepReInit");
+    else check(ARKStepReInit(mem, nullptr, rhs_fn, 0.0, y), "ARKStepReInit");
   }
 
   // Registers the active roots; CVODE reallocates only when their number changes, so
-  // repeated solves of one kind of scene allocate nothing.
+  // repeated solves of one kind of scene allocate nothing. ARKODE's ReInit may drop the
+  // root data, so it registers them every time.
   void set_roots(int n) {
-    if (n != n_roots_registered) {
-      check(CVodeRootInit(mem, n, n > 0 ? root_fn : nullptr), "CVodeRootInit");
+    if (n != n_roots_registered || !is_cvode()) {
+      auto* fn = n > 0 ? root_fn : nullptr;
+      if (is_cvode()) check(CVodeRootInit(mem, n, fn), "CVodeRootInit");
+      else if (method == SundialsMethod::arkode_erk) check(ERKStepRootInit(mem, n, fn), "ERKStepRootInit");
+      else check(ARKStepRootInit(mem, n, fn), "ARKStepRootInit");
       n_roots_registered = n;
     }
     if (n > 0) {
       std::array<int, n_roots> dirs{-1, -1, -1};
-      check(CVodeSetRootDirection(mem, dirs.data()), "CVodeSetRootDirection");
+      if (is_cvode()) check(CVodeSetRootDirection(mem, dirs.data()), "CVodeSetRootDirection");
+      else if (method == SundialsMethod::arkode_erk) check(ERKStepSetRootDirection(mem, dirs.data()), "ERKStepSetRootDirection");
+      else check(ARKStepSetRootDirection(mem, dirs.data()), "ARKStepSetRootDirection");
     }
   }
-  ~CvodeWorkspace() {
-    CVodeFree(&mem);
-    SUNLinSolFree(LS);
-    SUNMatDestroy(A);
-    N_VDestroy(abstol);
-    N_VDestroy(y);
+
+  void set_tolerances(double rtol) {
+    if (is_cvode()) check(CVodeSVtolerances(mem, rtol, abstol), "CVodeSVtolerances");
+    else if (method == SundialsMethod::arkode_erk) check(ERKStepSVtolerances(mem, rtol, abstol), "ERKStepSVtolerances");
+    else check(ARKStepSVtolerances(mem, rtol, abstol), "ARKStepSVtolerances");
   }
-  CvodeWorkspace(const CvodeWorkspace&) = delete;
-  CvodeWorkspace& operator=(const CvodeWorkspace&) = delete;
+
+  void set_stop_time(double t) {
+    if (is_cvode()) check(CVodeSetStopTime(mem, t), "CVodeSetStopTime");
+    else if (method == SundialsMethod::arkode_erk) check(ERKStepSetStopTime(mem, t), "ERKStepSetStopTime");
+    else check(ARKStepSetStopTime(mem, t), "ARKStepSetStopTime");
+  }
+
+  void set_max_steps(long n) {
+    if (is_cvode()) check(CVodeSetMaxNumSteps(mem, n), "CVodeSetMaxNumSteps");
+    else if (method == SundialsMethod::arkode_erk) check(ERKStepSetMaxNumSteps(mem, n), "ERKStepSetMaxNumSteps");
+    else check(ARKStepSetMaxNumSteps(mem, n), "ARKStepSetMaxNumSteps");
+  }
+
+  // One call to the package's solver towards tout; its raw flag in *flag for messages.
+  Outcome evolve(double tout, double* t, int* flag) {
+    if (is_cvode()) *flag = CVode(mem, tout, y, t, CV_NORMAL);
+    else if (method == SundialsMethod::arkode_erk) *flag = ERKStepEvolve(mem, tout, y, t, ARK_NORMAL);
+    else *flag = ARKStepEvolve(mem, tout, y, t, ARK_NORMAL);
+    // CV_TOO_MUCH_WORK and ARK_TOO_MUCH_WORK are both -1, CV_ROOT_RETURN and ARK_ROOT_RETURN 2.
+    static_assert(CV_TOO_MUCH_WORK == ARK_TOO_MUCH_WORK && CV_ROOT_RETURN == ARK_ROOT_RETURN);
+    if (*flag == CV_TOO_MUCH_WORK) return Outcome::too_much_work;
+    if (*flag < 0) return Outcome::failed;
+    return *flag == CV_ROOT_RETURN ? Outcome::root : Outcome::reached;
+  }
+
+  void root_info(int* info) {
+    if (is_cvode()) check(CVodeGetRootInfo(mem, info), "CVodeGetRootInfo");
+    else if (method == SundialsMethod::arkode_erk) check(ERKStepGetRootInfo(mem, info), "ERKStepGetRootInfo");
+    else check(ARKStepGetRootInfo(mem, info), "ARKStepGetRootInfo");
+  }
+
+  [[nodiscard]] long steps() const {
+    long n = 0;
+    if (is_cvode()) CVodeGetNumSteps(mem, &n);
+    else if (method == SundialsMethod::arkode_erk) ERKStepGetNumSteps(mem, &n);
+    else ARKStepGetNumSteps(mem, &n);
+    return n;
+  }
+
+  void stats(IntegratorStats& st) const {
+    st.steps = steps();
+    if (is_cvode()) {
+      CVodeGetNumRhsEvals(mem, &st.rhs_evals);
+      CVodeGetNumJacEvals(mem, &st.jac_evals);
+      CVodeGetNumErrTestFails(mem, &st.error_test_failures);
+      CVodeGetNumNonlinSolvConvFails(mem, &st.nonlinear_failures);
+    } else if (method == SundialsMethod::arkode_erk) {
+      ERKStepGetNumRhsEvals(mem, &st.rhs_evals);
+      ERKStepGetNumErrTestFails(mem, &st.error_test_failures);
+    } else {
+      long fe = 0, fi = 0;
+      ARKStepGetNumRhsEvals(mem, &fe, &fi);
+      st.rhs_evals = fe + fi;
+      ARKStepGetNumJacEvals(mem, &st.jac_evals);
+      ARKStepGetNumErrTestFails(mem, &st.error_test_failures);
+      ARKStepGetNumNonlinSolvConvFails(mem, &st.nonlinear_failures);
+    }
+  }
 };
+
+}  // namespace
 
 struct CvodeIntegrator::Impl {
   IntegratorOptions options;
+  SundialsMethod method;
   SUNContext ctx = nullptr;
   CallbackData data;
   std::string last_message;
-  std::array<std::unique_ptr<CvodeWorkspace>, 3> by_dim;  // index = state dimension
+  std::array<std::unique_ptr<SundialsWorkspace>, 3> by_dim;  // index = state dimension
 
-  explicit Impl(const IntegratorOptions& o) : options(o) {
-    check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
+  Impl(const IntegratorOptions& o, SundialsMethod m) : options(o), method(m) {
+    Checker{m}(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
   }
   ~Impl() {
     for (auto& w : by_dim) w.reset();  // before the context they were created in
     SUNContext_Free(&ctx);
   }
-  CvodeWorkspace& workspace(int dim) {
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+  SundialsWorkspace& workspace(int dim) {
     auto& w = by_dim[static_cast<std::size_t>(dim)];
-    if (!w) w = std::make_unique<CvodeWorkspace>(dim, ctx, &data, &last_message);
+    if (!w) w = std::make_unique<SundialsWorkspace>(method, dim, ctx, &data, &last_message);
     return *w;
   }
 };
 
-CvodeIntegrator::CvodeIntegrator(const IntegratorOptions& options)
-    : impl_(std::make_unique<Impl>(options)) {}
+CvodeIntegrator::CvodeIntegrator(const IntegratorOptions& options, SundialsMethod method)
+    : impl_(std::make_unique<Impl>(options, method)) {}
 CvodeIntegrator::~CvodeIntegrator() = default;
+
+std::string_view CvodeIntegrator::name() const { return method_name(impl_->method); }
+
+std::unique_ptr<Integrator> make_cvode_adams(const IntegratorOptions& o) {
+  return std::make_unique<CvodeIntegrator>(o, SundialsMethod::cvode_adams);
+}
+std::unique_ptr<Integrator> make_arkode_erk(const IntegratorOptions& o) {
+  return std::make_unique<CvodeIntegrator>(o, SundialsMethod::arkode_erk);
+}
+std::unique_ptr<Integrator> make_arkode_dirk(const IntegratorOptions& o) {
+  return std::make_unique<CvodeIntegrator>(o, SundialsMethod::arkode_dirk);
+}
 
 bool CvodeIntegrator::supports(const SinkingProblem& problem, const Schedule&, std::string* why) const {
   if (problem.model == Model::linear && !problem.p.h_eq) {
@@ -185,15 +341,17 @@ void CvodeIntegrator::integrate(const SinkingProblem& problem, const Schedule& s
                                 IntegrationResult& out) {
   out.clear();
   check_schedule(schedule);
+  const std::string me(name());
   std::string why;
-  if (!supports(problem, schedule, &why)) throw ConfigError("", "--integrator cvode-bdf", why);
+  if (!supports(problem, schedule, &why)) throw ConfigError("", "--integrator " + me, why);
 
   auto& d = impl_->data;
   d.problem = &problem;
   d.schedule = &schedule;
   d.height = physics::shape_height(problem.p.shape);
   const int n = model_dimension(problem.model);
-  CvodeWorkspace& w = impl_->workspace(n);
+  SundialsWorkspace& w = impl_->workspace(n);
+  impl_->last_message.clear();
   double* y = N_VGetArrayPointer(w.y);
   double* atol = N_VGetArrayPointer(w.abstol);
   y[0] = schedule.h0;
@@ -228,15 +386,14 @@ void CvodeIntegrator::integrate(const SinkingProblem& problem, const Schedule& s
     return;
   }
 
-  // CVodeInit copied the workspace's placeholder state: every trajectory re-initialises.
-  check(CVodeReInit(w.mem, 0.0, w.y), "CVodeReInit");
+  w.reinit();
   d.n_active = 0;
   if (schedule.settle_tolerance && heq) d.active[static_cast<std::size_t>(d.n_active++)] = root_settled;
   if (schedule.h0 < d.height) d.active[static_cast<std::size_t>(d.n_active++)] = root_full;
   if (schedule.bottom_depth) d.active[static_cast<std::size_t>(d.n_active++)] = root_bottom;
   w.set_roots(d.n_active);
-  check(CVodeSVtolerances(w.mem, impl_->options.rtol, w.abstol), "CVodeSVtolerances");
-  check(CVodeSetStopTime(w.mem, schedule.t_end), "CVodeSetStopTime");
+  w.set_tolerances(impl_->options.rtol);
+  w.set_stop_time(schedule.t_end);
 
   const double dt_out = schedule.output_interval;
   // check_schedule bounded t_end / dt_out by max_schedule_points, far inside a long: the cast
@@ -250,26 +407,24 @@ void CvodeIntegrator::integrate(const SinkingProblem& problem, const Schedule& s
   for (long k = 1; k <= n_out;) {
     const double tout = k == n_out ? schedule.t_end : static_cast<double>(k) * dt_out;
     // The step budget is per trajectory, not per output interval.
-    check(CVodeSetMaxNumSteps(w.mem, std::max(1L, impl_->options.max_steps - steps_used)),
-          "CVodeSetMaxNumSteps");
+    w.set_max_steps(std::max(1L, impl_->options.max_steps - steps_used));
     double t = 0.0;
-    const int flag = CVode(w.mem, tout, w.y, &t, CV_NORMAL);
-    long nst = 0;
-    CVodeGetNumSteps(w.mem, &nst);
-    steps_used = nst;
+    int flag = 0;
+    const Outcome outcome = w.evolve(tout, &t, &flag);
+    steps_used = w.steps();
     out.t_reached = t;
-    if (flag < 0) {
-      out.status = flag == CV_TOO_MUCH_WORK ? IntegrationStatus::step_limit
-                                            : IntegrationStatus::failed;
-      out.message = "CVode returned " + flag_name(flag) + " at t = " + fmt(t) + " s" +
+    if (outcome == Outcome::too_much_work || outcome == Outcome::failed) {
+      out.status = outcome == Outcome::too_much_work ? IntegrationStatus::step_limit : IntegrationStatus::failed;
+      out.message = me + " returned " + flag_name(impl_->method, flag) + " at t = " + fmt(t) + " s" +
+                    (outcome == Outcome::too_much_work ? " (solver.max_steps = " + std::to_string(impl_->options.max_steps) + ")" : "") +
                     (impl_->last_message.empty() ? "" : ": " + impl_->last_message);
       record(t);
       break;
     }
     record(t);
-    if (flag == CV_ROOT_RETURN) {
+    if (outcome == Outcome::root) {
       std::array<int, n_roots> info{}, found{};
-      check(CVodeGetRootInfo(w.mem, info.data()), "CVodeGetRootInfo");
+      w.root_info(info.data());
       for (int i = 0; i < d.n_active; ++i) found[d.active[static_cast<std::size_t>(i)]] = info[static_cast<std::size_t>(i)];
       if (found[root_full] && !out.t_full_immersion) out.t_full_immersion = t;
       if (found[root_settled]) {
@@ -290,13 +445,7 @@ void CvodeIntegrator::integrate(const SinkingProblem& problem, const Schedule& s
     }
     ++k;
   }
-
-  auto& st = out.stats;
-  CVodeGetNumSteps(w.mem, &st.steps);
-  CVodeGetNumRhsEvals(w.mem, &st.rhs_evals);
-  CVodeGetNumJacEvals(w.mem, &st.jac_evals);
-  CVodeGetNumErrTestFails(w.mem, &st.error_test_failures);
-  CVodeGetNumNonlinSolvConvFails(w.mem, &st.nonlinear_failures);
+  w.stats(out.stats);
 }
 
 }  // namespace liquefy::sinking

@@ -1,7 +1,10 @@
-// CVODE (SUNDIALS 6.4) behind the Integrator interface: BDF, Newton iterations with a dense
-// direct linear solver and the model's analytic Jacobian, events by CVODE's root finding.
-// One CVODE memory per state dimension is created on first use and re-initialised for
-// every later trajectory, so repeated solves allocate nothing.
+// The SUNDIALS 6.4 integrators behind the Integrator interface: CVODE (BDF or Adams, Newton
+// iterations with a dense direct solver and the model's analytic Jacobian) and ARKODE
+// (ERKStep's default explicit table, or ARKStep fully implicit DIRK with the same dense
+// solver and Jacobian). All share one driver loop: the output grid, events by SUNDIALS'
+// root finding, the step budget and the statistics. One SUNDIALS memory per state
+// dimension is created on first use and re-initialised for every later trajectory, so
+// repeated solves allocate nothing.
 #pragma once
 
 #include <memory>
@@ -10,14 +13,17 @@
 
 namespace liquefy::sinking {
 
+enum class SundialsMethod { cvode_bdf, cvode_adams, arkode_erk, arkode_dirk };
+
 class CvodeIntegrator final : public Integrator {
  public:
-  explicit CvodeIntegrator(const IntegratorOptions& options);
+  explicit CvodeIntegrator(const IntegratorOptions& options,
+                           SundialsMethod method = SundialsMethod::cvode_bdf);
   ~CvodeIntegrator() override;
   CvodeIntegrator(const CvodeIntegrator&) = delete;
   CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
 
-  [[nodiscard]] std::string_view name() const override { return "cvode-bdf"; }
+  [[nodiscard]] std::string_view name() const override;
   [[nodiscard]] bool supports(const SinkingProblem&, const Schedule&, std::string*) const override;
   void integrate(const SinkingProblem& problem, const Schedule& schedule,
                  IntegrationResult& out) override;
@@ -27,5 +33,10 @@ class CvodeIntegrator final : public Integrator {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// Registry factories for each method (the registry stores plain function pointers).
+std::unique_ptr<Integrator> make_cvode_adams(const IntegratorOptions& o);
+std::unique_ptr<Integrator> make_arkode_erk(const IntegratorOptions& o);
+std::unique_ptr<Integrator> make_arkode_dirk(const IntegratorOptions& o);
 
 }  // namespace liquefy::sinking

@@ -21,6 +21,9 @@ struct IntegratorOptions {
   double rtol = 1e-8;    // 1, relative tolerance: tighter costs more steps
   double atol = 0.0;     // m, absolute tolerance on h; 0: rtol x intruder height
   long max_steps = 100000;  // internal steps per trajectory before giving up (a status)
+  // s, the step of the fixed-step methods (euler, rk4); 0: a tenth of the output interval.
+  // Smaller is more accurate and costs proportionally more; adaptive methods ignore it.
+  double fixed_step = 0.0;
 
   // Problems with the options, one string each ("rtol = 0 violates 0 < rtol < 1").
   [[nodiscard]] std::vector<std::string> problems() const;
