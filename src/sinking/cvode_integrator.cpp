@@ -222,6 +222,16 @@ struct SundialsWorkspace {
     }
   }
 
+  // ARKStep only, per trajectory: stage derivatives deduced from the Newton update rather
+  // than evaluated at the stage. Evaluating fi there multiplies the nonlinear solver's
+  // residual by the stiffness (alpha / m, up to 1e11 / s on the stiffness chart), which
+  // swamped the error estimate and failed the error test repeatedly (ARK_ERR_FAILURE); on
+  // mild problems the deduced form cost accuracy (8e-6 instead of 1e-9 on the linear model).
+  void set_deduce_implicit_rhs(bool on) {
+    if (method == SundialsMethod::arkode_dirk)
+      check(ARKStepSetDeduceImplicitRhs(mem, on ? SUNTRUE : SUNFALSE), "ARKStepSetDeduceImplicitRhs");
+  }
+
   void set_tolerances(double rtol) {
     if (is_cvode()) check(CVodeSVtolerances(mem, rtol, abstol), "CVodeSVtolerances");
     else if (method == SundialsMethod::arkode_erk) check(ERKStepSVtolerances(mem, rtol, abstol), "ERKStepSVtolerances");
@@ -393,6 +403,8 @@ void CvodeIntegrator::integrate(const SinkingProblem& problem, const Schedule& s
   if (schedule.bottom_depth) d.active[static_cast<std::size_t>(d.n_active++)] = root_bottom;
   w.set_roots(d.n_active);
   w.set_tolerances(impl_->options.rtol);
+  // Stiff: the inertial time m / alpha under 1e-6 of the relaxation time tau.
+  w.set_deduce_implicit_rhs(n == 2 && problem.p.mass / problem.p.alpha < 1e-6 * problem.p.tau);
   w.set_stop_time(schedule.t_end);
 
   const double dt_out = schedule.output_interval;

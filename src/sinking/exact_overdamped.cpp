@@ -26,7 +26,7 @@ double exact_root(const SinkingParameters& p) {
   const double d = 1e-9 * H;
   const double lo = std::max(0.0, heq - d), hi = std::min(H, heq + d);
   if (hi <= lo || (mass_excess(p, lo) < 0.0) == (mass_excess(p, hi) < 0.0)) return heq;
-  return find_root([&](double h) { return mass_excess(p, h); }, lo, hi, 0.0, 1e-16);
+  return find_root([&](double h) { return mass_excess(p, h); }, lo, hi, 0.0, 1e-15);
 }
 
 struct Integrand {
@@ -77,19 +77,31 @@ double inverse_force_integral(const SinkingProblem& problem, double a, double b,
   double result = 0.0, abserr = 0.0;
   // qags: the disc's S(h) has a square-root endpoint singularity at h = 0 (and so the
   // remainder's derivative), which its extrapolation handles.
-  const int st = gsl_integration_qags(&f, a_in, b_in, 0.0, 1e-13, 200, w.get(), &result, &abserr);
-  // Rounding may stop qags short of 1e-13 but well inside what a reference needs.
-  if (st != GSL_SUCCESS && !(st == GSL_EROUND && abserr <= 1e-10 * std::abs(result)))
+  // An error e in this integral moves the h solved for by about |F| e (dh/dt = g F / alpha,
+  // dt = alpha e / g), so it is wanted to 1e-13 H / max |F| in absolute terms. Near the
+  // root the remainder is a small difference of large terms whose rounding alone would stop
+  // a relative test, while the depth it gives is exact to rounding.
+  const double H_over_f = H / std::max(std::abs(mass_excess(p, a_in)), std::abs(mass_excess(p, b_in)));
+  const int st = gsl_integration_qags(&f, a_in, b_in, 1e-13 * H_over_f, 1e-13, 200, w.get(), &result, &abserr);
+  // Rounding may stop qags short of that but well inside what a reference needs.
+  if (st != GSL_SUCCESS && !(st == GSL_EROUND && abserr <= 1e-10 * H_over_f))
     throw NumericalError("gsl qags", "gsl_integration_qags", gsl_strerror(st),
                          "integral of 1 / F over [" + fmt(a_in) + ", " + fmt(b_in) + "] m");
   return total + result;
+}
+
+// s, the time from depth a to depth b; the linear model h' = (h_eq - h) / tau separates too.
+double travel_time(const SinkingProblem& problem, double a, double b, long* evals) {
+  const auto& p = problem.p;
+  if (problem.model == Model::linear) return p.tau * std::log((*p.h_eq - a) / (*p.h_eq - b));
+  return p.alpha / p.g * inverse_force_integral(problem, a, b, evals);
 }
 
 }  // namespace
 
 double overdamped_travel_time(const SinkingProblem& problem, double a, double b) {
   long evals = 0;
-  return problem.p.alpha / problem.p.g * inverse_force_integral(problem, a, b, &evals);
+  return travel_time(problem, a, b, &evals);
 }
 
 bool ExactOverdampedIntegrator::supports(const SinkingProblem& problem, const Schedule& schedule,
@@ -99,7 +111,10 @@ bool ExactOverdampedIntegrator::supports(const SinkingProblem& problem, const Sc
     return false;
   };
   const auto& p = problem.p;
-  if (problem.model != Model::overdamped) return fail("exact-overdamped solves the overdamped model only");
+  if (problem.model == Model::inertial) return fail("exact-overdamped solves the first-order (overdamped, linear) models only");
+  if (problem.model == Model::linear && !p.h_eq)
+    return fail("the linear model needs an isostatic equilibrium (rho_B < rho_eff)");
+  if (problem.model == Model::linear) return true;
   if (p.h_eq && physics::waterline_area_below(p.shape, *p.h_eq) <= 0.0)
     return fail("the waterline closes at h_eq (S(h_eq) = 0): t(h) is not a logarithm there");
   if (p.h_eq && schedule.h0 > physics::shape_height(p.shape) && *p.h_eq >= physics::shape_height(p.shape))
@@ -116,14 +131,18 @@ void ExactOverdampedIntegrator::integrate(const SinkingProblem& problem, const S
   const auto& p = problem.p;
   const double H = physics::shape_height(p.shape);
   const double h0 = schedule.h0;
-  const double alpha_g = p.alpha / p.g;
   long evals = 0;
-  auto travel = [&](double a, double b) { return alpha_g * inverse_force_integral(problem, a, b, &evals); };
-  auto speed = [&](double h) { return net_force(p, h) / p.alpha; };  // m/s, h'(h)
+  auto travel = [&](double a, double b) { return travel_time(problem, a, b, &evals); };
+  auto speed = [&](double h) {  // m/s, h'(h)
+    double v = 0.0;
+    rhs(problem, &h, &v);
+    return v;
+  };
 
   // Where the path ends: h_eq (approached, never reached), or nowhere (sinking through).
   const double inf = std::numeric_limits<double>::infinity();
-  const double limit = p.h_eq ? (p.shape.kind == physics::ShapeKind::box ? *p.h_eq : exact_root(p)) : inf;
+  const double limit =
+      p.h_eq ? (p.shape.kind == physics::ShapeKind::box || problem.model == Model::linear ? *p.h_eq : exact_root(p)) : inf;
   const double dir = p.h_eq ? (limit >= h0 ? 1.0 : -1.0) : 1.0;
   // Whether depth x lies strictly on the way from h0 to the end of the path.
   auto on_path = [&](double x) { return dir * (x - h0) >= 0.0 && dir * (limit - x) > 0.0; };

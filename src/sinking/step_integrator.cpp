@@ -254,6 +254,32 @@ void StepIntegrator::integrate(const SinkingProblem& problem, const Schedule& sc
     im.prepare_gsl(problem, atol, 1e-3 * fast);
   }
 
+  // Explicit Euler past its stability limit anywhere on the way would amplify the error
+  // each step: refused before the first step, with the limit. The Jacobian depends on h
+  // only; the path runs from h0 to h_eq (sinking through: to the full height), and an
+  // inertial intruder may overshoot up to full immersion.
+  if (im.method == StepMethod::euler) {
+    const double lo = std::max(0.0, std::min(schedule.h0, heq.value_or(schedule.h0)));
+    const double hi = n == 2 ? height : std::min(height, std::max(schedule.h0, heq.value_or(height)));
+    double limit = std::numeric_limits<double>::infinity(), at = lo;
+    for (int i = 0; i <= 64; ++i) {
+      const State yi{lo + (hi - lo) * i / 64.0, 0.0};
+      if (const double l = euler_stability_limit(problem, yi.data()); l < limit) limit = l, at = yi[0];
+    }
+    const double dt = std::min(fixed, schedule.output_interval);
+    if (dt > limit) {
+      out.status = IntegrationStatus::failed;
+      out.message = "euler is unstable on this scene: its step " + fmt(dt) +
+                    " s exceeds the explicit Euler stability limit " + fmt(limit) +
+                    " s (the smallest 2 Re(-lambda) / |lambda|^2 of the Jacobian over h in [" + fmt(lo) + ", " + fmt(hi) +
+                    "] m, at h = " + fmt(at) + " m" +
+                    (n == 2 ? "; 2 m/alpha = " + fmt(2.0 * problem.p.mass / problem.p.alpha) + " s" : "; 2 / |J|") +
+                    "): lower solver.fixed_step below " + fmt(limit) + " s";
+      finish();
+      return;
+    }
+  }
+
   const double dt_out = schedule.output_interval;
   const double n_out_real = std::ceil(schedule.t_end / dt_out - 1e-9);
   if (!(n_out_real <= max_schedule_points))

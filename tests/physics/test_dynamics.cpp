@@ -232,7 +232,12 @@ TEST(Dynamics, EveryRegisteredIntegratorSolvesTheLinearModel) {
   const double h0 = dem.scene.intruder.initial_depth;
   const auto s = span(h0, 5.0, 0.05);
   for (const auto& e : integrator_registry()) {
-    auto integ = e.make({1e-9, 0.0, 100000});
+    // The fixed-step methods take a step for about the same accuracy: Euler's error is
+    // about dt / (2 tau) of the motion, RK4's (dt / tau)^4 / 100.
+    IntegratorOptions o{1e-9, 0.0, 10000000};
+    if (e.name == "euler") o.fixed_step = 1e-6;
+    if (e.name == "rk4") o.fixed_step = 1e-3;
+    auto integ = e.make(o);
     const auto r = integ->integrate({Model::linear, p}, s);
     ASSERT_TRUE(is_success(r.status)) << e.name;
     double err = 0.0;

@@ -4,7 +4,7 @@
 // adaptive quadrature with the logarithmic singularity at h_eq subtracted and integrated
 // in closed form. h(t) at the output points is a bracketed Brent root of t(h) = t; the
 // events are t(h) at their depths. A reference for the ODE integrators, to quadrature
-// accuracy (about 1e-12 relative in t).
+// accuracy (about 1e-12 relative in t). The linear model separates too: t = tau ln(x0 / x).
 #pragma once
 
 #include "liquefy/sinking/integrator.hpp"

@@ -173,5 +173,5 @@ TEST(SceneReader, SolverChoicesRememberWhereTheyWereSet) {
   // An unknown integrator names the registered ones.
   const auto ps = problems_of(minimal, {"solver.integrator=rk99"});
   ASSERT_EQ(ps.size(), 1u);
-  EXPECT_NE(ps[0].message.find("auto | cvode-bdf | closed-form"), std::string::npos) << ps[0].str();
+  EXPECT_NE(ps[0].message.find("auto | " + liquefy::sinking::integrator_choices()), std::string::npos) << ps[0].str();
 }

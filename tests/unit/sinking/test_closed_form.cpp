@@ -87,7 +87,8 @@ TEST(Registry, ChoicesListEveryRegisteredNameOnce) {
   std::string expected;
   for (const auto& e : integrator_registry()) expected += (expected.empty() ? "" : " | ") + std::string(e.name);
   EXPECT_EQ(choices, expected);
-  EXPECT_EQ(choices, "cvode-bdf | closed-form");
+  EXPECT_EQ(choices, "cvode-bdf | cvode-adams | arkode-erk | arkode-dirk | gsl-rk8pd | gsl-rkf45 | gsl-msbdf | euler | "
+                     "rk4 | exact-overdamped | closed-form");
   // SinkOptions quotes the same list after "auto".
   liquefy::sinking::SinkOptions o;
   o.integrator = "rk99";
@@ -116,6 +117,10 @@ TEST(IntegratorOptions, RejectsToleranceOutsideZeroOne) {
   o.rtol = 0.0;
   o.max_steps = 0;
   EXPECT_EQ(o.problems().size(), 2u);
+  o = {};
+  o.fixed_step = -1e-3;  // s
+  ASSERT_EQ(o.problems().size(), 1u);
+  EXPECT_EQ(o.problems()[0].rfind("fixed_step = ", 0), 0u) << o.problems()[0];
 }
 
 namespace {
