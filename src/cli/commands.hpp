@@ -69,4 +69,13 @@ struct SweepCommandOptions {
 void setup_sweep(CLI::App& app, SweepCommandOptions& opts);
 int run_sweep(const SweepCommandOptions& opts, std::ostream& out);
 
+struct ChartCommandOptions {
+  std::string kind;  // work-precision | stiffness
+  SceneArgs scene;
+  std::string out_csv, plot_png;
+  int repeats = 3;  // timed solves per point (median)
+};
+void setup_chart(CLI::App& app, ChartCommandOptions& opts);
+int run_chart(const ChartCommandOptions& opts, std::ostream& out);
+
 }  // namespace liquefy::cli

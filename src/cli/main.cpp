@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
   cli::setup_dem(app, dem);
   cli::SweepCommandOptions sweep;
   cli::setup_sweep(app, sweep);
+  cli::ChartCommandOptions chart;
+  cli::setup_chart(app, chart);
 
   try {
     app.parse(argc, argv);
@@ -37,6 +39,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("sink")) return cli::run_sink_command(sink, std::cout);
     if (app.got_subcommand("dem")) return cli::run_dem(dem, std::cout);
     if (app.got_subcommand("sweep")) return cli::run_sweep(sweep, std::cout);
+    if (app.got_subcommand("chart")) return cli::run_chart(chart, std::cout);
   } catch (const ConfigError& e) {
     for (const auto& p : e.problems()) std::cerr << "liquefy: error: " << p.str() << "\n";
     return 2;

@@ -169,6 +169,44 @@ void plot_panels(const std::string& path, const std::string& title, const std::v
   if (ec) throw IoError(path, "cannot be renamed into place: " + ec.message());
 }
 
+void plot_log_log(const std::string& path, const std::string& title, const std::string& x_label,
+                  const std::string& y_label, const std::vector<XySeries>& series) {
+  check_writable(path);
+  std::ostringstream g;
+  g.precision(10);
+  // One datablock per series: series have their own x values.
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    g << "$s" << i << " << EOD\n";
+    for (std::size_t k = 0; k < series[i].x.size(); ++k) g << series[i].x[k] << ' ' << series[i].y[k] << '\n';
+    g << "EOD\n";
+  }
+  const std::string png = path + ".tmp." + std::to_string(::getpid()) + ".png";
+  g << "set terminal pngcairo noenhanced size 1000,700 font 'sans,10'\n"
+    << "set output " << gp_string(png) << "\n"
+    << "set title " << gp_string(title) << "\nset grid\nset logscale xy\nset format xy '%.0e'\n"
+    << "set xlabel " << gp_string(x_label) << "\nset ylabel " << gp_string(y_label) << "\n"
+    << "set key outside right top\nplot ";
+  bool first = true;
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    if (series[i].x.empty()) continue;
+    g << (first ? "" : ", ") << "$s" << i << " using 1:2 "
+      << (series[i].failed ? "with points pt 2 ps 2 lw 2" : "with linespoints pt 7 ps 0.8") << " title "
+      << gp_string(series[i].title);
+    first = false;
+  }
+  if (first) g << "1/0 notitle";  // nothing to draw: an empty chart, still a PNG
+  g << "\n";
+  std::string output;
+  const int status = run_gnuplot(g.str(), output);
+  std::error_code ec;
+  if (status != 0 || !fs::exists(png)) {
+    fs::remove(png, ec);
+    throw IoError(path, "gnuplot failed: " + output);
+  }
+  fs::rename(png, path, ec);
+  if (ec) throw IoError(path, "cannot be renamed into place: " + ec.message());
+}
+
 void plot_trajectory(const std::string& path, const sinking::SinkReport& r, const std::string& title) {
   PlotPanel chi{"chi (1)", "top right", {{"chi(t), normalized emerged volume", r.chi}}};
   PlotPanel h{"h (m)", "bottom right", {{"h(t), immersed depth", r.result.h}}};

@@ -141,6 +141,38 @@ ConfigProblem solver_problem(const std::string& message) {
 
 }  // namespace
 
+Schedule make_schedule(const physics::Scene& scene, const SinkingParameters& p, const SinkOptions& options) {
+  const auto& shaking = *scene.shaking;
+  const double inertial_time = p.mass / p.alpha;
+  const double drag_t_half = p.tau * ln2;
+  const double height = physics::shape_height(scene.intruder.shape);
+  Schedule s;
+  s.h0 = scene.intruder.initial_depth;
+  const auto& duration = shaking.duration;
+  // The slowest relaxation of the linearized dynamics: tau for the overdamped and the
+  // strongly damped inertial motion, the envelope 2 m/alpha of an underdamped oscillation.
+  const double relaxation = std::max(p.tau, 2.0 * inertial_time);
+  if (duration) {
+    s.t_end = *duration;
+  } else {
+    s.t_end = options.max_time_factor * std::max(drag_t_half, 2.0 * inertial_time);
+    s.t_end_is_cap = true;
+  }
+  if (!duration && p.h_eq) s.settle_tolerance = options.settle_tolerance;
+  s.bottom_depth = scene.medium.layer_thickness;
+  s.stop_at_full_immersion = !duration && !p.h_eq && !s.bottom_depth;
+  // Expected span, for the output spacing only: the duration, the linearized settling
+  // time, or the time to cross the remaining height at the initial overdamped speed.
+  double span = 10.0 * relaxation;
+  if (duration) span = *duration;
+  else if (p.h_eq) span = relaxation * std::log(1.0 / options.settle_tolerance);
+  else if (const double f0 = net_force(p, s.h0); f0 > 0.0 && s.h0 < height) span = (height - s.h0) * p.alpha / f0;
+  // A run that goes on far beyond its expected span still records at most
+  // max_recorded_points points.
+  s.output_interval = std::max(std::min(span, s.t_end) / (options.output_points - 1), s.t_end / max_recorded_points);
+  return s;
+}
+
 SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) {
   if (!scene.shaking)
     throw ConfigError("", "shaking", "is required by sink: add a [shaking] table with amplitude (m) and frequency (Hz)");
@@ -172,31 +204,7 @@ SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) {
 
   // The schedule first: whether the closed form can answer depends on it (a layer bottom on
   // the way to h_eq, a box starting past its top).
-  const double height = physics::shape_height(in.shape);
-  Schedule s;
-  s.h0 = r.h0;
-  const auto& duration = shaking.duration;
-  // The slowest relaxation of the linearized dynamics: tau for the overdamped and the
-  // strongly damped inertial motion, the envelope 2 m/alpha of an underdamped oscillation.
-  const double relaxation = std::max(p.tau, 2.0 * r.inertial_time);
-  if (duration) {
-    s.t_end = *duration;
-  } else {
-    s.t_end = options.max_time_factor * std::max(r.drag_t_half, 2.0 * r.inertial_time);
-    s.t_end_is_cap = true;
-  }
-  if (!duration && p.h_eq) s.settle_tolerance = options.settle_tolerance;
-  s.bottom_depth = scene.medium.layer_thickness;
-  s.stop_at_full_immersion = !duration && !p.h_eq && !s.bottom_depth;
-  // Expected span, for the output spacing only: the duration, the linearized settling
-  // time, or the time to cross the remaining height at the initial overdamped speed.
-  double span = 10.0 * relaxation;
-  if (duration) span = *duration;
-  else if (p.h_eq) span = relaxation * std::log(1.0 / options.settle_tolerance);
-  else if (const double f0 = net_force(p, s.h0); f0 > 0.0 && s.h0 < height) span = (height - s.h0) * p.alpha / f0;
-  // A run that goes on far beyond its expected span still records at most
-  // max_recorded_points points.
-  s.output_interval = std::max(std::min(span, s.t_end) / (options.output_points - 1), s.t_end / max_recorded_points);
+  const Schedule s = make_schedule(scene, p, options);
 
   r.choice = choose_model(scene, r.regime, p, s, options);
 

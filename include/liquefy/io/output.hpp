@@ -40,6 +40,17 @@ struct PlotPanel {
 void plot_panels(const std::string& path, const std::string& title, const std::vector<double>& x,
                  const std::string& x_label, const std::vector<PlotPanel>& panels);
 
+// A log-log chart of (x, y) series, one line with points each; a series marked `failed` is
+// drawn as crosses only (where a method failed, its y a placeholder the caller chooses).
+// PNG through gnuplot, written atomically. Throws IoError if gnuplot is missing or fails.
+struct XySeries {
+  std::string title;
+  std::vector<double> x, y;  // positive, finite
+  bool failed = false;
+};
+void plot_log_log(const std::string& path, const std::string& title, const std::string& x_label,
+                  const std::string& y_label, const std::vector<XySeries>& series);
+
 // A PNG of chi(t) and h(t) through gnuplot. Throws IoError if gnuplot is missing or fails.
 void plot_trajectory(const std::string& path, const sinking::SinkReport& report, const std::string& title);
 

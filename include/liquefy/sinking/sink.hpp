@@ -57,6 +57,12 @@ struct SinkOptions {
 // min_beta_fraction of it. tau = alpha / (beta g rho_eff), derived from alpha.
 SinkingParameters make_parameters(const physics::Scene& scene);
 
+// What run_sink integrates for a scene with shaking: from h0 until the duration, or until
+// settled (capped at max_time_factor relaxation times), with the layer bottom and full
+// immersion events and options.output_points over the expected span. The charts use it to
+// solve exactly what `sink` solves.
+Schedule make_schedule(const physics::Scene& scene, const SinkingParameters& p, const SinkOptions& options);
+
 // What --model auto (or the user) picked, and why.
 struct ModelChoice {
   std::optional<Model> model;  // none: the answer needs no integration
