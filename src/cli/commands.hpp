@@ -118,5 +118,13 @@ struct PhaseOptions {
 };
 void setup_phase(CLI::App& app, PhaseOptions& opts);
 int run_phase(const PhaseOptions& opts, std::ostream& out);
+struct ChartCommandOptions {
+  std::string kind;  // work-precision | stiffness
+  SceneArgs scene;
+  std::string out_csv, plot_png;
+  int repeats = 3;  // timed solves per point (median)
+};
+void setup_chart(CLI::App& app, ChartCommandOptions& opts);
+int run_chart(const ChartCommandOptions& opts, std::ostream& out);
 
 }  // namespace liquefy::cli

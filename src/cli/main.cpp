@@ -29,6 +29,8 @@ int main(int argc, char** argv) {
   cli::setup_analyze(app, analyze);
   cli::PhaseOptions phase;
   cli::setup_phase(app, phase);
+  cli::ChartCommandOptions chart;
+  cli::setup_chart(app, chart);
 
   try {
     app.parse(argc, argv);
@@ -46,6 +48,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("fit")) return cli::run_fit(fit, std::cout);
     if (app.got_subcommand("analyze")) return cli::run_analyze(analyze, std::cout);
     if (app.got_subcommand("phase")) return cli::run_phase(phase, std::cout);
+    if (app.got_subcommand("chart")) return cli::run_chart(chart, std::cout);
   } catch (const ConfigError& e) {
     for (const auto& p : e.problems()) std::cerr << "liquefy: error: " << p.str() << "\n";
     return 2;

@@ -205,7 +205,9 @@ void plot_xy(const std::string& path, const XYChart& c) {
   for (std::size_t s : drawn) {
     const auto& ser = c.series[s];
     g << (first ? "" : ", ") << "$s" << s << " using 1:2 with "
-      << (ser.style == SeriesStyle::points ? "points pt " + std::to_string(ser.point_type) + " ps 1.5" : std::string("lines lw 1.5"))
+      << (ser.style == SeriesStyle::points        ? "points pt " + std::to_string(ser.point_type) + " ps 1.5 lw 2"
+          : ser.style == SeriesStyle::linespoints ? "linespoints pt " + std::to_string(ser.point_type) + " ps 0.8 lw 1.5"
+                                                  : std::string("lines lw 1.5"))
       << (ser.color > 0 ? " lc " + std::to_string(ser.color) : std::string()) << (ser.dashed ? " dt 2" : "")
       << " title " << gp_string(ser.title);
     first = false;

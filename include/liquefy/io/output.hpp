@@ -45,7 +45,9 @@ void plot_panels(const std::string& path, const std::string& title, const std::v
 // that a log axis cannot show (<= 0) and non-finite ones are left out; at least one point
 // must remain. Throws IoError if gnuplot is missing or fails; the PNG appears complete or
 // not at all.
-enum class SeriesStyle { line, points };
+// line; points (markers only; point_type 2 with a thick pen draws crosses, e.g. failures);
+// linespoints (a curve through its marked samples, e.g. a work-precision curve).
+enum class SeriesStyle { line, points, linespoints };
 struct XYSeries {
   std::string title;
   std::vector<double> x, y;
