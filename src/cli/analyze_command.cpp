@@ -111,6 +111,8 @@ void setup_analyze(CLI::App& app, AnalyzeOptions& o) {
   cmd->add_option("paths", o.paths, "trajectory CSVs, or directories: every *.csv in them but index.csv")->required();
   cmd->add_flag("--json", o.json, "print one JSON object {runs, summary} instead of the table");
   cmd->add_flag("--experiment", o.experiment, "experiments: rigid below a 10 % drop of chi (simulations: 5 %)");
+  cmd->add_flag("--h-inf-from-final", o.h_inf_from_final,
+                "centre the half-life's 15 h_inf values on the run's final depth, not the isostatic one");
   cmd->add_option("--out", o.out_csv, "write the table as CSV");
   cmd->add_option("--master-curve", o.master_png, "write a PNG of chi against t * PGV for the H.L. runs");
 }
@@ -125,6 +127,7 @@ int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
     if (!p->empty()) io::check_writable(*p);
   analysis::AnalysisOptions options;
   if (o.experiment) options.criteria = analysis::regime_criteria(analysis::DataKind::experiment);
+  options.h_inf_from_final = o.h_inf_from_final;
 
   // Every file's problems at once, so a sweep with several bad runs is fixed in one pass.
   std::vector<ConfigProblem> problems;

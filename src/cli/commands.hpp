@@ -102,6 +102,7 @@ struct AnalyzeOptions {
   std::vector<std::string> paths;  // trajectory CSVs or directories of them
   bool json = false;               // one JSON object {runs, summary} instead of the table
   bool experiment = false;         // rigid below a 10 % drop of chi (experiments), not 5 %
+  bool h_inf_from_final = false;   // the half-life's h_inf grid around the final depth, not h_iso
   std::string out_csv;             // --out: the table as CSV
   std::string master_png;          // --master-curve: chi against t * PGV for the H.L. runs
 };

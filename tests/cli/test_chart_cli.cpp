@@ -27,7 +27,9 @@ TEST(ChartCli, WorkPrecisionAndStiffnessWriteCsvAndPngWithoutNan) {
     EXPECT_NE(text.find("max_error_m"), std::string::npos);
     for (const char* bad : {"nan", "NaN", "inf"}) EXPECT_EQ(text.find(bad), std::string::npos) << kind << " has " << bad;
     EXPECT_GT(std::filesystem::file_size(png), 1000u) << kind;
-    if (kind == "stiffness") EXPECT_NE(text.find(",unstable"), std::string::npos) << "explicit methods must fail on the stiff end";
+    if (kind == "stiffness") {
+      EXPECT_NE(text.find(",unstable"), std::string::npos) << "explicit methods must fail on the stiff end";
+    }
   }
 }
 

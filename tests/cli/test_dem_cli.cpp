@@ -92,14 +92,13 @@ TEST(DemCli, AKilledRunResumedFromItsCheckpointGivesTheSameTrajectory) {
   // Pack the bed into the cache first, so the reference's timing places the kill.
   auto r = run_liquefy("dem " + small + " --duration 0.001 --bed-cache '" + d / "cache" + "'");
   ASSERT_EQ(r.code, 0) << r.err;
-  r = run_liquefy(common + " --out '" + d / "ref.csv" + "' --json");
+  r = run_liquefy(common + " --out '" + d / "ref.csv" + "'");
   ASSERT_EQ(r.code, 0) << r.err;
-  const double wall = number(r.out, "wall_s"), shake_wall = number(r.out, "shake_wall_s");
-  // Killed part-way with SIGKILL, checkpointing after every chunk; then the same command again.
+  // Killed with SIGKILL shortly after shaking began (the first checkpoint is written then;
+  // 0.6 s of shaking takes seconds of wall time), checkpointing after every chunk; then the
+  // same command again.
   const std::string resumable = common + " --checkpoint '" + d / "x.ckpt" + "' --checkpoint-every 0 --out '" + d / "run.csv" + "'";
-  // Half-way through the shaking (the packing is cached now); a checkpoint exists from the
-  // moment shaking starts, so a kill after that must resume.
-  r = liquefy::test::run_prefixed("timeout -s KILL " + std::to_string(wall - 0.5 * shake_wall), resumable);
+  r = liquefy::test::run_killed_when(resumable, "[ -e \"" + d / "x.ckpt" + "\" ]", 0.3);
   const bool resumable_state = r.code != 0 && fs::exists(d / "x.ckpt");
   r = run_liquefy(resumable + " --json");
   ASSERT_EQ(r.code, 0) << r.err;

@@ -14,7 +14,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using liquefy::test::run_liquefy;
-using liquefy::test::run_prefixed;
 using liquefy::test::slurp;
 
 // 120 grains in a 5 cm box (packs in about a second); a bed cache per test directory.
@@ -92,12 +91,15 @@ TEST(SweepCli, ShardsOfOneSweepMergeIntoOneIndex) {
 
 TEST(SweepCli, AKilledSweepResumesLosingAndRedoingNothingFinished) {
   Dir d("resume");
-  // Six runs one after the other, each about a second; killed after about two of them.
+  // Six runs one after the other, each a second or more; killed 0.2 s after the second one
+  // finished (mid-way through the third, or between runs).
   const std::string args = "sweep " + d.small() + " --gamma 0.05,0.1,0.2 --frequency 12,18 --duration 0.1 --jobs 1 " +
                            "--checkpoint-every 0.2 --out '" + d / "runs" + "'";
-  const auto killed = run_prefixed("timeout -s KILL 6", args);
+  const std::string two_done = "[ $(ls \"" + d / "runs" + "\"/sat_*.csv 2>/dev/null | wc -l) -ge 2 ]";
+  const auto killed = liquefy::test::run_killed_when(args, two_done, 0.2);
   ASSERT_NE(killed.code, 0) << "the sweep finished before it was killed: lengthen the runs";
   const auto before = finished(d.path / "runs");
+  EXPECT_GE(before.size(), 2u);  // killed after the second run, not before
   for (const auto& [name, text] : before) EXPECT_TRUE(has(text, "# index: ")) << name << " is incomplete";
   const auto resumed = run_liquefy(args);
   ASSERT_EQ(resumed.code, 0) << resumed.err;

@@ -35,6 +35,10 @@ RunClass classify_trajectory(const Trajectory& t, double accel_window, const Reg
 struct AnalysisOptions {
   RegimeCriteria criteria;   // default: simulations (5 %); regime_criteria(DataKind::experiment) for 10 %
   HalfLifeOptions half_life;
+  // The h_inf grid's centre: the isostatic depth (the paper's procedure), or the run's final
+  // depth, for runs that level off short of isostasy (the bundled DEM's stop near 0.7 h_iso,
+  // outside the paper's +-15 % grid).
+  bool h_inf_from_final = false;
 };
 
 // The sinking law of a run: exp, log, or slow (log fits better and the run is not rigid:

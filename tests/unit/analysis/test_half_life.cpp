@@ -196,3 +196,20 @@ TEST(Spread, MedianQuartilesAndExtremes) {
   const auto x = scaled_time(std::vector<double>{0.0, 2.0}, 0.01);
   EXPECT_DOUBLE_EQ(x[1], 0.02);
 }
+
+TEST(RunAnalysis, AnIntruderStoppingShortOfIsostasyNeedsTheGridAroundItsFinalDepth) {
+  // The bundled DEM's runs level off near 0.7 h_iso: the paper's grid (h_iso +- 15 %) misses
+  // that plateau, so ln H bends and no window is straight, or the slope is far off. Centred
+  // on the final depth (6 s = 5 half-lives: 3 % short of the plateau, inside the grid's
+  // step) the half-life comes back within the off-grid bound of the test above (10 %).
+  const double h_inf = 0.7 * h_iso, t_half = 1.2, lambda = std::log(2.0) / t_half;
+  const auto s = make(6.0, [&](double t) { return h_inf - (h_inf - h0) * std::exp(-lambda * t); }, 2e-5, 0.0);
+  const Trajectory t = trajectory_of(s);
+  const auto paper = analyze_trajectory(t);
+  EXPECT_FALSE(paper.half_life.ok() && std::abs(paper.half_life.t_half - t_half) < 0.1 * t_half) << paper.half_life.summary();
+  AnalysisOptions o;
+  o.h_inf_from_final = true;
+  const auto centred = analyze_trajectory(t, o);
+  ASSERT_TRUE(centred.half_life.ok()) << centred.half_life.summary();
+  EXPECT_NEAR(centred.half_life.t_half, t_half, 0.10 * t_half) << centred.half_life.summary();
+}
