@@ -2,6 +2,7 @@
 // one table row per run: regime, chi at the end, acceleration s.d., half-life, t_half * PGV,
 // sinking law; then the count per regime and the spread of t_half * PGV over the H.L. runs.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <optional>
@@ -9,6 +10,7 @@
 
 #include "commands.hpp"
 #include "liquefy/analysis/run_analysis.hpp"
+#include "liquefy/io/calibration.hpp"
 #include "liquefy/io/output.hpp"
 #include "liquefy/io/trajectory_reader.hpp"
 
@@ -104,6 +106,40 @@ void plot_master_curve(const std::string& path, const std::vector<RunAnalysis>& 
   io::plot_xy(path, chart);
 }
 
+// Half-life against PGV (log-log) for the H.L. runs that have one, with the paper's
+// t_half = 0.02 m / PGV and, given a calibration, its law over the same PGVs.
+void plot_half_lives(const std::string& path, const std::vector<RunAnalysis>& runs,
+                     const std::optional<io::Calibration>& calibration) {
+  io::XYChart chart;
+  chart.title = "half-life against peak ground velocity (H.L. runs)";
+  chart.x_label = "PGV (m/s)";
+  chart.y_label = "t_half (s)";
+  chart.log_x = chart.log_y = true;
+  io::XYSeries measured{"measured (automated half-life)", {}, {}, io::SeriesStyle::points};
+  for (const auto& a : runs)
+    if (counts_as_hl(a) && a.half_life.ok()) measured.x.push_back(a.conditions.pgv), measured.y.push_back(a.half_life.t_half);
+  if (measured.x.empty()) throw ConfigError("", "--half-life-chart", "has no H.L. run with a half-life to draw");
+  const auto [lo, hi] = std::minmax_element(measured.x.begin(), measured.x.end());
+  const double v0 = *lo / 1.5, v1 = *hi * 1.5;
+  auto law_series = [&](const std::string& title, const physics::DragLaw& d, bool dashed) {
+    io::XYSeries line{title, {}, {}, io::SeriesStyle::line};
+    line.dashed = dashed;
+    for (int k = 0; k <= 40; ++k) {
+      const double v = v0 * std::pow(v1 / v0, k / 40.0);
+      line.x.push_back(v);
+      line.y.push_back(physics::half_life(d, v));
+    }
+    return line;
+  };
+  chart.series.push_back(measured);
+  chart.series.push_back(law_series("paper: t_half = 0.02 m / PGV", physics::DragLaw{}, true));
+  if (calibration)
+    chart.series.push_back(law_series("fitted: C = " + fmt(calibration->drag.constant, 3) + " m, n = " +
+                                          fmt(calibration->drag.pgv_exponent, 3),
+                                      calibration->drag, false));
+  io::plot_xy(path, chart);
+}
+
 }  // namespace
 
 void setup_analyze(CLI::App& app, AnalyzeOptions& o) {
@@ -115,16 +151,21 @@ void setup_analyze(CLI::App& app, AnalyzeOptions& o) {
                 "centre the half-life's 15 h_inf values on the run's final depth, not the isostatic one");
   cmd->add_option("--out", o.out_csv, "write the table as CSV");
   cmd->add_option("--master-curve", o.master_png, "write a PNG of chi against t * PGV for the H.L. runs");
+  cmd->add_option("--half-life-chart", o.half_life_png, "write a PNG of t_half against PGV for the H.L. runs");
+  cmd->add_option("--calibration", o.calibration, "a calibration (liquefy fit --out) whose law the half-life chart draws");
 }
 
 int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
-  const auto paths = expand_run_paths(o.paths, {o.out_csv, o.master_png});
+  const auto paths = expand_run_paths(o.paths, {o.out_csv, o.master_png, o.half_life_png});
   {
-    auto problems = outputs_among_inputs(paths, {{"--out", o.out_csv}, {"--master-curve", o.master_png}});
+    auto problems = outputs_among_inputs(
+        paths, {{"--out", o.out_csv}, {"--master-curve", o.master_png}, {"--half-life-chart", o.half_life_png}});
     if (!problems.empty()) throw ConfigError(std::move(problems));
   }
-  for (const auto* p : {&o.out_csv, &o.master_png})
+  for (const auto* p : {&o.out_csv, &o.master_png, &o.half_life_png})
     if (!p->empty()) io::check_writable(*p);
+  std::optional<io::Calibration> calibration;
+  if (!o.calibration.empty()) calibration = io::read_calibration(o.calibration);
   analysis::AnalysisOptions options;
   if (o.experiment) options.criteria = analysis::regime_criteria(analysis::DataKind::experiment);
   options.h_inf_from_final = o.h_inf_from_final;
@@ -158,6 +199,7 @@ int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
       for (const auto& a : runs) write_csv_row(os, a);
     });
   if (!o.master_png.empty()) plot_master_curve(o.master_png, runs, trajectories);
+  if (!o.half_life_png.empty()) plot_half_lives(o.half_life_png, runs, calibration);
 
   const auto& sp = s.t_half_pgv;
   if (o.json) {

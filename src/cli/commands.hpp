@@ -105,6 +105,8 @@ struct AnalyzeOptions {
   bool h_inf_from_final = false;   // the half-life's h_inf grid around the final depth, not h_iso
   std::string out_csv;             // --out: the table as CSV
   std::string master_png;          // --master-curve: chi against t * PGV for the H.L. runs
+  std::string half_life_png;       // --half-life-chart: t_half against PGV
+  std::string calibration;         // --calibration: the fitted law drawn on that chart
 };
 void setup_analyze(CLI::App& app, AnalyzeOptions& opts);
 int run_analyze(const AnalyzeOptions& opts, std::ostream& out);
