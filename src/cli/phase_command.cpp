@@ -61,7 +61,7 @@ void plot_phase(const std::string& path, const std::vector<PhasePoint>& points, 
   chart.x_label = "f (Hz)";
   chart.y_label = "Gamma = PGA / g (1)";
   chart.log_y = true;
-  chart.key = "outside right top";
+  chart.key = "below left Left reverse";  // under the plot: the diagram keeps the full width
   // Filled markers for saturated runs, open ones for dry runs (a dry bed has no H.L. band).
   struct Kind {
     bool saturated;
