@@ -53,7 +53,7 @@ struct FitCommandOptions {
   std::string model = "inertial";  // --model
   std::string algorithm = "LN_BOBYQA";
   std::string initial;             // --initial: a calibration file giving the start values
-  bool fit_exponent = false, fit_depth_factor = false;
+  bool fit_exponent = false, fit_depth_factor = false, depth_factor_per_run = false;
   std::optional<double> constant, exponent, factor;  // start values (m, 1, 1)
   std::vector<double> constant_range, exponent_range, factor_range;  // LO HI each
   int max_evaluations = 2000;

@@ -27,7 +27,10 @@ void setup_fit(CLI::App& app, FitCommandOptions& o) {
   cmd->add_option("--algorithm", o.algorithm, "NLopt algorithm (default LN_BOBYQA; global ones, e.g. GN_DIRECT_L, "
                                               "are polished by LN_BOBYQA): " + fit::algorithm_choices());
   cmd->add_flag("--fit-exponent", o.fit_exponent, "also fit the PGV exponent n (needs runs at two PGVs or more)");
-  cmd->add_flag("--fit-depth-factor", o.fit_depth_factor, "also fit the final-depth factor h_inf / h_iso");
+  cmd->add_flag("--fit-depth-factor", o.fit_depth_factor, "also fit the final-depth factor h_inf / h_iso, one for all runs");
+  cmd->add_flag("--depth-factor-per-run", o.depth_factor_per_run,
+                "fit one h_inf / h_iso per run (jointly with C; --factor and --factor-range apply to each), so that "
+                "C measures only the time scale; exclusive with --fit-depth-factor");
   cmd->add_option("--initial", o.initial, "start from a calibration file's values");
   cmd->add_option("--constant", o.constant, "start value of C (m, default 0.02)");
   cmd->add_option("--exponent", o.exponent, "start value of n (1, default 1)");
@@ -82,6 +85,7 @@ fit::FitOptions fit_options(const FitCommandOptions& o, std::vector<ConfigProble
   else problems.push_back({"", "--model", "= '" + o.model + "' is not a model: one of " + sinking::model_names.choices()});
   f.fit_exponent = o.fit_exponent;
   f.fit_depth_factor = o.fit_depth_factor;
+  f.depth_factor_per_run = o.depth_factor_per_run;
   if (!o.initial.empty()) {
     const auto c = io::read_calibration(o.initial);
     f.constant.initial = c.drag.constant;
@@ -102,7 +106,10 @@ fit::FitOptions fit_options(const FitCommandOptions& o, std::vector<ConfigProble
   f.leave_one_out = !o.no_leave_one_out;
   for (const auto& p : f.problems()) {
     const auto space = p.find(' ');
-    problems.push_back({"", "--" + p.substr(0, space), p.substr(space + 1)});
+    // The option's field name as its flag: depth_factor_per_run -> --depth-factor-per-run.
+    std::string flag = p.substr(0, space);
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    problems.push_back({"", "--" + flag, p.substr(space + 1)});
   }
   return f;
 }
@@ -206,7 +213,8 @@ int run_fit(const FitCommandOptions& o, std::ostream& out) {
     for (std::size_t i = 0; i < result.runs.size(); ++i) {
       const auto& r = result.runs[i];
       const int color = static_cast<int>(i % 8) + 1;
-      const std::string name = fs::path(r.name).filename().string() + " (PGV " + fmt(r.pgv, 3) + " m/s)";
+      const std::string name = fs::path(r.name).filename().string() + " (PGV " + fmt(r.pgv, 3) + " m/s" +
+                               (result.depth_factor_per_run ? ", h_inf/h_iso " + fmt(r.final_depth_factor, 3) : "") + ")";
       chart.series.push_back({name, r.t, r.chi, io::SeriesStyle::line, 7, color, false});
       chart.series.push_back({"fitted " + std::string(sinking::model_names.name(result.model)) + " model", r.t, r.chi_model,
                               io::SeriesStyle::line, 7, color, true});
@@ -235,6 +243,16 @@ int run_fit(const FitCommandOptions& o, std::ostream& out) {
         .add("pgv_reference", result.drag.pgv_reference)
         .add("final_depth_factor", result.drag.final_depth_factor)
         .add("final_depth_factor_se", se(fit::Parameter::final_depth_factor))
+        .add("depth_factor_per_run", result.depth_factor_per_run);
+    if (result.depth_factor_per_run) {
+      // In the order of "runs"; the top-level final_depth_factor is their median.
+      std::vector<std::optional<double>> f, f_se;
+      for (const auto& r : result.runs) f.emplace_back(r.final_depth_factor), f_se.push_back(r.final_depth_factor_se);
+      j.add("run_final_depth_factor", f).add("run_final_depth_factor_se", f_se);
+    }
+    std::vector<std::optional<double>> run_rms;
+    for (const auto& r : result.runs) run_rms.emplace_back(r.rms_misfit);
+    j.add("run_rms_misfit", run_rms)
         .add("rms_misfit", result.rms_misfit).add("rss", result.rss).add("points", result.points)
         .add("aic", result.aic).add("median_thalf_pgv", result.median_thalf_pgv)
         .add("runs", hl_files).add("skipped", skipped);

@@ -163,12 +163,6 @@ class Evaluator {
     return sum / static_cast<double>(m.size());
   }
 
-  // The objective: sum over runs of the mean squared misfit.
-  double objective(const DragModel& d) {
-    double f = 0.0;
-    for (std::size_t i = 0; i < size(); ++i) f += mean_square(i, d);
-    return f;
-  }
 
  private:
   struct Slot {
@@ -183,21 +177,54 @@ class Evaluator {
   std::vector<Slot> slots_;
 };
 
-// The free parameters of the options, in order, and the mapping x <-> DragModel.
+// The free parameters of the options and the mapping x <-> each run's DragModel:
+// x = [C, n?, shared factor?] then, with depth_factor_per_run, one factor per run [f_1..f_R].
 struct Layout {
-  std::vector<Parameter> free;
+  std::vector<Parameter> free;  // the shared parameters, x[0 .. free.size())
+  std::size_t per_run = 0;      // R per-run factors after them (0: none)
   DragModel base;
 
-  explicit Layout(const FitOptions& o) {
+  Layout(const FitOptions& o, std::size_t runs) {
     free.push_back(Parameter::constant);
     if (o.fit_exponent) free.push_back(Parameter::pgv_exponent);
     if (o.fit_depth_factor) free.push_back(Parameter::final_depth_factor);
+    if (o.depth_factor_per_run) per_run = runs;
     base = {o.constant.initial, o.pgv_exponent.initial, o.pgv_reference, o.final_depth_factor.initial};
   }
+  // Only run-level factors, the shared values held at `held` (the held-out run of the
+  // leave-one-out: its own plateau fitted, its time scale predicted).
+  static Layout factors_only(const DragModel& held, std::size_t runs) {
+    Layout l;
+    l.base = held;
+    l.per_run = runs;
+    return l;
+  }
+  [[nodiscard]] std::size_t size() const { return free.size() + per_run; }
+  [[nodiscard]] bool is_factor_of_run(std::size_t j) const { return j >= free.size(); }
+  // Whether x[j] changes run i's model (a per-run factor changes only its run's).
+  [[nodiscard]] bool affects(std::size_t j, std::size_t i) const { return j < free.size() || j - free.size() == i; }
+  // The shared values (per-run factors not applied).
   [[nodiscard]] DragModel drag(std::span<const double> x) const {
     DragModel d = base;
     for (std::size_t j = 0; j < free.size(); ++j) field(d, free[j]) = x[j];
     return d;
+  }
+  // Run i's model.
+  [[nodiscard]] DragModel drag(std::span<const double> x, std::size_t i) const {
+    DragModel d = drag(x);
+    if (per_run) d.final_depth_factor = x[free.size() + i];
+    return d;
+  }
+  // x from shared values and (per-run layouts) the runs' factors.
+  [[nodiscard]] std::vector<double> point(const DragModel& shared, const std::vector<double>& factors) const {
+    std::vector<double> x;
+    DragModel d = shared;
+    for (auto p : free) x.push_back(field(d, p));
+    for (std::size_t i = 0; i < per_run; ++i) x.push_back(i < factors.size() ? factors[i] : shared.final_depth_factor);
+    return x;
+  }
+  [[nodiscard]] const ParameterRange& range(const FitOptions& o, std::size_t j) const {
+    return j < free.size() ? range(o, free[j]) : o.final_depth_factor;
   }
   static double& field(DragModel& d, Parameter p) {
     switch (p) {
@@ -215,20 +242,28 @@ struct Layout {
     }
     return o.constant;
   }
+
+ private:
+  Layout() = default;
 };
 
-OptimizeResult optimize(Evaluator& ev, const Layout& layout, const FitOptions& o, const DragModel& start) {
-  std::vector<double> x0, lo, hi, step;
-  DragModel s = start;
-  for (auto p : layout.free) {
-    const auto& r = Layout::range(o, p);
-    x0.push_back(Layout::field(s, p));
+// The objective: sum over runs of the mean squared misfit, each run with its own model.
+double objective(Evaluator& ev, const Layout& layout, std::span<const double> x) {
+  double f = 0.0;
+  for (std::size_t i = 0; i < ev.size(); ++i) f += ev.mean_square(i, layout.drag(x, i));
+  return f;
+}
+
+OptimizeResult optimize(Evaluator& ev, const Layout& layout, const FitOptions& o, const std::vector<double>& x0) {
+  std::vector<double> lo, hi, step;
+  for (std::size_t j = 0; j < layout.size(); ++j) {
+    const auto& r = layout.range(o, j);
     lo.push_back(r.lower);
     hi.push_back(r.upper);
     // A tenth of the value (C spans decades) but within the box.
-    step.push_back(std::min(0.1 * std::max(std::abs(x0.back()), 1e-3), 0.25 * (r.upper - r.lower)));
+    step.push_back(std::min(0.1 * std::max(std::abs(x0[j]), 1e-3), 0.25 * (r.upper - r.lower)));
   }
-  return minimize([&](std::span<const double> x) { return ev.objective(layout.drag(x)); }, x0, lo, hi, step, o.optimizer);
+  return minimize([&](std::span<const double> x) { return objective(ev, layout, x); }, x0, lo, hi, step, o.optimizer);
 }
 
 double median(std::vector<double> v) {
@@ -294,6 +329,8 @@ std::vector<std::string> FitOptions::problems() const {
   check_range(out, "final_depth_factor", final_depth_factor, 0.01, 10.0);
   if (!(pgv_reference > 0.0 && std::isfinite(pgv_reference)))
     out.push_back("pgv_reference = " + fmt(pgv_reference) + " violates pgv_reference > 0");
+  if (depth_factor_per_run && fit_depth_factor)
+    out.push_back("depth_factor_per_run = true violates: exclusive with fit_depth_factor (one shared factor or one per run)");
   if (!(jacobian_step > 1e-10 && jacobian_step < 0.1))
     out.push_back("jacobian_step = " + fmt(jacobian_step) + " violates 1e-10 < jacobian_step < 0.1");
   return out;
@@ -312,26 +349,34 @@ FitResult fit_drag(const std::vector<ReferenceRun>& runs, const FitOptions& o) {
     throw ConfigError(std::move(problems));
   }
   check_runs(runs);
-  const Layout layout(o);
+  const Layout layout(o, runs.size());
   std::vector<const ReferenceRun*> all;
   for (const auto& r : runs) all.push_back(&r);
   Evaluator ev(all, o.model, o.integrator, layout.base);
 
   FitResult res;
   res.model = o.model;
-  res.optimizer = optimize(ev, layout, o, layout.base);
-  res.drag = layout.drag(res.optimizer.x);
-  res.free_parameters = static_cast<int>(layout.free.size());
+  res.depth_factor_per_run = o.depth_factor_per_run;
+  res.optimizer = optimize(ev, layout, o, layout.point(layout.base, {}));
+  const auto& x = res.optimizer.x;
+  res.drag = layout.drag(x);
+  res.free_parameters = static_cast<int>(layout.size());
+  std::vector<double> factors;  // each run's factor (the shared one without per-run factors)
+  for (std::size_t i = 0; i < runs.size(); ++i) factors.push_back(layout.drag(x, i).final_depth_factor);
+  // One number for `sink --calibration` and the brief: the median resists a run that levels
+  // off far from the others.
+  if (layout.per_run) res.drag.final_depth_factor = median(factors);
 
   // Residuals at the optimum: per-run fits, RSS, AIC.
   std::vector<double> residuals, weights;
   for (std::size_t i = 0; i < ev.size(); ++i) {
     const auto& run = ev.run(i);
-    const auto& m = ev.chi(i, res.drag);
+    const auto& m = ev.chi(i, layout.drag(x, i));
     RunFit rf;
     rf.name = run.name;
     rf.pgv = run.scene.shaking->pgv();
     rf.points = static_cast<long>(m.size());
+    rf.final_depth_factor = factors[i];
     rf.t = run.trajectory.t;
     rf.chi = run.trajectory.chi;
     rf.chi_model = m;
@@ -353,20 +398,27 @@ FitResult fit_drag(const std::vector<ReferenceRun>& runs, const FitOptions& o) {
   const double n = static_cast<double>(res.points);
   res.aic = n * std::log(std::max(res.rss / n, 1e-300)) + 2.0 * res.free_parameters;
 
-  // Gauss-Newton standard errors: central-difference Jacobian of the residuals at the optimum.
-  const std::size_t k = layout.free.size();
+  // Gauss-Newton standard errors: central-difference Jacobian of the residuals at the optimum,
+  // over all parameters (per-run factors included: they are correlated with C through the runs
+  // they share it with). A per-run factor's column is zero outside its run: only that run is
+  // integrated for it.
+  const std::size_t k = layout.size();
   std::vector<std::vector<double>> jac(k);
   std::vector<double> scale(k);
   for (std::size_t j = 0; j < k; ++j) {
-    std::vector<double> xp = res.optimizer.x, xm = res.optimizer.x;
-    const double h = o.jacobian_step * std::max(std::abs(res.optimizer.x[j]), 1e-6);
+    std::vector<double> xp = x, xm = x;
+    const double h = o.jacobian_step * std::max(std::abs(x[j]), 1e-6);
     xp[j] += h;
     xm[j] -= h;
-    const DragModel dp = layout.drag(xp), dm = layout.drag(xm);
-    scale[j] = std::max(std::abs(res.optimizer.x[j]), 1e-6);
+    scale[j] = std::max(std::abs(x[j]), 1e-6);
+    jac[j].reserve(residuals.size());
     for (std::size_t i = 0; i < ev.size(); ++i) {
-      const std::vector<double> cp = ev.chi(i, dp);
-      const auto& cm = ev.chi(i, dm);
+      if (!layout.affects(j, i)) {
+        jac[j].insert(jac[j].end(), res.runs[i].chi.size(), 0.0);
+        continue;
+      }
+      const std::vector<double> cp = ev.chi(i, layout.drag(xp, i));
+      const auto& cm = ev.chi(i, layout.drag(xm, i));
       for (std::size_t q = 0; q < cp.size(); ++q) jac[j].push_back((cp[q] - cm[q]) / (2.0 * h));
     }
   }
@@ -377,6 +429,10 @@ FitResult fit_drag(const std::vector<ReferenceRun>& runs, const FitOptions& o) {
     res.notes.push_back("no standard errors: " + std::to_string(res.points) + " points for " +
                         std::to_string(res.free_parameters) + " parameters");
 
+  auto at_bound = [&](const ParameterRange& r, double v) {
+    const double tol = 1e-6 * (r.upper - r.lower);
+    return v <= r.lower + tol || v >= r.upper - tol;
+  };
   for (auto p : {Parameter::constant, Parameter::pgv_exponent, Parameter::final_depth_factor}) {
     ParameterEstimate e;
     e.parameter = p;
@@ -393,12 +449,22 @@ FitResult fit_drag(const std::vector<ReferenceRun>& runs, const FitOptions& o) {
                             " is not identifiable from these runs (J^T J is singular along it)" +
                             (p == Parameter::pgv_exponent ? ": n needs runs at two PGVs or more" : ""));
       const auto& r = Layout::range(o, p);
-      const double tol = 1e-6 * (r.upper - r.lower);
-      if (e.value <= r.lower + tol || e.value >= r.upper - tol)
+      if (at_bound(r, e.value))
         res.notes.push_back(std::string(parameter_names.name(p)) + " = " + fmt(e.value) + " is at a bound of [" +
                             fmt(r.lower) + ", " + fmt(r.upper) + "]: widen the bounds, the optimum may lie beyond");
     }
     res.parameters.push_back(e);
+  }
+  for (std::size_t i = 0; i < layout.per_run; ++i) {
+    const std::size_t j = layout.free.size() + i;
+    auto& rf = res.runs[i];
+    if (u && u->identifiable[j]) rf.final_depth_factor_se = u->se[j];
+    else if (u)
+      res.notes.push_back("run " + rf.name + ": its final_depth_factor is not identifiable (J^T J is singular along it)");
+    if (at_bound(o.final_depth_factor, rf.final_depth_factor))
+      res.notes.push_back("run " + rf.name + ": final_depth_factor = " + fmt(rf.final_depth_factor) + " is at a bound of [" +
+                          fmt(o.final_depth_factor.lower) + ", " + fmt(o.final_depth_factor.upper) +
+                          "]: widen --factor-range, the optimum may lie beyond");
   }
   if (!res.converged())
     res.notes.push_back("the optimizer did not converge (" + res.optimizer.code + " after " +
@@ -408,15 +474,26 @@ FitResult fit_drag(const std::vector<ReferenceRun>& runs, const FitOptions& o) {
   if (o.leave_one_out && runs.size() >= 2) {
     for (std::size_t r = 0; r < runs.size(); ++r) {
       std::vector<const ReferenceRun*> rest;
+      std::vector<double> rest_factors;
       for (std::size_t i = 0; i < runs.size(); ++i)
-        if (i != r) rest.push_back(&runs[i]);
+        if (i != r) rest.push_back(&runs[i]), rest_factors.push_back(factors[i]);
+      const Layout sub_layout(o, rest.size());
       Evaluator sub(rest, o.model, o.integrator, res.drag);
-      const auto opt = optimize(sub, layout, o, res.drag);
+      const auto opt = optimize(sub, sub_layout, o, sub_layout.point(res.drag, rest_factors));
       LeaveOneOut l;
       l.held_out = runs[r].name;
-      const DragModel d = layout.drag(opt.x);
+      DragModel d = sub_layout.drag(opt.x);
       l.constant = d.constant;
       l.status = opt.status;
+      if (layout.per_run) {
+        // Its plateau is its own: fit only its factor, C and n held at the fit without it.
+        const Layout own = Layout::factors_only(d, 1);
+        Evaluator held({&runs[r]}, o.model, o.integrator, d);
+        const auto f = optimize(held, own, o, {factors[r]});
+        d = own.drag(f.x, 0);
+        l.held_out_factor = d.final_depth_factor;
+        if (f.status != OptimizeStatus::converged) l.status = f.status;
+      }
       Evaluator held({&runs[r]}, o.model, o.integrator, d);
       l.held_out_rms = std::sqrt(held.mean_square(0, d));
       res.leave_one_out.push_back(l);
@@ -450,7 +527,8 @@ std::string FitResult::summary() const {
     // Dimensionless parameters print without the unit "1".
     const std::string unit = e.parameter == Parameter::constant ? " m" : "";
     s << name << std::string(name.size() < 20 ? 20 - name.size() : 1, ' ') << fmt(e.value) << unit;
-    if (!e.fitted) s << "  (held)";
+    if (e.parameter == Parameter::final_depth_factor && depth_factor_per_run) s << "  (median of the runs' own, fitted per run)";
+    else if (!e.fitted) s << "  (held)";
     else if (!e.identifiable) s << "  (not identifiable)";
     else if (e.se) s << "  +- " << fmt(*e.se, 3) << unit << " (1 s.e., Gauss-Newton)";
     s << "\n";
@@ -459,16 +537,21 @@ std::string FitResult::summary() const {
   s << "misfit       rms " << fmt(rms_misfit, 4) << " (objective: sum over runs of the mean squared misfit = "
     << fmt(objective, 4) << "), RSS " << fmt(rss, 4) << ", AIC " << fmt(aic, 6) << " (n = " << points
     << ", k = " << free_parameters << ")\n";
-  s << "runs         PGV (m/s)    points  rms misfit\n";
-  for (const auto& r : runs)
-    s << "  " << fmt(r.pgv, 4) << "  " << r.points << "  " << fmt(r.rms_misfit, 3) << "  " << r.name << "\n";
+  s << "runs         PGV (m/s)    points  rms misfit" << (depth_factor_per_run ? "  h_inf/h_iso (+- 1 s.e.)" : "") << "\n";
+  for (const auto& r : runs) {
+    s << "  " << fmt(r.pgv, 4) << "  " << r.points << "  " << fmt(r.rms_misfit, 3);
+    if (depth_factor_per_run)
+      s << "  " << fmt(r.final_depth_factor, 4) << (r.final_depth_factor_se ? " +- " + fmt(*r.final_depth_factor_se, 2) : "");
+    s << "  " << r.name << "\n";
+  }
   if (!leave_one_out.empty()) {
     double lo = leave_one_out.front().constant, hi = lo;
     for (const auto& l : leave_one_out) lo = std::min(lo, l.constant), hi = std::max(hi, l.constant);
     s << "leave-one-out C from " << fmt(lo) << " to " << fmt(hi) << " m (spread " << fmt(100.0 * (hi - lo) / drag.constant, 3)
-      << " % of C)\n";
+      << " % of C)" << (depth_factor_per_run ? "; the held-out run's own factor fitted with C, n held" : "") << "\n";
     for (const auto& l : leave_one_out)
       s << "  without " << l.held_out << ": C = " << fmt(l.constant) << " m, held-out rms misfit " << fmt(l.held_out_rms, 3)
+        << (l.held_out_factor ? " (its factor " + fmt(*l.held_out_factor, 4) + ")" : "")
         << (l.status == OptimizeStatus::converged ? "" : " (" + std::string(optimize_status_names.name(l.status)) + ")")
         << "\n";
   }

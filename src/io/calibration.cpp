@@ -164,7 +164,11 @@ Calibration calibration_from_fit(const fit::FitResult& f, const std::vector<std:
   c.date = date;
   for (std::size_t i = 0; i < f.runs.size(); ++i) {
     const std::string file = i < files.size() ? files[i] : f.runs[i].name;
-    c.runs.push_back({file, fnv1a64_file(file), f.runs[i].rms_misfit, f.runs[i].pgv});
+    c.runs.push_back({file, fnv1a64_file(file), f.runs[i].rms_misfit, f.runs[i].pgv, std::nullopt, std::nullopt});
+    if (f.depth_factor_per_run) {
+      c.runs.back().final_depth_factor = f.runs[i].final_depth_factor;
+      c.runs.back().final_depth_factor_se = f.runs[i].final_depth_factor_se;
+    }
   }
   return c;
 }
@@ -180,8 +184,12 @@ void write_calibration(const std::string& path, const Calibration& c) {
     if (c.constant_se) os << "constant_se = " << num(*c.constant_se) << "  # m\n";
     os << "pgv_exponent = " << num(c.drag.pgv_exponent) << "  # 1, n\n";
     if (c.pgv_exponent_se) os << "pgv_exponent_se = " << num(*c.pgv_exponent_se) << "  # 1\n";
+    bool per_run = false;
+    for (const auto& r : c.runs) per_run = per_run || r.final_depth_factor.has_value();
     os << "pgv_reference = " << num(c.drag.pgv_reference) << "  # m/s\n"
-       << "final_depth_factor = " << num(c.final_depth_factor) << "  # 1, h_inf / h_iso of the fitted model\n";
+       << "final_depth_factor = " << num(c.final_depth_factor)
+       << (per_run ? "  # 1, h_inf / h_iso: the median of the runs' own factors ([[runs]] final_depth_factor, fitted per run)\n"
+                   : "  # 1, h_inf / h_iso of the fitted model\n");
     if (c.final_depth_factor_se) os << "final_depth_factor_se = " << num(*c.final_depth_factor_se) << "  # 1\n";
     // [fit]: what a hand-made calibration does not know is left out (the reader allows that).
     os << "\n[fit]\n";
@@ -194,12 +202,16 @@ void write_calibration(const std::string& path, const Calibration& c) {
     if (c.aic) os << "aic = " << num(*c.aic) << "  # 1, n ln(RSS / n) + 2 k\n";
     if (!c.program_version.empty()) os << "program_version = " << quoted(c.program_version) << "\n";
     if (!c.date.empty()) os << "date = " << quoted(c.date) << "  # UTC, ISO 8601\n";
-    for (const auto& r : c.runs)
+    for (const auto& r : c.runs) {
       os << "\n[[runs]]\n"
          << "file = " << quoted(r.file) << "\n"
          << "fnv1a64 = " << quoted(r.fnv1a64) << "  # FNV-1a 64-bit hash of the file's bytes\n"
          << "rms_misfit = " << num(r.rms_misfit) << "  # 1, chi\n"
          << "pgv_m_s = " << num(r.pgv_m_s) << "  # m/s\n";
+      if (r.final_depth_factor)
+        os << "final_depth_factor = " << num(*r.final_depth_factor) << "  # 1, h_inf / h_iso fitted for this run\n";
+      if (r.final_depth_factor_se) os << "final_depth_factor_se = " << num(*r.final_depth_factor_se) << "  # 1\n";
+    }
   });
 }
 
@@ -264,7 +276,7 @@ Calibration parse_calibration(std::string_view text, const std::string& source) 
         r.problem(runs->get(i), "runs[" + std::to_string(i) + "]", "must be a table");
         continue;
       }
-      r.allow_only(*t, prefix, {"file", "fnv1a64", "rms_misfit", "pgv_m_s"});
+      r.allow_only(*t, prefix, {"file", "fnv1a64", "rms_misfit", "pgv_m_s", "final_depth_factor", "final_depth_factor_se"});
       CalibrationRun run;
       run.file = r.text(*t, prefix, "file", true).value_or("");
       run.fnv1a64 = r.text(*t, prefix, "fnv1a64", true).value_or("");
@@ -272,6 +284,9 @@ Calibration parse_calibration(std::string_view text, const std::string& source) 
         r.problem(t->get("fnv1a64"), prefix + "fnv1a64", "= '" + run.fnv1a64 + "' is not 0x followed by 16 hex digits");
       run.rms_misfit = r.number(*t, prefix, "rms_misfit", 0.0, inf, true, false, "1").value_or(0.0);
       run.pgv_m_s = r.number(*t, prefix, "pgv_m_s", 0.0, inf, false, true, "m/s").value_or(0.0);
+      // The same range as drag.final_depth_factor.
+      run.final_depth_factor = r.number(*t, prefix, "final_depth_factor", 0.0, 10.0, false, false, "1");
+      run.final_depth_factor_se = r.number(*t, prefix, "final_depth_factor_se", 0.0, inf, true, false, "1");
       c.runs.push_back(run);
     }
   }

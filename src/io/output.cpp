@@ -281,6 +281,13 @@ JsonObject& JsonObject::add(const std::string& key, const std::vector<std::strin
   fields_.emplace_back(key, v + "]");
   return *this;
 }
+JsonObject& JsonObject::add(const std::string& key, const std::vector<std::optional<double>>& list) {
+  std::string v = "[";
+  for (std::size_t i = 0; i < list.size(); ++i)
+    v += (i ? "," : "") + (list[i] && std::isfinite(*list[i]) ? fmt(*list[i], 17) : std::string("null"));
+  fields_.emplace_back(key, v + "]");
+  return *this;
+}
 std::string JsonObject::str() const {
   std::string out = "{";
   for (std::size_t i = 0; i < fields_.size(); ++i)

@@ -41,8 +41,9 @@ struct Dir {
 };
 
 // A DEM-style CSV of the lab sphere sinking under PGV `pgv` with drag constant `c` (inertial
-// ODE, noise s.d. 0.003 on chi); `rigid`: chi stays at 1 (a run below Gamma_HL).
-void write_run(const std::string& path, double pgv, double c, std::uint64_t seed, bool rigid = false) {
+// ODE, noise s.d. 0.003 on chi); `rigid`: chi stays at 1 (a run below Gamma_HL); `factor`:
+// the run levels off at factor x h_iso.
+void write_run(const std::string& path, double pgv, double c, std::uint64_t seed, bool rigid = false, double factor = 1.0) {
   const auto base = io::load_scene(std::string(LIQUEFY_SOURCE_DIR) + "/" + lab_scene).scene;
   const double f = 2.0;
   const double h0 = base.intruder.initial_depth;
@@ -55,6 +56,7 @@ void write_run(const std::string& path, double pgv, double c, std::uint64_t seed
   const auto run = fit::make_reference_run(base, t);
   fit::DragModel d;
   d.constant = c;
+  d.final_depth_factor = factor;
   auto chi = fit::model_chi(run, d, sinking::Model::inertial);
   const auto& in = run.scene.intruder;
   const double rho_eff = physics::effective_density(run.scene.medium);
@@ -189,4 +191,34 @@ TEST(FitCli, NonConvergenceIsAStatusInTheCalibration) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("did not converge"), std::string::npos) << r.out;
   EXPECT_EQ(io::read_calibration(d.file("drag.toml")).status, "max_evaluations");
+}
+
+// `--depth-factor-per-run`: runs levelling off at 0.7 and 0.9 x h_iso give C back and each its
+// factor, in the report, the JSON and the calibration; with --fit-depth-factor it is exit 2.
+TEST(FitCli, DepthFactorPerRunFitsEachRunsPlateau) {
+  Dir d;
+  write_run(d.file("a.csv"), 0.03, 0.027, 1, false, 0.7);
+  write_run(d.file("b.csv"), 0.06, 0.027, 2, false, 0.9);
+  const std::string runs = "'" + d.file("a.csv") + "' '" + d.file("b.csv") + "'";
+  auto r = run_liquefy("fit " + runs + " --depth-factor-per-run --no-compare --json --out '" + d.file("drag.toml") + "'");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("\"depth_factor_per_run\": true"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"run_final_depth_factor\": ["), std::string::npos) << r.out;
+  EXPECT_NEAR(json_number(r.out, "constant"), 0.027, 0.01 * 0.027) << r.out;
+  EXPECT_EQ(r.out.find("nan"), std::string::npos);
+  const auto cal = io::read_calibration(d.file("drag.toml"));
+  ASSERT_EQ(cal.runs.size(), 2u);
+  ASSERT_TRUE(cal.runs[0].final_depth_factor && cal.runs[1].final_depth_factor);
+  EXPECT_NEAR(*cal.runs[0].final_depth_factor, 0.7, 0.01 * 0.7);
+  EXPECT_NEAR(*cal.runs[1].final_depth_factor, 0.9, 0.01 * 0.9);
+  EXPECT_TRUE(cal.runs[0].final_depth_factor_se);
+  EXPECT_DOUBLE_EQ(cal.final_depth_factor, 0.5 * (*cal.runs[0].final_depth_factor + *cal.runs[1].final_depth_factor));
+
+  r = run_liquefy("fit " + runs + " --depth-factor-per-run --no-compare --no-leave-one-out");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("h_inf/h_iso"), std::string::npos) << r.out;
+
+  r = run_liquefy("fit " + runs + " --depth-factor-per-run --fit-depth-factor");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--depth-factor-per-run = true violates"), std::string::npos) << r.err;
 }

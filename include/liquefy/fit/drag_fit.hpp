@@ -77,12 +77,20 @@ struct ParameterRange {
 struct FitOptions {
   sinking::Model model = sinking::Model::inertial;  // the sinking model fitted
   bool fit_exponent = false;                        // also n (needs runs at two PGVs or more)
-  bool fit_depth_factor = false;                    // also h_inf / h_iso
+  bool fit_depth_factor = false;                    // also h_inf / h_iso, one shared by all runs
+  // Instead: one h_inf / h_iso per run (bounds and start: final_depth_factor), fitted jointly
+  // with C (and n), so that C measures only the time scale while each run levels off at its
+  // own depth (the paper's half-life procedure picks h_inf per run). Exclusive with
+  // fit_depth_factor.
+  bool depth_factor_per_run = false;
   // m: C. From 0.1 mm to 10 m: t_half from milliseconds to hours at centimetre-per-second PGVs.
   ParameterRange constant{0.02, 1e-4, 10.0};
   ParameterRange pgv_exponent{1.0, 0.1, 5.0};  // 1: the scene reader's range (0, 5]
   ParameterRange final_depth_factor{1.0, 0.5, 1.5};  // 1: the paper's G.E.L. range 0.7-1, widened
   double pgv_reference = 0.01;  // m/s, where t_half = C / PGV whatever n
+  // Evaluations: BOBYQA needs 2k + 1 just to build its first quadratic model and typically
+  // ~20-50 k in all; with a factor per run k = R + 2, so 15 runs take ~400-900: the default
+  // 2000 leaves room (see OptimizerOptions::max_evaluations).
   OptimizerOptions optimizer;
   // The integrator's tolerances: the misfit must be smooth to well below the fitted change,
   // rtol 1e-9 keeps the integration noise ~1e-9 in chi, far below any data's noise.
@@ -109,6 +117,10 @@ struct RunFit {
   double pgv = 0.0;                // m/s
   long points = 0;                 // fitted points
   double rms_misfit = 0.0;         // 1, sqrt(mean (chi_model - chi)^2) over the run
+  // 1, h_inf / h_iso the run was modelled with: its own fitted one with depth_factor_per_run,
+  // else the shared one.
+  double final_depth_factor = 1.0;
+  std::optional<double> final_depth_factor_se;  // 1; only with depth_factor_per_run, when identifiable
   std::vector<double> t, chi, chi_model;  // s, 1, 1
 };
 
@@ -116,20 +128,27 @@ struct LeaveOneOut {
   std::string held_out;            // the run left out
   double constant = 0.0;           // m, C fitted without it
   double held_out_rms = 0.0;       // 1, rms misfit of that fit on the held-out run
+  // 1, with depth_factor_per_run: the held-out run's own factor, fitted alone with C and n held
+  // at the fit without it (the run's plateau is not predictable from the others', its time
+  // scale is what is tested).
+  std::optional<double> held_out_factor;
   OptimizeStatus status = OptimizeStatus::failed;
 };
 
 struct FitResult {
   sinking::Model model = sinking::Model::inertial;
   OptimizeResult optimizer;        // status, evaluations, NLopt's code, algorithm
-  DragModel drag;                  // the fitted values (held parameters at their initial value)
-  std::vector<ParameterEstimate> parameters;  // C first, then n and the factor where fitted
+  // The fitted values (held parameters at their initial value); with depth_factor_per_run its
+  // final_depth_factor is the median of the runs' factors (RunFit::final_depth_factor).
+  DragModel drag;
+  bool depth_factor_per_run = false;
+  std::vector<ParameterEstimate> parameters;  // C, n, the shared factor (fitted or held)
   // The objective: sum over runs of the mean squared misfit, (1/N_r) sum_i (chi_model - chi)^2,
   // so that a long run does not outweigh a short one.
   double objective = 0.0;
   double rss = 0.0;                // 1, unweighted sum of squares over all points
   long points = 0;                 // n, all fitted points
-  int free_parameters = 0;         // k
+  int free_parameters = 0;         // k (with a factor per run: R of them among these)
   double aic = 0.0;                // n ln(RSS / n) + 2 k
   double rms_misfit = 0.0;         // 1, sqrt(objective / runs): the typical run's rms misfit
   std::vector<RunFit> runs;

@@ -20,6 +20,10 @@ struct CalibrationRun {
   std::string fnv1a64;  // "0x" + 16 hex digits: FNV-1a 64 of the file's bytes
   double rms_misfit = 0.0;  // 1, chi
   double pgv_m_s = 0.0;     // m/s
+  // 1, h_inf / h_iso fitted for this run alone (`fit --depth-factor-per-run`); absent: the
+  // shared drag.final_depth_factor.
+  std::optional<double> final_depth_factor;
+  std::optional<double> final_depth_factor_se;  // 1
 };
 
 struct Calibration {

@@ -83,6 +83,8 @@ class JsonObject {
   JsonObject& add(const std::string& key, bool b);
   JsonObject& add(const std::string& key, long n);
   JsonObject& add(const std::string& key, const std::vector<std::string>& list);
+  // An array of numbers, absent or non-finite ones as null.
+  JsonObject& add(const std::string& key, const std::vector<std::optional<double>>& list);
   [[nodiscard]] std::string str() const;
 
  private:

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <random>
 #include <stdexcept>
 
@@ -257,4 +258,104 @@ TEST(Fit, OptionsProblemsNameTheField) {
   DragModel truth;
   const auto runs = synthetic_runs(truth, sinking::Model::overdamped, {0.03});
   EXPECT_THROW(fit_drag(runs, o), ConfigError);
+}
+
+namespace {
+
+// Runs that level off at different depths, as the DEM runs do (the plateau depends on the
+// shaking): run i has final-depth factor factors[i], all the same C.
+std::vector<ReferenceRun> runs_with_factors(double constant, const std::vector<double>& pgvs,
+                                            const std::vector<double>& factors, sinking::Model model, int points = 201) {
+  std::vector<ReferenceRun> runs;
+  for (std::size_t i = 0; i < pgvs.size(); ++i) {
+    DragModel truth;
+    truth.constant = constant;
+    truth.final_depth_factor = factors[i];
+    runs.push_back(synthetic_run(truth, pgvs[i], model, 100 + i, noise_sd, points));
+  }
+  return runs;
+}
+
+}  // namespace
+
+// The shared-factor fit cannot match three plateaus (0.6, 0.75, 0.9) and C absorbs the
+// mismatch; a factor per run recovers C to 1 % (its s.e. is ~0.3 % here) and each run's
+// factor, and the held-out run of the leave-one-out gets its own factor.
+TEST(Fit, DepthFactorPerRunRecoversCAndEachRunsFactor) {
+  const double c = 0.027;
+  const std::vector<double> factors{0.6, 0.75, 0.9};
+  const auto runs = runs_with_factors(c, {0.02, 0.035, 0.06}, factors, sinking::Model::overdamped);
+  FitOptions o;
+  o.model = sinking::Model::overdamped;
+  o.depth_factor_per_run = true;
+  const auto r = fit_drag(runs, o);
+  ASSERT_TRUE(r.converged()) << r.summary();
+  EXPECT_LT(std::abs(r.drag.constant - c), 0.01 * c) << r.summary();
+  ASSERT_TRUE(r.estimate(Parameter::constant)->se) << r.summary();
+  EXPECT_LT(std::abs(r.drag.constant - c), 3.0 * *r.estimate(Parameter::constant)->se) << r.summary();
+  EXPECT_EQ(r.free_parameters, 4);
+  ASSERT_EQ(r.runs.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto& rf = r.runs[i];
+    EXPECT_LT(std::abs(rf.final_depth_factor - factors[i]), 0.01 * factors[i]) << rf.name << "\n" << r.summary();
+    ASSERT_TRUE(rf.final_depth_factor_se) << r.summary();
+    EXPECT_GT(*rf.final_depth_factor_se, 0.0);
+    EXPECT_LT(std::abs(rf.final_depth_factor - factors[i]), 3.0 * *rf.final_depth_factor_se) << rf.name << "\n" << r.summary();
+  }
+  EXPECT_DOUBLE_EQ(r.drag.final_depth_factor, r.runs[1].final_depth_factor);  // the median of three
+  EXPECT_NEAR(r.rms_misfit, noise_sd, 0.1 * noise_sd) << r.summary();
+  EXPECT_NE(r.summary().find("h_inf/h_iso"), std::string::npos) << r.summary();
+  ASSERT_EQ(r.leave_one_out.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto& l = r.leave_one_out[i];
+    ASSERT_TRUE(l.held_out_factor);
+    EXPECT_LT(std::abs(*l.held_out_factor - factors[i]), 0.02 * factors[i]) << r.summary();
+    EXPECT_LT(std::abs(l.constant - c), 0.02 * c) << r.summary();
+    EXPECT_LT(l.held_out_rms, 1.3 * noise_sd) << r.summary();
+  }
+
+  // The shared factor: measurably worse, C off by more than the per-run fit's and the misfit
+  // well above the noise.
+  FitOptions shared = o;
+  shared.depth_factor_per_run = false;
+  shared.fit_depth_factor = true;
+  shared.leave_one_out = false;
+  const auto s = fit_drag(runs, shared);
+  EXPECT_GT(std::abs(s.drag.constant - c), 3.0 * std::abs(r.drag.constant - c)) << s.summary() << r.summary();
+  EXPECT_GT(s.rms_misfit, 2.0 * r.rms_misfit) << s.summary();
+}
+
+// BOBYQA's budget: with 15 runs there are 16 parameters (2k + 1 = 33 evaluations before its
+// first step); the default max_evaluations must still end converged.
+TEST(Fit, DepthFactorPerRunConvergesForFifteenRunsWithinTheDefaultEvaluations) {
+  std::vector<double> pgvs, factors;
+  for (int i = 0; i < 15; ++i) {
+    pgvs.push_back(0.02 + 0.005 * i);
+    factors.push_back(0.6 + 0.02 * i);
+  }
+  const auto runs = runs_with_factors(0.027, pgvs, factors, sinking::Model::overdamped, 101);
+  FitOptions o;
+  o.model = sinking::Model::overdamped;
+  o.depth_factor_per_run = true;
+  o.leave_one_out = false;
+  const auto r = fit_drag(runs, o);
+  EXPECT_TRUE(r.converged()) << r.summary();
+  EXPECT_LT(r.optimizer.evaluations, FitOptions{}.optimizer.max_evaluations / 2) << r.summary();
+  EXPECT_LT(std::abs(r.drag.constant - 0.027), 0.01 * 0.027) << r.summary();
+  std::cout << "15 runs, factor per run: " << r.optimizer.evaluations << " evaluations\n";
+}
+
+TEST(Fit, DepthFactorPerRunIsExclusiveWithASharedFactor) {
+  FitOptions o;
+  o.fit_depth_factor = true;
+  o.depth_factor_per_run = true;
+  const auto ps = o.problems();
+  ASSERT_EQ(ps.size(), 1u);
+  EXPECT_EQ(ps[0].rfind("depth_factor_per_run ", 0), 0u) << ps[0];
+  EXPECT_NE(ps[0].find("fit_depth_factor"), std::string::npos) << ps[0];
+  DragModel truth;
+  const auto runs = synthetic_runs(truth, sinking::Model::overdamped, {0.03});
+  EXPECT_THROW(fit_drag(runs, o), ConfigError);
+  o.fit_depth_factor = false;
+  EXPECT_TRUE(o.problems().empty());
 }

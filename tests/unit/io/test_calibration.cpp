@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "liquefy/core/error.hpp"
 #include "liquefy/io/calibration.hpp"
@@ -32,7 +33,7 @@ io::Calibration sample() {
   c.aic = -8514.13;
   c.program_version = "0.1.0";
   c.date = "2024-05-01T12:00:00Z";
-  c.runs = {{"fits/dem/run \"a\".csv", "0x0123456789abcdef", 0.0054, 0.02}, {"b.csv", "0xffffffffffffffff", 0.0051, 0.035}};
+  c.runs = {{"fits/dem/run \"a\".csv", "0x0123456789abcdef", 0.0054, 0.02, {}, {}}, {"b.csv", "0xffffffffffffffff", 0.0051, 0.035, {}, {}}};
   return c;
 }
 
@@ -80,6 +81,43 @@ TEST(Calibration, RoundTripsEveryField) {
   EXPECT_EQ(r.runs[0].fnv1a64, c.runs[0].fnv1a64);
   EXPECT_EQ(r.runs[1].pgv_m_s, c.runs[1].pgv_m_s);
   EXPECT_EQ(r.runs[1].rms_misfit, c.runs[1].rms_misfit);
+}
+
+// `fit --depth-factor-per-run`: each run's own h_inf / h_iso (and s.e.) round-trip, a run
+// without them stays without, and the comment says the drag's factor is their median.
+TEST(Calibration, RoundTripsPerRunFactors) {
+  const std::string path = temp_path("per_run.toml");
+  auto c = sample();
+  c.final_depth_factor = 0.7512345678901234;
+  c.runs[0].final_depth_factor = 0.7512345678901234;
+  c.runs[0].final_depth_factor_se = 0.0031;
+  c.runs[1].final_depth_factor = 0.4200000000000001;  // no s.e.: not identifiable
+  io::write_calibration(path, c);
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto r = io::read_calibration(path);
+  fs::remove(path);
+  EXPECT_NE(text.find("the median of the runs' own factors"), std::string::npos) << text;
+  EXPECT_EQ(r.final_depth_factor, c.final_depth_factor);
+  ASSERT_EQ(r.runs.size(), 2u);
+  EXPECT_EQ(r.runs[0].final_depth_factor, c.runs[0].final_depth_factor);
+  EXPECT_EQ(r.runs[0].final_depth_factor_se, c.runs[0].final_depth_factor_se);
+  EXPECT_EQ(r.runs[1].final_depth_factor, c.runs[1].final_depth_factor);
+  EXPECT_FALSE(r.runs[1].final_depth_factor_se);
+  // Without per-run factors none are written (the shared-factor file is unchanged).
+  const auto plain = sample();
+  io::write_calibration(path, plain);
+  const auto p = io::read_calibration(path);
+  fs::remove(path);
+  EXPECT_FALSE(p.runs[0].final_depth_factor);
+  const std::string run = "[drag]\nconstant = 0.02\n[[runs]]\nfile = \"a.csv\"\nfnv1a64 = \"0x0123456789abcdef\"\npgv_m_s = 0.1\n";
+  EXPECT_EQ(problems_of(run + "final_depth_factor = 0.8\nfinal_depth_factor_se = 0.01\n"), "");
+  EXPECT_NE(problems_of(run + "final_depth_factor = 12\n").find("runs[0].final_depth_factor = 12 violates 0 < final_depth_factor <= 10"),
+            std::string::npos)
+      << problems_of(run + "final_depth_factor = 12\n");
+  EXPECT_NE(problems_of(run + "final_depth_factor = 0.8\nfinal_depth_factor_se = -1\n")
+                .find("runs[0].final_depth_factor_se = -1 violates 0 <= final_depth_factor_se"),
+            std::string::npos);
 }
 
 TEST(Calibration, AHandMadeCalibrationWithOnlyTheDragRoundTrips) {
