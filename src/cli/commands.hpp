@@ -56,7 +56,7 @@ struct FitCommandOptions {
   bool fit_exponent = false, fit_depth_factor = false, depth_factor_per_run = false;
   std::optional<double> constant, exponent, factor;  // start values (m, 1, 1)
   std::vector<double> constant_range, exponent_range, factor_range;  // LO HI each
-  int max_evaluations = 2000;
+  int max_evaluations = 5000;  // fit::default_fit_optimizer()'s: enough for a factor per run of ~15 runs
   double x_rel_tol = 1e-8, f_rel_tol = 1e-12;
   std::vector<std::string> half_lives;  // FILE=SECONDS: measured half-lives (override the analysis)
   bool no_leave_one_out = false, no_compare = false;

@@ -38,7 +38,7 @@ void setup_fit(CLI::App& app, FitCommandOptions& o) {
   cmd->add_option("--constant-range", o.constant_range, "bounds of C: LO HI (m, default 1e-4 10)")->expected(2);
   cmd->add_option("--exponent-range", o.exponent_range, "bounds of n: LO HI (default 0.1 5)")->expected(2);
   cmd->add_option("--factor-range", o.factor_range, "bounds of h_inf / h_iso: LO HI (default 0.5 1.5)")->expected(2);
-  cmd->add_option("--max-evaluations", o.max_evaluations, "objective evaluations per fit (default 2000)");
+  cmd->add_option("--max-evaluations", o.max_evaluations, "objective evaluations per fit (default 5000: a factor per run of ~15 runs needs ~2300)");
   cmd->add_option("--xtol", o.x_rel_tol, "relative parameter tolerance (default 1e-8)");
   cmd->add_option("--ftol", o.f_rel_tol, "relative objective tolerance (default 1e-12)");
   cmd->add_option("--half-life", o.half_lives, "FILE=SECONDS: a run's measured half-life for the C cross-check "

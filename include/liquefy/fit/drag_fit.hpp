@@ -74,6 +74,12 @@ struct ParameterRange {
   double upper = 0.0;
 };
 
+inline OptimizerOptions default_fit_optimizer() {
+  OptimizerOptions o;
+  o.max_evaluations = 5000;
+  return o;
+}
+
 struct FitOptions {
   sinking::Model model = sinking::Model::inertial;  // the sinking model fitted
   bool fit_exponent = false;                        // also n (needs runs at two PGVs or more)
@@ -88,10 +94,12 @@ struct FitOptions {
   ParameterRange pgv_exponent{1.0, 0.1, 5.0};  // 1: the scene reader's range (0, 5]
   ParameterRange final_depth_factor{1.0, 0.5, 1.5};  // 1: the paper's G.E.L. range 0.7-1, widened
   double pgv_reference = 0.01;  // m/s, where t_half = C / PGV whatever n
-  // Evaluations: BOBYQA needs 2k + 1 just to build its first quadratic model and typically
-  // ~20-50 k in all; with a factor per run k = R + 2, so 15 runs take ~400-900: the default
-  // 2000 leaves room (see OptimizerOptions::max_evaluations).
-  OptimizerOptions optimizer;
+  // 5000 evaluations, not the minimizer's 2000: with a factor per run k = R + 1 (+ n), BOBYQA
+  // needs 2k + 1 just for its first quadratic model, and on the DEM runs (plateau mismatch,
+  // correlated factors) it took ~100-135 k to converge (926 for k = 9, 1339 for k = 10), so
+  // 15 runs with n (k = 17) need ~2300. A fit that converges earlier stops earlier; only the
+  // global algorithms' stage (3/4 of the budget) spends it all.
+  OptimizerOptions optimizer = default_fit_optimizer();
   // The integrator's tolerances: the misfit must be smooth to well below the fitted change,
   // rtol 1e-9 keeps the integration noise ~1e-9 in chi, far below any data's noise.
   sinking::IntegratorOptions integrator{1e-9, 0.0, 100000};

@@ -359,3 +359,8 @@ TEST(Fit, DepthFactorPerRunIsExclusiveWithASharedFactor) {
   o.fit_depth_factor = false;
   EXPECT_TRUE(o.problems().empty());
 }
+
+TEST(Fit, DefaultBudgetCoversAFactorPerRunOfFifteenRuns) {
+  // ~135 evaluations per parameter on the DEM runs, 17 parameters for 15 runs with n.
+  EXPECT_GE(FitOptions{}.optimizer.max_evaluations, 135 * 17 * 2);
+}
