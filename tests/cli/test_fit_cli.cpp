@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
 
@@ -221,4 +222,31 @@ TEST(FitCli, DepthFactorPerRunFitsEachRunsPlateau) {
   r = run_liquefy("fit " + runs + " --depth-factor-per-run --fit-depth-factor");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--depth-factor-per-run = true violates"), std::string::npos) << r.err;
+}
+
+TEST(FitCli, RunsOfAnotherSceneAreRefusedNamingTheFile) {
+  // One calibration is for one intruder and grains: a run whose header names another scene
+  // is refused (exit 2, that file and the key), unless --scene says which to use.
+  Dir d;
+  write_run(d.file("a.csv"), 0.03, 0.02, 7);
+  write_run(d.file("b.csv"), 0.06, 0.02, 8);
+  {
+    std::string text;
+    {
+      std::ifstream in(d.file("b.csv"));
+      text.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    const auto at = text.find("# scene: " + lab_scene);
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at, 9 + lab_scene.size(), "# scene: models/paper_dem.toml");
+    std::ofstream(d.file("b.csv")) << text;
+  }
+  const auto r = run_liquefy("fit '" + d.file("a.csv") + "' '" + d.file("b.csv") + "' --no-leave-one-out --no-compare");
+  EXPECT_EQ(r.code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find(d.file("b.csv")), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("scene"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("differs"), std::string::npos) << r.err;
+  const auto forced = run_liquefy("fit '" + d.file("a.csv") + "' '" + d.file("b.csv") + "' --scene " + lab_scene +
+                                  " --no-leave-one-out --no-compare");
+  EXPECT_EQ(forced.code, 0) << forced.err;
 }
