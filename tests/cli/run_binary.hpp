@@ -18,6 +18,26 @@ struct RunResult {
   std::string out, err;
 };
 
+// A fresh directory under the system's temporary one, named for the test and this process,
+// removed with everything in it at the end of its scope.
+struct TempDir {
+  std::filesystem::path path;
+  explicit TempDir(const std::string& name)
+      : path(std::filesystem::temp_directory_path() / ("liquefy_" + name + "_" + std::to_string(::getpid()))) {
+    std::filesystem::remove_all(path);
+    std::filesystem::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  [[nodiscard]] std::string operator/(const std::string& f) const { return (path / f).string(); }
+};
+
+inline bool has(const std::string& text, const std::string& needle) { return text.find(needle) != std::string::npos; }
+
 inline std::string slurp(const std::string& path) {
   std::ifstream in(path);
   std::ostringstream s;

@@ -16,21 +16,11 @@ using liquefy::test::slurp;
 // 120 grains in a 5 cm box: packs in about a second; the 12 mm intruder still fits.
 const std::string small = "models/paper_dem.toml --set dem.count=120 --set dem.box_width=0.05 --no-progress";
 
-struct Dir {
-  fs::path path;
-  explicit Dir(const std::string& name)
-      : path(fs::temp_directory_path() / ("liquefy_dem_cli_" + std::to_string(::getpid()) + "_" + name)) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~Dir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  [[nodiscard]] std::string operator/(const std::string& f) const { return (path / f).string(); }
+struct Dir : liquefy::test::TempDir {
+  explicit Dir(const std::string& name) : TempDir("dem_cli_" + name) {}
 };
 
-bool has(const std::string& text, const std::string& needle) { return text.find(needle) != std::string::npos; }
+using liquefy::test::has;
 
 double number(const std::string& json, const std::string& key) {
   const auto at = json.find("\"" + key + "\": ");

@@ -17,25 +17,15 @@ using liquefy::test::run_liquefy;
 using liquefy::test::slurp;
 
 // 120 grains in a 5 cm box (packs in about a second); a bed cache per test directory.
-struct Dir {
-  fs::path path;
-  explicit Dir(const std::string& name)
-      : path(fs::temp_directory_path() / ("liquefy_sweep_cli_" + std::to_string(::getpid()) + "_" + name)) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~Dir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  [[nodiscard]] std::string operator/(const std::string& f) const { return (path / f).string(); }
+struct Dir : liquefy::test::TempDir {
+  explicit Dir(const std::string& name) : TempDir("sweep_cli_" + name) {}
   [[nodiscard]] std::string small() const {
     return "models/paper_dem.toml --set dem.count=120 --set dem.box_width=0.05 --no-progress --bed-cache '" +
            (path / "cache").string() + "'";
   }
 };
 
-bool has(const std::string& text, const std::string& needle) { return text.find(needle) != std::string::npos; }
+using liquefy::test::has;
 
 std::vector<std::string> data_rows(const std::string& csv) {
   std::vector<std::string> rows;
