@@ -129,6 +129,20 @@ std::string gp_string(const std::string& s) {
   return out + "\"";
 }
 
+// Runs a chart script that writes `png` (a temporary beside `path`) and renames it into
+// place: the PNG appears complete or not at all. Throws IoError naming `path`.
+void render_png(const std::string& path, const std::string& png, const std::string& script) {
+  std::string output;
+  const int status = run_gnuplot(script, output);
+  std::error_code ec;
+  if (status != 0 || !fs::exists(png)) {
+    fs::remove(png, ec);
+    throw IoError(path, "gnuplot failed: " + output);
+  }
+  fs::rename(png, path, ec);
+  if (ec) throw IoError(path, "cannot be renamed into place: " + ec.message());
+}
+
 }  // namespace
 
 void plot_panels(const std::string& path, const std::string& title, const std::vector<double>& x,
@@ -159,15 +173,7 @@ void plot_panels(const std::string& path, const std::string& title, const std::v
     g << "\n";
   }
   g << "unset multiplot\n";
-  std::string output;
-  const int status = run_gnuplot(g.str(), output);
-  std::error_code ec;
-  if (status != 0 || !fs::exists(png)) {
-    fs::remove(png, ec);
-    throw IoError(path, "gnuplot failed: " + output);
-  }
-  fs::rename(png, path, ec);
-  if (ec) throw IoError(path, "cannot be renamed into place: " + ec.message());
+  render_png(path, png, g.str());
 }
 
 void plot_xy(const std::string& path, const XYChart& c) {
@@ -217,15 +223,7 @@ void plot_xy(const std::string& path, const XYChart& c) {
     if (std::isfinite(l.y) && (!c.log_y || l.y > 0))
       g << ", " << fmt(l.y, 10) << " with lines lw 1 dt 2 title " << gp_string(l.title);
   g << "\n";
-  std::string output;
-  const int status = run_gnuplot(g.str(), output);
-  std::error_code ec;
-  if (status != 0 || !fs::exists(png)) {
-    fs::remove(png, ec);
-    throw IoError(path, "gnuplot failed: " + output);
-  }
-  fs::rename(png, path, ec);
-  if (ec) throw IoError(path, "cannot be renamed into place: " + ec.message());
+  render_png(path, png, g.str());
 }
 
 void plot_trajectory(const std::string& path, const sinking::SinkReport& r, const std::string& title) {

@@ -12,23 +12,15 @@
 #include "liquefy/sinking/closed_form.hpp"
 #include "liquefy/sinking/cvode_integrator.hpp"
 #include "liquefy/sinking/sink.hpp"
+#include "fixtures.hpp"
 
 using namespace liquefy;
 using namespace liquefy::sinking;
 
 namespace {
 
-io::LoadedScene scene(const char* name, const std::vector<std::string>& sets = {}) {
-  return io::load_scene(std::string(LIQUEFY_SOURCE_DIR "/models/") + name, sets);
-}
-
-Schedule span(double h0, double t_end, double dt) {
-  Schedule s;
-  s.h0 = h0;
-  s.t_end = t_end;
-  s.output_interval = dt;
-  return s;
-}
+using liquefy::test::scene;
+using liquefy::test::span;
 
 double max_abs_diff(const std::vector<double>& a, const std::vector<double>& b) {
   double m = 0.0;

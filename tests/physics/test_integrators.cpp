@@ -14,6 +14,7 @@
 #include "liquefy/sinking/cvode_integrator.hpp"
 #include "liquefy/sinking/exact_overdamped.hpp"
 #include "liquefy/sinking/sink.hpp"
+#include "fixtures.hpp"
 #include "liquefy/sinking/step_integrator.hpp"
 
 using namespace liquefy;
@@ -21,17 +22,8 @@ using namespace liquefy::sinking;
 
 namespace {
 
-io::LoadedScene scene(const char* name, const std::vector<std::string>& sets = {}) {
-  return io::load_scene(std::string(LIQUEFY_SOURCE_DIR "/models/") + name, sets);
-}
-
-Schedule span(double h0, double t_end, double dt) {
-  Schedule s;
-  s.h0 = h0;
-  s.t_end = t_end;
-  s.output_interval = dt;
-  return s;
-}
+using liquefy::test::scene;
+using liquefy::test::span;
 
 // Max |h - h_ref| over the shared output points, over |h_eq - h0| (the size of the motion).
 double relative_error(const IntegrationResult& r, const IntegrationResult& ref, double scale) {
