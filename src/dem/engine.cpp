@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <thread>
 #include <cmath>
@@ -72,14 +73,14 @@ Particles& Engine::mutable_particles() {
   return p_;
 }
 
-double Engine::wall_offset() const {
+double Engine::wall_offset_at(double t) const {
   const auto& s = cfg_.shaking;
-  return s.active ? s.amplitude * std::sin(s.omega * (t_ - s.t0)) : 0.0;
+  return s.active ? s.amplitude * std::sin(s.omega * (t - s.t0)) : 0.0;
 }
 
-double Engine::wall_velocity() const {
+double Engine::wall_velocity_at(double t) const {
   const auto& s = cfg_.shaking;
-  return s.active ? s.amplitude * s.omega * std::cos(s.omega * (t_ - s.t0)) : 0.0;
+  return s.active ? s.amplitude * s.omega * std::cos(s.omega * (t - s.t0)) : 0.0;
 }
 
 void Engine::rebuild_neighbours() {
@@ -122,6 +123,9 @@ void Engine::rebuild_neighbours() {
 
   new_i_.clear();
   new_j_.clear();
+  large_.clear();
+  for (std::size_t i = 0; i < n; ++i)
+    if (p_.r[i] > large) large_.push_back(static_cast<std::uint32_t>(i));
   auto near = [&](std::size_t i, std::size_t j) {
     const double dx = p_.x[j] - p_.x[i], dy = p_.y[j] - p_.y[i];
     const double reach = p_.r[i] + p_.r[j] + skin_;
@@ -140,8 +144,13 @@ void Engine::rebuild_neighbours() {
           }
         }
     }
-    for (std::size_t j = i + 1; j < n; ++j)  // pairs with a large particle
-      if ((p_.r[i] > large || p_.r[j] > large) && near(i, j)) new_j_.push_back(static_cast<std::uint32_t>(j));
+    if (p_.r[i] > large) {
+      for (std::size_t j = i + 1; j < n; ++j)
+        if (near(i, j)) new_j_.push_back(static_cast<std::uint32_t>(j));
+    } else {
+      for (const std::uint32_t j : large_)  // pairs of a small particle with a large one
+        if (j > i && near(i, j)) new_j_.push_back(j);
+    }
     std::sort(new_j_.begin() + static_cast<std::ptrdiff_t>(first), new_j_.end());
     new_i_.resize(new_j_.size(), static_cast<std::uint32_t>(i));
   }
@@ -163,6 +172,37 @@ void Engine::rebuild_neighbours() {
   pair_touch_.swap(new_touch_);
   ref_x_ = p_.x;
   ref_y_ = p_.y;
+  split_work();
+}
+
+void Engine::split_work() {
+  const std::size_t n = p_.size(), npairs = pair_i_.size();
+  const auto nthreads = static_cast<std::size_t>(cfg_.threads);
+  shares_.assign(nthreads, Share{});
+  // Balance the measured cost of a step: a pair (sqrt, contact law) costs about 0.7 of a
+  // particle's body forces plus integration (perf on the paper scene).
+  constexpr double pair_cost = 0.7;
+  const double total = static_cast<double>(n) + pair_cost * static_cast<double>(npairs);
+  std::size_t i = 0, k = 0;
+  double done = 0.0;
+  for (std::size_t t = 0; t < nthreads; ++t) {
+    Share& sh = shares_[t];
+    sh.p0 = i;
+    sh.k0 = k;
+    const double target = total * static_cast<double>(t + 1) / static_cast<double>(nthreads);
+    while (i < n && (t + 1 == nthreads || done < target)) {
+      std::size_t k_end = k;
+      while (k_end < npairs && pair_i_[k_end] == i) ++k_end;
+      done += 1.0 + pair_cost * static_cast<double>(k_end - k);
+      k = k_end;
+      ++i;
+    }
+    sh.p1 = i;
+    sh.k1 = k;
+    sh.lo = sh.p0;
+    sh.hi = sh.p1;
+    for (std::size_t q = sh.k0; q < sh.k1; ++q) sh.hi = std::max<std::size_t>(sh.hi, pair_j_[q] + 1);
+  }
 }
 
 namespace {
@@ -192,21 +232,13 @@ class SpinBarrier {
   std::atomic<unsigned> generation_{0};
 };
 
-// The static share [first, last) of `n` items for thread `tid` of `nthreads`: the same
-// split every step, so sums happen in the same order and runs are reproducible.
-std::pair<std::size_t, std::size_t> share(std::size_t n, int tid, int nthreads) {
-  const std::size_t chunk = (n + static_cast<std::size_t>(nthreads) - 1) / static_cast<std::size_t>(nthreads);
-  const std::size_t first = std::min(n, chunk * static_cast<std::size_t>(tid));
-  return {first, std::min(n, first + chunk)};
-}
-
 }  // namespace
 
-void Engine::body_forces(std::size_t first, std::size_t last, double* fx, double* fy, double* tq, Overlap& bad) {
+void Engine::body_forces(std::size_t first, std::size_t last, double t, double* fx, double* fy, double* tq, Overlap& bad) {
   const double dt = cfg_.dt, g = cfg_.gravity;
   const ContactLaw law = cfg_.law;
   const double rho_w_g_l = cfg_.fluid_density * g * cfg_.thickness;
-  const double offset = wall_offset(), vwall = wall_velocity();
+  const double offset = wall_offset_at(t), vwall = wall_velocity_at(t);
   const double x_left = offset, x_right = cfg_.box.width + offset;
   const double v_floor = cfg_.box.floor_moves ? vwall : 0.0;
   const bool lateral = cfg_.box.lateral_walls, floor = cfg_.box.floor;
@@ -284,20 +316,14 @@ void Engine::pair_forces(std::size_t first, std::size_t last, double* fx, double
   }
 }
 
-double Engine::integrate(std::size_t first, std::size_t last, Overlap& bad) {
+double Engine::integrate(std::size_t first, std::size_t last, const double* f, Overlap& bad) {
   const std::size_t n = p_.size();
   const double dt = cfg_.dt;
   double max_disp2 = 0.0;
   for (std::size_t i = first; i < last; ++i) {
-    double sx = 0.0, sy = 0.0, st = 0.0;
-    for (const auto& b : fbuf_) {  // fixed order of the threads' buffers
-      sx += b[i];
-      sy += b[n + i];
-      st += b[2 * n + i];
-    }
-    p_.vx[i] += sx * p_.inv_m[i] * dt;
-    p_.vy[i] += sy * p_.inv_m[i] * dt;
-    p_.w[i] += st * p_.inv_i[i] * dt;
+    p_.vx[i] += f[i] * p_.inv_m[i] * dt;
+    p_.vy[i] += f[n + i] * p_.inv_m[i] * dt;
+    p_.w[i] += f[2 * n + i] * p_.inv_i[i] * dt;
     p_.x[i] += p_.vx[i] * dt;
     p_.y[i] += p_.vy[i] * dt;
     const double step2 = (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i]) * dt * dt;
@@ -322,7 +348,7 @@ std::optional<Instability> Engine::end_step(double max_disp2, const Overlap& bad
     for (std::size_t i = 0; i < p_.size(); ++i)
       if (!std::isfinite(p_.x[i]) || !std::isfinite(p_.y[i])) return Instability{"non-finite position", step_, t_, static_cast<long>(i)};
   }
-  if (max_disp2 > 0.25 * skin_ * skin_) rebuild_neighbours();
+  if (needs_rebuild(max_disp2)) rebuild_neighbours();
   return std::nullopt;
 }
 
@@ -342,47 +368,65 @@ std::optional<Instability> Engine::advance(long nsteps) {
     double* f = fbuf_[0].data();
     for (long s = 0; s < nsteps && !failure; ++s) {
       Overlap bad;
-      body_forces(0, n, f, f + n, f + 2 * n, bad);
+      body_forces(0, n, t_, f, f + n, f + 2 * n, bad);
       pair_forces(0, pair_i_.size(), f, f + n, f + 2 * n, bad);
-      const double disp2 = integrate(0, n, bad);
+      const double disp2 = integrate(0, n, f, bad);
       failure = end_step(disp2, bad);
     }
     return failure;
   }
 
-  std::vector<double> disp2(static_cast<std::size_t>(nthreads), 0.0);
-  std::vector<Overlap> bad(static_cast<std::size_t>(nthreads));
+  // What each thread reports of a step, on its own cache line (no false sharing), twice:
+  // by step parity, so a thread may start step s + 1 while another still reads step s.
+  struct alignas(64) Report {
+    double disp2 = 0.0;
+    Overlap bad;
+  };
+  std::vector<std::array<Report, 2>> reports(static_cast<std::size_t>(nthreads));
   SpinBarrier barrier(nthreads);
   bool stop = false;
+  const long step0 = step_;
 #pragma omp parallel num_threads(nthreads)
   {
-    const int tid = omp_get_thread_num();
-    const auto me = static_cast<std::size_t>(tid);
+    const auto me = static_cast<std::size_t>(omp_get_thread_num());
     double* f = fbuf_[me].data();
     for (long s = 0; s < nsteps; ++s) {
-      // Each thread fills its whole buffer: body forces for its particles, zeros elsewhere,
-      // then its share of the pairs.
-      const auto [i0, i1] = share(n, tid, nthreads);
-      std::fill(f, f + 3 * n, 0.0);
-      bad[me] = Overlap{};
-      body_forces(i0, i1, f, f + n, f + 2 * n, bad[me]);
-      const auto [k0, k1] = share(pair_i_.size(), tid, nthreads);
-      pair_forces(k0, k1, f, f + n, f + 2 * n, bad[me]);
+      const Share sh = shares_[me];  // re-read each step: a rebuild re-splits the work
+      Report& mine = reports[me][s & 1];
+      for (std::size_t c = 0; c < 3; ++c) std::fill(f + c * n + sh.lo, f + c * n + sh.hi, 0.0);
+      mine.bad = Overlap{};
+      // The clock from the step count: thread 0 advances t_ while others start the next step.
+      body_forces(sh.p0, sh.p1, static_cast<double>(step0 + s) * cfg_.dt, f, f + n, f + 2 * n, mine.bad);
+      pair_forces(sh.k0, sh.k1, f, f + n, f + 2 * n, mine.bad);
       barrier.wait();
-      disp2[me] = integrate(i0, i1, bad[me]);
-      barrier.wait();
-      if (tid == 0) {
-        const Overlap* first_bad = &bad[0];
-        for (const auto& b : bad)
-          if (b.particle >= 0) {
-            first_bad = &b;
-            break;
-          }
-        failure = end_step(*std::max_element(disp2.begin(), disp2.end()), *first_bad);
-        stop = failure.has_value();
+      // Add the other threads' forces on my particles, in thread order (reproducible sums).
+      for (std::size_t u = 0; u < shares_.size(); ++u) {
+        if (u == me) continue;
+        const std::size_t lo = std::max(sh.p0, shares_[u].lo), hi = std::min(sh.p1, shares_[u].hi);
+        const double* g = fbuf_[u].data();
+        for (std::size_t c = 0; c < 3; ++c)
+          for (std::size_t i = lo; i < hi; ++i) f[c * n + i] += g[c * n + i];
       }
-      barrier.wait();  // every thread sees `stop` and the rebuilt list
-      if (stop) break;
+      mine.disp2 = integrate(sh.p0, sh.p1, f, mine.bad);
+      barrier.wait();
+      // Every thread reads all reports and reaches the same verdict. Only a rebuild or an
+      // instability needs a third barrier: the common step goes on without one.
+      double disp2 = 0.0;
+      const Overlap* first_bad = nullptr;
+      for (const auto& r : reports) {
+        disp2 = std::max(disp2, r[s & 1].disp2 == r[s & 1].disp2 ? r[s & 1].disp2 : INFINITY);
+        if (!first_bad && r[s & 1].bad.particle >= 0) first_bad = &r[s & 1].bad;
+      }
+      if (first_bad || needs_rebuild(disp2)) {
+        if (me == 0) {
+          failure = end_step(disp2, first_bad ? *first_bad : Overlap{});
+          stop = failure.has_value();
+        }
+        barrier.wait();  // every thread sees `stop` and the rebuilt list
+        if (stop) break;
+      } else if (me == 0) {
+        end_step(disp2, Overlap{});  // only the clock moves
+      }
     }
   }
   return failure;
@@ -510,6 +554,7 @@ void Engine::load(std::istream& in) {
   const std::size_t n = p_.size();
   if (wall_xi_.size() != 3 * n || wall_touch_.size() != n || ref_x_.size() != n) throw std::runtime_error("inconsistent engine state");
   fbuf_.assign(static_cast<std::size_t>(cfg_.threads), std::vector<double>(3 * n, 0.0));
+  split_work();
 }
 
 }  // namespace liquefy::dem

@@ -51,6 +51,7 @@ void BM_DemShaking(benchmark::State& state) {
   cfg.shaking = {0.0005, 2.0 * pi * 12.0, 0.0, true};  // Gamma = 0.29 at 12 Hz, the H.L. band
   dem::Engine engine(cfg, p.bed.grains);
   engine.advance(1000);  // warm the neighbour list and caches
+  const long rebuilds0 = engine.rebuilds();
   for (auto _ : state) {
     auto failure = engine.advance(1000);
     if (failure) state.SkipWithError(failure->str().c_str());
@@ -58,6 +59,9 @@ void BM_DemShaking(benchmark::State& state) {
   const double psteps = 1000.0 * static_cast<double>(p.bed.grains.size());
   state.counters["particle_steps_per_s"] = benchmark::Counter(psteps, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["pairs"] = static_cast<double>(engine.pair_count());
+  // Neighbour-list rebuilds run on one thread: their share bounds the 2-thread speed-up.
+  state.counters["rebuilds_per_1000_steps"] =
+      static_cast<double>(engine.rebuilds() - rebuilds0) / static_cast<double>(state.iterations());
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   state.counters["peak_rss_MiB"] = static_cast<double>(u.ru_maxrss) / 1024.0;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <numeric>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -495,6 +496,30 @@ TEST(DemRestart, SameSceneSameThreadsSameOutput) {
     ASSERT_FALSE(b.advance(20000));
     expect_same_state(a, b, std::to_string(threads) + " thread(s)");
   }
+}
+
+// Two threads split the particles and the pairs; the forces of the pairs across the split
+// are added from the other thread's buffer. Both must give the one-thread motion up to the
+// order of the sums: a lost or doubled boundary force, or a race, shows as a difference of
+// the size of the contact forces themselves (many orders above 1e-9 of a radius).
+TEST(DemThreads, TwoThreadsFollowOneThread) {
+  Engine settle(falling_config(1), falling_grains());
+  ASSERT_FALSE(settle.advance(200000));  // 0.2 s: a heap in contact across the threads' split
+  Engine one(falling_config(1), settle.particles()), two(falling_config(2), settle.particles());
+  for (int chunk = 0; chunk < 10; ++chunk) {
+    ASSERT_FALSE(one.advance(100));
+    ASSERT_FALSE(two.advance(100));
+    const auto &a = one.particles(), &b = two.particles();
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      ASSERT_NEAR(a.x[i], b.x[i], 1e-9 * r0) << "particle " << i << " after " << one.step_count() << " steps";
+      ASSERT_NEAR(a.y[i], b.y[i], 1e-9 * r0) << "particle " << i << " after " << one.step_count() << " steps";
+      ASSERT_NEAR(a.w[i], b.w[i], 1e-6 * (std::abs(a.w[i]) + 1.0)) << "particle " << i;
+    }
+  }
+  // The grains really press on each other: a heap of 40 discs has about 2 contacts each.
+  const auto counts = two.contact_counts();
+  std::printf("[threads] %d contacts (both ends) among %zu grains\n", std::accumulate(counts.begin(), counts.end(), 0), counts.size());
+  EXPECT_GT(std::accumulate(counts.begin(), counts.end(), 0), 60);
 }
 
 // Contact counts (for output) include wall contacts: a grain at rest on the floor touches

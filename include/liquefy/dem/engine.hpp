@@ -89,8 +89,8 @@ class Engine {
   void set_shaking(const Shaking& s) { cfg_.shaking = s; }
   void set_water_level(std::optional<double> level) { cfg_.water_level = level; }
 
-  [[nodiscard]] double wall_offset() const;    // m, lateral walls' displacement now
-  [[nodiscard]] double wall_velocity() const;  // m/s
+  [[nodiscard]] double wall_offset() const { return wall_offset_at(t_); }      // m, lateral walls' displacement now
+  [[nodiscard]] double wall_velocity() const { return wall_velocity_at(t_); }  // m/s
   [[nodiscard]] double kinetic_energy(std::size_t first = 0, std::size_t last = SIZE_MAX) const;  // J
   [[nodiscard]] double potential_energy() const;  // J, gravity + springs (no buoyancy)
   // Contacts each particle has now (for output).
@@ -115,13 +115,19 @@ class Engine {
     std::string what;    // "overlap with particle 12", "overlap with the floor", "displacement in one step"
   };
   // The pieces of one step, each over an index range, so threads split them statically.
-  void body_forces(std::size_t first, std::size_t last, double* fx, double* fy, double* tq, Overlap& bad);
+  // `t` is the time of the step's start (the walls' position and velocity).
+  void body_forces(std::size_t first, std::size_t last, double t, double* fx, double* fy, double* tq, Overlap& bad);
   void pair_forces(std::size_t first, std::size_t last, double* fx, double* fy, double* tq, Overlap& bad);
   // Leap-frog update; returns the largest squared displacement since the rebuild, and
   // records in `bad` a particle that moved more than half its radius in one step (a
   // diverging contact that bounces rather than overlaps: no contact force is resolved then).
-  double integrate(std::size_t first, std::size_t last, Overlap& bad);
+  // `f` holds the summed forces of these particles.
+  double integrate(std::size_t first, std::size_t last, const double* f, Overlap& bad);
   std::optional<Instability> end_step(double max_disp2, const Overlap& bad);
+  // A particle moved more than half the skin since the last rebuild (or went non-finite).
+  [[nodiscard]] bool needs_rebuild(double max_disp2) const { return !(max_disp2 <= 0.25 * skin_ * skin_); }
+  [[nodiscard]] double wall_offset_at(double t) const;
+  [[nodiscard]] double wall_velocity_at(double t) const;
 
   EngineConfig cfg_;
   Particles p_;
@@ -139,8 +145,19 @@ class Engine {
   double skin_ = 0.0;
   // Per-thread force buffers (fx, fy, torque), reduced after each force pass.
   std::vector<std::vector<double>> fbuf_;
+  // How one step splits between threads, fixed between rebuilds (so sums happen in the same
+  // order every step and runs are reproducible). Thread t owns particles [p0, p1) (body
+  // forces, integration) and the pairs [k0, k1) whose first particle it owns; those pairs
+  // write forces only into [lo, hi). Particle indices follow height (the bed is packed in
+  // rows), so the ranges of neighbouring threads overlap by about one row: each thread zeroes
+  // and each neighbour reads only that much of a buffer, instead of all 3 n values.
+  struct Share {
+    std::size_t p0 = 0, p1 = 0, k0 = 0, k1 = 0, lo = 0, hi = 0;
+  };
+  std::vector<Share> shares_;
+  void split_work();
   // Scratch for rebuilds (kept to avoid allocation).
-  std::vector<std::uint32_t> cell_start_, cell_items_, new_i_, new_j_;
+  std::vector<std::uint32_t> cell_start_, cell_items_, new_i_, new_j_, large_;
   std::vector<double> new_xi_;
   std::vector<std::uint8_t> new_touch_;
 };
