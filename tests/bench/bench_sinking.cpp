@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -310,6 +311,54 @@ void BM_ClosedFormPoint(benchmark::State& state) {
 BENCHMARK(BM_ClosedFormPoint);
 
 // ---------------------------------------------------------------------------------------
+// 5. Every registered integrator on the lab scene at one setting: rtol 1e-6 for the
+// adaptive methods, a step of 1/8 (rk4) or 1/512 (euler) of the output interval for the
+// fixed-step ones. Each solves the first of inertial, overdamped, linear it supports (the
+// exact solutions do not solve the inertial model); `max_err_m` is the largest |h - h_ref|
+// on the output grid against cvode-bdf at rtol 1e-12 on the same model, so cost and
+// accuracy are read side by side (the full curves: `liquefy chart work-precision`).
+
+double max_error_m(const ls::IntegrationResult& r, const ls::IntegrationResult& ref) {
+  double e = 0.0;
+  for (std::size_t i = 0; i < std::min(r.h.size(), ref.h.size()); ++i) e = std::max(e, std::abs(r.h[i] - ref.h[i]));
+  return e;
+}
+
+void BM_Integrator(benchmark::State& state, const ls::IntegratorEntry* entry) {
+  const Lab& l = lab();
+  ls::IntegratorOptions o = options_for(1e-6);
+  if (entry->name == "rk4") o.fixed_step = l.schedule.output_interval / 8.0;
+  if (entry->name == "euler") o.fixed_step = l.schedule.output_interval / 512.0;
+  auto integ = entry->make(o);
+  std::optional<ls::SinkingProblem> prob;
+  for (const ls::Model m : {ls::Model::inertial, ls::Model::overdamped, ls::Model::linear})
+    if (integ->supports({m, l.p}, l.schedule, nullptr)) {
+      prob = ls::SinkingProblem{m, l.p};
+      break;
+    }
+  if (!prob) {
+    state.SkipWithError("solves none of the lab scene's models");
+    return;
+  }
+  ls::IntegrationResult result;
+  integ->integrate(*prob, l.schedule, result);  // warm-up: workspaces and vectors
+  if (!ls::is_success(result.status)) {
+    state.SkipWithError((std::string(ls::status_names.name(result.status)) + " " + result.message).c_str());
+    return;
+  }
+  for (auto _ : state) {
+    integ->integrate(*prob, l.schedule, result);
+    benchmark::DoNotOptimize(result.h.data());
+    benchmark::ClobberMemory();
+  }
+  const auto ref = ls::CvodeIntegrator(options_for(1e-12)).integrate(*prob, l.schedule);
+  state.counters["steps"] = static_cast<double>(result.stats.steps);
+  state.counters["rhs"] = static_cast<double>(result.stats.rhs_evals);
+  state.counters["max_err_m"] = max_error_m(result, ref);
+  state.SetLabel(std::string(ls::model_names.name(prob->model)));
+}
+
+// ---------------------------------------------------------------------------------------
 // 4. The sink command minus I/O: regime, model choice, integration, report.
 
 void BM_SinkEndToEnd(benchmark::State& state) {
@@ -335,6 +384,9 @@ BENCHMARK(BM_SinkEndToEnd)->Unit(benchmark::kMicrosecond);
 int main(int argc, char** argv) {
   gsl_set_error_handler_off();
   benchmark::Initialize(&argc, argv);
+  for (const auto& e : ls::integrator_registry())
+    benchmark::RegisterBenchmark(("BM_Integrator/" + std::string(e.name)).c_str(), BM_Integrator, &e)
+        ->Unit(benchmark::kMicrosecond);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
