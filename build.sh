@@ -58,7 +58,9 @@ case "${1:-run}" in
     ctest --test-dir build -LE slow --output-on-failure -j "$jobs" ;;
   bench)
     build/liquefy_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
-    build/liquefy_dem_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true ;;
+    build/liquefy_dem_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+    # liquefy against SciPy's solve_ivp at equal accuracy (skipped, exit 77, without SciPy).
+    python3 tests/compare_scipy.py --build build || [ $? -eq 77 ] ;;
   *)
     echo "usage: ./build.sh [run|test|bench|sanitize|fuzz]" >&2; exit 2 ;;
 esac

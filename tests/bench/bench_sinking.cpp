@@ -355,6 +355,7 @@ void BM_Integrator(benchmark::State& state, const ls::IntegratorEntry* entry) {
   state.counters["steps"] = static_cast<double>(result.stats.steps);
   state.counters["rhs"] = static_cast<double>(result.stats.rhs_evals);
   state.counters["max_err_m"] = max_error_m(result, ref);
+  state.counters["h_final"] = result.h.back();
   state.SetLabel(std::string(ls::model_names.name(prob->model)));
 }
 
