@@ -19,11 +19,22 @@ namespace liquefy::cli {
 
 void setup_chart(CLI::App& app, ChartCommandOptions& opts) {
   auto* cmd = app.add_subcommand("chart", "integrator charts: work-precision, stiffness (CSV + PNG)");
-  cmd->add_option("kind", opts.kind, "work-precision | stiffness")->required();
+  cmd->add_option("kind", opts.kind, "work-precision | stiffness | dem-cost")->required();
   add_scene_args(*cmd, opts.scene);
   cmd->add_option("--out", opts.out_csv, "write the chart's CSV");
   cmd->add_option("--plot", opts.plot_png, "write the chart's PNG (needs gnuplot)");
   cmd->add_option("--repeats", opts.repeats, "timed solves per point, the median is reported (1..100, default 3)");
+  auto dem_only = [&](const char* flag, auto& value, const char* help) { cmd->add_option(flag, value, std::string("dem-cost: ") + help); };
+  dem_only("--dt", opts.dt, "time steps (s): 5e-7,1e-6 | lo:hi:logN (default: 0.5, 1, 1.5 x the scene's)");
+  dem_only("--grains", opts.grains, "grain counts at the scene's width (default: 1/4, 1/2, 1 x the scene's)");
+  dem_only("--width", opts.width, "box widths (m), grains scaled to keep the bed depth (default: 1/2, 1 x)");
+  dem_only("--gamma", opts.gamma, "shaking Gamma = A w^2 / g (1, default 0.15: H.L.)");
+  dem_only("--frequency", opts.frequency, "shaking frequency (Hz, default [shaking] frequency)");
+  dem_only("--duration", opts.duration, "shaking duration (s, default [shaking] duration)");
+  dem_only("--runs", opts.runs_dir, "directory that keeps the runs (required; reused: finished runs are not rerun)");
+  dem_only("--jobs", opts.jobs, "runs side by side, one thread each (default: the machine's cores)");
+  dem_only("--bed-cache", opts.bed_cache, "directory of cached packed beds (default $LIQUEFY_CACHE or ~/.cache/liquefy)");
+  cmd->add_flag("--no-progress", opts.no_progress, "dem-cost: no progress bar even on a terminal");
 }
 
 namespace {
@@ -270,8 +281,13 @@ int run_stiffness(const ChartCommandOptions& opts, std::ostream& out) {
 
 int run_chart(const ChartCommandOptions& opts, std::ostream& out) {
   std::vector<ConfigProblem> problems;
-  if (opts.kind != "work-precision" && opts.kind != "stiffness")
-    problems.push_back({"", "kind", "= '" + opts.kind + "' is not a chart: one of work-precision | stiffness"});
+  if (opts.kind != "work-precision" && opts.kind != "stiffness" && opts.kind != "dem-cost")
+    problems.push_back({"", "kind", "= '" + opts.kind + "' is not a chart: one of work-precision | stiffness | dem-cost"});
+  if (opts.kind != "dem-cost")
+    for (const auto& [flag, given] : {std::pair{"--dt", !opts.dt.empty()}, {"--grains", !opts.grains.empty()}, {"--width", !opts.width.empty()},
+                                      {"--runs", !opts.runs_dir.empty()}, {"--frequency", opts.frequency.has_value()},
+                                      {"--duration", opts.duration.has_value()}})
+      if (given) problems.push_back({"", flag, "is a dem-cost option: not used by the " + opts.kind + " chart"});
   if (opts.repeats < 1 || opts.repeats > 100)
     problems.push_back({"", "--repeats", "= " + std::to_string(opts.repeats) + " violates 1 <= repeats <= 100"});
   const auto clashes = output_clashes(opts.scene.scene, {{"--out", opts.out_csv}, {"--plot", opts.plot_png}});
@@ -279,6 +295,7 @@ int run_chart(const ChartCommandOptions& opts, std::ostream& out) {
   if (!problems.empty()) throw ConfigError(std::move(problems));
   for (const auto* path : {&opts.out_csv, &opts.plot_png})
     if (!path->empty()) io::check_writable(*path);
+  if (opts.kind == "dem-cost") return run_dem_cost(opts, out);
   return opts.kind == "work-precision" ? run_work_precision(opts, out) : run_stiffness(opts, out);
 }
 

@@ -122,12 +122,20 @@ struct PhaseOptions {
 void setup_phase(CLI::App& app, PhaseOptions& opts);
 int run_phase(const PhaseOptions& opts, std::ostream& out);
 struct ChartCommandOptions {
-  std::string kind;  // work-precision | stiffness
+  std::string kind;  // work-precision | stiffness | dem-cost
   SceneArgs scene;
   std::string out_csv, plot_png;
   int repeats = 3;  // timed solves per point (median)
+  // dem-cost only: the axes (io::parse_grid specs; empty: around the scene's own values),
+  // the shaking, where the runs are kept, and how many run side by side.
+  std::string dt, grains, width, runs_dir, bed_cache;
+  double gamma = 0.15;  // 1, in the H.L. band of the bundled scenes
+  std::optional<double> frequency, duration;  // Hz, s; default [shaking]
+  int jobs = 0;         // 0: the machine's cores
+  bool no_progress = false;
 };
 void setup_chart(CLI::App& app, ChartCommandOptions& opts);
 int run_chart(const ChartCommandOptions& opts, std::ostream& out);
+int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out);
 
 }  // namespace liquefy::cli

@@ -50,3 +50,36 @@ TEST(ChartCli, EulerPastItsStabilityLimitExitsThreeWithTheLimit) {
   const auto ok = run_liquefy("sink models/lab_experiment.toml --integrator euler --set solver.fixed_step=0.001");
   EXPECT_EQ(ok.code, 0) << ok.err;
 }
+
+// dem-cost on a bed of a few dozen grains shaken for 0.05 s: a few seconds. A time step past
+// the stability limit is listed as refused, not run; the series' most refined run is its
+// reference; a second invocation reruns nothing; runs of another shaking are refused.
+TEST(ChartCli, DemCostRunsResumesAndRefuses) {
+  liquefy::test::TempDir dir("dem_cost");
+  const std::string args = "chart dem-cost models/paper_dem.toml --set dem.count=60 --set dem.box_width=0.05 --duration 0.05 "
+                           "--dt 5e-7,1e-6,4e-6 --grains 30,60 --width 0.05 --no-progress --runs '" + dir / "runs" +
+                           "' --bed-cache '" + dir / "beds" + "' --out '" + dir / "cost.csv" + "' --plot '" + dir / "cost.png" + "'";
+  auto r = run_liquefy(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string csv = slurp(dir / "cost.csv");
+  EXPECT_NE(csv.find("dt,dt4e-06_n60_w0.05,4e-06,60,0.05,refused"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("stability limit"), std::string::npos) << csv;
+  // The dt series' reference is its finest step: zero error against itself.
+  EXPECT_NE(csv.find("dt,dt5e-07_n60_w0.05,5e-07,60,0.05,ok"), std::string::npos) << csv;
+  for (const char* bad : {"nan", "inf"}) EXPECT_EQ(csv.find(bad), std::string::npos) << csv;
+  EXPECT_GT(std::filesystem::file_size(dir / "cost.png"), 1000u);
+  EXPECT_NE(r.err.find("3 to run"), std::string::npos) << r.err;  // the scene's own run once, not per series
+
+  r = run_liquefy(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("0 to run"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(dir / "cost.csv"), csv);
+
+  r = run_liquefy(args + " --gamma 0.3");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("dem_cost.key"), std::string::npos) << r.err;
+
+  r = run_liquefy("chart work-precision models/lab_experiment.toml --dt 1e-6");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--dt"), std::string::npos) << r.err;
+}
