@@ -78,7 +78,7 @@ target_link_libraries(liquefy_fit PUBLIC liquefy_sinking liquefy_analysis PRIVAT
 
 liquefy_module(io)
 target_link_libraries(liquefy_io PUBLIC liquefy_sinking liquefy_dem liquefy_analysis liquefy_fit
-  PRIVATE tomlplusplus::tomlplusplus)
+  PRIVATE tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX)
 
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(liquefy ${cli_sources})

@@ -23,10 +23,18 @@ liquefy_test_suite(cli_tests cli ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_dependencies(cli_tests liquefy)
 # Long DEM checks on the paper's scene: not in the default run (`ctest -L slow`).
 liquefy_test_suite(slow_tests slow ${CMAKE_CURRENT_SOURCE_DIR}/slow/*.cpp)
+# sink --batch on a million rows (peak memory bounded): one ctest, labels load and slow, so the
+# default run leaves it out (`ctest -L load` runs it).
+add_executable(load_tests load/test_batch_load.cpp)
+target_link_libraries(load_tests PRIVATE liquefy_test_main)
+target_compile_definitions(load_tests PRIVATE LIQUEFY_SOURCE_DIR="${PROJECT_SOURCE_DIR}" LIQUEFY_BINARY="$<TARGET_FILE:liquefy>")
+add_dependencies(load_tests liquefy)
+add_test(NAME batch_load COMMAND load_tests)
+set_tests_properties(batch_load PROPERTIES LABELS "load;slow" TIMEOUT 1800)
 
 if(LIQUEFY_BUILD_BENCH)
   find_package(benchmark REQUIRED)
-  add_executable(liquefy_bench bench/bench_sinking.cpp)
+  add_executable(liquefy_bench bench/bench_sinking.cpp bench/bench_batch.cpp)
   target_link_libraries(liquefy_bench PRIVATE liquefy_io benchmark::benchmark
     SUNDIALS::cvode_static SUNDIALS::nvecserial_static
     SUNDIALS::sunmatrixdense_static SUNDIALS::sunlinsoldense_static GSL::gsl)

@@ -41,9 +41,13 @@ struct SinkCommandOptions {
   std::string integrator;  // --integrator: overrides [solver] integrator
   bool list_integrators = false;
   std::string calibration;  // --calibration: a drag.toml whose [drag] replaces the scene's
+  std::string batch;        // --batch: a CSV of sites, one scene per row (sink_batch_command.cpp)
+  int threads = 0;          // --threads for --batch; 0: all cores
+  bool no_progress = false;
 };
 void setup_sink(CLI::App& app, SinkCommandOptions& opts);
 int run_sink_command(const SinkCommandOptions& opts, std::ostream& out);
+int run_sink_batch(const SinkCommandOptions& opts, std::ostream& out);
 
 struct FitCommandOptions {
   std::vector<std::string> paths;  // CSV files, or directories: every *.csv but index.csv

@@ -20,6 +20,9 @@ void setup_sink(CLI::App& app, SinkCommandOptions& opts) {
   cmd->add_option("--integrator", opts.integrator, "integrator name, see --list-integrators (default auto)");
   cmd->add_option("--calibration", opts.calibration, "a calibration file (liquefy fit --out) whose [drag] replaces the scene's");
   cmd->add_flag("--list-integrators", opts.list_integrators, "list the registered integrators and exit");
+  cmd->add_option("--batch", opts.batch, "a CSV of sites: one scene per row, each column overriding a scene key (--out: results CSV)");
+  cmd->add_option("--threads", opts.threads, "threads for --batch (default: all cores)");
+  cmd->add_flag("--no-progress", opts.no_progress, "no progress bar for --batch");
 }
 
 namespace {
@@ -58,6 +61,7 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
       out << e.name << std::string(width + 2 - e.name.size(), ' ') << e.description << "\n";
     return 0;
   }
+  if (!opts.batch.empty()) return run_sink_batch(opts, out);
   // Flags override the scene's [solver] table and are checked against the same registries;
   // their problems are reported together with the scene's.
   std::vector<ConfigProblem> problems;

@@ -33,7 +33,15 @@ void write_atomically(const std::string& path, const std::function<void(std::ost
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw IoError(path, "cannot be written");
     out.precision(17);
-    fill(out);
+    try {
+      fill(out);
+    } catch (...) {
+      // A fill that fails part-way (a bad row of a batch) leaves no temporary behind either.
+      out.close();
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw;
+    }
     out.flush();
     if (!out) {
       std::error_code ec;

@@ -10,42 +10,11 @@
 #include <toml++/toml.h>
 
 #include "liquefy/core/error.hpp"
+#include "liquefy/io/scene_keys.hpp"
 #include "liquefy/physics/isostasy.hpp"
 
 namespace liquefy::io {
 namespace {
-
-constexpr double inf = std::numeric_limits<double>::infinity();
-
-// An allowed interval; open or closed at each end.
-struct Range {
-  double lo = -inf, hi = inf;
-  bool lo_open = true, hi_open = true;
-
-  [[nodiscard]] bool contains(double x) const {
-    const bool above = lo_open ? x > lo : x >= lo;
-    const bool below = hi_open ? x < hi : x <= hi;
-    return above && below && std::isfinite(x);
-  }
-  [[nodiscard]] std::string text(const std::string& key) const {
-    std::string s;
-    if (lo > -inf) s += fmt(lo) + (lo_open ? " < " : " <= ");
-    s += key;
-    if (hi < inf) s += std::string(hi_open ? " < " : " <= ") + fmt(hi);
-    return s;
-  }
-};
-constexpr Range positive{0.0, inf, true, true};
-constexpr Range non_negative{0.0, inf, false, true};
-constexpr Range unit_open{0.0, 1.0, true, true};
-constexpr Range unit_closed{0.0, 1.0, false, false};
-// Intruder dimensions (m): from a micrometre-scale grain to a kilometre-scale structure.
-// Beyond them V = 4/3 pi r^3 and the waterline areas under- or overflow into 0, inf or NaN.
-constexpr Range dimension{1e-9, 1e6, false, false};
-// s: the shaking durations a scene may ask for. Up to about four months, so that run lengths
-// and output counts stay finite and representable; from a microsecond, below which the
-// intruder moves nothing and CVODE cannot take a first step (tstop within rounding of 0).
-constexpr Range duration_range{1e-6, 1e7, false, false};
 
 std::string type_name(const toml::node& n) {
   switch (n.type()) {
@@ -114,6 +83,12 @@ class Reader {
       return std::nullopt;
     }
     return x;
+  }
+
+  // A key of the shared table (scene_keys.hpp): its range and unit from there.
+  std::optional<double> number(const toml::table* t, const std::string& tname, const std::string& key, bool required) {
+    const NumberKey* k = find_number_key(tname, key);
+    return number(t, tname, key, k->range, required, k->unit);
   }
 
   std::optional<long> integer(const toml::table* t, const std::string& tname, const std::string& key, long lo,
@@ -235,15 +210,15 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
   if (!med && !r.node(&root, "medium")) r.problem(nullptr, "medium", "table is missing");
   r.allow_only(med, "medium", {"grain_density", "fluid_density", "porosity", "friction", "saturated", "layer_thickness"});
   if (auto b = r.boolean(med, "medium", "saturated")) m.saturated = *b;
-  if (auto x = r.number(med, "medium", "grain_density", positive, true, "kg/m^3")) m.grain_density = *x;
-  if (auto x = r.number(med, "medium", "fluid_density", positive, false, "kg/m^3")) m.fluid_density = *x;
-  if (auto x = r.number(med, "medium", "porosity", unit_open, true, "1")) m.porosity = *x;
-  if (auto x = r.number(med, "medium", "friction", positive, true, "1")) m.friction = *x;
-  m.layer_thickness = r.number(med, "medium", "layer_thickness", positive, false, "m");
-  if (m.saturated && m.fluid_density >= m.grain_density && r.node(med, "grain_density"))
-    r.problem(r.node(med, "fluid_density"), "medium.fluid_density",
-              "= " + fmt(m.fluid_density) + " violates fluid_density < grain_density = " + fmt(m.grain_density) +
-                  " (grains must sink in the pore fluid)");
+  if (auto x = r.number(med, "medium", "grain_density", true)) m.grain_density = *x;
+  if (auto x = r.number(med, "medium", "fluid_density", false)) m.fluid_density = *x;
+  if (auto x = r.number(med, "medium", "porosity", true)) m.porosity = *x;
+  if (auto x = r.number(med, "medium", "friction", true)) m.friction = *x;
+  m.layer_thickness = r.number(med, "medium", "layer_thickness", false);
+  // Grains heavier than the pore fluid: the shared relation check (scene_keys.hpp).
+  if (r.node(med, "grain_density"))
+    for (const auto& p : relation_problems(m, 0.0))
+      if (p.key == "medium.fluid_density") r.problem(r.node(med, "fluid_density"), p.key, p.message);
 
   // [intruder]
   auto& in = out.scene.intruder;
@@ -256,18 +231,18 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
     if (!kind)
       r.problem(r.node(itr, "shape"), "intruder.shape", "= '" + *s + "' is not a shape: one of " + physics::shape_names.choices());
   }
-  if (auto x = r.number(itr, "intruder", "density", positive, true, "kg/m^3")) in.density = *x;
+  if (auto x = r.number(itr, "intruder", "density", true)) in.density = *x;
   bool shape_ok = false;
   if (kind == ShapeKind::box) {
-    auto b = r.number(itr, "intruder", "width", dimension, true, "m");
-    auto l = r.number(itr, "intruder", "length", dimension, true, "m");
-    auto h = r.number(itr, "intruder", "height", dimension, true, "m");
+    auto b = r.number(itr, "intruder", "width", true);
+    auto l = r.number(itr, "intruder", "length", true);
+    auto h = r.number(itr, "intruder", "height", true);
     if (r.node(itr, "radius")) r.problem(r.node(itr, "radius"), "intruder.radius", "applies to sphere and disc, not box (use width, length, height)");
     if (b && l && h) in.shape = physics::Shape::box(*b, *l, *h), shape_ok = true;
   } else if (kind) {
     for (const char* k : {"width", "length", "height"})
       if (r.node(itr, k)) r.problem(r.node(itr, k), std::string("intruder.") + k, "applies to box, not " + std::string(physics::shape_names.name(*kind)) + " (use radius)");
-    if (auto rad = r.number(itr, "intruder", "radius", dimension, true, "m"))
+    if (auto rad = r.number(itr, "intruder", "radius", true))
       in.shape = *kind == ShapeKind::sphere ? physics::Shape::sphere(*rad) : physics::Shape::disc(*rad), shape_ok = true;
   }
   // Within those ranges V and the largest waterline are finite and positive; checked anyway,
@@ -285,26 +260,24 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
   if (frac_node && depth_node)
     r.problem(depth_node, "intruder.initial_depth", "and intruder.immersed_fraction both given: give one");
   else if (shape_ok) {
-    const double top = physics::shape_height(in.shape);
     if (frac_node) {
-      if (auto f = r.number(itr, "intruder", "immersed_fraction", unit_closed, false, "1"))
+      if (auto f = r.number(itr, "intruder", "immersed_fraction", false))
         in.initial_depth = physics::depth_for_immersed_volume(in.shape, *f * physics::volume(in.shape));
     } else if (depth_node) {
-      if (auto h0 = r.number(itr, "intruder", "initial_depth", Range{0.0, top, false, false}, false, "m"))
+      if (auto h0 = r.number(itr, "intruder", "initial_depth", initial_depth_range(in.shape), false, "m"))
         in.initial_depth = *h0;
     }
-    if (m.layer_thickness && in.initial_depth >= *m.layer_thickness)
-      r.problem(depth_node ? depth_node : frac_node, "intruder.initial_depth",
-                "= " + fmt(in.initial_depth) + " m violates initial_depth < medium.layer_thickness = " + fmt(*m.layer_thickness) + " m");
+    for (const auto& p : relation_problems(m, in.initial_depth))
+      if (p.key == "intruder.initial_depth") r.problem(depth_node ? depth_node : frac_node, p.key, p.message);
   }
 
   // [shaking], optional: without it only thresholds are available.
   if (const auto* sh = r.table("shaking")) {
     r.allow_only(sh, "shaking", {"amplitude", "frequency", "duration"});
     physics::Shaking s;
-    auto a = r.number(sh, "shaking", "amplitude", positive, true, "m");
-    auto f = r.number(sh, "shaking", "frequency", positive, true, "Hz");
-    s.duration = r.number(sh, "shaking", "duration", duration_range, false, "s");
+    auto a = r.number(sh, "shaking", "amplitude", true);
+    auto f = r.number(sh, "shaking", "frequency", true);
+    s.duration = r.number(sh, "shaking", "duration", false);
     if (a && f) {
       s.amplitude = *a;
       s.frequency = *f;
@@ -327,9 +300,9 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
         if (l.name == *s) d.law = l.name, found = true;
       if (!found) r.problem(r.node(dr, "law"), "drag.law", "= '" + *s + "' is not a drag law: one of " + laws);
     }
-    if (auto x = r.number(dr, "drag", "constant", positive, false, "m")) d.constant = *x;
-    if (auto x = r.number(dr, "drag", "pgv_exponent", Range{0.0, 5.0, true, false}, false, "1")) d.pgv_exponent = *x;
-    if (auto x = r.number(dr, "drag", "pgv_reference", positive, false, "m/s")) d.pgv_reference = *x;
+    if (auto x = r.number(dr, "drag", "constant", false)) d.constant = *x;
+    if (auto x = r.number(dr, "drag", "pgv_exponent", false)) d.pgv_exponent = *x;
+    if (auto x = r.number(dr, "drag", "pgv_reference", false)) d.pgv_reference = *x;
   }
 
   // [solver]

@@ -1,5 +1,6 @@
 #include "liquefy/physics/isostasy.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "liquefy/core/root_find.hpp"
@@ -11,6 +12,9 @@ double depth_for_immersed_volume(const Shape& shape, double target_volume) {
   // The ends are exact; V_im is monotone in h, so the root inside is unique.
   if (target_volume <= 0.0) return 0.0;
   if (target_volume >= volume(shape)) return top;
+  // A box's V_im = B L h is linear: the root is a division (what Brent finds to 1e-15, at a
+  // fraction of the cost; sink --batch evaluates one per row).
+  if (shape.kind == ShapeKind::box) return std::min(top, target_volume / (shape.width * shape.length));
   return find_root([&](double h) { return immersed_volume(shape, h) - target_volume; }, 0.0, top,
                    1e-15 * top);
 }

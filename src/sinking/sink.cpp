@@ -71,7 +71,7 @@ ModelChoice choose_model(const physics::Scene& scene, Regime regime, const Sinki
   if (options.model != "auto") {
     c.model = *model_names.parse(options.model);
     c.reason = "model '" + options.model + "' requested";
-  } else if (inertial_ratio < 0.01) {
+  } else if (auto_model(p) == Model::overdamped) {
     c.model = Model::overdamped;
     c.reason = "inertial time m/alpha = " + fmt(100.0 * inertial_ratio, 3) +
                " % of t_half < 1 %: inertia is negligible";

@@ -63,6 +63,13 @@ SinkingParameters make_parameters(const physics::Scene& scene);
 // solve exactly what `sink` solves.
 Schedule make_schedule(const physics::Scene& scene, const SinkingParameters& p, const SinkOptions& options);
 
+// --model auto's rule between the two ODE models: overdamped when the inertial time m/alpha
+// is under this fraction of t_half, else inertial. Shared by choose_model and estimate_sink.
+inline constexpr double negligible_inertia_ratio = 0.01;
+inline Model auto_model(const SinkingParameters& p) {
+  return p.mass / p.alpha / (p.tau * ln2) < negligible_inertia_ratio ? Model::overdamped : Model::inertial;
+}
+
 // What --model auto (or the user) picked, and why.
 struct ModelChoice {
   std::optional<Model> model;  // none: the answer needs no integration

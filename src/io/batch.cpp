@@ -1,0 +1,476 @@
+#include "liquefy/io/batch.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <optional>
+
+#include "liquefy/core/error.hpp"
+#include "liquefy/io/output.hpp"
+#include "liquefy/io/scene_keys.hpp"
+#include "liquefy/physics/isostasy.hpp"
+#include "liquefy/sinking/estimate.hpp"
+
+namespace liquefy::io {
+namespace {
+
+// Fields a column can set: the shared numeric keys (by their index in scene_number_keys())
+// and medium.saturated.
+constexpr int saturated_field = 1000;
+constexpr std::size_t max_reported_problems = 20;
+constexpr std::size_t rows_per_block = 1024;  // a thread's unit of work; output kept per block
+
+// "kg/m^3" -> "_kg_m3", "m/s" -> "_m_s", "Hz" -> "_Hz", "1" -> "": the project's CSV units.
+std::string unit_suffix(std::string_view unit) {
+  if (unit == "1") return "";
+  std::string s = "_";
+  for (char c : unit)
+    if (c == '/') s += '_';
+    else if (c != '^') s += c;
+  return s;
+}
+
+std::string column_name(const NumberKey& k) {
+  return std::string(k.table) + "." + std::string(k.key) + unit_suffix(k.unit);
+}
+
+// Whether a key can vary for this scene's intruder shape.
+bool fits_shape(const NumberKey& k, const physics::Shape& s) {
+  if (k.table != "intruder") return true;
+  const bool box = s.kind == physics::ShapeKind::box;
+  if (k.key == "radius") return !box;
+  if (k.key == "width" || k.key == "length" || k.key == "height") return box;
+  return true;
+}
+
+void set_field(physics::Scene& sc, const NumberKey& k, double x) {
+  auto& m = sc.medium;
+  auto& in = sc.intruder;
+  auto& sh = *sc.shaking;
+  const std::string_view t = k.table, key = k.key;
+  if (t == "medium") {
+    if (key == "grain_density") m.grain_density = x;
+    else if (key == "fluid_density") m.fluid_density = x;
+    else if (key == "porosity") m.porosity = x;
+    else if (key == "friction") m.friction = x;
+    else if (key == "layer_thickness") m.layer_thickness = x;
+  } else if (t == "intruder") {
+    if (key == "radius") in.shape.radius = x;
+    else if (key == "width") in.shape.width = x;
+    else if (key == "length") in.shape.length = x;
+    else if (key == "height") in.shape.height = x;
+    else if (key == "density") in.density = x;
+  } else if (t == "shaking") {
+    if (key == "amplitude") sh.amplitude = x;
+    else if (key == "frequency") sh.frequency = x;
+    else if (key == "duration") sh.duration = x;
+  } else if (t == "drag") {
+    auto& d = sc.drag;
+    if (key == "constant") d.constant = x;
+    else if (key == "pgv_exponent") d.pgv_exponent = x;
+    else if (key == "pgv_reference") d.pgv_reference = x;
+  }
+}
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+bool skipped_line(std::string_view line) {
+  const auto t = trim(line);
+  return t.empty() || t.front() == '#';
+}
+
+// A whole field as a double, or nothing ("1e3" yes, "1e3x", "", "0x10" no).
+std::optional<double> parse_number(std::string_view s) {
+  double x = 0.0;
+  const char* end = s.data() + s.size();
+  auto [p, ec] = std::from_chars(s.data(), end, x);
+  if (ec != std::errc() || p != end || s.empty()) return std::nullopt;
+  return x;
+}
+
+void append_number(std::string& out, double x) {
+  char buf[32];
+  auto [p, ec] = std::to_chars(buf, buf + sizeof buf, x);
+  out.append(buf, p);
+}
+
+void append_optional(std::string& out, const std::optional<double>& x) {
+  if (x) append_number(out, *x);
+}
+
+// The file's lines in chunks: an fread buffer that holds the rows of one chunk.
+class LineReader {
+ public:
+  explicit LineReader(const std::string& path) : path_(path), f_(std::fopen(path.c_str(), "rb"), &std::fclose) {
+    if (!f_) throw ConfigError(path, "", "cannot be read (no such file, or no permission)");
+  }
+  // The next line that is not skipped, or false at the end of the file. The view is valid
+  // until the next call.
+  bool next_line(std::string_view& line, long& line_no) {
+    compact();
+    return next(line, line_no);
+  }
+  // Up to `n` rows into `rows`, offsets into text(); false once nothing is left.
+  bool next_rows(std::size_t n, std::vector<BatchEngine::Row>& rows) {
+    rows.clear();
+    compact();
+    std::string_view line;
+    long no = 0;
+    while (rows.size() < n && next(line, no)) rows.push_back({no, static_cast<std::size_t>(line.data() - buf_.data()), line.size()});
+    return !rows.empty();
+  }
+  [[nodiscard]] std::string_view text() const { return {buf_.data(), buf_.size()}; }
+
+ private:
+  // Drops the consumed bytes: called only when no row refers to them.
+  void compact() {
+    buf_.erase(0, pos_);
+    pos_ = 0;
+  }
+  bool next(std::string_view& line, long& line_no) {
+    for (;;) {
+      const char* start = buf_.data() + pos_;
+      const void* nl = std::memchr(start, '\n', buf_.size() - pos_);
+      if (!nl && !eof_) {
+        fill();
+        continue;
+      }
+      if (!nl && pos_ == buf_.size()) return false;
+      const std::size_t len = nl ? static_cast<std::size_t>(static_cast<const char*>(nl) - start) : buf_.size() - pos_;
+      line = std::string_view(buf_.data() + pos_, len);
+      pos_ += len + (nl ? 1 : 0);
+      ++line_;
+      if (skipped_line(line)) continue;
+      line_no = line_;
+      // The view must survive fill() calls for later rows of the chunk: offsets are used.
+      return true;
+    }
+  }
+  void fill() {
+    constexpr std::size_t block = 1 << 20;
+    const std::size_t old = buf_.size();
+    buf_.resize(old + block);
+    const std::size_t got = std::fread(buf_.data() + old, 1, block, f_.get());
+    buf_.resize(old + got);
+    if (got < block) {
+      if (std::ferror(f_.get())) throw IoError(path_, "read failed");
+      eof_ = true;
+    }
+  }
+
+  std::string path_;
+  std::unique_ptr<std::FILE, decltype(&std::fclose)> f_;
+  std::string buf_;
+  std::size_t pos_ = 0;
+  long line_ = 0;
+  bool eof_ = false;
+};
+
+std::string allowed_columns(const physics::Scene& scene) {
+  std::string s;
+  for (const auto& c : batch_column_names(scene)) s += (s.empty() ? "" : ", ") + c;
+  return s;
+}
+
+}  // namespace
+
+std::vector<std::string> batch_column_names(const physics::Scene& scene) {
+  std::vector<std::string> out;
+  for (const auto& k : scene_number_keys())
+    if (fits_shape(k, scene.intruder.shape)) out.push_back(column_name(k));
+  out.insert(out.begin() + 5, "medium.saturated");  // after the other [medium] keys
+  return out;
+}
+
+BatchEngine::BatchEngine(const LoadedScene& base, std::string file, std::string_view header, long header_line)
+    : base_(base), file_(std::move(file)) {
+  const std::string where = file_ + ":" + std::to_string(header_line);
+  std::vector<ConfigProblem> problems;
+  const auto keys = scene_number_keys();
+  bool amplitude = false, frequency = false, fraction = false;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = header.find(',', start);
+    const std::string name(trim(header.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
+    int field = -1;
+    if (name == "medium.saturated") field = saturated_field;
+    for (std::size_t i = 0; i < keys.size() && field < 0; ++i)
+      if (column_name(keys[i]) == name) field = static_cast<int>(i);
+    if (field >= 0 && field != saturated_field && !fits_shape(keys[field], base.scene.intruder.shape)) {
+      problems.push_back({where, name, "does not apply to the scene's intruder (" +
+                                           std::string(physics::shape_names.name(base.scene.intruder.shape.kind)) +
+                                           "); allowed columns: " + allowed_columns(base.scene)});
+    } else if (field < 0) {
+      problems.push_back({where, name.empty() ? "(empty column name)" : name,
+                          "is not a column of a batch: allowed columns (table.key_unit): " + allowed_columns(base.scene)});
+    } else if (std::any_of(columns_.begin(), columns_.end(), [&](const BatchColumn& c) { return c.field == field; })) {
+      problems.push_back({where, name, "is given twice"});
+    } else {
+      columns_.push_back({name, field});
+      if (field != saturated_field) {
+        const auto key = keys[field].key;
+        amplitude |= key == "amplitude";
+        frequency |= key == "frequency";
+        fraction |= key == "immersed_fraction";
+        sets_depth_ |= key == "initial_depth";
+      }
+    }
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  if (fraction && sets_depth_)
+    problems.push_back({where, "intruder.initial_depth_m", "and intruder.immersed_fraction both given: give one"});
+  if (!base.scene.shaking && !(amplitude && frequency))
+    problems.push_back({where, "shaking.amplitude_m",
+                        "the scene has no [shaking]: the batch needs both shaking.amplitude_m and shaking.frequency_Hz columns"});
+  if (!problems.empty()) throw ConfigError(std::move(problems));
+  if (!base_.scene.shaking) base_.scene.shaking = physics::Shaking{};
+  const auto& s = base.scene.intruder.shape;
+  base_fraction_ = physics::immersed_volume(s, base.scene.intruder.initial_depth) / physics::volume(s);
+  // The output's ODE rows need only their last point.
+  base_.solver.output_points = 2;
+}
+
+std::string BatchEngine::output_header() const {
+  std::string h = "# liquefy " LIQUEFY_VERSION " sink --batch\n# scene: " + base_.source + "\n# sites: " + file_ + "\n";
+  h += "# units: line input line number, regime rigid|hl|gel, gamma PGA/g (1), pgv_m_s peak ground velocity (m/s), "
+       "h_eq_m isostatic depth (m; empty: none), t_half_s linearized half-life (s; empty: none), h_final_m immersed "
+       "depth at the end of shaking or when settled (m), settlement_m h_final - h0 (m), model model/integrator "
+       "(none: no sinking), status how the sinking ended\n";
+  h += "line,regime,gamma,pgv_m_s,h_eq_m,t_half_s,h_final_m,settlement_m,model,status\n";
+  return h;
+}
+
+void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
+  auto problem = [&](const std::string& key, std::string message) {
+    if (b.problems.size() < max_reported_problems)
+      b.problems.push_back({file_ + ":" + std::to_string(line_no), key, std::move(message)});
+    else if (b.problems.size() == max_reported_problems)
+      b.problems.push_back({file_, "", "... and more bad rows (only the first " + std::to_string(max_reported_problems) + " are listed)"});
+  };
+  const auto keys = scene_number_keys();
+  physics::Scene sc = base_.scene;
+  std::optional<double> fraction, depth;
+  std::size_t start = 0, n = 0;
+  bool bad = false;
+  for (;; ++n) {
+    const std::size_t comma = line.find(',', start);
+    const std::string_view field = trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
+    if (n < columns_.size()) {
+      const auto& col = columns_[n];
+      if (col.field == saturated_field) {
+        if (field == "true" || field == "1") sc.medium.saturated = true;
+        else if (field == "false" || field == "0") sc.medium.saturated = false;
+        else problem(col.name, "= '" + std::string(field) + "' is not true, false, 1 or 0"), bad = true;
+      } else {
+        const auto& k = keys[col.field];
+        const auto x = parse_number(field);
+        if (!x) {
+          problem(col.name, "= '" + std::string(field) + "' is not a number (" + std::string(k.unit) + ", " +
+                                k.range.text(std::string(k.key)) + ")");
+          bad = true;
+        } else if (!k.range.contains(*x)) {
+          problem(col.name, "= " + std::string(field) + " violates " + k.range.text(std::string(k.key)));
+          bad = true;
+        } else if (k.key == "immersed_fraction") fraction = *x;
+        else if (k.key == "initial_depth") depth = *x;
+        else set_field(sc, k, *x);
+      }
+    }
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  if (n + 1 != columns_.size()) {
+    problem("", "has " + std::to_string(n + 1) + " fields, the header has " + std::to_string(columns_.size()));
+    return;
+  }
+  if (bad) return;
+  auto& in = sc.intruder;
+  // A row that resizes the intruder keeps the scene's immersed fraction unless it gives one.
+  if (depth) {
+    const Range r = initial_depth_range(in.shape);
+    if (!r.contains(*depth)) return problem("intruder.initial_depth_m", "= " + fmt(*depth) + " violates " + r.text("initial_depth"));
+    in.initial_depth = *depth;
+  } else {
+    in.initial_depth = physics::depth_for_immersed_volume(in.shape, fraction.value_or(base_fraction_) * physics::volume(in.shape));
+  }
+  for (const auto& p : relation_problems(sc.medium, in.initial_depth)) bad = true, problem(p.key, p.message);
+  if (bad) return;
+
+  const auto e = sinking::estimate_sink(sc, base_.solver);
+  double h_final = e.h_final, settlement = e.settlement;
+  std::string_view model = "none", integrator = "", status = sinking::status_names.name(e.status);
+  if (e.path == sinking::EstimatePath::needs_integration) {
+    sinking::SinkReport r;
+    try {
+      r = sinking::run_sink(sc, base_.solver);
+    } catch (const ConfigError& err) {
+      for (const auto& p : err.problems()) problem(p.key, p.message);
+      return;
+    } catch (const NumericalError& err) {
+      if (b.numerical.empty()) b.numerical = err.what(), b.numerical_line = line_no;
+      return;
+    }
+    if (!sinking::is_success(r.result.status)) {
+      if (b.numerical.empty())
+        b.numerical = r.choice.integrator + ": " + std::string(sinking::status_names.name(r.result.status)) + " at t = " +
+                      fmt(r.result.t_reached) + " s: " + r.result.message,
+        b.numerical_line = line_no;
+      return;
+    }
+    h_final = r.h_final;
+    settlement = r.settlement;
+    status = sinking::status_names.name(r.result.status);
+    b.out.append(std::to_string(line_no)).append(",").append(physics::regime_names.name(e.regime)).append(",");
+    append_number(b.out, e.gamma);
+    b.out += ',';
+    append_number(b.out, e.pgv);
+    b.out += ',';
+    append_optional(b.out, r.h_eq);
+    b.out += ',';
+    append_optional(b.out, r.t_half);
+    b.out += ',';
+    append_number(b.out, h_final);
+    b.out += ',';
+    append_number(b.out, settlement);
+    b.out.append(",").append(r.choice.model ? sinking::model_names.name(*r.choice.model) : "none");
+    if (r.choice.model) b.out.append("/").append(r.choice.integrator);
+    b.out.append(",").append(status).append("\n");
+    ++b.integrated;
+    ++b.regime_count[static_cast<int>(e.regime)];
+    return;
+  }
+  // Every input is range-checked, so this is a bug upstream: never a NaN in the output.
+  if (!std::isfinite(h_final) || !std::isfinite(e.gamma)) {
+    if (b.numerical.empty()) b.numerical = "non-finite estimate h_final = " + fmt(h_final), b.numerical_line = line_no;
+    return;
+  }
+  if (e.model) model = sinking::model_names.name(*e.model), integrator = "closed-form";
+  char num[24];
+  auto [p, ec] = std::to_chars(num, num + sizeof num, line_no);
+  b.out.append(num, p).append(",").append(physics::regime_names.name(e.regime)).append(",");
+  append_number(b.out, e.gamma);
+  b.out += ',';
+  append_number(b.out, e.pgv);
+  b.out += ',';
+  append_optional(b.out, e.h_eq);
+  b.out += ',';
+  append_optional(b.out, e.t_half);
+  b.out += ',';
+  append_number(b.out, h_final);
+  b.out += ',';
+  append_number(b.out, settlement);
+  b.out.append(",").append(model);
+  if (!integrator.empty()) b.out.append("/").append(integrator);
+  b.out.append(",").append(status).append("\n");
+  ++b.analytic;
+  ++b.regime_count[static_cast<int>(e.regime)];
+}
+
+void BatchEngine::run_chunk(std::string_view text, const std::vector<Row>& rows, int threads, std::string& out) {
+  const std::size_t nblocks = (rows.size() + rows_per_block - 1) / rows_per_block;
+  if (blocks_.size() < nblocks) blocks_.resize(nblocks);
+  // Rows whose ODE runs take far longer than the analytic ones: blocks handed out dynamically.
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (std::size_t k = 0; k < nblocks; ++k) {
+    Block& b = blocks_[k];
+    b.out.clear();
+    b.problems.clear();
+    b.numerical.clear();
+    b.analytic = b.integrated = 0;
+    std::fill(std::begin(b.regime_count), std::end(b.regime_count), 0);
+    const std::size_t end = std::min(rows.size(), (k + 1) * rows_per_block);
+    for (std::size_t i = k * rows_per_block; i < end; ++i) {
+      try {
+        run_row(text.substr(rows[i].begin, rows[i].size), rows[i].line, b);
+      } catch (const std::exception& e) {  // nothing may leave an OpenMP region
+        if (b.numerical.empty()) b.numerical = e.what(), b.numerical_line = rows[i].line;
+      }
+    }
+  }
+  std::vector<ConfigProblem> problems;
+  for (std::size_t k = 0; k < nblocks; ++k) {
+    const Block& b = blocks_[k];
+    for (const auto& p : b.problems)
+      if (problems.size() < max_reported_problems) problems.push_back(p);
+    if (!b.numerical.empty() && problems.empty())
+      throw NumericalError("sink --batch", file_ + ":" + std::to_string(b.numerical_line), "row failed", b.numerical);
+  }
+  if (!problems.empty()) throw ConfigError(std::move(problems));
+  for (std::size_t k = 0; k < nblocks; ++k) {
+    const Block& b = blocks_[k];
+    out += b.out;
+    analytic += b.analytic;
+    integrated += b.integrated;
+    for (int r = 0; r < 3; ++r) regime_count[r] += b.regime_count[r];
+  }
+  rows_done += rows.size();
+}
+
+std::size_t count_batch_rows(const std::string& path) {
+  LineReader reader(path);
+  std::vector<BatchEngine::Row> rows;
+  std::size_t n = 0;
+  while (reader.next_rows(1 << 16, rows)) n += rows.size();
+  return n == 0 ? 0 : n - 1;  // the header
+}
+
+BatchSummary run_batch(const LoadedScene& base, const std::string& input, const std::string& output,
+                       const BatchOptions& options) {
+  LineReader reader(input);
+  std::string_view header;
+  long header_line = 0;
+  if (!reader.next_line(header, header_line))
+    throw ConfigError(input, "", "is empty: give a header line of columns, e.g. " + batch_column_names(base.scene).front() +
+                                     ",shaking.amplitude_m, then one row of values per scene");
+  BatchEngine engine(base, input, header, header_line);
+  std::vector<BatchEngine::Row> rows;
+  if (!reader.next_rows(options.chunk_rows, rows))
+    throw ConfigError(input, "", "has a header but no rows: give one row of values per scene");
+  std::string out;
+  write_atomically(output, [&](std::ostream& os) {
+    os << engine.output_header();
+    do {
+      out.clear();
+      engine.run_chunk(reader.text(), rows, std::max(1, options.threads), out);
+      os.write(out.data(), static_cast<std::streamsize>(out.size()));
+      if (options.progress) options.progress(engine.rows_done);
+    } while (reader.next_rows(options.chunk_rows, rows));
+  });
+  BatchSummary s;
+  s.scene = base.source;
+  s.input = input;
+  s.output = output;
+  s.rows = engine.rows_done;
+  s.analytic = engine.analytic;
+  s.integrated = engine.integrated;
+  s.rigid = engine.regime_count[0];
+  s.hl = engine.regime_count[1];
+  s.gel = engine.regime_count[2];
+  s.threads = std::max(1, options.threads);
+  return s;
+}
+
+std::string BatchSummary::summary() const {
+  std::string s;
+  s += "scene        " + scene + "\n";
+  s += "sites        " + input + ": " + std::to_string(rows) + " rows\n";
+  s += "regimes      rigid " + std::to_string(rigid) + ", hl " + std::to_string(hl) + ", gel " + std::to_string(gel) + "\n";
+  s += "models       " + std::to_string(analytic) + " analytic (no sinking, or the closed form), " +
+       std::to_string(integrated) + " integrated (run_sink)\n";
+  s += "threads      " + std::to_string(threads) + "\n";
+  s += "wrote        " + output + "\n";
+  return s;
+}
+
+}  // namespace liquefy::io

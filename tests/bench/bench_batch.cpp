@@ -1,0 +1,70 @@
+// sink --batch: the per-scene estimate (ns per scene, one thread) and the batch core, parse +
+// estimate + format of a 64k-row chunk (scenes/s on 1 and 2 threads). The footing scene
+// (a box: the analytic closed form), every row a different site.
+#include <benchmark/benchmark.h>
+
+#include <string>
+#include <vector>
+
+#include "liquefy/io/batch.hpp"
+#include "liquefy/io/scene_reader.hpp"
+#include "liquefy/sinking/estimate.hpp"
+
+namespace {
+
+const liquefy::io::LoadedScene& footing() {
+  static const auto s = liquefy::io::load_scene(LIQUEFY_SOURCE_DIR "/models/footing_on_sand.toml");
+  return s;
+}
+
+// H.L. to G.E.L. over 0.02 .. 0.08 m at 1.5 Hz (Gamma 0.18 .. 0.72), densities 250 .. 549.
+std::string rows_text(int n) {
+  std::string t = "shaking.amplitude_m,intruder.density_kg_m3,medium.friction\n";
+  for (int i = 0; i < n; ++i)
+    t += std::to_string(0.02 + 0.06 * (i % 1000) / 1000.0) + "," + std::to_string(250 + i % 300) + "," +
+         std::to_string(0.55 + (i % 13) * 0.01) + "\n";
+  return t;
+}
+
+void BM_EstimateSink(benchmark::State& state) {
+  const auto& base = footing();
+  std::vector<liquefy::physics::Scene> scenes(1024, base.scene);
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    scenes[i].shaking->amplitude = 0.02 + 0.06 * static_cast<double>(i) / 1024.0;
+    scenes[i].intruder.density = 250.0 + static_cast<double>(i % 300);
+  }
+  std::size_t i = 0, analytic = 0;
+  for (auto _ : state) {
+    const auto e = liquefy::sinking::estimate_sink(scenes[i++ & 1023], base.solver);
+    analytic += e.path != liquefy::sinking::EstimatePath::needs_integration;
+    benchmark::DoNotOptimize(e.h_final);
+  }
+  state.counters["analytic_fraction"] = static_cast<double>(analytic) / static_cast<double>(state.iterations());
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_EstimateSink);
+
+void BM_BatchChunk(benchmark::State& state) {
+  const int rows = 65536;
+  const std::string text = rows_text(rows);
+  const auto header_end = text.find('\n');
+  liquefy::io::BatchEngine engine(footing(), "bench.csv", std::string_view(text).substr(0, header_end), 1);
+  std::vector<liquefy::io::BatchEngine::Row> rs;
+  for (std::size_t b = header_end + 1, line = 2; b < text.size(); ++line) {
+    const auto e = text.find('\n', b);
+    rs.push_back({static_cast<long>(line), b, e - b});
+    b = e + 1;
+  }
+  std::string out;
+  for (auto _ : state) {
+    out.clear();
+    engine.run_chunk(text, rs, static_cast<int>(state.range(0)), out);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["scenes_per_s"] =
+      benchmark::Counter(static_cast<double>(rows) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["integrated"] = static_cast<double>(engine.integrated) / static_cast<double>(engine.rows_done);
+}
+BENCHMARK(BM_BatchChunk)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
