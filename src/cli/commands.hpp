@@ -41,6 +41,8 @@ struct SinkCommandOptions {
   std::string integrator;  // --integrator: overrides [solver] integrator
   bool list_integrators = false;
   std::string calibration;  // --calibration: a drag.toml whose [drag] replaces the scene's
+  std::optional<double> tolerance;  // --tolerance: overrides [solver] tolerance (auto's accuracy)
+  bool explain = false;             // --explain: print every rung auto weighed
 };
 void setup_sink(CLI::App& app, SinkCommandOptions& opts);
 int run_sink_command(const SinkCommandOptions& opts, std::ostream& out);

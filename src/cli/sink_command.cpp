@@ -19,6 +19,9 @@ void setup_sink(CLI::App& app, SinkCommandOptions& opts) {
   cmd->add_option("--model", opts.model, "inertial | overdamped | linear | auto (default: the scene's, else auto)");
   cmd->add_option("--integrator", opts.integrator, "integrator name, see --list-integrators (default auto)");
   cmd->add_option("--calibration", opts.calibration, "a calibration file (liquefy fit --out) whose [drag] replaces the scene's");
+  cmd->add_option("--tolerance", opts.tolerance,
+                  "accuracy of --model auto: max_t |h - h_inertial| / |h0 - h_eq|, in [1e-8, 1) (default: the scene's, else 2e-2)");
+  cmd->add_flag("--explain", opts.explain, "print every rung --model auto weighed, its error bound and verdict");
   cmd->add_flag("--list-integrators", opts.list_integrators, "list the registered integrators and exit");
 }
 
@@ -43,7 +46,9 @@ std::string json_report(const sinking::SinkReport& r, const std::string& scene) 
       .add("drag_t_half", r.drag_t_half).add("alpha", r.alpha).add("beta", r.beta)
       .add("inertial_time", r.inertial_time)
       .add("steps", res.stats.steps).add("rhs_evals", res.stats.rhs_evals).add("jac_evals", res.stats.jac_evals)
-      .add("notes", r.notes);
+      .add("notes", r.notes)
+      .add("tolerance", r.choice.tolerance).add("error_bound", r.choice.bound)
+      .add("rung", std::string(r.choice.rung ? sinking::rung_names.name(*r.choice.rung) : "none"));
   return j.str();
 }
 
@@ -80,6 +85,12 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
   auto& solver = loaded.solver;
   if (!opts.model.empty()) solver.model = opts.model, solver.model_origin = {"", "--model"};
   if (!opts.integrator.empty()) solver.integrator = opts.integrator, solver.integrator_origin = {"", "--integrator"};
+  if (opts.tolerance) {
+    // Checked where every option is (SinkOptions::problems()), reported against the flag.
+    solver.tolerance = *opts.tolerance;
+    for (const auto& m : solver.problems())
+      if (m.rfind("tolerance ", 0) == 0) throw ConfigError("", "--tolerance", m.substr(m.find(' ') + 1));
+  }
 
   // A calibration's drag law replaces the scene's [drag] (the report says so).
   std::string calibration_note;
@@ -127,9 +138,21 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
     std::string j = json_report(report, loaded.source);
     // The calibration file used, null without one.
     j.insert(j.size() - 1, ", \"calibration\": " + (opts.calibration.empty() ? std::string("null") : io::json_quote(opts.calibration)));
+    if (opts.explain) {
+      std::vector<std::string> lines;
+      for (const auto& v : report.choice.ladder)
+        lines.push_back(std::string(sinking::rung_names.name(v.rung)) + ": " +
+                        (v.accepted ? "accepted" : v.applies ? "rejected" : "n/a") + ", E <= " +
+                        (v.bound ? fmt(*v.bound, 3) : std::string("-")) + ": " + v.why);
+      io::JsonObject ladder;
+      ladder.add("ladder", lines);
+      const std::string l = ladder.str();  // {"ladder": [...]}
+      j.insert(j.size() - 1, ", " + l.substr(1, l.size() - 2));
+    }
     out << j << "\n";
   } else {
     out << "scene        " << loaded.source << "\n" << report.summary();
+    if (opts.explain) out << report.explanation();
     if (!opts.out_csv.empty()) out << "wrote        " << opts.out_csv << "\n";
     if (!opts.plot_png.empty()) out << "wrote        " << opts.plot_png << "\n";
   }

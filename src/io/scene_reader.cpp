@@ -335,7 +335,7 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
   // [solver]
   if (const auto* so = r.table("solver")) {
     auto& o = out.solver;
-    r.allow_only(so, "solver", {"model", "integrator", "rtol", "atol", "max_steps", "fixed_step", "settle_tolerance", "output_points", "max_time_factor"});
+    r.allow_only(so, "solver", {"model", "integrator", "rtol", "atol", "max_steps", "fixed_step", "settle_tolerance", "output_points", "max_time_factor", "tolerance"});
     if (auto s = r.string(so, "solver", "model", false, "auto | " + sinking::model_names.choices())) {
       o.model = *s;
       o.model_origin = {r.where(r.node(so, "model"), "solver.model"), "solver.model"};
@@ -349,6 +349,8 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
     if (auto x = r.integer(so, "solver", "max_steps", 1)) o.integrator_options.max_steps = *x;
     if (auto x = r.number(so, "solver", "fixed_step", non_negative, false, "s")) o.integrator_options.fixed_step = *x;
     if (auto x = r.number(so, "solver", "settle_tolerance", unit_open, false, "1")) o.settle_tolerance = *x;
+    // Its range is SinkOptions::problems()'s, reported below against this key and line.
+    if (auto x = r.number(so, "solver", "tolerance", Range{}, false, "1")) o.tolerance = *x;
     // Bounded before the narrowing to int.
     if (auto x = r.integer(so, "solver", "output_points", 2, sinking::max_output_points))
       o.output_points = static_cast<int>(*x);

@@ -7,6 +7,7 @@
 #include "liquefy/core/error.hpp"
 #include "liquefy/physics/isostasy.hpp"
 #include "liquefy/sinking/closed_form.hpp"
+#include "liquefy/sinking/error_bounds.hpp"
 
 namespace liquefy::sinking {
 
@@ -20,6 +21,8 @@ std::vector<std::string> SinkOptions::problems() const {
     out.push_back("integrator = '" + integrator + "' is not an integrator: one of auto | " + integrator_choices());
   if (!(settle_tolerance > 0.0 && settle_tolerance < 1.0))
     out.push_back("settle_tolerance = " + fmt(settle_tolerance) + " violates 0 < settle_tolerance < 1");
+  if (!(tolerance >= min_tolerance && tolerance < 1.0))
+    out.push_back("tolerance = " + fmt(tolerance) + " violates " + fmt(min_tolerance) + " <= tolerance < 1");
   if (output_points < 2 || output_points > max_output_points)
     out.push_back("output_points = " + std::to_string(output_points) + " violates 2 <= output_points <= " +
                   std::to_string(max_output_points));
@@ -53,52 +56,141 @@ SinkingParameters make_parameters(const physics::Scene& scene) {
   return p;
 }
 
+namespace {
+
+// The integrator that solves `model` exactly where one does (closed form on a box, or the
+// linear model), else CVODE; `why` says why the closed form could not.
+std::string exact_or_cvode(const SinkingProblem& problem, const Schedule& schedule, std::string* why) {
+  if (problem.model != Model::linear && !closed_form_is_exact(problem)) return "cvode-bdf";
+  return ClosedFormIntegrator({}).supports(problem, schedule, why) ? "closed-form" : "cvode-bdf";
+}
+
+// The ladder of --model auto: each rung's bound on E (SinkOptions::tolerance), in order of
+// cost, up to the first within `tol`. Bounds add by the triangle inequality: a model's
+// distance to the inertial curve through the overdamped one.
+std::vector<RungVerdict> walk_ladder(const physics::Scene& scene, Regime regime, const SinkingParameters& p,
+                                     const Schedule& schedule, double tol, double rtol) {
+  std::vector<RungVerdict> out;
+  auto weigh = [&](Rung rung, std::optional<double> bound, std::string why, bool applies = true) {
+    const bool ok = bound && *bound <= tol;
+    out.push_back({rung, bound, ok, applies, std::move(why)});
+    return ok;
+  };
+  auto finite = [](const ErrorBound& b) { return std::isfinite(b.value) ? std::optional<double>(b.value) : std::nullopt; };
+  // Threshold-only is the model's own answer (exact) for rigid and dry scenes; elsewhere
+  // the intruder moves by about D, which staying at h0 misses entirely.
+  if (!scene.medium.saturated) {
+    weigh(Rung::threshold_only, 0.0, "dry medium: no buoyancy carries the grains, there is no H.L. band and no sinking");
+    return out;
+  }
+  if (regime == Regime::rigid) {
+    weigh(Rung::threshold_only, 0.0, "rigid: Gamma < Gamma_HL, no contact slides, the intruder stays at h0");
+    return out;
+  }
+  weigh(Rung::threshold_only, std::nullopt,
+        std::string(physics::regime_names.name(regime)) + ": Gamma >= Gamma_HL, the intruder sinks");
+
+  const ErrorBound lag = inertial_lag_bound(p, schedule.h0);
+  const double ode = ode_error_bound(p, schedule.h0, rtol);
+  const bool box = p.shape.kind == physics::ShapeKind::box;
+  std::string why;
+  if (box && closed_form_is_exact({Model::overdamped, p}) &&
+      ClosedFormIntegrator({}).supports({Model::overdamped, p}, schedule, &why)) {
+    if (weigh(Rung::exact_overdamped, finite(lag), "box: V_im linear, the closed form is the exact overdamped curve; " + lag.why))
+      return out;
+  } else {
+    weigh(Rung::exact_overdamped, std::nullopt,
+          box ? "the closed form cannot solve this scene (" + (why.empty() ? "no equilibrium" : why) + ")"
+              : std::string(physics::shape_names.name(p.shape.kind)) +
+                    ": V_im is not linear, no closed form (quadrature and a root per point cost more than the ODE)",
+          false);
+  }
+  if (box) {
+    weigh(Rung::linear, std::nullopt, "a box's linear model is its exact overdamped one (above)", false);
+  } else if (why.clear(); p.h_eq && ClosedFormIntegrator({}).supports({Model::linear, p}, schedule, &why)) {
+    const ErrorBound lin = linearization_bound(p, schedule.h0);
+    const std::optional<double> b = finite(lin) && finite(lag) ? std::optional(lin.value + lag.value) : std::nullopt;
+    if (weigh(Rung::linear, b, lin.why + " + " + lag.why)) return out;
+  } else {
+    weigh(Rung::linear, std::nullopt,
+          p.h_eq ? "the closed form cannot solve this scene (" + why + ")"
+                 : "no equilibrium (rho_B >= rho_eff): nothing to relax to",
+          false);
+  }
+  const std::string integration = "integration " + fmt(ode_error_per_rtol) + " rtol h_scale / D = " + fmt(ode, 3);
+  const std::string ode_why = " + " + integration;
+  if (weigh(Rung::overdamped_ode, finite(lag) ? std::optional(lag.value + ode) : std::nullopt, lag.why + ode_why))
+    return out;
+  // The reference model itself: only its integration errs, exactly (closed form) or within
+  // the ODE share; always accepted, as nothing finer exists.
+  const bool exact = exact_or_cvode({Model::inertial, p}, schedule, nullptr) == "closed-form";
+  weigh(Rung::inertial_ode, exact ? 0.0 : ode,
+        exact ? "the reference model, solved exactly (box, damped oscillator)"
+              : "the reference model; " + integration);
+  out.back().accepted = true;
+  return out;
+}
+
+std::string bound_text(const RungVerdict& v) { return v.bound ? fmt(*v.bound, 3) : std::string("none"); }
+
+}  // namespace
+
 ModelChoice choose_model(const physics::Scene& scene, Regime regime, const SinkingParameters& p,
                          const Schedule& schedule, const SinkOptions& options) {
   ModelChoice c;
-  if (!scene.medium.saturated) {
+  c.tolerance = options.tolerance;
+  c.integrator_options = options.integrator_options;
+  // (c) The ODE rungs' share of the bound: rtol from the tolerance (the options' where that
+  // is tighter), and atol on the scale of the motion, as the default rtol x H would swamp
+  // a motion D << H.
+  const double rtol = ode_rtol(p, schedule.h0, options.tolerance, options.integrator_options.rtol);
+  // Rigid and dry scenes need no integration whatever the options: the thresholds answer.
+  if (!scene.medium.saturated || regime == Regime::rigid) {
+    c.ladder = walk_ladder(scene, regime, p, schedule, options.tolerance, rtol);
+    c.rung = Rung::threshold_only;
+    c.bound = 0.0;
     c.integrator = "none";
-    c.reason = "dry medium: no buoyancy carries the grains, there is no H.L. band and no sinking";
+    c.reason = c.ladder.back().why;
     return c;
   }
-  if (regime == Regime::rigid) {
-    c.integrator = "none";
-    c.reason = "rigid: Gamma < Gamma_HL, no contact slides, the intruder stays at h0";
-    return c;
-  }
-  const double t_half = p.tau * ln2;
-  const double inertial_ratio = p.mass / p.alpha / t_half;
   if (options.model != "auto") {
     c.model = *model_names.parse(options.model);
     c.reason = "model '" + options.model + "' requested";
-  } else if (inertial_ratio < 0.01) {
-    c.model = Model::overdamped;
-    c.reason = "inertial time m/alpha = " + fmt(100.0 * inertial_ratio, 3) +
-               " % of t_half < 1 %: inertia is negligible";
   } else {
-    c.model = Model::inertial;
-    c.reason = "inertial time m/alpha = " + fmt(100.0 * inertial_ratio, 3) +
-               " % of t_half >= 1 %: inertia matters";
+    c.ladder = walk_ladder(scene, regime, p, schedule, options.tolerance, rtol);
+    const RungVerdict& pick = c.ladder.back();
+    c.rung = pick.rung;
+    c.bound = pick.bound;
+    switch (pick.rung) {
+      case Rung::exact_overdamped:
+      case Rung::overdamped_ode: c.model = Model::overdamped; break;
+      case Rung::linear: c.model = Model::linear; break;
+      default: c.model = Model::inertial; break;
+    }
+    // Only the inertial ODE can exceed the tolerance: when rtol is at its floor (a motion D
+    // too small against the depths for double precision), and then it is the best there is.
+    const bool within = pick.bound && *pick.bound <= options.tolerance;
+    c.reason = std::string(rung_names.name(pick.rung)) + ": error bound " + bound_text(pick) +
+               (within ? " <= tolerance " : " > tolerance ") + fmt(options.tolerance) + " (" + pick.why + ")";
+    auto& io = c.integrator_options;
+    io.rtol = rtol;
+    const double d = motion_scale(p, schedule.h0);
+    if (d > 0.0) io.atol = std::min(absolute_tolerance(io, {*c.model, p}), io.rtol * d);
   }
   if (options.integrator != "auto") {
     c.integrator = options.integrator;
     c.reason += "; integrator '" + options.integrator + "' requested";
     return c;
   }
-  c.integrator = "cvode-bdf";
-  const bool linear = *c.model == Model::linear;
-  if (linear || closed_form_is_exact({*c.model, p})) {
+  std::string why;
+  c.integrator = exact_or_cvode({*c.model, p}, schedule, &why);
+  if (c.integrator == "closed-form")
+    c.reason += *c.model == Model::linear ? "; the linear model has a closed form"
+                                          : "; the box footing's V_im is linear: the closed form is exact";
+  else if (!why.empty())
     // The closed form is exact here, but only on a schedule it supports (no layer bottom on
-    // the way, not starting past the box's top): otherwise fall back to CVODE.
-    std::string why;
-    if (ClosedFormIntegrator({}).supports({*c.model, p}, schedule, &why)) {
-      c.integrator = "closed-form";
-      c.reason += linear ? "; the linear model has a closed form"
-                         : "; the box footing's V_im is linear: the closed form is exact";
-    } else {
-      c.reason += "; the closed form cannot solve this scene (" + why + "): cvode-bdf";
-    }
-  }
+    // the way, not starting past the box's top).
+    c.reason += "; the closed form cannot solve this scene (" + why + "): cvode-bdf";
   return c;
 }
 
@@ -249,7 +341,7 @@ SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) {
   }
 
   const SinkingProblem problem{*r.choice.model, p};
-  auto integrator = make_integrator(r.choice.integrator, options.integrator_options, options.integrator_origin.key);
+  auto integrator = make_integrator(r.choice.integrator, r.choice.integrator_options, options.integrator_origin.key);
   if (std::string why; !integrator->supports(problem, s, &why)) {
     // Under auto the closed form is only picked where it supports the schedule, and CVODE
     // solves every model but the linear one without equilibrium: the explicit choice is at fault.
@@ -315,6 +407,10 @@ std::string SinkReport::summary() const {
   os << "settlement   " << fmt(settlement) << " m  (h_final - h0)\n";
   os << "model        " << (choice.model ? model_names.name(*choice.model) : "none") << ", integrator "
      << choice.integrator << ": " << choice.reason << "\n";
+  if (choice.rung)
+    os << "accuracy     " << rung_names.name(*choice.rung) << ": error bound " << (choice.bound ? fmt(*choice.bound, 3) : "none")
+       << (choice.bound && *choice.bound <= choice.tolerance ? " <= tolerance " : " > tolerance ") << fmt(choice.tolerance) << " of D = " << (h_eq ? "|h0 - h_eq|" : "the intruder height")
+       << " on max_t |h - h_inertial| (--explain: every rung)\n";
   if (integrated && result.t_settled && *result.t_settled == 0.0)
     os << "cost         already at equilibrium: no time steps\n";
   else if (integrated && choice.integrator == "closed-form")
@@ -323,6 +419,26 @@ std::string SinkReport::summary() const {
     os << "cost         " << result.stats.steps << " steps, " << result.stats.rhs_evals << " rhs, "
        << result.stats.jac_evals << " Jacobian evaluations\n";
   for (const auto& n : notes) os << "note         " << n << "\n";
+  return os.str();
+}
+
+std::string SinkReport::explanation() const {
+  if (choice.ladder.empty()) return "";
+  std::ostringstream os;
+  os << "ladder       tolerance " << fmt(choice.tolerance) << " on E = max_t |h(t) - h_inertial(t)| / D, D = "
+     << (h_eq ? "|h0 - h_eq|" : "the intruder height") << "; rungs in order of cost, the first within it wins\n";
+  for (const auto& v : choice.ladder) {
+    const std::string name(rung_names.name(v.rung));
+    const std::string verdict = v.accepted ? "accepted" : v.applies ? "rejected" : "n/a";
+    const std::string bound = v.bound ? fmt(*v.bound, 3) : "-";
+    os << "  " << name << std::string(18 - name.size(), ' ') << verdict << std::string(10 - verdict.size(), ' ')
+       << "E <= " << bound << std::string(bound.size() < 11 ? 11 - bound.size() : 1, ' ') << v.why;
+    if (v.bound && !v.accepted) os << " > " << fmt(choice.tolerance);
+    os << "\n";
+  }
+  if (choice.rung && choice.rung != Rung::threshold_only)
+    os << "  integration at rtol = " << fmt(choice.integrator_options.rtol) << ", atol = "
+       << fmt(choice.integrator_options.atol) << " m\n";
   return os.str();
 }
 

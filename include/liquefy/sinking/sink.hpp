@@ -32,6 +32,11 @@ inline constexpr double max_recorded_points = 1e7;
 // proportional to beta) nearly vanishes; beta is floored here and the report warns.
 inline constexpr double min_beta_fraction = 1e-3;
 
+// --model auto's accuracy (SinkOptions::tolerance): the range it may take. Below the floor
+// the ODE rungs' rtol (1e-3 x tolerance, error_bounds.hpp) would pass 1e-11, where CVODE's
+// steps stop resolving in double precision.
+inline constexpr double min_tolerance = 1e-8;
+
 struct SinkOptions {
   std::string model = "auto";       // auto | inertial | overdamped | linear
   std::string integrator = "auto";  // auto: closed-form where it is exact, else cvode-bdf
@@ -46,6 +51,15 @@ struct SinkOptions {
   // Without a duration, give up after this many relaxation times max(t_half, 2 m/alpha)
   // (never an endless run): status time_cap. 1 .. max_max_time_factor.
   double max_time_factor = 1e3;
+  // 1, the accuracy --model auto must meet: the picked model's curve h(t) within
+  //   max_t |h(t) - h_inertial(t)| <= tolerance x D,  D = |h0 - h_eq| (the intruder height
+  // without an equilibrium), against the inertial model from the same h0, on the run's span;
+  // the final depth h_final = h(t_end) is on that curve, so within it too (where the run
+  // ends when settling is settle_tolerance's business). min_tolerance <= tolerance < 1;
+  // tighter picks dearer models and tighter ODE tolerances. Unused with an explicit model.
+  // The default is the accuracy of the rule auto used before the ladder (overdamped when
+  // m/alpha < 1 % of t_half): its lag bound 2 (m/alpha)/tau is 1.4e-2 at that threshold.
+  double tolerance = 2e-2;
 
   // Problems with the options, one string each, "name = value violates constraint".
   [[nodiscard]] std::vector<std::string> problems() const;
@@ -63,17 +77,43 @@ SinkingParameters make_parameters(const physics::Scene& scene);
 // solve exactly what `sink` solves.
 Schedule make_schedule(const physics::Scene& scene, const SinkingParameters& p, const SinkOptions& options);
 
+// The rungs of --model auto's ladder, in order of cost.
+enum class Rung { threshold_only, exact_overdamped, linear, overdamped_ode, inertial_ode };
+inline constexpr auto rung_names = make_names(
+    std::pair{Rung::threshold_only, "threshold-only"}, std::pair{Rung::exact_overdamped, "exact-overdamped"},
+    std::pair{Rung::linear, "linear"}, std::pair{Rung::overdamped_ode, "overdamped-ode"},
+    std::pair{Rung::inertial_ode, "inertial-ode"});
+
+// One rung as the ladder weighed it.
+struct RungVerdict {
+  Rung rung = Rung::threshold_only;
+  std::optional<double> bound;  // 1, its error bound (SinkOptions::tolerance's E); none: no bound
+  bool accepted = false;
+  bool applies = true;          // false: the rung cannot answer this scene at all (n/a)
+  std::string why;              // what the bound is made of, or why it does not apply
+};
+
 // What --model auto (or the user) picked, and why.
 struct ModelChoice {
   std::optional<Model> model;  // none: the answer needs no integration
   std::string integrator;      // registry name, or "none"
   std::string reason;
+  // Under --model auto: the rung picked, the bound that justified it (<= tolerance), and
+  // every rung weighed up to it. Empty with an explicit model.
+  std::optional<Rung> rung;
+  std::optional<double> bound;
+  double tolerance = 0.0;
+  std::vector<RungVerdict> ladder;
+  // What the integrator runs with: the options', with rtol and atol tightened to the
+  // tolerance on the ODE rungs.
+  IntegratorOptions integrator_options;
 };
 
-// The cheapest model that answers the scene on `schedule`: no integration for rigid or dry;
-// the closed form when it is exact (box footing) and supports the schedule, else cvode-bdf;
-// the overdamped ODE when the inertial time m/alpha is under 1 % of t_half; else the
-// inertial ODE. An explicit model or integrator is honoured; run_sink checks that it can
+// The cheapest model that answers the scene on `schedule` within options.tolerance: the
+// ladder threshold-only (rigid, dry: exact), the exact overdamped solution (box footing,
+// closed form), the linear exponential, the overdamped ODE, the inertial ODE (closed form
+// for a non-oscillating box) - the first whose error bound (error_bounds.hpp) is within the
+// tolerance. An explicit model or integrator is honoured; run_sink checks that it can
 // solve the scene.
 ModelChoice choose_model(const physics::Scene& scene, physics::Regime regime, const SinkingParameters& p,
                          const Schedule& schedule, const SinkOptions& options);
@@ -104,6 +144,8 @@ struct SinkReport {
 
   [[nodiscard]] std::string brief() const;    // one line
   [[nodiscard]] std::string summary() const;  // the full human-readable report
+  // --explain: every rung the ladder weighed, its bound and verdict (empty without a ladder).
+  [[nodiscard]] std::string explanation() const;
 };
 
 // Throws ConfigError for a scene without shaking, bad options, or an explicit model or
