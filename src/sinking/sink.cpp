@@ -131,8 +131,6 @@ std::vector<RungVerdict> walk_ladder(const physics::Scene& scene, Regime regime,
   return out;
 }
 
-std::string bound_text(const RungVerdict& v) { return v.bound ? fmt(*v.bound, 3) : std::string("none"); }
-
 }  // namespace
 
 ModelChoice choose_model(const physics::Scene& scene, Regime regime, const SinkingParameters& p,
@@ -167,11 +165,7 @@ ModelChoice choose_model(const physics::Scene& scene, Regime regime, const Sinki
       case Rung::linear: c.model = Model::linear; break;
       default: c.model = Model::inertial; break;
     }
-    // Only the inertial ODE can exceed the tolerance: when rtol is at its floor (a motion D
-    // too small against the depths for double precision), and then it is the best there is.
-    const bool within = pick.bound && *pick.bound <= options.tolerance;
-    c.reason = std::string(rung_names.name(pick.rung)) + ": error bound " + bound_text(pick) +
-               (within ? " <= tolerance " : " > tolerance ") + fmt(options.tolerance) + " (" + pick.why + ")";
+    c.reason = std::string(rung_names.name(pick.rung)) + ": " + pick.why;
     auto& io = c.integrator_options;
     io.rtol = rtol;
     const double d = motion_scale(p, schedule.h0);
@@ -408,9 +402,11 @@ std::string SinkReport::summary() const {
   os << "model        " << (choice.model ? model_names.name(*choice.model) : "none") << ", integrator "
      << choice.integrator << ": " << choice.reason << "\n";
   if (choice.rung)
-    os << "accuracy     " << rung_names.name(*choice.rung) << ": error bound " << (choice.bound ? fmt(*choice.bound, 3) : "none")
-       << (choice.bound && *choice.bound <= choice.tolerance ? " <= tolerance " : " > tolerance ") << fmt(choice.tolerance) << " of D = " << (h_eq ? "|h0 - h_eq|" : "the intruder height")
-       << " on max_t |h - h_inertial| (--explain: every rung)\n";
+    // Only the inertial ODE can exceed the tolerance: when rtol is at its floor (a motion D
+    // too small against the depths for double precision), and then it is the best there is.
+    os << "accuracy     error bound " << (choice.bound ? fmt(*choice.bound, 3) : "none")
+       << (choice.bound && *choice.bound <= choice.tolerance ? " <= tolerance " : " > tolerance ") << fmt(choice.tolerance)
+       << "  (E = max_t |h - h_inertial| / " << (h_eq ? "|h0 - h_eq|" : "H") << "; --explain: every rung)\n";
   if (integrated && result.t_settled && *result.t_settled == 0.0)
     os << "cost         already at equilibrium: no time steps\n";
   else if (integrated && choice.integrator == "closed-form")

@@ -45,8 +45,9 @@ TEST(CliTolerance, ReportNamesThePickAndItsBound) {
   const auto r = run_liquefy(args);
   SCOPED_TRACE(trace(args, r));
   ASSERT_EQ(r.code, 0);
-  EXPECT_TRUE(has(r.out, "accuracy     inertial-ode: error bound")) << "the pick and its bound";
-  EXPECT_TRUE(has(r.out, "<= tolerance 0.01"));
+  EXPECT_TRUE(has(r.out, "integrator cvode-bdf: inertial-ode: ")) << "the pick";
+  EXPECT_TRUE(has(r.out, "accuracy     error bound ")) << "its bound";
+  EXPECT_TRUE(has(r.out, " <= tolerance 0.01  (E = max_t |h - h_inertial| / |h0 - h_eq|"));
   EXPECT_FALSE(has(r.out, "ladder")) << "the full ladder only with --explain";
 }
 
