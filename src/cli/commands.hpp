@@ -44,6 +44,8 @@ struct SinkCommandOptions {
   std::string batch;        // --batch: a CSV of sites, one scene per row (sink_batch_command.cpp)
   int threads = 0;          // --threads for --batch; 0: all cores
   bool no_progress = false;
+  std::optional<double> tolerance;  // --tolerance: overrides [solver] tolerance (auto's accuracy)
+  bool explain = false;             // --explain: print every rung auto weighed
 };
 void setup_sink(CLI::App& app, SinkCommandOptions& opts);
 int run_sink_command(const SinkCommandOptions& opts, std::ostream& out);
