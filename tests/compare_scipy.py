@@ -15,8 +15,10 @@ as liquefy's entry" (max |h - h_ref| on the output grid, m; h_ref = DOP853 at rt
 checked against liquefy's cvode-bdf reference):
   1. the CVODE path: liquefy cvode-bdf at rtol 1e-6 on the inertial model;
   2. the analytic trajectory: liquefy's closed form on the linear model;
-  3. the per-scene estimate: one final depth h(t_end), liquefy's allocation-free estimate
-     (the benchmark named by --estimate-benchmark) against solve_ivp to t_end only.
+  3. the per-scene estimate: one final depth at the end of shaking on the footing scene
+     (models/footing_on_sand.toml, a box: the closed form is exact), liquefy's
+     allocation-free estimate of `sink --batch` (BM_EstimateSink) against solve_ivp to the
+     end of shaking only, on the model `sink` picks.
 SciPy is timed with time.perf_counter (median of --repeats runs, each long enough to
 measure); liquefy's figures are Google Benchmark medians from the same machine, taken in
 this run. Speed figures, not a test: it prints a table and exits 0, or exits 77 (skipped)
@@ -62,16 +64,49 @@ def cap_area(r, h):
     return math.pi * (2.0 * r * h - h * h)
 
 
+class Sphere:
+    def __init__(self, intruder):
+        self.r = float(intruder["radius"])  # m
+        self.volume = 4.0 / 3.0 * math.pi * self.r ** 3  # m^3
+        self.height = 2.0 * self.r  # m
+
+    def immersed(self, h):
+        return cap_volume(self.r, h)
+
+    def area(self, h):
+        return cap_area(self.r, h)
+
+    def __str__(self):
+        return f"sphere r = {self.r} m"
+
+
+class Box:
+    def __init__(self, intruder):
+        self.footprint = float(intruder["width"]) * float(intruder["length"])  # m^2
+        self.height = float(intruder["height"])  # m
+        self.volume = self.footprint * self.height  # m^3
+
+    def immersed(self, h):
+        return self.footprint * min(max(h, 0.0), self.height)
+
+    def area(self, h):
+        return self.footprint if 0.0 < h < self.height else 0.0
+
+    def __str__(self):
+        return f"box {self.footprint} m^2 x {self.height} m"
+
+
 class Problem:
-    def __init__(self, liquefy, scene):
+    def __init__(self, liquefy, scene, t_end=None):
         text = pathlib.Path(scene).read_text()
         if tomllib is None:
             sys.exit("compare_scipy: needs Python 3.11 (tomllib) to read the scene")
         cfg = tomllib.loads(text)
         intruder = cfg["intruder"]
-        if intruder.get("shape") != "sphere":
-            sys.exit(f"compare_scipy: {scene}: intruder.shape must be sphere (is {intruder.get('shape')})")
-        self.r = float(intruder["radius"])  # m
+        shapes = {"sphere": Sphere, "box": Box}
+        if intruder.get("shape") not in shapes:
+            sys.exit(f"compare_scipy: {scene}: intruder.shape must be sphere or box (is {intruder.get('shape')})")
+        self.shape = shapes[intruder["shape"]](intruder)
         rho_b = float(intruder["density"])  # kg/m^3
         out = subprocess.run([liquefy, "sink", scene, "--json"], check=True, capture_output=True, text=True).stdout
         rep = json.loads(out)
@@ -79,17 +114,18 @@ class Problem:
         self.rho_eff = rep["rho_eff"]  # kg/m^3
         self.h0 = rep["h0"]  # m
         self.h_eq = rep["h_eq"]  # m
-        self.mass = rho_b * 4.0 / 3.0 * math.pi * self.r ** 3  # kg
+        self.model = rep["model"]
+        self.mass = rho_b * self.shape.volume  # kg
         if abs(self.mass - self.alpha * rep["inertial_time"]) > 1e-9 * self.mass:
             sys.exit("compare_scipy: the mass from the scene disagrees with liquefy's m/alpha")
         self.beta = rep["beta"]  # m^2
         self.tau = self.alpha / (self.beta * G * self.rho_eff)  # s
-        self.t_end = 10.0 * self.tau * math.log(2.0)  # s, as the bench: 10 t_half
+        self.t_end = t_end or 10.0 * self.tau * math.log(2.0)  # s, as the bench: 10 t_half
         self.t_eval = np.linspace(0.0, self.t_end, 101)
-        self.atol_scale = 2.0 * self.r  # m: liquefy's default atol is rtol x the intruder height
+        self.atol_scale = self.shape.height  # m: liquefy's default atol is rtol x the intruder height
 
     def force(self, h):
-        return G * (self.mass - self.rho_eff * cap_volume(self.r, h))
+        return G * (self.mass - self.rho_eff * self.shape.immersed(h))
 
     def rhs(self, model):
         m, a, f = self.mass, self.alpha, self.force
@@ -101,9 +137,9 @@ class Problem:
 
     def jac(self, model):
         if model == "inertial":
-            return lambda t, y: [[0.0, 1.0], [-G * self.rho_eff * cap_area(self.r, y[0]) / self.mass, -self.alpha / self.mass]]
+            return lambda t, y: [[0.0, 1.0], [-G * self.rho_eff * self.shape.area(y[0]) / self.mass, -self.alpha / self.mass]]
         if model == "overdamped":
-            return lambda t, y: [[-G * self.rho_eff * cap_area(self.r, y[0]) / self.alpha]]
+            return lambda t, y: [[-G * self.rho_eff * self.shape.area(y[0]) / self.alpha]]
         return lambda t, y: [[-1.0 / self.tau]]
 
     def y0(self, model):
@@ -172,8 +208,10 @@ def main():
     ap.add_argument("--build", default="build", help="build directory with liquefy and liquefy_bench")
     ap.add_argument("--scene", default=str(pathlib.Path(__file__).resolve().parent.parent / "models" / "lab_experiment.toml"))
     ap.add_argument("--repeats", type=int, default=5, help="timing repeats, median reported")
-    ap.add_argument("--estimate-benchmark", default="BM_ClosedFormPoint",
-                    help="liquefy_bench entry timing one per-scene estimate")
+    ap.add_argument("--estimate-benchmark", default="BM_EstimateSink",
+                    help="liquefy_bench entry timing one per-scene estimate (sink --batch's)")
+    ap.add_argument("--estimate-scene", default=str(pathlib.Path(__file__).resolve().parent.parent / "models" / "footing_on_sand.toml"),
+                    help="the scene that entry estimates")
     args = ap.parse_args()
     liquefy = str(pathlib.Path(args.build) / "liquefy")
     pb = Problem(liquefy, args.scene)
@@ -203,15 +241,18 @@ def main():
     lq_secs, lq_b = lq["BM_Integrator/closed-form"]
     target = max(lq_b["max_err_m"], 1e-9)
     rows.append(("analytic trajectory: linear model (101 points)", "closed-form", lq_secs, lq_b["max_err_m"],
-                 cheapest_scipy(pb, "linear", target, ref_lin, args.repeats), 1000.0))
-    # 3. One final depth per scene: SciPy integrates to t_end and keeps the last point.
+                 cheapest_scipy(pb, "linear", target, ref_lin, args.repeats), 0.0))  # no target: the issue's 1000x is per scene (3.)
+    # 3. One final depth per scene: the footing (a box: V_im linear, so the closed form is
+    # exact), h at the end of its shaking, through the model sink picks; SciPy integrates to
+    # t_end and keeps the last point, asked for 1e-9 of the motion.
     lq_secs, _ = lq[args.estimate_benchmark]
-    ref_end = np.array([pb.h_eq + (pb.h0 - pb.h_eq) * math.exp(-pb.t_end / pb.tau)])
-    rows.append(("per-scene estimate: h(t_end), linear model", args.estimate_benchmark, lq_secs, 0.0,
-                 cheapest_scipy(pb, "linear", 1e-9, ref_end, args.repeats, grid=False), 1000.0))
+    foot = Problem(liquefy, args.estimate_scene, t_end=float(tomllib.loads(pathlib.Path(args.estimate_scene).read_text())["shaking"]["duration"]))
+    ref_end = foot.solve(foot.model, "DOP853", 1e-13, grid=False)
+    rows.append((f"per-scene estimate: h(end of shaking), {foot.model}", args.estimate_benchmark, lq_secs, 0.0,
+                 cheapest_scipy(foot, foot.model, 1e-9 * abs(foot.h0 - foot.h_eq), ref_end, args.repeats, grid=False), 1000.0))
 
     cross = abs(ref_in[-1] - lq["BM_Integrator/cvode-bdf"][1]["h_final"]) if "h_final" in lq["BM_Integrator/cvode-bdf"][1] else None
-    print(f"scene {args.scene}: sphere r = {pb.r} m, alpha = {pb.alpha:.6g} kg/s, t_end = {pb.t_end:.4g} s")
+    print(f"scene {args.scene}: {pb.shape}, alpha = {pb.alpha:.6g} kg/s, t_end = {pb.t_end:.4g} s")
     print(f"{'comparison':48s} {'liquefy':>22s} {'time':>10s} {'max err (m)':>12s} | {'SciPy best':>18s} {'time':>10s} {'max err (m)':>12s} {'speed-up':>9s} {'target':>7s}")
     ok = True
     for what, lname, lsecs, lerr, best, goal in rows:
