@@ -23,6 +23,7 @@ liquefy_test_suite(cli_tests cli ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_dependencies(cli_tests liquefy)
 # Long DEM checks on the paper's scene: not in the default run (`ctest -L slow`).
 liquefy_test_suite(slow_tests slow ${CMAKE_CURRENT_SOURCE_DIR}/slow/*.cpp)
+add_dependencies(slow_tests liquefy)  # the kill tests run the binary
 
 if(LIQUEFY_BUILD_BENCH)
   find_package(benchmark REQUIRED)

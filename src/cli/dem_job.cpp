@@ -31,6 +31,10 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
     if (progress) progress(stage, t, 0, frac);
   };
 
+  // What a killed earlier attempt left half-written beside this job's outputs goes first.
+  for (const auto* p : {&job.checkpoint, &job.out_csv, &job.plot_png})
+    if (!p->empty()) io::remove_stale_temporaries(*p);
+
   // The run: resumed from its checkpoint, or from the packed bed.
   DemJobResult res;
   std::optional<dem::DemRun> run;

@@ -146,6 +146,14 @@ int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
                          "is not a run of this sweep (another scene, [dem] table or duration: key " +
                              (info.key ? key_hex(*info.key) : std::string("none")) + ", this sweep " + key_hex(key) +
                              "): remove it or give another --out"});
+    else {
+      // Finished: a checkpoint left by a kill between the CSV's rename and its removal is stale.
+      const std::string ckpt = (dir / "checkpoints" / (p.name + ".ckpt")).string();
+      std::error_code ec;
+      fs::remove(ckpt, ec);
+      io::remove_stale_temporaries(ckpt);
+      io::remove_stale_temporaries(csv.string());
+    }
   }
   if (!foreign.empty()) throw ConfigError(std::move(foreign));
 

@@ -11,6 +11,7 @@
 
 #include "liquefy/core/error.hpp"
 #include "liquefy/io/output.hpp"
+#include "liquefy/io/scene_reader.hpp"
 
 namespace liquefy::io {
 namespace {
@@ -241,11 +242,12 @@ Calibration parse_calibration(std::string_view text, const std::string& source) 
       if (!known) r.problem(drag->get("law"), "drag.law", "= '" + *law + "' is not a drag law: one of pgv");
     }
     // The scene reader's ranges for the law; the factor within the fit's widest bounds.
-    if (auto x = r.number(*drag, "drag.", "constant", 0.0, inf, false, true, "m")) c.drag.constant = *x;
+    namespace lim = scene_limits;
+    if (auto x = r.number(*drag, "drag.", "constant", lim::drag_constant.lo, lim::drag_constant.hi, true, true, "m")) c.drag.constant = *x;
     c.constant_se = r.number(*drag, "drag.", "constant_se", 0.0, inf, true, false, "m");
     if (auto x = r.number(*drag, "drag.", "pgv_exponent", 0.0, 5.0, false, false, "1")) c.drag.pgv_exponent = *x;
     c.pgv_exponent_se = r.number(*drag, "drag.", "pgv_exponent_se", 0.0, inf, true, false, "1");
-    if (auto x = r.number(*drag, "drag.", "pgv_reference", 0.0, inf, false, false, "m/s")) c.drag.pgv_reference = *x;
+    if (auto x = r.number(*drag, "drag.", "pgv_reference", lim::pgv_reference.lo, lim::pgv_reference.hi, true, false, "m/s")) c.drag.pgv_reference = *x;
     if (auto x = r.number(*drag, "drag.", "final_depth_factor", 0.0, 10.0, false, false, "1")) c.final_depth_factor = *x;
     c.final_depth_factor_se = r.number(*drag, "drag.", "final_depth_factor_se", 0.0, inf, true, false, "1");
   }

@@ -39,13 +39,9 @@ constexpr Range positive{0.0, inf, true, true};
 constexpr Range non_negative{0.0, inf, false, true};
 constexpr Range unit_open{0.0, 1.0, true, true};
 constexpr Range unit_closed{0.0, 1.0, false, false};
-// Intruder dimensions (m): from a micrometre-scale grain to a kilometre-scale structure.
-// Beyond them V = 4/3 pi r^3 and the waterline areas under- or overflow into 0, inf or NaN.
-constexpr Range dimension{1e-9, 1e6, false, false};
-// s: the shaking durations a scene may ask for. Up to about four months, so that run lengths
-// and output counts stay finite and representable; from a microsecond, below which the
-// intruder moves nothing and CVODE cannot take a first step (tstop within rounding of 0).
-constexpr Range duration_range{1e-6, 1e7, false, false};
+constexpr Range limit(scene_limits::Limit l) { return {l.lo, l.hi, l.lo_open, l.hi_open}; }
+constexpr Range dimension = limit(scene_limits::dimension);
+constexpr Range duration_range = limit(scene_limits::duration);
 
 std::string type_name(const toml::node& n) {
   switch (n.type()) {
@@ -235,10 +231,10 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
   if (!med && !r.node(&root, "medium")) r.problem(nullptr, "medium", "table is missing");
   r.allow_only(med, "medium", {"grain_density", "fluid_density", "porosity", "friction", "saturated", "layer_thickness"});
   if (auto b = r.boolean(med, "medium", "saturated")) m.saturated = *b;
-  if (auto x = r.number(med, "medium", "grain_density", positive, true, "kg/m^3")) m.grain_density = *x;
-  if (auto x = r.number(med, "medium", "fluid_density", positive, false, "kg/m^3")) m.fluid_density = *x;
+  if (auto x = r.number(med, "medium", "grain_density", limit(scene_limits::density), true, "kg/m^3")) m.grain_density = *x;
+  if (auto x = r.number(med, "medium", "fluid_density", limit(scene_limits::density), false, "kg/m^3")) m.fluid_density = *x;
   if (auto x = r.number(med, "medium", "porosity", unit_open, true, "1")) m.porosity = *x;
-  if (auto x = r.number(med, "medium", "friction", positive, true, "1")) m.friction = *x;
+  if (auto x = r.number(med, "medium", "friction", limit(scene_limits::friction), true, "1")) m.friction = *x;
   m.layer_thickness = r.number(med, "medium", "layer_thickness", positive, false, "m");
   if (m.saturated && m.fluid_density >= m.grain_density && r.node(med, "grain_density"))
     r.problem(r.node(med, "fluid_density"), "medium.fluid_density",
@@ -256,7 +252,7 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
     if (!kind)
       r.problem(r.node(itr, "shape"), "intruder.shape", "= '" + *s + "' is not a shape: one of " + physics::shape_names.choices());
   }
-  if (auto x = r.number(itr, "intruder", "density", positive, true, "kg/m^3")) in.density = *x;
+  if (auto x = r.number(itr, "intruder", "density", limit(scene_limits::density), true, "kg/m^3")) in.density = *x;
   bool shape_ok = false;
   if (kind == ShapeKind::box) {
     auto b = r.number(itr, "intruder", "width", dimension, true, "m");
@@ -302,14 +298,19 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
   if (const auto* sh = r.table("shaking")) {
     r.allow_only(sh, "shaking", {"amplitude", "frequency", "duration"});
     physics::Shaking s;
-    auto a = r.number(sh, "shaking", "amplitude", positive, true, "m");
-    auto f = r.number(sh, "shaking", "frequency", positive, true, "Hz");
+    auto a = r.number(sh, "shaking", "amplitude", limit(scene_limits::amplitude), true, "m");
+    auto f = r.number(sh, "shaking", "frequency", limit(scene_limits::frequency), true, "Hz");
     s.duration = r.number(sh, "shaking", "duration", duration_range, false, "s");
     if (a && f) {
       s.amplitude = *a;
       s.frequency = *f;
-      out.scene.shaking = s;
-      if (s.gamma() > 1.0)
+      if (!(s.gamma() <= scene_limits::gamma_max))
+        r.problem(r.node(sh, "amplitude"), "shaking.amplitude",
+                  "= " + fmt(s.amplitude) + " m at " + fmt(s.frequency) + " Hz gives Gamma = A (2 pi f)^2 / g = " +
+                      fmt(s.gamma(), 4) + ", violates Gamma <= " + fmt(scene_limits::gamma_max));
+      else
+        out.scene.shaking = s;
+      if (s.gamma() > 1.0 && s.gamma() <= scene_limits::gamma_max)
         out.warnings.push_back(r.where(r.node(sh, "amplitude"), "shaking.amplitude") + ": Gamma = A (2 pi f)^2 / g = " +
                                fmt(s.gamma(), 4) + " > 1: grains leave contact (ballistic jumps); allowed, but beyond the paper's model");
     }
@@ -327,9 +328,9 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
         if (l.name == *s) d.law = l.name, found = true;
       if (!found) r.problem(r.node(dr, "law"), "drag.law", "= '" + *s + "' is not a drag law: one of " + laws);
     }
-    if (auto x = r.number(dr, "drag", "constant", positive, false, "m")) d.constant = *x;
+    if (auto x = r.number(dr, "drag", "constant", limit(scene_limits::drag_constant), false, "m")) d.constant = *x;
     if (auto x = r.number(dr, "drag", "pgv_exponent", Range{0.0, 5.0, true, false}, false, "1")) d.pgv_exponent = *x;
-    if (auto x = r.number(dr, "drag", "pgv_reference", positive, false, "m/s")) d.pgv_reference = *x;
+    if (auto x = r.number(dr, "drag", "pgv_reference", limit(scene_limits::pgv_reference), false, "m/s")) d.pgv_reference = *x;
   }
 
   // [solver]

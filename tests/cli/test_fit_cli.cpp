@@ -161,7 +161,7 @@ TEST(FitCli, BadInputExitsWithCode2NamingFileAndKey) {
   { std::ofstream(d.file("bad.toml")) << "[drag]\nconstant = -1\n"; }
   auto r = run_liquefy("sink " + lab_scene + " --calibration '" + d.file("bad.toml") + "'");
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find(d.file("bad.toml") + ":2:12: drag.constant = -1 violates 0 < constant"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(d.file("bad.toml") + ":2:12: drag.constant = -1 violates 1e-09 <= constant"), std::string::npos) << r.err;
 
   write_run(d.file("rigid.csv"), 0.01, 0.02, 1, true);
   r = run_liquefy("fit '" + d.file("rigid.csv") + "'");

@@ -22,6 +22,12 @@ void check_writable(const std::string& path);
 // Writes through `fill` into `path` atomically (temporary + rename). Throws IoError.
 void write_atomically(const std::string& path, const std::function<void(std::ostream&)>& fill);
 
+// Removes the temporaries `path.tmp.PID...` that a process of this machine killed mid-write
+// left beside `path` (PID no longer running), so a resumed run leaves no partial files. Only
+// for outputs one process owns: a temporary of a live process on another host that shares
+// the directory would look stale here.
+void remove_stale_temporaries(const std::string& path);
+
 // The trajectory CSV: columns t_s,h_m,v_m_s,chi.
 void write_trajectory_csv(const std::string& path, const sinking::SinkReport& report, const std::string& scene);
 

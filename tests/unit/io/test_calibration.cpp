@@ -145,7 +145,7 @@ TEST(Calibration, HashIsFnv1a64OfTheBytes) {
 
 TEST(Calibration, BadInputNamesFileLineKeyAndRange) {
   EXPECT_EQ(problems_of("[drag]\nconstant = 0.02\n"), "");
-  EXPECT_NE(problems_of("[drag]\nconstant = -0.02\n").find("cal.toml:2:12: drag.constant = -0.02 violates 0 < constant"),
+  EXPECT_NE(problems_of("[drag]\nconstant = -0.02\n").find("cal.toml:2:12: drag.constant = -0.02 violates 1e-09 <= constant"),
             std::string::npos)
       << problems_of("[drag]\nconstant = -0.02\n");
   EXPECT_NE(problems_of("[drag]\nconstant = 0.02\nconstnat = 1\n").find("drag.constnat is not a known key"), std::string::npos);
