@@ -52,13 +52,18 @@ if(LIQUEFY_FUZZ)
     target_link_libraries(${name} PRIVATE liquefy_io)
     set(corpus ${CMAKE_CURRENT_BINARY_DIR}/fuzz-corpus/${name})
     file(MAKE_DIRECTORY ${corpus})
+    # A dictionary of the input's keywords, where the target has one.
+    set(dict "")
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/${name}.dict)
+      set(dict -dict=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/${name}.dict)
+    endif()
     add_test(NAME ${name} COMMAND ${name} -max_total_time=${LIQUEFY_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
-             -max_len=16384
+             -max_len=16384 ${dict}
              -print_final_stats=1 -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/fuzz-crash-${name}-
              ${corpus} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions/${name} ${ARGN})
     set_tests_properties(${name} PROPERTIES LABELS fuzz TIMEOUT 1200)
   endfunction()
   liquefy_fuzz_target(fuzz_scene ${PROJECT_SOURCE_DIR}/models)
   liquefy_fuzz_target(fuzz_trajectory ${PROJECT_SOURCE_DIR}/fits/paper_dem/runs)
-  liquefy_fuzz_target(fuzz_calibration)
+  liquefy_fuzz_target(fuzz_calibration ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/seeds/fuzz_calibration)
 endif()
