@@ -118,9 +118,8 @@ inline void dem_killed_at_random_moments(const std::string& name, int kills) {
   // (at once for a resumed run), over the shaking's wall time: mid-run and its last writes.
   const int from_start = (kills + 2) / 3;
   Moments start_moments(from_start), shake_moments(std::max(1, kills - from_start));
-  int killed = 0, finished = 0, resumed_from_checkpoint = 0;
+  int killed = 0, finished = 0, with_checkpoint = 0;
   for (int attempt = 0; killed < kills && attempt < 4 * kills; ++attempt) {
-    const bool had_checkpoint = fs::exists(ckpt);
     const bool early = attempt % 3 == 0;
     const auto r = run_killed_when(resumable, early ? "true" : "[ -e '" + ckpt + "' ]",
                                    early ? start_moments.next(wall) : shake_moments.next(shake_wall));
@@ -135,7 +134,7 @@ inline void dem_killed_at_random_moments(const std::string& name, int kills) {
     }
     ASSERT_EQ(r.code, 137) << "attempt " << attempt << ": " << r.err;
     ++killed;
-    resumed_from_checkpoint += had_checkpoint;
+    with_checkpoint += fs::exists(ckpt);
     // Every file left is complete: the trajectory only ever appears whole, the checkpoint loads.
     if (fs::exists(out)) {
       expect_complete_csv(out);
@@ -152,10 +151,10 @@ inline void dem_killed_at_random_moments(const std::string& name, int kills) {
   EXPECT_EQ(slurp(out), reference);
   EXPECT_FALSE(fs::exists(ckpt));
   EXPECT_TRUE(temporaries(runs).empty());
-  // The kills really interrupted runs that had a checkpoint to resume from.
-  EXPECT_GE(resumed_from_checkpoint, kills / 3) << "the kills all landed before the first checkpoint";
+  // Most kills really interrupted the shaking, leaving a checkpoint to resume from.
+  EXPECT_GE(with_checkpoint, kills / 2) << "the kills all landed before the first checkpoint";
   ::testing::Test::RecordProperty("finished_between_kills", finished);
-  ::testing::Test::RecordProperty("killed_resumed_runs", resumed_from_checkpoint);
+  ::testing::Test::RecordProperty("kills_with_a_checkpoint", with_checkpoint);
 }
 
 // What a finished run in a sweep directory is: its file's content and modification time.
