@@ -305,6 +305,8 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
     in.initial_depth = physics::depth_for_immersed_volume(in.shape, fraction.value_or(base_fraction_) * physics::volume(in.shape));
   }
   for (const auto& p : relation_problems(sc.medium, in.initial_depth)) bad = true, problem(p.key, p.message);
+  if (sc.shaking)
+    if (const auto p = gamma_problem(sc.shaking->amplitude, sc.shaking->frequency)) bad = true, problem("shaking.amplitude_m", p->message);
   if (bad) return;
 
   const auto e = sinking::estimate_sink(sc, base_.solver);

@@ -2,29 +2,30 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 
 namespace liquefy::io {
 namespace {
 
 constexpr std::array<NumberKey, 18> keys{{
-    {"medium", "grain_density", "kg/m^3", positive},
-    {"medium", "fluid_density", "kg/m^3", positive},
+    {"medium", "grain_density", "kg/m^3", limit(scene_limits::density)},
+    {"medium", "fluid_density", "kg/m^3", limit(scene_limits::density)},
     {"medium", "porosity", "1", unit_open},
-    {"medium", "friction", "1", positive},
+    {"medium", "friction", "1", limit(scene_limits::friction)},
     {"medium", "layer_thickness", "m", positive},
     {"intruder", "radius", "m", dimension},
     {"intruder", "width", "m", dimension},
     {"intruder", "length", "m", dimension},
     {"intruder", "height", "m", dimension},
-    {"intruder", "density", "kg/m^3", positive},
+    {"intruder", "density", "kg/m^3", limit(scene_limits::density)},
     {"intruder", "immersed_fraction", "1", unit_closed},
     {"intruder", "initial_depth", "m", non_negative},  // and <= the height: initial_depth_range()
-    {"shaking", "amplitude", "m", positive},
-    {"shaking", "frequency", "Hz", positive},
+    {"shaking", "amplitude", "m", limit(scene_limits::amplitude)},
+    {"shaking", "frequency", "Hz", limit(scene_limits::frequency)},
     {"shaking", "duration", "s", duration_range},
-    {"drag", "constant", "m", positive},
+    {"drag", "constant", "m", limit(scene_limits::drag_constant)},
     {"drag", "pgv_exponent", "1", Range{0.0, 5.0, true, false}},
-    {"drag", "pgv_reference", "m/s", positive},
+    {"drag", "pgv_reference", "m/s", limit(scene_limits::pgv_reference)},
 }};
 
 }  // namespace
@@ -34,6 +35,13 @@ std::span<const NumberKey> scene_number_keys() { return keys; }
 const NumberKey* find_number_key(std::string_view table, std::string_view key) {
   const auto it = std::find_if(keys.begin(), keys.end(), [&](const NumberKey& k) { return k.table == table && k.key == key; });
   return it == keys.end() ? nullptr : &*it;
+}
+
+std::optional<KeyProblem> gamma_problem(double amplitude, double frequency) {
+  const double gamma = amplitude * std::pow(2.0 * pi * frequency, 2) / standard_gravity;
+  if (gamma <= scene_limits::gamma_max) return std::nullopt;
+  return KeyProblem{"shaking.amplitude", "= " + fmt(amplitude) + " m at " + fmt(frequency) + " Hz gives Gamma = A (2 pi f)^2 / g = " +
+                                             fmt(gamma, 4) + ", violates Gamma <= " + fmt(scene_limits::gamma_max)};
 }
 
 std::vector<KeyProblem> relation_problems(const physics::Medium& m, double initial_depth) {

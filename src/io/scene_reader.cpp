@@ -281,8 +281,9 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
     if (a && f) {
       s.amplitude = *a;
       s.frequency = *f;
-      out.scene.shaking = s;
-      if (s.gamma() > 1.0)
+      if (const auto p = gamma_problem(s.amplitude, s.frequency)) r.problem(r.node(sh, "amplitude"), p->key, p->message);
+      else out.scene.shaking = s;
+      if (s.gamma() > 1.0 && !gamma_problem(s.amplitude, s.frequency))
         out.warnings.push_back(r.where(r.node(sh, "amplitude"), "shaking.amplitude") + ": Gamma = A (2 pi f)^2 / g = " +
                                fmt(s.gamma(), 4) + " > 1: grains leave contact (ballistic jumps); allowed, but beyond the paper's model");
     }

@@ -109,9 +109,11 @@ TEST(BatchCli, EveryClassOfBadInputIsRefusedWithoutOutput) {
   run("intruder.radius_m\n0.1\n", {sites + ":1: intruder.radius_m does not apply to the scene's intruder (box)"});
   run("medium.friction,medium.friction\n0.6,0.6\n", {"medium.friction is given twice"});
   run("shaking.amplitude_m,shaking.frequency_Hz\n0.04,1.5\nabc,1.5\n",
-      {sites + ":3: shaking.amplitude_m = 'abc' is not a number (m, 0 < amplitude)"});
+      {sites + ":3: shaking.amplitude_m = 'abc' is not a number (m, 1e-12 <= amplitude <= 1000)"});
   run("medium.porosity\n0.4\n1.5\n", {sites + ":3: medium.porosity = 1.5 violates 0 < porosity < 1"});
   run("shaking.duration_s\n0\n", {sites + ":2: shaking.duration_s = 0 violates 1e-06 <= duration <= 1e+07"});
+  // Each limit alone can pass while Gamma = A (2 pi f)^2 / g does not (a NaN-free bound, as the scene reader's).
+  run("shaking.amplitude_m,shaking.frequency_Hz\n0.01,1\n100,100\n", {sites + ":3: shaking.amplitude_m = 100 m at 100 Hz gives Gamma"});
   run("medium.saturated\nyes\n", {sites + ":2: medium.saturated = 'yes' is not true, false, 1 or 0"});
   run("medium.friction,medium.porosity\n0.6,0.4\n0.6\n", {sites + ":3: has 1 fields, the header has 2"});
   run("medium.friction,medium.porosity\n0.6,0.4,7\n", {sites + ":2: has 3 fields, the header has 2"});

@@ -9,10 +9,12 @@
 #include <vector>
 
 #include "liquefy/dem/bed.hpp"
+#include "liquefy/io/scene_keys.hpp"
 #include "liquefy/physics/scene.hpp"
 #include "liquefy/sinking/sink.hpp"
 
 namespace liquefy::io {
+
 
 struct LoadedScene {
   physics::Scene scene;
