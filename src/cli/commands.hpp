@@ -23,6 +23,9 @@ struct SceneArgs {
 void add_scene_args(CLI::App& cmd, SceneArgs& args);
 // Loads the scene and prints its warnings to stderr.
 io::LoadedScene load(const SceneArgs& args);
+// The same, throwing `problems` (found in the flags already) together with the scene's own,
+// the scene's first, so one run reports everything wrong at once.
+io::LoadedScene load_reporting(const SceneArgs& args, std::vector<ConfigProblem> problems);
 // Problems with output paths (flag, path): one that is the scene file, or two that are one file.
 std::vector<ConfigProblem> output_clashes(const std::string& scene,
                                           const std::vector<std::pair<std::string, std::string>>& outputs);

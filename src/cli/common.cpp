@@ -103,4 +103,16 @@ io::LoadedScene load(const SceneArgs& args) {
   return loaded;
 }
 
+io::LoadedScene load_reporting(const SceneArgs& args, std::vector<ConfigProblem> problems) {
+  io::LoadedScene loaded;
+  try {
+    loaded = load(args);
+  } catch (const ConfigError& e) {
+    problems.insert(problems.begin(), e.problems().begin(), e.problems().end());
+    throw ConfigError(std::move(problems));
+  }
+  if (!problems.empty()) throw ConfigError(std::move(problems));
+  return loaded;
+}
+
 }  // namespace liquefy::cli

@@ -1,7 +1,7 @@
 // `liquefy chart dem-cost SCENE`: which DEM scene is enough. One H.L. shaking run at a few
 // time steps, grain counts and box widths around the scene's own, each analysed like a
-// measured run (regime, t_half, final depth over isostasy) and charted against its wall
-// time; each series' reference is its most refined run. Runs are kept in --runs DIR (one
+// measured run (regime, t_half, the time to half the final settlement, final depth over
+// isostasy) and charted against its cost; each series' reference is its most refined run. Runs are kept in --runs DIR (one
 // CSV each, written atomically), so an interrupted chart resumes and a finished one is
 // redrawn without running anything.
 #include <algorithm>
@@ -73,7 +73,7 @@ std::vector<Variant> plan_variants(const dem::DemScene& base, const std::vector<
 struct Outcome {
   std::string status = "missing";  // ok | unstable | refused | missing
   std::string regime, why;
-  double cpu_s = NAN, wall_s = NAN, particle_steps = NAN, t_half = NAN, h_over_iso = NAN;
+  double cpu_s = NAN, wall_s = NAN, particle_steps = NAN, t_half = NAN, t_50 = NAN, h_over_iso = NAN;
 };
 
 // CPU seconds of the calling thread: a run's cost on one core, whatever else the machine
@@ -88,6 +88,18 @@ std::string key_hex(std::uint64_t k) {
   char b[24];
   std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(k));
   return b;
+}
+
+// s, when the intruder first got half way from its depth at rest to its final depth (by
+// linear interpolation between samples); NaN when it did not sink. Model-free, unlike the
+// paper's t_half (a straight ln H over >= 3 s), which short or levelling runs often lack.
+double half_settlement_time(const analysis::Trajectory& t) {
+  if (t.h.size() < 2) return NAN;
+  const double h0 = t.h.front(), half = h0 + 0.5 * (t.h.back() - h0);
+  if (!(t.h.back() > h0)) return NAN;
+  for (std::size_t i = 1; i < t.h.size(); ++i)
+    if (t.h[i] >= half) return t.t[i - 1] + (t.t[i] - t.t[i - 1]) * (half - t.h[i - 1]) / (t.h[i] - t.h[i - 1]);
+  return NAN;
 }
 
 // The outcome of a finished run from its CSV alone, so a resumed chart needs no state.
@@ -108,6 +120,7 @@ Outcome read_outcome(const std::string& csv, std::uint64_t key) {
   ao.h_inf_from_final = true;  // the bundled DEM levels off short of isostasy
   const auto a = analysis::analyze_trajectory(traj, ao);
   o.regime = physics::regime_names.name(a.cls.regime);
+  o.t_50 = half_settlement_time(traj);
   if (a.half_life.ok()) o.t_half = a.half_life.t_half;
   else o.why = a.half_life.why;
   o.h_over_iso = std::stod(meta("dem_cost.h_final_over_iso").value_or("nan"));
@@ -247,7 +260,7 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
     if (it == ref.end() || refinement(variants[i]) > refinement(variants[it->second])) ref[variants[i].series] = i;
   }
   struct Row {
-    double t_err = NAN, h_err = NAN;
+    double t_err = NAN, t50_err = NAN, h_err = NAN;
     bool regime_same = false;
   };
   std::vector<Row> rows(variants.size());
@@ -255,26 +268,26 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
     const auto it = ref.find(variants[i].series);
     if (it == ref.end() || outcomes[i].status != "ok") continue;
     const auto& r = outcomes[it->second];
-    rows[i] = {relative(outcomes[i].t_half, r.t_half), std::abs(outcomes[i].h_over_iso - r.h_over_iso), outcomes[i].regime == r.regime};
+    rows[i] = {relative(outcomes[i].t_half, r.t_half), relative(outcomes[i].t_50, r.t_50), std::abs(outcomes[i].h_over_iso - r.h_over_iso), outcomes[i].regime == r.regime};
   }
 
   const std::string title = loaded.source + ": DEM accuracy against cost, Gamma " + fmt(opts.gamma, 3) + " at " + fmt(frequency, 3) +
-                            " Hz for " + fmt(duration, 3) + " s; reference: each series' most refined run";
+                            " Hz for " + fmt(duration, 3) + " s";
   if (!opts.out_csv.empty())
     io::write_atomically(opts.out_csv, [&](std::ostream& os) {
-      os << "# liquefy " << LIQUEFY_VERSION << " chart dem-cost\n# " << title << "\n";
+      os << "# liquefy " << LIQUEFY_VERSION << " chart dem-cost\n# " << title << "; reference: each series' most refined run\n";
       os << "# units: dt_s (s), box_width_m (m), cpu_s one core's time for the run, settling and shaking, packing excluded (s), "
-            "wall_s its wall time (s), t_half_s (s), h_final_over_iso (1), "
-            "t_half_rel_err |t_half / t_half_ref - 1| (1), h_final_over_iso_err |h/h_iso - ref| (1); empty: not available\n";
-      os << "series,run,dt_s,grains,box_width_m,status,regime,cpu_s,wall_s,particle_steps,t_half_s,h_final_over_iso,t_half_rel_err,"
-            "h_final_over_iso_err,regime_as_reference,note\n";
+            "wall_s its wall time (s), t_half_s the paper's half-life (s), t_50_s time to half the final settlement (s), "
+            "h_final_over_iso (1), *_rel_err |x / x_ref - 1| (1), h_final_over_iso_err |h/h_iso - ref| (1); empty: not available\n";
+      os << "series,run,dt_s,grains,box_width_m,status,regime,cpu_s,wall_s,particle_steps,t_half_s,t_50_s,h_final_over_iso,t_half_rel_err,"
+            "t_50_rel_err,h_final_over_iso_err,regime_as_reference,note\n";
       auto num = [](double x) { return std::isfinite(x) ? fmt(x, 8) : std::string(); };
       for (std::size_t i = 0; i < variants.size(); ++i) {
         const auto& v = variants[i];
         const auto& o = outcomes[i];
         os << v.series << ',' << v.name << ',' << fmt(v.scene.dt(), 6) << ',' << v.scene.count << ',' << fmt(v.scene.box_width, 6) << ','
-           << o.status << ',' << o.regime << ',' << num(o.cpu_s) << ',' << num(o.wall_s) << ',' << num(o.particle_steps) << ',' << num(o.t_half) << ','
-           << num(o.h_over_iso) << ',' << num(rows[i].t_err) << ',' << num(rows[i].h_err) << ','
+           << o.status << ',' << o.regime << ',' << num(o.cpu_s) << ',' << num(o.wall_s) << ',' << num(o.particle_steps) << ',' << num(o.t_half) << ',' << num(o.t_50) << ','
+           << num(o.h_over_iso) << ',' << num(rows[i].t_err) << ',' << num(rows[i].t50_err) << ',' << num(rows[i].h_err) << ','
            << (o.status == "ok" ? (rows[i].regime_same ? "true" : "false") : "") << ',' << quoted(o.why) << '\n';
       }
     });
@@ -282,18 +295,18 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
     io::XYChart chart;
     chart.title = title;
     chart.x_label = "cost of the run: one core's time, settling and shaking (s)";
-    chart.y_label = "error against the series' reference (1)";
+    chart.y_label = "error against the series' most refined run (1; the reference drawn at 1e-4)";
     chart.key = "outside right top";
     chart.log_x = chart.log_y = true;
     int color = 1;
     for (const std::string series : {"dt", "grains", "width"}) {
-      io::XYSeries t{series + ": |t_half / ref - 1|", {}, {}, io::SeriesStyle::linespoints, 7, color};
+      io::XYSeries t{series + ": |t_50 / ref - 1|", {}, {}, io::SeriesStyle::linespoints, 7, color};
       io::XYSeries h{series + ": |h/h_iso - ref|", {}, {}, io::SeriesStyle::linespoints, 5, color, true};
       for (std::size_t i = 0; i < variants.size(); ++i) {
         if (variants[i].series != series || outcomes[i].status != "ok") continue;
         // The reference itself has no error; it is drawn at 1e-4 so its cost shows.
         const double floor_err = 1e-4;
-        t.x.push_back(outcomes[i].cpu_s), t.y.push_back(std::max(floor_err, std::isfinite(rows[i].t_err) ? rows[i].t_err : 1.0));
+        t.x.push_back(outcomes[i].cpu_s), t.y.push_back(std::max(floor_err, std::isfinite(rows[i].t50_err) ? rows[i].t50_err : 1.0));
         h.x.push_back(outcomes[i].cpu_s), h.y.push_back(std::max(floor_err, std::isfinite(rows[i].h_err) ? rows[i].h_err : 1.0));
       }
       ++color;
@@ -309,9 +322,10 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
       out << o.status << (o.why.empty() ? "" : ": " + o.why) << "\n";
       continue;
     }
-    out << o.regime << ", cpu " << fmt(o.cpu_s, 3) << " s, t_half " << (std::isfinite(o.t_half) ? fmt(o.t_half, 3) + " s" : "none")
+    out << o.regime << ", cpu " << fmt(o.cpu_s, 3) << " s, t_50 " << (std::isfinite(o.t_50) ? fmt(o.t_50, 3) + " s" : "none") << ", t_half " << (std::isfinite(o.t_half) ? fmt(o.t_half, 3) + " s" : "none")
         << ", h/h_iso " << fmt(o.h_over_iso, 3);
     std::vector<std::string> against;  // against the series' reference
+    if (std::isfinite(rows[i].t50_err)) against.push_back("t_50 off by " + fmt(100 * rows[i].t50_err, 2) + " %");
     if (std::isfinite(rows[i].t_err)) against.push_back("t_half off by " + fmt(100 * rows[i].t_err, 2) + " %");
     if (std::isfinite(rows[i].h_err)) against.push_back("h/h_iso off by " + fmt(rows[i].h_err, 2));
     if (!rows[i].regime_same) against.push_back("regime differs");

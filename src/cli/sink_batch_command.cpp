@@ -31,14 +31,7 @@ int run_sink_batch(const SinkCommandOptions& opts, std::ostream& out) {
       p.message = "= '" + opts.out_csv + "' is an input of the batch: writing it would destroy it";
     problems.push_back(p);
   }
-  io::LoadedScene loaded;
-  try {
-    loaded = load(opts.scene);
-  } catch (const ConfigError& e) {
-    problems.insert(problems.begin(), e.problems().begin(), e.problems().end());
-    throw ConfigError(std::move(problems));
-  }
-  if (!problems.empty()) throw ConfigError(std::move(problems));
+  io::LoadedScene loaded = load_reporting(opts.scene, std::move(problems));
   if (!opts.calibration.empty()) loaded.scene.drag = io::read_calibration(opts.calibration).drag;
   io::check_writable(opts.out_csv);
 

@@ -78,14 +78,7 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
   // An output that is an input, or both outputs one file: refused before anything is written.
   const auto clashes = output_clashes(opts.scene.scene, {{"--out", opts.out_csv}, {"--plot", opts.plot_png}});
   problems.insert(problems.end(), clashes.begin(), clashes.end());
-  io::LoadedScene loaded;
-  try {
-    loaded = load(opts.scene);
-  } catch (const ConfigError& e) {
-    problems.insert(problems.begin(), e.problems().begin(), e.problems().end());
-    throw ConfigError(std::move(problems));
-  }
-  if (!problems.empty()) throw ConfigError(std::move(problems));
+  io::LoadedScene loaded = load_reporting(opts.scene, std::move(problems));
   auto& solver = loaded.solver;
   if (!opts.model.empty()) solver.model = opts.model, solver.model_origin = {"", "--model"};
   if (!opts.integrator.empty()) solver.integrator = opts.integrator, solver.integrator_origin = {"", "--integrator"};

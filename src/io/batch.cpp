@@ -108,6 +108,29 @@ void append_optional(std::string& out, const std::optional<double>& x) {
   if (x) append_number(out, *x);
 }
 
+// One output row: line,regime,gamma,pgv_m_s,h_eq_m,t_half_s,h_final_m,settlement_m,model,status.
+void append_row(std::string& out, long line_no, physics::Regime regime, double gamma, double pgv, const std::optional<double>& h_eq,
+                const std::optional<double>& t_half, double h_final, double settlement, std::string_view model,
+                std::string_view integrator, std::string_view status) {
+  char num[24];
+  const auto end = std::to_chars(num, num + sizeof num, line_no).ptr;
+  out.append(num, end).append(",").append(physics::regime_names.name(regime)).append(",");
+  append_number(out, gamma);
+  out += ',';
+  append_number(out, pgv);
+  out += ',';
+  append_optional(out, h_eq);
+  out += ',';
+  append_optional(out, t_half);
+  out += ',';
+  append_number(out, h_final);
+  out += ',';
+  append_number(out, settlement);
+  out.append(",").append(model);
+  if (!integrator.empty()) out.append("/").append(integrator);
+  out.append(",").append(status).append("\n");
+}
+
 // The file's lines in chunks: an fread buffer that holds the rows of one chunk.
 class LineReader {
  public:
@@ -333,21 +356,8 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
     h_final = r.h_final;
     settlement = r.settlement;
     status = sinking::status_names.name(r.result.status);
-    b.out.append(std::to_string(line_no)).append(",").append(physics::regime_names.name(e.regime)).append(",");
-    append_number(b.out, e.gamma);
-    b.out += ',';
-    append_number(b.out, e.pgv);
-    b.out += ',';
-    append_optional(b.out, r.h_eq);
-    b.out += ',';
-    append_optional(b.out, r.t_half);
-    b.out += ',';
-    append_number(b.out, h_final);
-    b.out += ',';
-    append_number(b.out, settlement);
-    b.out.append(",").append(r.choice.model ? sinking::model_names.name(*r.choice.model) : "none");
-    if (r.choice.model) b.out.append("/").append(r.choice.integrator);
-    b.out.append(",").append(status).append("\n");
+    append_row(b.out, line_no, e.regime, e.gamma, e.pgv, r.h_eq, r.t_half, h_final, settlement,
+               r.choice.model ? sinking::model_names.name(*r.choice.model) : "none", r.choice.model ? r.choice.integrator : "", status);
     ++b.integrated;
     ++b.regime_count[static_cast<int>(e.regime)];
     return;
@@ -358,23 +368,7 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
     return;
   }
   if (e.model) model = sinking::model_names.name(*e.model), integrator = "closed-form";
-  char num[24];
-  auto [p, ec] = std::to_chars(num, num + sizeof num, line_no);
-  b.out.append(num, p).append(",").append(physics::regime_names.name(e.regime)).append(",");
-  append_number(b.out, e.gamma);
-  b.out += ',';
-  append_number(b.out, e.pgv);
-  b.out += ',';
-  append_optional(b.out, e.h_eq);
-  b.out += ',';
-  append_optional(b.out, e.t_half);
-  b.out += ',';
-  append_number(b.out, h_final);
-  b.out += ',';
-  append_number(b.out, settlement);
-  b.out.append(",").append(model);
-  if (!integrator.empty()) b.out.append("/").append(integrator);
-  b.out.append(",").append(status).append("\n");
+  append_row(b.out, line_no, e.regime, e.gamma, e.pgv, e.h_eq, e.t_half, h_final, settlement, model, integrator, status);
   ++b.analytic;
   ++b.regime_count[static_cast<int>(e.regime)];
 }
