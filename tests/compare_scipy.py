@@ -12,13 +12,15 @@ output intervals, no events. Its parameters (alpha, rho_eff, h0, t_half) come fr
 
 Three comparisons, each "SciPy's cheapest method and tolerance that is at least as accurate
 as liquefy's entry" (max |h - h_ref| on the output grid, m; h_ref = DOP853 at rtol 1e-13,
-checked against liquefy's cvode-bdf reference):
+its final depth printed beside liquefy's cvode-bdf one):
   1. the CVODE path: liquefy cvode-bdf at rtol 1e-6 on the inertial model;
   2. the analytic trajectory: liquefy's closed form on the linear model;
   3. the per-scene estimate: one final depth at the end of shaking on the footing scene
      (models/footing_on_sand.toml, a box: the closed form is exact), liquefy's
-     allocation-free estimate of `sink --batch` (BM_EstimateSink) against solve_ivp to the
-     end of shaking only, on the model `sink` picks.
+     allocation-free estimate of `sink --batch` (BM_EstimateSink, the mean over 1024 variants
+     of the footing: amplitudes and densities varied, some rigid and answered earlier)
+     against solve_ivp to the end of shaking of the base footing only, on the model `sink`
+     picks: an estimate of the ratio, not a like-for-like per-row timing.
 SciPy is timed with time.perf_counter (median of --repeats runs, each long enough to
 measure); liquefy's figures are Google Benchmark medians from the same machine, taken in
 this run. Speed figures, not a test: it prints a table and exits 0, or exits 77 (skipped)

@@ -26,6 +26,9 @@ io::LoadedScene load(const SceneArgs& args);
 // The same, throwing `problems` (found in the flags already) together with the scene's own,
 // the scene's first, so one run reports everything wrong at once.
 io::LoadedScene load_reporting(const SceneArgs& args, std::vector<ConfigProblem> problems);
+// --tolerance over [solver] tolerance, checked where every option is (SinkOptions::problems())
+// and reported against the flag.
+void apply_tolerance_flag(sinking::SinkOptions& solver, const std::optional<double>& tolerance);
 // Problems with output paths (flag, path): one that is the scene file, or two that are one file.
 std::vector<ConfigProblem> output_clashes(const std::string& scene,
                                           const std::vector<std::pair<std::string, std::string>>& outputs);

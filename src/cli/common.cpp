@@ -103,6 +103,13 @@ io::LoadedScene load(const SceneArgs& args) {
   return loaded;
 }
 
+void apply_tolerance_flag(sinking::SinkOptions& solver, const std::optional<double>& tolerance) {
+  if (!tolerance) return;
+  solver.tolerance = *tolerance;
+  for (const auto& m : solver.problems())
+    if (m.rfind("tolerance ", 0) == 0) throw ConfigError("", "--tolerance", m.substr(m.find(' ') + 1));
+}
+
 io::LoadedScene load_reporting(const SceneArgs& args, std::vector<ConfigProblem> problems) {
   io::LoadedScene loaded;
   try {

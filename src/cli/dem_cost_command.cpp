@@ -116,13 +116,14 @@ Outcome read_outcome(const std::string& csv, std::uint64_t key) {
   o.wall_s = std::stod(meta("dem_cost.wall_s").value_or("nan"));
   o.particle_steps = std::stod(meta("dem_cost.particle_steps").value_or("nan"));
   o.status = meta("dem_cost.status").value_or("ok");
+  if (meta("dem_cost.resumed") == "true") o.why = "resumed from a checkpoint: its cost counts only the part after the resume";
   analysis::AnalysisOptions ao;
   ao.h_inf_from_final = true;  // the bundled DEM levels off short of isostasy
   const auto a = analysis::analyze_trajectory(traj, ao);
   o.regime = physics::regime_names.name(a.cls.regime);
   o.t_50 = half_settlement_time(traj);
   if (a.half_life.ok()) o.t_half = a.half_life.t_half;
-  else o.why = a.half_life.why;
+  else o.why += (o.why.empty() ? "" : "; ") + a.half_life.why;
   o.h_over_iso = std::stod(meta("dem_cost.h_final_over_iso").value_or("nan"));
   return o;
 }
@@ -194,9 +195,10 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
   std::mutex m;
   std::optional<dem::Bed> base_bed;
   std::atomic<std::size_t> next{0}, finished{0};
-  std::exception_ptr error;
+  std::exception_ptr error;  // under m
+  std::atomic<bool> failed{false};
   auto worker = [&] {
-    for (std::size_t i; !error && (i = next++) < todo.size();) {
+    for (std::size_t i; !failed && (i = next++) < todo.size();) {
       const Variant& v = *todo[i];
       const double cpu0 = thread_cpu_s();
       double bed_cpu = 0.0, bed_wall = 0.0;  // packing is not the run's cost (beds are cached)
@@ -208,7 +210,9 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
           return std::vector<std::string>{"dem_cost: key = " + key_hex(key_of(v)) + ", cpu_s = " + fmt(thread_cpu_s() - cpu0 - bed_cpu, 6) +
                                           ", wall_s = " + fmt(r.wall_s - bed_wall, 6) +
                                           ", particle_steps = " + std::to_string(r.summary.particle_steps) +
-                                          ", h_final_over_iso = " + (h ? fmt(*h, 8) : std::string("nan")) +
+                                          (h ? ", h_final_over_iso = " + fmt(*h, 8) : std::string()) +
+                                          // A resumed run's cost counts only what ran after the resume.
+                                          ", resumed = " + (r.resumed ? "true" : "false") +
                                           ", status = " + (r.failure ? "unstable" : "ok")};
         };
         auto bed = [&]() -> dem::Bed {
@@ -228,13 +232,14 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
       } catch (...) {
         std::lock_guard lock(m);
         if (!error) error = std::current_exception();
+        failed = true;
       }
       ++finished;
     }
   };
   std::vector<std::thread> pool;
   for (int w = 0; w < std::min<int>(jobs, static_cast<int>(todo.size())); ++w) pool.emplace_back(worker);
-  while (finished < todo.size() && !error) {
+  while (finished < todo.size() && !failed) {
     bar.line("dem-cost " + std::to_string(finished.load()) + "/" + std::to_string(todo.size()) + " runs  wall " + fmt(bar.elapsed(), 3) + " s");
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
@@ -304,13 +309,15 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
       io::XYSeries h{series + ": |h/h_iso - ref|", {}, {}, io::SeriesStyle::linespoints, 5, color, true};
       for (std::size_t i = 0; i < variants.size(); ++i) {
         if (variants[i].series != series || outcomes[i].status != "ok") continue;
-        // The reference itself has no error; it is drawn at 1e-4 so its cost shows.
+        // The reference itself has no error; it is drawn at 1e-4 so its cost shows. A run
+        // without the measure (no settlement, no final depth) is left out, not drawn as 100 %.
         const double floor_err = 1e-4;
-        t.x.push_back(outcomes[i].cpu_s), t.y.push_back(std::max(floor_err, std::isfinite(rows[i].t50_err) ? rows[i].t50_err : 1.0));
-        h.x.push_back(outcomes[i].cpu_s), h.y.push_back(std::max(floor_err, std::isfinite(rows[i].h_err) ? rows[i].h_err : 1.0));
+        if (std::isfinite(rows[i].t50_err)) t.x.push_back(outcomes[i].cpu_s), t.y.push_back(std::max(floor_err, rows[i].t50_err));
+        if (std::isfinite(rows[i].h_err)) h.x.push_back(outcomes[i].cpu_s), h.y.push_back(std::max(floor_err, rows[i].h_err));
       }
       ++color;
-      if (!t.x.empty()) chart.series.push_back(t), chart.series.push_back(h);
+      if (!t.x.empty()) chart.series.push_back(t);
+      if (!h.x.empty()) chart.series.push_back(h);
     }
     io::plot_xy(opts.plot_png, chart);
   }

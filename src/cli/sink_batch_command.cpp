@@ -22,6 +22,7 @@ int run_sink_batch(const SinkCommandOptions& opts, std::ostream& out) {
     if (!value->empty())
       problems.push_back({"", flag, "does not apply to --batch: set it in the scene's [solver] table (or --set solver." +
                                         std::string(flag + 2) + "=...)"});
+  if (opts.explain) problems.push_back({"", "--explain", "does not apply to --batch (one ladder per row): run sink on one site"});
   if (opts.threads < 0 || opts.threads > 256)
     problems.push_back({"", "--threads", "= " + std::to_string(opts.threads) + " violates 0 <= threads <= 256"});
   // The results must not overwrite an input: the sites, the scene or the calibration.
@@ -33,6 +34,7 @@ int run_sink_batch(const SinkCommandOptions& opts, std::ostream& out) {
   }
   io::LoadedScene loaded = load_reporting(opts.scene, std::move(problems));
   if (!opts.calibration.empty()) loaded.scene.drag = io::read_calibration(opts.calibration).drag;
+  apply_tolerance_flag(loaded.solver, opts.tolerance);
   io::check_writable(opts.out_csv);
 
   io::BatchOptions bo;

@@ -82,12 +82,7 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
   auto& solver = loaded.solver;
   if (!opts.model.empty()) solver.model = opts.model, solver.model_origin = {"", "--model"};
   if (!opts.integrator.empty()) solver.integrator = opts.integrator, solver.integrator_origin = {"", "--integrator"};
-  if (opts.tolerance) {
-    // Checked where every option is (SinkOptions::problems()), reported against the flag.
-    solver.tolerance = *opts.tolerance;
-    for (const auto& m : solver.problems())
-      if (m.rfind("tolerance ", 0) == 0) throw ConfigError("", "--tolerance", m.substr(m.find(' ') + 1));
-  }
+  apply_tolerance_flag(solver, opts.tolerance);
 
   // A calibration's drag law replaces the scene's [drag] (the report says so).
   std::string calibration_note;

@@ -131,6 +131,18 @@ void append_row(std::string& out, long line_no, physics::Regime regime, double g
   out.append(",").append(status).append("\n");
 }
 
+// Every input is range-checked, so a non-finite number here is a bug upstream: the row
+// fails (the batch exits 3, no results file) rather than writing a NaN.
+template <class Block>
+bool finite_row(Block& b, long line_no, double gamma, double pgv, const std::optional<double>& h_eq, const std::optional<double>& t_half,
+                double h_final, double settlement) {
+  const bool ok = std::isfinite(gamma) && std::isfinite(pgv) && std::isfinite(h_final) && std::isfinite(settlement) &&
+                  (!h_eq || std::isfinite(*h_eq)) && (!t_half || std::isfinite(*t_half));
+  if (!ok && b.numerical.empty())
+    b.numerical = "non-finite result (h_final = " + fmt(h_final) + " m, settlement = " + fmt(settlement) + " m)", b.numerical_line = line_no;
+  return ok;
+}
+
 // The file's lines in chunks: an fread buffer that holds the rows of one chunk.
 class LineReader {
  public:
@@ -356,17 +368,14 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
     h_final = r.h_final;
     settlement = r.settlement;
     status = sinking::status_names.name(r.result.status);
+    if (!finite_row(b, line_no, e.gamma, e.pgv, r.h_eq, r.t_half, h_final, settlement)) return;
     append_row(b.out, line_no, e.regime, e.gamma, e.pgv, r.h_eq, r.t_half, h_final, settlement,
                r.choice.model ? sinking::model_names.name(*r.choice.model) : "none", r.choice.model ? r.choice.integrator : "", status);
     ++b.integrated;
     ++b.regime_count[static_cast<int>(e.regime)];
     return;
   }
-  // Every input is range-checked, so this is a bug upstream: never a NaN in the output.
-  if (!std::isfinite(h_final) || !std::isfinite(e.gamma)) {
-    if (b.numerical.empty()) b.numerical = "non-finite estimate h_final = " + fmt(h_final), b.numerical_line = line_no;
-    return;
-  }
+  if (!finite_row(b, line_no, e.gamma, e.pgv, e.h_eq, e.t_half, h_final, settlement)) return;
   if (e.model) model = sinking::model_names.name(*e.model), integrator = "closed-form";
   append_row(b.out, line_no, e.regime, e.gamma, e.pgv, e.h_eq, e.t_half, h_final, settlement, model, integrator, status);
   ++b.analytic;

@@ -52,19 +52,25 @@ double max_waterline_between(const physics::Shape& s, double a, double b) {
 // when alpha^2 >= 4 m g rho_eff S on the path: x'/(x - h_eq) obeys a Riccati inequality whose
 // lower root is real then, so x never crosses h_eq (the nonlinear twin of "no overshoot when
 // c^2 >= 4 k"). Otherwise there is no bound.
+double inertial_lag(const SinkingParameters& p, double h0) {
+  const double d = motion_scale(p, h0);
+  if (d == 0.0) return 0.0;
+  if (p.h_eq && p.alpha * p.alpha < 4.0 * p.mass * p.g * p.rho_eff * max_waterline_between(p.shape, h0, *p.h_eq))
+    return std::numeric_limits<double>::infinity();
+  return 2.0 * p.mass * std::abs(net_force(p, h0)) / (p.alpha * p.alpha * d);
+}
+
 ErrorBound inertial_lag_bound(const SinkingParameters& p, double h0) {
   ErrorBound b;
   const double d = motion_scale(p, h0);
   if (d == 0.0) return {0.0, "at equilibrium: no motion"};
-  if (p.h_eq) {
+  b.value = inertial_lag(p, h0);
+  if (!std::isfinite(b.value)) {
     const double k_max = p.g * p.rho_eff * max_waterline_between(p.shape, h0, *p.h_eq);
-    if (p.alpha * p.alpha < 4.0 * p.mass * k_max) {
-      b.why = "the inertial motion may overshoot h_eq (alpha^2 < 4 m g rho_eff max S = " +
-              fmt(4.0 * p.mass * k_max / (p.alpha * p.alpha), 3) + " alpha^2): no lag bound";
-      return b;
-    }
+    b.why = "the inertial motion may overshoot h_eq (alpha^2 < 4 m g rho_eff max S = " +
+            fmt(4.0 * p.mass * k_max / (p.alpha * p.alpha), 3) + " alpha^2): no lag bound";
+    return b;
   }
-  b.value = 2.0 * p.mass * std::abs(net_force(p, h0)) / (p.alpha * p.alpha * d);
   b.why = "inertial lag 2 (m/alpha) |h'(h0)| / D = " + fmt(b.value, 3) + " (m/alpha = " +
           fmt(p.mass / p.alpha, 3) + " s)";
   return b;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "liquefy/sinking/closed_form.hpp"
+#include "liquefy/sinking/error_bounds.hpp"
 
 namespace liquefy::sinking {
 
@@ -34,7 +35,9 @@ SinkEstimate estimate_sink(const physics::Scene& scene, const SinkOptions& optio
   // The closed form is what choose_model picks where it is exact: a box with an equilibrium.
   if (in.shape.kind != physics::ShapeKind::box) return e;
   if (options.model != "auto" || options.integrator != "auto" || !p.h_eq) return e;
-  const SinkingProblem problem{auto_model(p), p};
+  // The model choose_model's ladder takes for a box: the exact overdamped curve where the
+  // inertial lag bound is within the tolerance, else the inertial one (both closed forms).
+  const SinkingProblem problem{inertial_lag(p, in.initial_depth) <= options.tolerance ? Model::overdamped : Model::inertial, p};
   if (!closed_form_is_exact(problem)) return e;
   const Schedule s = make_schedule(scene, p, options);
   if (!ClosedFormIntegrator({}).supports(problem, s, nullptr)) return e;

@@ -126,4 +126,7 @@ TEST(BatchCli, EveryClassOfBadInputIsRefusedWithoutOutput) {
   expect_refused(d, "sink " + footing + " --batch " + sites, {"--out is missing"}, 1);
   expect_refused(d, "sink " + footing + " --batch " + sites + out + " --plot " + d / "x.png", {"--plot"}, 1);
   expect_refused(d, "sink " + footing + " --batch " + sites + out + " --threads -1", {"--threads = -1 violates"}, 1);
+  // --tolerance drives every row's model as it drives sink's; --explain is one ladder, not a batch's.
+  expect_refused(d, "sink " + footing + " --batch " + sites + out + " --tolerance 0", {"--tolerance", "1e-08 <= tolerance"}, 1);
+  expect_refused(d, "sink " + footing + " --batch " + sites + out + " --explain", {"--explain", "does not apply to --batch"}, 1);
 }

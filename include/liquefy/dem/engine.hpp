@@ -150,7 +150,9 @@ class Engine {
   // forces, integration) and the pairs [k0, k1) whose first particle it owns; those pairs
   // write forces only into [lo, hi). Particle indices follow height (the bed is packed in
   // rows), so the ranges of neighbouring threads overlap by about one row: each thread zeroes
-  // and each neighbour reads only that much of a buffer, instead of all 3 n values.
+  // and each neighbour reads only that much of a buffer, instead of all 3 n values. The
+  // intruder, added last, widens the range of every thread owning a grain it touches to the
+  // end of the buffer: still correct, only less local.
   struct Share {
     std::size_t p0 = 0, p1 = 0, k0 = 0, k1 = 0, lo = 0, hi = 0;
   };

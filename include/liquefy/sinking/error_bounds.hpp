@@ -27,6 +27,8 @@ double max_waterline_between(const physics::Shape& s, double a, double b);
 
 // (a) The exact overdamped curve against the inertial one: 2 (m/alpha) |h'_od(h0)| / D.
 ErrorBound inertial_lag_bound(const SinkingParameters& p, double h0);
+// Its value alone, allocation-free (inf where the motion may overshoot): for sink --batch.
+double inertial_lag(const SinkingParameters& p, double h0);
 
 // (b) The linear exponential against the nonlinear overdamped curve:
 // |V_im(h0) - V_im(h_eq) - beta (h0 - h_eq)| / (beta D) <= max |V_im''| D / (2 beta).

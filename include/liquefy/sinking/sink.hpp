@@ -77,12 +77,6 @@ SinkingParameters make_parameters(const physics::Scene& scene);
 // solve exactly what `sink` solves.
 Schedule make_schedule(const physics::Scene& scene, const SinkingParameters& p, const SinkOptions& options);
 
-// --model auto's rule between the two ODE models: overdamped when the inertial time m/alpha
-// is under this fraction of t_half, else inertial. Shared by choose_model and estimate_sink.
-inline constexpr double negligible_inertia_ratio = 0.01;
-inline Model auto_model(const SinkingParameters& p) {
-  return p.mass / p.alpha / (p.tau * ln2) < negligible_inertia_ratio ? Model::overdamped : Model::inertial;
-}
 // The rungs of --model auto's ladder, in order of cost.
 enum class Rung { threshold_only, exact_overdamped, linear, overdamped_ode, inertial_ode };
 inline constexpr auto rung_names = make_names(
