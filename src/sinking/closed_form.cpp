@@ -7,10 +7,10 @@
 #include "liquefy/core/root_find.hpp"
 
 namespace liquefy::sinking {
-namespace {
 
-// Spring constant of the box's buoyancy, k = g rho_eff B L (N/m).
 double box_stiffness(const SinkingParameters& p) { return p.g * p.rho_eff * p.shape.width * p.shape.length; }
+
+namespace {
 
 bool box_non_oscillating(const SinkingParameters& p) {
   return p.alpha * p.alpha >= 4.0 * p.mass * box_stiffness(p);

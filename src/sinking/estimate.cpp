@@ -47,8 +47,7 @@ SinkEstimate estimate_sink(const physics::Scene& scene, const SinkOptions& optio
   e.model = problem.model;
   const double x0 = s.h0 - *p.h_eq;
   const bool oscillator = problem.model == Model::inertial;
-  const double k = p.g * p.rho_eff * p.shape.width * p.shape.length;  // N/m, the buoyancy's spring
-  const DampedOscillator osc = oscillator ? DampedOscillator::make(p.mass, p.alpha, k) : DampedOscillator{};
+  const DampedOscillator osc = oscillator ? DampedOscillator::make(p.mass, p.alpha, box_stiffness(p)) : DampedOscillator{};
   double t_stop = s.t_end;
   e.status = s.t_end_is_cap ? IntegrationStatus::time_cap : IntegrationStatus::reached_end;
   if (s.settle_tolerance) {

@@ -41,13 +41,6 @@ inline constexpr Range positive{0.0, range_inf, true, true};
 inline constexpr Range non_negative{0.0, range_inf, false, true};
 inline constexpr Range unit_open{0.0, 1.0, true, true};
 inline constexpr Range unit_closed{0.0, 1.0, false, false};
-// Intruder dimensions (m): from a micrometre-scale grain to a kilometre-scale structure.
-// Beyond them V = 4/3 pi r^3 and the waterline areas under- or overflow into 0, inf or NaN.
-inline constexpr Range dimension{1e-9, 1e6, false, false};  // = scene_limits::dimension
-// s: the shaking durations a scene may ask for. Up to about four months, so that run lengths
-// and output counts stay finite and representable; from a microsecond, below which the
-// intruder moves nothing and CVODE cannot take a first step (tstop within rounding of 0).
-inline constexpr Range duration_range{1e-6, 1e7, false, false};
 
 // intruder.initial_depth (m) lies between resting on the surface and fully immersed.
 inline Range initial_depth_range(const physics::Shape& shape) {
@@ -83,6 +76,8 @@ inline constexpr Limit drag_constant{1e-9, 1e6, false, false};
 inline constexpr Limit pgv_reference{1e-9, 1e3, false, false};
 }  // namespace scene_limits
 inline constexpr Range limit(scene_limits::Limit l) { return {l.lo, l.hi, l.lo_open, l.hi_open}; }
+inline constexpr Range dimension = limit(scene_limits::dimension);      // m, intruder sizes
+inline constexpr Range duration_range = limit(scene_limits::duration);  // s, shaking durations
 
 
 struct NumberKey {

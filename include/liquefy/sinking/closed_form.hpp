@@ -46,5 +46,7 @@ class ClosedFormIntegrator final : public Integrator {
 // Whether the closed form solves `problem` exactly (not as an approximation): the box footing
 // with an equilibrium, overdamped or non-oscillating inertial.
 bool closed_form_is_exact(const SinkingProblem& problem);
+// Spring constant of a box footing's buoyancy, k = g rho_eff B L (N/m).
+double box_stiffness(const SinkingParameters& p);
 
 }  // namespace liquefy::sinking
