@@ -43,6 +43,7 @@ std::uint64_t DemScene::bed_key() const {
   mix(fields, sizeof fields);
   mix(&count, sizeof count);
   mix(&seed, sizeof seed);
+  mix(&contact_scheme_version, sizeof contact_scheme_version);
   return h;
 }
 

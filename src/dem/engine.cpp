@@ -41,14 +41,25 @@ std::string Instability::str() const {
          (particle >= 0 ? ", particle " + std::to_string(particle) : "");
 }
 
+double contact_stability_limit(const ContactLaw& law, double m_eff) {
+  // One contact alone, with its dashpot trapezoidal, is stable up to the spring's limit
+  // 2 sqrt(m_eff / k) whatever nu. A bed is not: a grain squeezed between two contacts whose
+  // far bodies move against it (the top mode of a force chain, or a grain between two walls)
+  // sees both forces, each damped with its own contact's factor. For a displacement
+  // x_n ~ z^n that mode obeys, with w = k dt^2 / m_eff and g = nu dt / (2 m_eff),
+  //   (1 + g) z^2 - 2 (1 - w - g) z + (1 - 3 g) = 0,
+  // whose roots stay inside the unit circle (Jury's test) while w + 2 g < 2, i.e.
+  //   (k / m_eff) dt^2 + (nu / m_eff) dt < 2.
+  // (The old dashpot on v_{n-1/2} gives w + 4 g < 2 there, and w + 4 g < 4 for one contact.)
+  const double a = law.k / m_eff, b = law.nu / m_eff;
+  return (-b + std::sqrt(b * b + 8.0 * a)) / (2.0 * a);
+}
+
 double stability_limit(const ContactLaw& law, double m_min) {
   // Lightest reduced masses: normal grain-grain m/2, grain-wall m; tangential a third of
   // those (the contact point of a disc, I = m r^2 / 2, responds as if of mass m/3).
   double limit = INFINITY;
-  for (double m_eff : {m_min / 2.0, m_min, m_min / 6.0, m_min / 3.0}) {
-    limit = std::min(limit, 2.0 * std::sqrt(m_eff / law.k));
-    if (law.nu > 0.0) limit = std::min(limit, 2.0 * m_eff / law.nu);
-  }
+  for (double m_eff : {m_min / 2.0, m_min, m_min / 6.0, m_min / 3.0}) limit = std::min(limit, contact_stability_limit(law, m_eff));
   return limit;
 }
 
@@ -172,7 +183,23 @@ void Engine::rebuild_neighbours() {
   pair_touch_.swap(new_touch_);
   ref_x_ = p_.x;
   ref_y_ = p_.y;
+  set_trapezoids();
   split_work();
+}
+
+void Engine::set_trapezoids() {
+  const ContactLaw& law = cfg_.law;
+  const double dt = cfg_.dt;
+  // Normal: 1/m_i (+ 1/m_j); tangential adds r^2 / I of each body (contact.hpp).
+  auto inv_t = [&](std::size_t i) { return p_.inv_m[i] + p_.r[i] * p_.r[i] * p_.inv_i[i]; };
+  wall_trap_.resize(p_.size());
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    wall_trap_[i] = {trapezoid_factor(law, dt, p_.inv_m[i]), trapezoid_factor(law, dt, inv_t(i))};
+  pair_trap_.resize(pair_i_.size());
+  for (std::size_t k = 0; k < pair_i_.size(); ++k) {
+    const std::uint32_t i = pair_i_[k], j = pair_j_[k];
+    pair_trap_[k] = {trapezoid_factor(law, dt, p_.inv_m[i] + p_.inv_m[j]), trapezoid_factor(law, dt, inv_t(i) + inv_t(j))};
+  }
 }
 
 void Engine::split_work() {
@@ -259,6 +286,7 @@ void Engine::body_forces(std::size_t first, std::size_t last, double t, double* 
     std::uint8_t& touch = wall_touch_[i];
     touch = 0;
     const double spin = p_.w[i] * r;
+    const Trapezoid trap = wall_trap_[i];
     // A wall is a body of infinite mass that does not rotate: same law as grain-grain.
     auto wall = [&](int which, double nx, double ny, double delta, double vrx, double vry) {
       double& h = hist[which];
@@ -270,7 +298,7 @@ void Engine::body_forces(std::size_t first, std::size_t last, double t, double* 
       if (delta > cfg_.max_overlap * r && bad.particle < 0)
         bad = {static_cast<long>(i), delta / r, cfg_.max_overlap,
                which == 2 ? "overlap with the floor" : which == 0 ? "overlap with the left wall" : "overlap with the right wall"};
-      const ContactForce f = contact_force(law, nx, ny, delta, vrx, vry, spin, dt, h);
+      const ContactForce f = contact_force(law, nx, ny, delta, vrx, vry, spin, dt, trap, h);
       fx[i] += f.fx;
       fy[i] += f.fy;
       tq[i] += r * f.ft;
@@ -306,7 +334,7 @@ void Engine::pair_forces(std::size_t first, std::size_t last, double* fx, double
     }
     pair_touch_[k] = 1;
     const ContactForce f = contact_force(law, nx, ny, delta, p_.vx[i] - p_.vx[j], p_.vy[i] - p_.vy[j],
-                                         p_.w[i] * p_.r[i] + p_.w[j] * p_.r[j], dt, pair_xi_[k]);
+                                         p_.w[i] * p_.r[i] + p_.w[j] * p_.r[j], dt, pair_trap_[k], pair_xi_[k]);
     fx[i] += f.fx;
     fy[i] += f.fy;
     fx[j] -= f.fx;
@@ -554,6 +582,7 @@ void Engine::load(std::istream& in) {
   const std::size_t n = p_.size();
   if (wall_xi_.size() != 3 * n || wall_touch_.size() != n || ref_x_.size() != n) throw std::runtime_error("inconsistent engine state");
   fbuf_.assign(static_cast<std::size_t>(cfg_.threads), std::vector<double>(3 * n, 0.0));
+  set_trapezoids();
   split_work();
 }
 

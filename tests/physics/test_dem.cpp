@@ -49,8 +49,12 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-// a. At rest on the floor the spring carries the weight: overlap m g / k.
-TEST(DemAnalytic, GrainAtRestOnTheFloorHasOverlapMgOverK) {
+// a. At rest on the floor the spring carries the weight. The trapezoidal dashpot reads the
+// full-step velocity as v_{n-1/2} - (dt / 2) fn / m_eff, the contact's own force only: at rest
+// that is -(dt / 2) g, a phantom separation speed, so the spring settles at the overlap
+// m g (1 + nu dt / (2 m)) / k (contact.hpp): the force is exact, the overlap first order in
+// dt, 3.2 % long here (11 % for a paper grain pair at 1e-6 s; 1e-9 m against r = 2e-3 m).
+TEST(DemAnalytic, GrainAtRestOnTheFloorHasOverlapMgOverKTrapezoidal) {
   const double m = grain_mass();
   const double tc = std::sqrt(m / paper_law.k);  // 1.15e-5 s
   EngineConfig c = bare(paper_law, tc / 20.0);
@@ -62,15 +66,15 @@ TEST(DemAnalytic, GrainAtRestOnTheFloorHasOverlapMgOverK) {
   ASSERT_FALSE(e.advance(static_cast<long>(0.05 / c.dt)));
   const auto& q = e.particles();
   const double delta = q.r[0] - q.y[0];
-  const double expected = m * c.gravity / paper_law.k;  // 1.29e-9 m
+  const double expected = m * c.gravity / (paper_law.k * trapezoid_factor(paper_law, c.dt, 1.0 / m));  // 1.34e-9 m
   // What is left of the motion: an oscillation of velocity amplitude |v| has a position
   // amplitude |v| sqrt(m/k), and its dashpot force nu |v| offsets the spring by nu |v| / k;
   // on top, the overlap r - y is known only to an ulp of y (4e-19 m).
   const double v = std::hypot(q.vy[0], q.vx[0]);
   const double ulp = std::nextafter(q.y[0], 1.0) - q.y[0];
   const double bound = v * (tc + paper_law.nu / paper_law.k) + 4.0 * ulp;
-  std::printf("[rest] delta = %.9e expected %.9e rel err %.3e, |v| = %.3e, bound %.3e\n", delta, expected,
-              delta / expected - 1.0, v, bound);
+  std::printf("[rest] delta = %.9e expected %.9e rel err %.3e (m g / k: %.3e), |v| = %.3e, bound %.3e\n", delta, expected,
+              delta / expected - 1.0, delta * paper_law.k / (m * c.gravity) - 1.0, v, bound);
   EXPECT_LT(v, 1e-12);
   EXPECT_NEAR(delta, expected, bound);
   EXPECT_NEAR(q.x[0], 0.01, 1e-15);  // nothing pushes it sideways
@@ -81,72 +85,105 @@ namespace {
 struct Collision {
   double restitution = 0.0;      // measured: -(relative normal velocity after) / (before)
   double momentum_error = 0.0;   // |p_after - p_before| / (m |v_rel|)
-  double dt_over_tc = 0.0;
 };
 
-// Two equal grains head on along x, gravity off, no walls: grain 0 at +0.1 m/s, grain 1 at
-// -0.05 m/s (a net momentum, so its conservation means something), a 1e-3 r gap apart.
-// dt = t_contact / steps_per_contact, t_contact = pi / omega_d of the reduced mass m/2.
-Collision collide(double zeta, double steps_per_contact) {
-  const double m = grain_mass(), m_eff = 0.5 * m;
-  ContactLaw law = paper_law;
-  law.nu = 2.0 * zeta * std::sqrt(law.k * m_eff);
-  const double t_contact = pi / (std::sqrt(law.k / m_eff) * std::sqrt(1.0 - zeta * zeta));
-  EngineConfig c = bare(law, t_contact / steps_per_contact);
+// A head-on collision, gravity off, no friction involved: two equal grains along x (grain 0
+// at +0.1 m/s, grain 1 at -0.05 m/s: a net momentum, so its conservation means something),
+// or one grain at -0.1 m/s onto the floor. The bodies start `phase` of one step's approach
+// short of touching (plus whole steps), so that phases spread over [0, 1) sample where in
+// its step the contact begins.
+Collision collide(const ContactLaw& law, double dt, double phase, bool floor) {
+  const double m = grain_mass();
+  EngineConfig c = bare(law, dt);
   c.gravity = 0.0;
+  c.box.floor = floor;
   Particles p;
-  p.add(0.01, 0.01, r0, rho0, l0);
-  p.add(0.01 + 2.0 * r0 * (1.0 + 1e-3), 0.01, r0, rho0, l0);
-  p.vx[0] = 0.1;
-  p.vx[1] = -0.05;
-  const double v_rel0 = p.vx[0] - p.vx[1];
-  const double p0 = m * (p.vx[0] + p.vx[1]);
+  const double v_rel0 = floor ? 0.1 : 0.15;
+  const double gap = v_rel0 * dt * (10.0 + phase);
+  if (floor) {
+    p.add(0.01, r0 + gap, r0, rho0, l0);
+    p.vy[0] = -0.1;
+  } else {
+    p.add(0.01, 0.01, r0, rho0, l0);
+    p.add(0.01 + 2.0 * r0 + gap, 0.01, r0, rho0, l0);
+    p.vx[0] = 0.1;
+    p.vx[1] = -0.05;
+  }
+  const double p0 = m * (p.vx[0] + (floor ? 0.0 : p.vx[1]));
   Engine e(c, p);
   const auto& q = e.particles();
+  auto touching = [&] { return floor ? q.y[0] < r0 : q.x[1] - q.x[0] < 2.0 * r0; };
   bool touched = false;
-  for (long s = 0; s < 100000; ++s) {
+  for (long s = 0; s < 1000000; ++s) {
     EXPECT_FALSE(e.advance(1));
-    const bool touching = q.x[1] - q.x[0] < 2.0 * r0;
-    if (touching) touched = true;
-    if (touched && !touching) break;
+    if (touching()) touched = true;
+    if (touched && !touching()) break;
   }
   EXPECT_TRUE(touched);
   EXPECT_FALSE(e.advance(10));  // apart: nothing acts any more
   Collision out;
-  out.restitution = -(q.vx[0] - q.vx[1]) / v_rel0;
-  out.momentum_error = std::abs(q.m[0] * q.vx[0] + q.m[1] * q.vx[1] - p0) / (m * v_rel0);
-  out.dt_over_tc = c.dt / t_contact;
-  EXPECT_EQ(q.vy[0], 0.0);
+  out.restitution = floor ? q.vy[0] / 0.1 : -(q.vx[0] - q.vx[1]) / v_rel0;
+  if (!floor) out.momentum_error = std::abs(q.m[0] * q.vx[0] + q.m[1] * q.vx[1] - p0) / (m * v_rel0);
+  EXPECT_EQ(floor ? q.vx[0] : q.vy[0], 0.0);
   EXPECT_EQ(q.w[0], 0.0);  // head on: no tangential force, no spin
+  return out;
+}
+
+// The restitution error against dt at `zeta` of the contact's reduced mass: the mean over
+// 16 phases of where the contact begins in its step, and the largest single error.
+struct RestitutionErrors {
+  std::vector<double> mean, worst;
+  double momentum = 0.0;
+};
+RestitutionErrors restitution_errors(double zeta, bool floor, const std::vector<double>& steps_per_tc) {
+  const double m_eff = floor ? grain_mass() : 0.5 * grain_mass();
+  ContactLaw law = paper_law;
+  law.nu = 2.0 * zeta * std::sqrt(law.k * m_eff);
+  const double tc = std::sqrt(m_eff / law.k), e_exact = clipped_restitution(law, m_eff);
+  RestitutionErrors out;
+  for (double n : steps_per_tc) {
+    double sum = 0.0, worst = 0.0;
+    constexpr int phases = 16;
+    for (int k = 0; k < phases; ++k) {
+      const Collision col = collide(law, tc / n, (k + 0.5) / phases, floor);
+      sum += col.restitution - e_exact;
+      worst = std::max(worst, std::abs(col.restitution - e_exact));
+      out.momentum = std::max(out.momentum, col.momentum_error);
+    }
+    out.mean.push_back(std::abs(sum / phases));
+    out.worst.push_back(worst);
+  }
   return out;
 }
 
 }  // namespace
 
-// b. The measured restitution of a head-on collision is the analytic one, and momentum is
-// conserved to round-off. The leap-frog dashpot reads the half-step velocity v(t - dt/2) and
-// the contact opens and closes between steps, so the measured restitution converges at first
-// order: its error is c dt / t_contact with c of order one (0.03 to 0.4 here). The test
-// asserts that bound with c = 0.5 at dt = t_contact / 200, and that the error halves with dt
-// (so it is the discretization's, and vanishes with it).
-TEST(DemAnalytic, HeadOnRestitutionAndMomentum) {
-  const double m = grain_mass();
-  for (double zeta : {0.05, 0.2, 0.5, 0.8}) {
-    ContactLaw law = paper_law;
-    law.nu = 2.0 * zeta * std::sqrt(law.k * 0.5 * m);
-    const double e_exact = restitution(law, 0.5 * m);
-    const Collision a = collide(zeta, 200.0), b = collide(zeta, 400.0);
-    const double err_a = a.restitution - e_exact, err_b = b.restitution - e_exact;
-    std::printf("[restitution] zeta %.2f (nu %.4f N s/m): exact %.6f, measured %.6f at dt = tc/200 (error %.2e = %.3f dt/tc), "
-                "%.6f at tc/400 (error %.2e); momentum error %.1e, %.1e\n",
-                zeta, law.nu, e_exact, a.restitution, err_a, err_a / a.dt_over_tc, b.restitution, err_b, a.momentum_error,
-                b.momentum_error);
-    EXPECT_NEAR(a.restitution, e_exact, 0.5 * a.dt_over_tc) << "zeta " << zeta;
-    EXPECT_NEAR(b.restitution, e_exact, 0.5 * b.dt_over_tc) << "zeta " << zeta;
-    EXPECT_GT(err_a / err_b, 1.6) << "zeta " << zeta;  // first order: halves with dt
-    EXPECT_LT(err_a / err_b, 2.4) << "zeta " << zeta;
-    EXPECT_LT(a.momentum_error, 1e-12);
-    EXPECT_LT(b.momentum_error, 1e-12);
+// b. Restitution and momentum of head-on impacts, grain on grain and grain on the floor,
+// against the clipped law's closed form (contact.hpp). With the dashpot on the full-step
+// velocity (trapezoidal) the integration is second order; what is left at first order is
+// where in its step the contact begins: the normal force jumps to nu v0 there, and the
+// leap-frog samples it at a step, so one collision's error is O(dt) with a sign that depends
+// on that phase. Averaged over phases it cancels, and the mean error falls 4x per halving of
+// dt (a table over 4 steps, in the output). Asserted: order 2 +- 0.5 on the phase-mean
+// error at each halving, the worst single collision within 0.3 dt / t_c, momentum to round-off.
+TEST(DemAnalytic, RestitutionIsSecondOrderInDtAveragedOverContactPhase) {
+  const std::vector<double> steps{25.0, 50.0, 100.0, 200.0};  // dt = t_c / n, t_c = sqrt(m_eff / k)
+  for (bool floor : {false, true}) {
+    for (double zeta : {0.1, 0.4, 0.9, 2.0}) {
+      const RestitutionErrors r = restitution_errors(zeta, floor, steps);
+      for (std::size_t i = 0; i < steps.size(); ++i) {
+        std::printf("[restitution] %s zeta %.1f dt = tc/%3.0f: phase-mean error %.3e, worst %.3e (= %.3f dt/tc)%s\n",
+                    floor ? "floor" : "pair ", zeta, steps[i], r.mean[i], r.worst[i], r.worst[i] * steps[i],
+                    i ? ("  order " + fmt(std::log2(r.mean[i - 1] / r.mean[i]), 3)).c_str() : "");
+        EXPECT_LT(r.worst[i], 0.3 / steps[i]) << zeta;
+      }
+      for (std::size_t i = 1; i < steps.size(); ++i) {
+        const double order = std::log2(r.mean[i - 1] / r.mean[i]);
+        EXPECT_GT(order, 1.5) << (floor ? "floor" : "pair") << " zeta " << zeta << " dt = tc/" << steps[i];
+        EXPECT_LT(order, 2.5) << (floor ? "floor" : "pair") << " zeta " << zeta << " dt = tc/" << steps[i];
+      }
+      EXPECT_LT(r.momentum, 1e-12);
+    }
   }
 }
 
@@ -379,16 +416,116 @@ TEST(DemStability, TooLargeTimeStepStopsAPileWithAnInstability) {
 TEST(DemStability, TooLargeTimeStepStopsAGrainOnTheFloor) {
   // One grain resting on the floor, dt = 20 x the limit: the floor contact's spring-dashpot
   // diverges like a grain-grain one (walls interact like grains).
+  // With the normal force clipped, the diverging contact throws the grain up rather than
+  // sinking it into the floor: it flies for seconds, and its landing overlaps too deep.
   const double limit = stability_limit(paper_law, grain_mass());
   EngineConfig c = bare(paper_law, 20.0 * limit);
   c.box.floor = true;
   Particles p;
   p.add(0.01, r0 - grain_mass() * c.gravity / paper_law.k, r0, rho0, l0);
   Engine e(c, p);
-  const auto f = e.advance(100000);
+  const auto f = e.advance(10000000);
   std::printf("[instability, floor] after %ld steps: y = %.3e m, vy = %.3e m/s\n", e.step_count(), e.particles().y[0],
               e.particles().vy[0]);
   expect_named_instability(e, f);
+}
+
+namespace {
+
+// Kinetic energy after `steps` over that at the start of a small linear oscillation of a
+// preloaded set-up (contacts never open), or +inf if the engine stopped it as unstable.
+double energy_growth(const EngineConfig& c, const Particles& p, long steps) {
+  Engine e(c, p);
+  const double e0 = e.kinetic_energy();
+  if (e.advance(steps)) return INFINITY;
+  return e.kinetic_energy() / e0;
+}
+
+// n grains of radius r0 in a row along x between the lateral walls, each contact preloaded
+// by 1e-4 r0 of overlap, gravity off, with alternating velocities +-1 mm/s: the top mode of
+// a chain (amplitude 1e-3 / sqrt(4 k / m) ~ 4 nm, well inside the preload: a linear system).
+std::pair<EngineConfig, Particles> squeezed_row(int n, double dt) {
+  EngineConfig c = bare(paper_law, dt);
+  c.gravity = 0.0;
+  c.box.lateral_walls = true;
+  const double pitch = 2.0 * r0 * (1.0 - 1e-4);
+  c.box.width = pitch * n;
+  Particles p;
+  for (int i = 0; i < n; ++i) {
+    p.add(0.5 * pitch + pitch * i, 0.01, r0, rho0, l0);
+    p.vx[static_cast<std::size_t>(i)] = (i % 2 ? -1e-3 : 1e-3);
+  }
+  return {c, p};
+}
+
+}  // namespace
+
+// g. The limit is the derived one (engine.cpp: (k / m_eff) dt^2 + (nu / m_eff) dt < 2 for a
+// grain squeezed between two contacts), for a grain between two walls (grain-wall, m_eff = m)
+// and for a row of grains (grain-grain, m_eff = m / 2), at the paper's k and nu (zeta 0.65
+// and 0.92, where the dashpot sets most of the bound): 3 % below it the oscillation dies, 3 %
+// above (6 % for the row, whose 20 grains put its top mode a little under the infinite
+// chain's) it grows until the engine stops it. The old dashpot on v_{n-1/2} binds at
+// w + 4 g < 2: 0.61 of this bound for the wall case.
+TEST(DemStability, DerivedLimitHoldsForAGrainBetweenWallsAndARowOfGrains) {
+  const double m = grain_mass();
+  struct Case {
+    const char* what;
+    int n;
+    double m_eff, above;
+  };
+  for (const Case& k : {Case{"grain between walls", 1, m, 1.03}, Case{"row of 20 grains", 20, 0.5 * m, 1.06}}) {
+    const double limit = contact_stability_limit(paper_law, k.m_eff);
+    const auto [c_lo, p_lo] = squeezed_row(k.n, 0.97 * limit);
+    const auto [c_hi, p_hi] = squeezed_row(k.n, k.above * limit);
+    const double below = energy_growth(c_lo, p_lo, 100000), beyond = energy_growth(c_hi, p_hi, 100000);
+    std::printf("[stability] %s: limit %.4e s; energy after 1e5 steps / start: %.2e at 0.97 x, %.2e at %.2f x\n", k.what,
+                limit, below, beyond, k.above);
+    EXPECT_LT(below, 1e-6) << k.what;
+    EXPECT_GT(beyond, 10.0) << k.what;  // slow growth so near the bound: |z| - 1 ~ 5e-5 per step
+  }
+}
+
+namespace {
+
+// Two of the smallest discs (0.76 r0) stacked on the floor under gravity, the upper one
+// given a spin of 1 rad/s: the tangential contacts, where rotation makes the lightest
+// reduced mass (m / 6 grain-grain), bind the bed's limit. Returns the kinetic energy left
+// after 0.3 s (J), or +inf if the engine stopped the run.
+double stacked_discs_energy(double dt) {
+  EngineConfig c = bare(paper_law, dt);
+  c.box.floor = true;
+  c.box.lateral_walls = true;  // a column: the upper disc cannot roll off the lower one
+  const double r = 0.76 * r0, m = grain_mass(r);
+  c.box.width = 2.0 * r * (1.0 + 1e-4);
+  Particles p;
+  p.add(c.box.width / 2, r - m * c.gravity / paper_law.k, r, rho0, l0);
+  p.add(c.box.width / 2, 3.0 * r - 3.0 * m * c.gravity / paper_law.k, r, rho0, l0);
+  p.w[1] = 1.0;
+  Engine e(c, p);
+  if (e.advance(std::lround(0.3 / dt))) return INFINITY;
+  return e.kinetic_energy();
+}
+
+}  // namespace
+
+// h. Two stacked smallest discs in a column, the set-up that chattered at the Coulomb cap for
+// ever under the old dashpot at 1.6e-6 and 1.65e-6 s (steps the old limit, 1.69e-6 s,
+// accepted): with the trapezoidal dashpot they come to rest at both, and at the bed limit.
+// The bed limit is conservative here (measured: at rest up to 3 x, chattering from 3.5 x:
+// their contacts are not the squeezed chain the bound assumes); at 4 x they chatter, so the
+// test can tell the two apart.
+TEST(DemStability, StackedSmallestDiscsComeToRestAtStepsTheOldSchemeChatteredAt) {
+  DemScene s;  // the paper's grains
+  const double limit = s.stability();
+  for (double dt : {1.6e-6, 1.65e-6, limit}) {
+    const double left = stacked_discs_energy(dt);
+    std::printf("[stability] stacked discs, dt = %.4e s (bed limit %.4e s): energy left after 0.3 s %.2e J\n", dt, limit, left);
+    EXPECT_LT(left, 1e-20) << dt;
+  }
+  const double chatter = stacked_discs_energy(4.0 * limit);
+  std::printf("[stability] stacked discs at 4 x the bed limit: %.2e J\n", chatter);
+  EXPECT_GT(chatter, 1e-16);
 }
 
 TEST(DemStability, NonFiniteValueStopsTheRun) {

@@ -137,10 +137,15 @@ class Engine {
   // Verlet list, sorted by (i, j), with each pair's tangential spring.
   std::vector<std::uint32_t> pair_i_, pair_j_;
   std::vector<double> pair_xi_;
+  std::vector<Trapezoid> pair_trap_;  // each pair's dashpot factors (contact.hpp), set at rebuilds
   std::vector<std::uint8_t> pair_touch_;  // 1 while in contact (for counts)
   // Wall contacts: tangential springs per particle for left, right and floor.
   std::vector<double> wall_xi_;  // 3 per particle
   std::vector<std::uint8_t> wall_touch_;  // bit w set while touching wall w (for counts)
+  std::vector<Trapezoid> wall_trap_;      // per particle, its dashpot factors against a wall
+  // The factors depend only on masses, radii and dt: recomputed (never saved) whenever the
+  // particles may have changed.
+  void set_trapezoids();
   std::vector<double> ref_x_, ref_y_;  // positions at the last rebuild
   double skin_ = 0.0;
   // Per-thread force buffers (fx, fy, torque), reduced after each force pass.
@@ -164,10 +169,13 @@ class Engine {
   std::vector<std::uint8_t> new_touch_;
 };
 
-// Stability limit of the leap-frog step for these particles and law (s): the smaller of the
-// spring limit 2 sqrt(m_eff / k) and the dashpot limit 2 m_eff / nu, over the normal and the
+// Stability limit of the step (s) for contacts of reduced mass m_eff (kg): the bound of a
+// grain squeezed between two such contacts, (k / m_eff) dt^2 + (nu / m_eff) dt < 2 (derived
+// in engine.cpp). A single contact alone holds up to 2 sqrt(m_eff / k).
+double contact_stability_limit(const ContactLaw& law, double m_eff);
+// The bed's limit (s): the smallest contact_stability_limit over the normal and the
 // tangential direction (where a disc's contact point moves as if it had a third of its mass)
-// of the lightest grain-grain and grain-wall contacts.
+// of the lightest grain-grain (m_min / 2) and grain-wall (m_min) contacts.
 double stability_limit(const ContactLaw& law, double m_min);
 // Duration scale of a contact, sqrt(m / k) (s), for the lightest grain.
 double contact_time(const ContactLaw& law, double m_min);
