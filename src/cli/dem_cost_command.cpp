@@ -155,7 +155,7 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
     }
   };
   const double dt0 = base.dt();
-  // Default axes: half and 1.5 times the scene's step (the stability limit is near 1.7 dt on
+  // Default axes: half and 1.5 times the scene's step (the stability limit is near 1.5 dt on
   // the bundled scenes), a quarter and half the grains, half the box width.
   const auto dts = grid("--dt", opts.dt, 1e-9, 1e-3, {dt0 / 2, dt0, 1.5 * dt0});
   const auto grains = grid("--grains", opts.grains, 10, 1e6, {std::round(base.count / 4.0), std::round(base.count / 2.0), double(base.count)});

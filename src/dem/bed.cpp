@@ -26,8 +26,8 @@ std::vector<std::string> DemScene::problems() const {
   if (2.0 * intruder_radius >= box_width)
     out.push_back("box_width = " + fmt(box_width) + " violates box_width > 2 x intruder radius = " + fmt(2.0 * intruder_radius));
   if (time_step && *time_step > stability())
-    out.push_back("time_step = " + fmt(*time_step) + " s exceeds the leap-frog stability limit " + fmt(stability(), 3) +
-                  " s (spring 2 sqrt(m_eff/k) and dashpot 2 m_eff/nu of the lightest grains)");
+    out.push_back("time_step = " + fmt(*time_step) + " s exceeds the stability limit " + fmt(stability(), 3) +
+                  " s (a lightest grain squeezed between two contacts: (k/m_eff) dt^2 + (nu/m_eff) dt < 2)");
   if (output_interval < dt()) out.push_back("output_interval = " + fmt(output_interval) + " violates output_interval >= time_step = " + fmt(dt()));
   return out;
 }

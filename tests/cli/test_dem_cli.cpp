@@ -58,7 +58,7 @@ TEST(DemCli, TimeStepAboveTheStabilityLimitIsRefusedWithTheLimit) {
   const auto r = run_liquefy("dem " + small + " --set dem.time_step=5e-6 --duration 0.01");
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(has(r.err, "dem.time_step")) << r.err;
-  EXPECT_TRUE(has(r.err, "stability limit 1.69e-06 s")) << r.err;
+  EXPECT_TRUE(has(r.err, "stability limit 1.54e-06 s")) << r.err;
 }
 
 TEST(DemCli, SceneWithoutDemTableOrWithASphereIsRefused) {
