@@ -36,8 +36,9 @@ struct Integrand {
   long* evals;
 };
 
-// 1/F minus its pole k^-1 / (root - h): smooth across the root.
-double remainder(double h, void* data) {
+// 1/F minus its pole k^-1 / (root - h): smooth across the root. GSL's qags (C) calls it, so
+// nothing may unwind out of it: it is arithmetic only, and noexcept keeps it so.
+double remainder(double h, void* data) noexcept {
   const auto* in = static_cast<const Integrand*>(data);
   ++*in->evals;
   const double f = 1.0 / mass_excess(*in->p, h);

@@ -32,14 +32,16 @@ std::string_view method_name(StepMethod m) {
 
 bool is_fixed(StepMethod m) { return m == StepMethod::euler || m == StepMethod::rk4; }
 
-// The problem and the evaluation counts, seen by the GSL callbacks through params.
+// The problem and the evaluation counts, seen by the GSL callbacks through params. The
+// callbacks are called by GSL's C code, so nothing may unwind out of them: they are
+// arithmetic only (rhs, jacobian), and noexcept keeps them so.
 struct Counters {
   const SinkingProblem* problem = nullptr;
   long rhs = 0;
   long jac = 0;
 };
 
-int gsl_rhs(double, const double y[], double dydt[], void* params) {
+int gsl_rhs(double, const double y[], double dydt[], void* params) noexcept {
   auto* c = static_cast<Counters*>(params);
   ++c->rhs;
   // GSL aborts the step on a non-success code: a non-finite state is a failure, reported.
@@ -48,7 +50,7 @@ int gsl_rhs(double, const double y[], double dydt[], void* params) {
   return GSL_SUCCESS;
 }
 
-int gsl_jac(double, const double y[], double* dfdy, double dfdt[], void* params) {
+int gsl_jac(double, const double y[], double* dfdy, double dfdt[], void* params) noexcept {
   auto* c = static_cast<Counters*>(params);
   ++c->jac;
   jacobian(*c->problem, y, dfdy);
