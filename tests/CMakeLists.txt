@@ -57,7 +57,7 @@ if(LIQUEFY_FUZZ)
     add_executable(${name} fuzz/${name}.cpp)
     target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer)
-    target_link_libraries(${name} PRIVATE liquefy_io)
+    target_link_libraries(${name} PRIVATE liquefy_io GSL::gsl)  # GSL: the error handler, off
     set(corpus ${CMAKE_CURRENT_BINARY_DIR}/fuzz-corpus/${name})
     file(MAKE_DIRECTORY ${corpus})
     # A dictionary of the input's keywords, where the target has one.

@@ -3,6 +3,8 @@
 // one override per line. A valid outcome is a scene, a ConfigError (bad input, named) or a
 // NumericalError (a solver that stopped, reported); anything else — a crash, a sanitizer
 // report, another exception, or a non-finite number in an accepted scene's report — is a bug.
+#include <gsl/gsl_errno.h>
+
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -25,6 +27,13 @@ void require_finite(double v, const char* what) {
 }
 
 }  // namespace
+
+// GSL must report errors by return code, never abort(), as in liquefy's main: the library
+// checks every GSL status, and an abort() here would be a false crash.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  gsl_set_error_handler_off();
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace liquefy;

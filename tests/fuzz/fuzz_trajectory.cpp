@@ -1,6 +1,8 @@
 // libFuzzer target: the trajectory CSV reader and the analysis of what it accepts. A valid
 // outcome is a trajectory or a ConfigError naming the file and line; anything else (a crash,
 // a sanitizer report, another exception, a non-finite number in an analysis result) is a bug.
+#include <gsl/gsl_errno.h>
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -11,6 +13,13 @@
 #include "liquefy/analysis/run_analysis.hpp"
 #include "liquefy/core/error.hpp"
 #include "liquefy/io/trajectory_reader.hpp"
+
+// GSL must report errors by return code, never abort(), as in liquefy's main: the library
+// checks every GSL status, and an abort() here would be a false crash.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  gsl_set_error_handler_off();
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace liquefy;
