@@ -28,6 +28,8 @@ std::vector<std::string> DemScene::problems() const {
   if (time_step && *time_step > stability())
     out.push_back("time_step = " + fmt(*time_step) + " s exceeds the stability limit " + fmt(stability(), 3) +
                   " s (a lightest grain squeezed between two contacts: (k/m_eff) dt^2 + (nu/m_eff) dt < 2)");
+  if (packing_time_step && *packing_time_step > stability())
+    out.push_back("packing_time_step = " + fmt(*packing_time_step) + " s exceeds the stability limit " + fmt(stability(), 3) + " s");
   if (output_interval < dt()) out.push_back("output_interval = " + fmt(output_interval) + " violates output_interval >= time_step = " + fmt(dt()));
   return out;
 }
@@ -38,7 +40,7 @@ std::uint64_t DemScene::bed_key() const {
   auto mix = [&](const void* p, std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) h = (h ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
   };
-  const double fields[] = {grain_radius, radius_sd, box_width, l(), stiffness, damping, dt(), grain_density, friction,
+  const double fields[] = {grain_radius, radius_sd, box_width, l(), stiffness, damping, packing_dt(), grain_density, friction,
                            packing_rest_energy};
   mix(fields, sizeof fields);
   mix(&count, sizeof count);
@@ -95,7 +97,7 @@ Bed pack_bed(const DemScene& s, int threads, const Progress& progress) {
 
   EngineConfig cfg;
   cfg.law = s.law();
-  cfg.dt = s.dt();
+  cfg.dt = s.packing_dt();
   cfg.thickness = s.l();
   cfg.box.width = s.box_width;
   cfg.threads = threads;

@@ -341,7 +341,8 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
   if (const auto* dm = r.table("dem")) {
     dem::DemScene d;
     r.allow_only(dm, "dem", {"count", "grain_radius", "radius_sd", "box_width", "thickness", "stiffness", "damping",
-                             "time_step", "output_interval", "seed", "rest_energy", "accel_window", "floor_moves"});
+                             "time_step", "packing_time_step", "output_interval", "seed", "rest_energy", "accel_window",
+                             "floor_moves"});
     if (auto x = r.integer(dm, "dem", "count", 2)) d.count = static_cast<int>(std::min(*x, 10000000L));
     if (auto x = r.number(dm, "dem", "grain_radius", positive, false, "m")) d.grain_radius = *x;
     if (auto x = r.number(dm, "dem", "radius_sd", Range{0.0, 1.0 / 3.0, false, true}, false, "1")) d.radius_sd = *x;
@@ -350,6 +351,7 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
     if (auto x = r.number(dm, "dem", "stiffness", positive, false, "N/m")) d.stiffness = *x;
     if (auto x = r.number(dm, "dem", "damping", non_negative, false, "N s/m")) d.damping = *x;
     d.time_step = r.number(dm, "dem", "time_step", positive, false, "s");
+    d.packing_time_step = r.number(dm, "dem", "packing_time_step", positive, false, "s");
     if (auto x = r.number(dm, "dem", "output_interval", positive, false, "s")) d.output_interval = *x;
     if (auto x = r.integer(dm, "dem", "seed", 0)) d.seed = static_cast<std::uint64_t>(*x);
     if (auto x = r.number(dm, "dem", "rest_energy", positive, false, "1")) d.rest_energy = *x;

@@ -121,7 +121,7 @@ std::uint64_t sweep_key(const dem::DemScene& s, double duration) {
     for (std::size_t i = 0; i < n; ++i) h = (h ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
   };
   const double fields[] = {s.intruder_radius, s.intruder_density, s.fluid_density, s.output_interval, s.accel_window,
-                           s.rest_energy, duration, s.floor_moves ? 1.0 : 0.0};
+                           s.rest_energy, duration, s.floor_moves ? 1.0 : 0.0, s.dt()};  // dt: the bed's is packing_dt
   mix(fields, sizeof fields);
   return h;
 }

@@ -21,6 +21,9 @@ struct DemScene {
   double stiffness = 20000.0;     // N/m
   double damping = 0.3;           // N s/m
   std::optional<double> time_step;  // s; default min(sqrt(m/k) / 10, half the stability limit)
+  // s, the step the bed is packed with; default time_step. Lets a time-step study shake one
+  // packed bed at several steps (pack once), instead of comparing different packings.
+  std::optional<double> packing_time_step;
   double output_interval = 1e-3;  // s
   std::uint64_t seed = 1;
   // 1, the intruder is at rest before shaking when its kinetic energy < this x m g r:
@@ -44,6 +47,7 @@ struct DemScene {
   [[nodiscard]] double stability() const { return stability_limit(law(), m_min()); }
   [[nodiscard]] double default_time_step() const;
   [[nodiscard]] double dt() const { return time_step.value_or(default_time_step()); }
+  [[nodiscard]] double packing_dt() const { return packing_time_step.value_or(dt()); }
   // Problems with the values, one per line ("time_step = 3e-6 exceeds the stability limit ...").
   [[nodiscard]] std::vector<std::string> problems() const;
   // A digest of everything the packed bed depends on, for the bed cache.

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# The time-step study (issue 11): one packed bed per seed (packed at 1e-6 s), shaken at
+# Gamma = 0.2, 12 Hz for 2 s at each time step. 1000 grains in a 15 cm box: the paper bed's
+# depth at half its width. Resumable: a finished run (its .json) is skipped, an interrupted
+# one resumes from its checkpoint.
+#   fits/dt_study/run.sh [LIQUEFY_BINARY]      (default build/liquefy; from the repository root)
+set -euo pipefail
+bin=${1:-build/liquefy}
+out=fits/dt_study/runs
+mkdir -p "$out"
+for dt in 1e-6 1.39e-6 5e-7 2.5e-7; do
+  for seed in 1 2 3 4 5; do
+    name=$out/seed${seed}_dt${dt}
+    [ -s "$name.json" ] && continue
+    "$bin" dem models/paper_dem.toml --set dem.count=1000 --set dem.box_width=0.15 \
+      --set dem.seed=$seed --set dem.time_step=$dt --set dem.packing_time_step=1e-6 \
+      --gamma 0.2 --frequency 12 --duration 2 --threads 1 --no-progress \
+      --checkpoint "$name.ckpt" --out "$name.csv" --json > "$name.json.part"
+    mv "$name.json.part" "$name.json"
+  done
+done
