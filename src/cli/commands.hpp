@@ -95,6 +95,7 @@ struct SweepCommandOptions {
   std::optional<double> duration;           // s; default [shaking] duration
   std::string medium = "saturated";         // saturated | dry | both
   std::string out_dir, bed_cache, shard;
+  std::optional<std::string> seeds;         // --seeds N: realizations per point (io::parse_seeds); empty: one, the scene's seed
   double checkpoint_every = 60.0;           // s of wall time
   int jobs = 0;                             // runs side by side; 0: the machine's cores
   bool list = false, no_progress = false;

@@ -8,6 +8,7 @@
 #include <exception>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <thread>
 
@@ -31,7 +32,10 @@ void setup_sweep(CLI::App& app, SweepCommandOptions& o) {
   cmd->add_option("--medium", o.medium, "saturated | dry | both (default saturated)");
   cmd->add_option("--out", o.out_dir, "directory of the runs' CSVs and index.csv (required)");
   cmd->add_option("--jobs", o.jobs, "runs side by side (default: the machine's cores)");
-  cmd->add_option("--shard", o.shard, "I/N: only every N-th run, starting with the I-th (1 <= I <= N)");
+  cmd->add_option("--seeds", o.seeds,
+                  "N (1..1000): N realizations per grid point, packed with seeds S, S+1, ..., S+N-1 where S is [dem] seed; "
+                  "run names get _s<seed>");
+  cmd->add_option("--shard", o.shard, "I/N: only every N-th run (with --seeds: (point, seed) pair), starting with the I-th (1 <= I <= N)");
   cmd->add_option("--checkpoint-every", o.checkpoint_every, "wall-clock seconds between a run's checkpoints, default 60");
   cmd->add_option("--bed-cache", o.bed_cache, "directory of cached packed beds (default $LIQUEFY_CACHE or ~/.cache/liquefy)");
   cmd->add_flag("--list", o.list, "print the runs this command would do (after --shard) and stop");
@@ -48,7 +52,7 @@ std::string key_hex(std::uint64_t k) {
 
 // The grid and the run settings from the flags, every problem at once.
 struct SweepPlan {
-  std::vector<io::SweepPoint> runs;  // this shard's
+  std::vector<io::SweepPoint> runs;  // this shard's (with --seeds: one per (point, seed))
   std::size_t total = 0;             // the whole grid's
   int jobs = 1;
   double duration = 0;
@@ -86,6 +90,14 @@ SweepPlan plan_from(const SweepCommandOptions& o, const io::LoadedScene& loaded)
   if (o.jobs < 0 || o.jobs > 256) problems.push_back({"", "--jobs", "= " + std::to_string(o.jobs) + " violates 0 <= jobs <= 256"});
   if (!(o.checkpoint_every > 0))
     problems.push_back({"", "--checkpoint-every", "= " + fmt(o.checkpoint_every) + " violates checkpoint_every > 0"});
+  int seeds = 0;  // 0: no --seeds, the scene's seed and today's names
+  if (o.seeds) {
+    try {
+      seeds = io::parse_seeds(*o.seeds);
+    } catch (const ConfigError& e) {
+      problems.insert(problems.end(), e.problems().begin(), e.problems().end());
+    }
+  }
   io::Shard shard;
   if (!o.shard.empty()) {
     try {
@@ -95,11 +107,17 @@ SweepPlan plan_from(const SweepCommandOptions& o, const io::LoadedScene& loaded)
     }
   }
   if (!problems.empty()) throw ConfigError(std::move(problems));
-  const auto all = io::plan_sweep(values, by_gamma, freqs, media, plan.duration);
+  auto all = io::plan_sweep(values, by_gamma, freqs, media, plan.duration);
+  // The shard splits the (point, seed) pairs, so a job array covers the whole ensemble.
+  if (seeds > 0) all = io::with_seeds(all, loaded.dem ? loaded.dem->seed : 1, seeds);
   plan.total = all.size();
   plan.runs = io::select_shard(all, shard);
   plan.jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   return plan;
+}
+
+bool seeds_given(const SweepPlan& plan) {
+  return std::any_of(plan.runs.begin(), plan.runs.end(), [](const io::SweepPoint& p) { return p.seed.has_value(); });
 }
 
 // What the progress line shows: runs finished and the fraction of each running one.
@@ -121,20 +139,29 @@ int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
   const dem::DemScene& base = *loaded.dem;
 
   if (o.list) {
-    out << plan.runs.size() << " of " << plan.total << " runs (name, Gamma, A_m, f_Hz, PGV_m_s, duration_s)\n";
+    out << plan.runs.size() << " of " << plan.total << " runs (name, Gamma, A_m, f_Hz, PGV_m_s, duration_s, seed)\n";
     for (const auto& p : plan.runs)
       out << p.name << "  " << fmt(p.gamma, 4) << "  " << fmt(p.shake.amplitude, 4) << "  " << fmt(p.shake.frequency, 4)
-          << "  " << fmt(p.shake.amplitude * 2 * pi * p.shake.frequency, 4) << "  " << fmt(p.shake.duration, 4) << "\n";
+          << "  " << fmt(p.shake.amplitude * 2 * pi * p.shake.frequency, 4) << "  " << fmt(p.shake.duration, 4) << "  "
+          << p.seed.value_or(base.seed) << "\n";
     return 0;
   }
 
   // Finished runs are skipped; a CSV from another sweep is refused, never overwritten.
   const fs::path dir = o.out_dir;
   fs::create_directories(dir / "checkpoints");
-  const std::uint64_t key = io::sweep_key(base, plan.duration);
+  // A realization's scene: the base with its seed (the bed, its cache entry and the key follow).
+  auto scene_of = [&](const io::SweepPoint& p) {
+    dem::DemScene s = base;
+    s.seed = p.seed.value_or(base.seed);
+    s.saturated = p.saturated;
+    return s;
+  };
+  auto key_of = [&](const io::SweepPoint& p) { return io::sweep_key(scene_of(p), plan.duration); };
   std::vector<io::SweepPoint> todo;
   std::vector<ConfigProblem> foreign;
   for (const auto& p : plan.runs) {
+    const std::uint64_t key = key_of(p);
     const fs::path csv = dir / (p.name + ".csv");
     if (!fs::exists(csv)) {
       todo.push_back(p);
@@ -143,7 +170,7 @@ int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
     const auto info = io::read_run_file_info(csv.string());
     if (!info.key || *info.key != key || !info.index_row)
       foreign.push_back({csv.string(), "sweep.key",
-                         "is not a run of this sweep (another scene, [dem] table or duration: key " +
+                         "is not a run of this sweep (another scene, [dem] table, seed or duration: key " +
                              (info.key ? key_hex(*info.key) : std::string("none")) + ", this sweep " + key_hex(key) +
                              "): remove it or give another --out"});
     else {
@@ -166,23 +193,29 @@ int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
             << " side by side, " << threads << " thread(s) each, dt = " << fmt(base.dt(), 4) << " s\n";
 
   ProgressBar bar(!o.no_progress && !o.scene.json);
-  // One packed bed for every run (packing uses all the threads); none if all resume.
-  std::optional<dem::Bed> bed;
+  // One packed bed per seed for every run of that seed (packing uses all the threads), made
+  // before the runs start; none for a seed whose runs all resume.
+  std::map<std::uint64_t, dem::Bed> beds;
   std::mutex bed_mutex;
-  auto shared_bed = [&]() -> dem::Bed {
+  auto bed_of = [&](std::uint64_t seed) -> dem::Bed {
     std::lock_guard lock(bed_mutex);
-    if (!bed) bed = cached_or_packed_bed(base, o.bed_cache, base.count < 1000 ? 1 : plan.jobs, [&](const std::string& stage, double t, double, double f) {
-      bar.show(stage, t, 0, f);
-    });
-    return *bed;
+    auto at = beds.find(seed);
+    if (at == beds.end()) {
+      dem::DemScene s = base;
+      s.seed = seed;
+      const std::string tag = seeds_given(plan) ? " (seed " + std::to_string(seed) + ")" : std::string();
+      at = beds.emplace(seed, cached_or_packed_bed(s, o.bed_cache, base.count < 1000 ? 1 : plan.jobs,
+                                                   [&](const std::string& stage, double t, double, double f) {
+                                                     bar.show(stage + tag, t, 0, f);
+                                                   }))
+               .first;
+    }
+    return at->second;
   };
-  const bool needs_bed = std::any_of(todo.begin(), todo.end(), [&](const io::SweepPoint& p) {
-    return !fs::exists(dir / "checkpoints" / (p.name + ".ckpt"));
-  });
-  if (needs_bed) {
-    shared_bed();
-    bar.done();
-  }
+  bool packed = false;
+  for (const auto& p : todo)
+    if (!fs::exists(dir / "checkpoints" / (p.name + ".ckpt"))) bed_of(p.seed.value_or(base.seed)), packed = true;
+  if (packed) bar.done();
 
   SweepState state;
   state.running.assign(static_cast<std::size_t>(workers), {"", 0.0});
@@ -192,8 +225,8 @@ int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
     for (std::size_t i; !stop && (i = next++) < todo.size();) {
       const auto& p = todo[i];
       try {
-        dem::DemScene scene = base;
-        scene.saturated = p.saturated;
+        const dem::DemScene scene = scene_of(p);
+        const std::uint64_t key = key_of(p);
         {
           std::lock_guard lock(state.m);
           state.running[slot] = {p.name, 0.0};
@@ -218,9 +251,10 @@ int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
           row.dt = r.summary.dt;
           row.particle_steps = r.summary.particle_steps;
           row.wall_s = r.wall_s;
+          row.seed = scene.seed;
           return std::vector<std::string>{"sweep: key = " + key_hex(key), "index: " + row.csv()};
         };
-        run_dem_job(job, shared_bed, [&](const std::string&, double, double, double f) {
+        run_dem_job(job, [&] { return bed_of(scene.seed); }, [&](const std::string&, double, double, double f) {
           std::lock_guard lock(state.m);
           state.running[slot].second = f;
         });

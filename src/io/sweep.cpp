@@ -108,6 +108,26 @@ std::vector<SweepPoint> plan_sweep(const std::vector<double>& values, bool by_ga
   return plan;
 }
 
+int parse_seeds(const std::string& spec) {
+  const auto n = to_number(spec);
+  if (!n || *n != std::floor(*n) || *n < 1 || *n > max_seeds)
+    throw ConfigError("", "--seeds", "= '" + spec + "' is not a whole number of realizations per point in [1, " +
+                                         std::to_string(max_seeds) + "]");
+  return static_cast<int>(*n);
+}
+
+std::vector<SweepPoint> with_seeds(const std::vector<SweepPoint>& plan, std::uint64_t first_seed, int count) {
+  std::vector<SweepPoint> out;
+  for (const auto& p : plan)
+    for (int k = 0; k < count; ++k) {
+      SweepPoint q = p;
+      q.seed = first_seed + static_cast<std::uint64_t>(k);
+      q.name += "_s" + std::to_string(*q.seed);
+      out.push_back(std::move(q));
+    }
+  return out;
+}
+
 std::vector<SweepPoint> select_shard(const std::vector<SweepPoint>& plan, const Shard& shard) {
   std::vector<SweepPoint> out;
   for (std::size_t i = static_cast<std::size_t>(shard.index - 1); i < plan.size(); i += static_cast<std::size_t>(shard.count))
@@ -131,7 +151,7 @@ std::string IndexRow::csv() const {
   return run + ',' + file + ',' + (saturated ? "true" : "false") + ',' + num(gamma) + ',' + num(amplitude) + ',' +
          num(frequency) + ',' + num(pgv) + ',' + num(duration) + ',' + status + ',' + regime + ',' + num(chi_final) + ',' +
          (h_final_over_iso ? num(*h_final_over_iso) : std::string()) + ',' + num(accel_sd) + ',' + num(dt) + ',' +
-         std::to_string(particle_steps) + ',' + fmt(wall_s, 4);
+         std::to_string(particle_steps) + ',' + fmt(wall_s, 4) + ',' + std::to_string(seed);
 }
 
 RunFileInfo read_run_file_info(const std::string& csv_path) {
@@ -139,6 +159,12 @@ RunFileInfo read_run_file_info(const std::string& csv_path) {
   std::ifstream in(csv_path);
   for (std::string line; std::getline(in, line) && !line.empty() && line[0] == '#';) {
     if (line.rfind("# index: ", 0) == 0) info.index_row = line.substr(9);
+    if (line.rfind("# seed: ", 0) == 0) {
+      std::uint64_t v = 0;
+      const std::string d = line.substr(8);
+      const auto [end, ec] = std::from_chars(d.data(), d.data() + d.size(), v);
+      if (ec == std::errc{} && end == d.data() + d.size()) info.seed = v;
+    }
     if (line.rfind("# sweep: key = ", 0) == 0) {
       std::uint64_t k = 0;
       const std::string hex = line.substr(15);
@@ -153,7 +179,12 @@ int write_sweep_index(const std::string& dir, const std::string& scene_source) {
   std::vector<std::string> rows;
   for (const auto& e : fs::directory_iterator(dir)) {
     if (!e.is_regular_file() || e.path().extension() != ".csv" || e.path().filename() == "index.csv") continue;
-    if (auto info = read_run_file_info(e.path().string()); info.index_row) rows.push_back(*info.index_row);
+    auto info = read_run_file_info(e.path().string());
+    if (!info.index_row) continue;
+    // A run from before the seed column: its seed from its header (1, the default, if none).
+    if (std::count(info.index_row->begin(), info.index_row->end(), ',') == index_columns_without_seed - 1)
+      *info.index_row += ',' + std::to_string(info.seed.value_or(1));
+    rows.push_back(*info.index_row);
   }
   std::sort(rows.begin(), rows.end());
   write_atomically((fs::path(dir) / "index.csv").string(), [&](std::ostream& os) {

@@ -113,6 +113,126 @@ TEST(SweepCli, RunsOfAnotherSweepAreRefusedNotOverwritten) {
   EXPECT_EQ(slurp(d / "runs/sat_g0.1_f12.csv"), old);
 }
 
+// The index's rows as column name -> value.
+std::vector<std::map<std::string, std::string>> index_table(const std::string& csv) {
+  auto split = [](const std::string& line) {
+    std::vector<std::string> out;
+    std::istringstream in(line);
+    for (std::string f; std::getline(in, f, ',');) out.push_back(f);
+    if (!line.empty() && line.back() == ',') out.emplace_back();
+    return out;
+  };
+  std::vector<std::string> columns;
+  std::vector<std::map<std::string, std::string>> rows;
+  std::istringstream in(csv);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    if (columns.empty()) {
+      columns = split(line);
+      continue;
+    }
+    const auto f = split(line);
+    std::map<std::string, std::string> row;
+    for (std::size_t i = 0; i < columns.size() && i < f.size(); ++i) row[columns[i]] = f[i];
+    if (f.size() != columns.size()) row["!fields"] = std::to_string(f.size());
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST(SweepCli, SeedsRunEveryPointPerSeedOnItsOwnBedAndResume) {
+  Dir d("seeds");
+  const std::string args = "sweep " + d.small() + " --set dem.seed=7 --gamma 0.05,0.2 --frequency 12 --seeds 2 --duration 0.01 --out '" +
+                           d / "runs" + "'";
+  const auto r = run_liquefy(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rows = index_table(slurp(d / "runs/index.csv"));
+  ASSERT_EQ(rows.size(), 4u);
+  std::set<std::pair<std::string, std::string>> pairs;  // (gamma, seed)
+  for (const auto& row : rows) {
+    EXPECT_EQ(row.count("!fields"), 0u) << row.at("run");
+    pairs.insert({row.at("gamma"), row.at("seed")});
+    EXPECT_EQ(row.at("run"), (row.at("gamma") == "0.05" ? "sat_g0.05_f12_s" : "sat_g0.2_f12_s") + row.at("seed"));
+    // Each run's header names its realization's seed.
+    EXPECT_TRUE(has(slurp(d / ("runs/" + row.at("file"))), "\n# seed: " + row.at("seed") + "\n")) << row.at("file");
+  }
+  EXPECT_EQ(pairs, (std::set<std::pair<std::string, std::string>>{{"0.05", "7"}, {"0.05", "8"}, {"0.2", "7"}, {"0.2", "8"}}));
+  // A bed per seed, cached per seed: the two realizations start from different packings.
+  const auto s7 = slurp(d / "runs/sat_g0.05_f12_s7.csv"), s8 = slurp(d / "runs/sat_g0.05_f12_s8.csv");
+  auto bed_line = [](const std::string& text) { return text.substr(text.find("# bed: "), text.find('\n', text.find("# bed: ")) - text.find("# bed: ")); };
+  EXPECT_NE(bed_line(s7), bed_line(s8));
+  std::size_t cached = 0;
+  for (const auto& e : fs::recursive_directory_iterator(d.path / "cache")) cached += e.is_regular_file() ? 1 : 0;
+  EXPECT_EQ(cached, 2u);
+
+  // Restarted after one run is lost: the three finished (point, seed) runs are skipped.
+  const auto before = finished(d.path / "runs");
+  fs::remove(d.path / "runs/sat_g0.2_f12_s8.csv");
+  const auto resumed = run_liquefy(args);
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_TRUE(has(resumed.err, "3 already done, 1 to run")) << resumed.err;
+  const auto after = finished(d.path / "runs");
+  ASSERT_EQ(after.size(), 4u);
+  for (const auto& [name, text] : before)
+    if (name != "sat_g0.2_f12_s8.csv") EXPECT_EQ(after.at(name), text) << name << " was rerun";
+  EXPECT_EQ(index_table(slurp(d / "runs/index.csv")).size(), 4u);
+}
+
+TEST(SweepCli, ShardsSplitThePointSeedPairsExactlyOnce) {
+  Dir d("seed_shards");
+  const std::string base = "sweep " + d.small() + " --gamma 0.05,0.2 --frequency 12 --seeds 2 --duration 0.01 --out '" + d / "runs" + "'";
+  std::multiset<std::string> listed;
+  for (const char* shard : {"1/3", "2/3", "3/3"}) {
+    const auto r = run_liquefy(base + " --list --shard " + shard);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(has(r.out, " of 4 runs")) << r.out;
+    for (const auto& line : data_rows(r.out))
+      if (line.rfind("sat_", 0) == 0) listed.insert(line.substr(0, line.find(' ')));
+  }
+  EXPECT_EQ(listed, (std::multiset<std::string>{"sat_g0.05_f12_s1", "sat_g0.05_f12_s2", "sat_g0.2_f12_s1", "sat_g0.2_f12_s2"}));
+  // Two shards of a job array into one directory: the index has every pair once.
+  for (const char* shard : {"1/2", "2/2"}) ASSERT_EQ(run_liquefy(base + " --shard " + shard).code, 0) << shard;
+  std::set<std::string> runs;
+  for (const auto& row : index_table(slurp(d / "runs/index.csv"))) runs.insert(row.at("run") + "|" + row.at("seed"));
+  EXPECT_EQ(runs, (std::set<std::string>{"sat_g0.05_f12_s1|1", "sat_g0.05_f12_s2|2", "sat_g0.2_f12_s1|1", "sat_g0.2_f12_s2|2"}));
+}
+
+TEST(SweepCli, WithoutSeedsTheNamesAreTheGridsAndTheIndexRecordsTheScenesSeed) {
+  Dir d("noseeds");
+  ASSERT_EQ(run_liquefy("sweep " + d.small() + " --set dem.seed=3 --gamma 0.1 --frequency 12 --duration 0.01 --out '" + d / "runs" + "'").code, 0);
+  const auto rows = index_table(slurp(d / "runs/index.csv"));
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].at("run"), "sat_g0.1_f12");
+  EXPECT_EQ(rows[0].at("seed"), "3");
+}
+
+TEST(SweepCli, ARunFromBeforeTheSeedColumnIsIndexedWithItsHeadersSeed) {
+  Dir d("oldrow");
+  fs::create_directories(d.path / "runs");
+  fs::copy_file(LIQUEFY_SOURCE_DIR "/fits/paper_dem/runs/sat_g0.1_f12.csv", d.path / "runs/sat_g0.1_f12.csv");
+  // A committed run of the reference sweep (made before the seed column; not a point of this
+  // sweep, so not refused): the index rebuilt by this sweep gives it its header's seed.
+  ASSERT_EQ(run_liquefy("sweep " + d.small() + " --gamma 0.2 --frequency 12 --duration 0.01 --out '" + d / "runs" + "'").code, 0);
+  const auto rows = index_table(slurp(d / "runs/index.csv"));
+  ASSERT_EQ(rows.size(), 2u);
+  for (const auto& row : rows) {
+    EXPECT_EQ(row.count("!fields"), 0u) << row.at("run");
+    EXPECT_EQ(row.at("seed"), "1") << row.at("run");
+  }
+}
+
+TEST(SweepCli, BadSeedsNameTheFlagAndRangeAndExit2) {
+  Dir d("badseeds");
+  const std::string base = "sweep " + d.small() + " --out '" + d / "runs" + "' --duration 0.01 --gamma 0.1 --frequency 12";
+  for (const char* bad : {"0", "1001", "-1", "2.5", "x", "''"}) {
+    const auto r = run_liquefy(base + " --seeds " + bad);
+    EXPECT_EQ(r.code, 2) << bad << "\n" << r.err;
+    EXPECT_TRUE(has(r.err, "--seeds")) << bad << "\n" << r.err;
+    EXPECT_TRUE(has(r.err, "[1, 1000]")) << bad << "\n" << r.err;
+  }
+  EXPECT_FALSE(fs::exists(d.path / "runs"));
+}
+
 TEST(SweepCli, BadFlagsNameTheFlagAndExit2) {
   Dir d("bad");
   const std::string base = "sweep " + d.small() + " --out '" + d / "runs" + "' --duration 0.01";

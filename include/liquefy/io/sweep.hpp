@@ -27,16 +27,28 @@ struct Shard {
 Shard parse_shard(const std::string& spec);
 
 struct SweepPoint {
-  std::string name;     // file stem: sat_g0.1_f12, dry_a0.0005_f7
+  std::string name;     // file stem: sat_g0.1_f12, dry_a0.0005_f7; with seeds sat_g0.1_f12_s3
   bool saturated = true;
   dem::ShakeSpec shake;
   double gamma = 0.0;   // 1, A w^2 / g
+  // The realization's packing seed (replaces the scene's [dem] seed); none: the scene's, and
+  // the name as without seeds.
+  std::optional<std::uint64_t> seed;
 };
+
+// --seeds N: N realizations per grid point, whole N in [1, max_seeds]. Throws ConfigError
+// naming --seeds and the range.
+inline constexpr int max_seeds = 1000;
+int parse_seeds(const std::string& spec);
 
 // The grid in a stable order (medium, then frequency, then Gamma or amplitude); with
 // `by_gamma` the values are Gamma (1), else amplitudes (m).
 std::vector<SweepPoint> plan_sweep(const std::vector<double>& values, bool by_gamma, const std::vector<double>& frequencies,
                                    const std::vector<bool>& saturated, double duration);
+// Each point once per seed first_seed, first_seed + 1, ..., first_seed + count - 1, the seeds
+// of a point next to each other; the names get `_s<seed>`.
+std::vector<SweepPoint> with_seeds(const std::vector<SweepPoint>& plan, std::uint64_t first_seed, int count);
+// Every shard.count-th run of the plan (after with_seeds: of the (point, seed) pairs).
 std::vector<SweepPoint> select_shard(const std::vector<SweepPoint>& plan, const Shard& shard);
 
 // What makes runs comparable: the packed bed and everything else of the DEM scene that a
@@ -46,7 +58,10 @@ std::uint64_t sweep_key(const dem::DemScene& scene, double duration);
 // The index columns (units in the names) and one run's row.
 inline constexpr const char* index_columns =
     "run,file,saturated,gamma,amplitude_m,frequency_Hz,pgv_m_s,duration_s,status,regime,chi_final,h_final_over_iso,"
-    "accel_sd_m_s2,dt_s,particle_steps,wall_s";
+    "accel_sd_m_s2,dt_s,particle_steps,wall_s,seed";
+// The columns before `seed` was added: rows of runs made then are read with the seed taken
+// from their CSV's `# seed:` line.
+inline constexpr int index_columns_without_seed = 16;
 struct IndexRow {
   std::string run, file;
   bool saturated = true;
@@ -58,6 +73,7 @@ struct IndexRow {
   double accel_sd = 0, dt = 0;
   long particle_steps = 0;
   double wall_s = 0;
+  std::uint64_t seed = 1;  // the packing seed of the run's bed
   [[nodiscard]] std::string csv() const;
 };
 
@@ -65,11 +81,13 @@ struct IndexRow {
 struct RunFileInfo {
   std::optional<std::string> index_row;
   std::optional<std::uint64_t> key;
+  std::optional<std::uint64_t> seed;  // `# seed: N`
 };
 RunFileInfo read_run_file_info(const std::string& csv_path);
 
 // index.csv in `dir` from the `# index:` rows of every run CSV there, sorted by run name;
-// returns the number of rows. Written atomically.
+// returns the number of rows. Written atomically. A row of a run made before the seed column
+// gets the seed of the run's `# seed:` line.
 int write_sweep_index(const std::string& dir, const std::string& scene_source);
 
 }  // namespace liquefy::io

@@ -67,6 +67,35 @@ TEST(SweepPlan, ShardsPartitionThePlan) {
   for (const char* bad : {"0/4", "5/4", "1/0", "1", "a/b", "1/2/3", "1.5/4"}) EXPECT_THROW(parse_shard(bad), ConfigError) << bad;
 }
 
+TEST(SweepPlan, SeedsRepeatEachPointAndShardsSplitThePairs) {
+  const auto plan = with_seeds(plan_sweep({0.05, 0.1, 0.2}, true, {7, 12}, {true}, 5.0), 4, 3);
+  ASSERT_EQ(plan.size(), 18u);
+  EXPECT_EQ(plan.front().name, "sat_g0.05_f7_s4");
+  EXPECT_EQ(*plan.front().seed, 4u);
+  EXPECT_EQ(plan.at(2).name, "sat_g0.05_f7_s6");  // a point's seeds next to each other
+  EXPECT_EQ(plan.at(3).name, "sat_g0.1_f7_s4");
+  std::multiset<std::string> seen;
+  for (int i = 1; i <= 4; ++i)
+    for (const auto& p : select_shard(plan, parse_shard(std::to_string(i) + "/4"))) seen.insert(p.name);
+  ASSERT_EQ(seen.size(), plan.size());
+  for (const auto& p : plan) EXPECT_EQ(seen.count(p.name), 1u) << p.name;
+  EXPECT_FALSE(plan_sweep({0.1}, true, {7}, {true}, 1.0).at(0).seed.has_value());
+}
+
+TEST(SweepPlan, SeedsAreAWholeNumberFromOneToAThousand) {
+  EXPECT_EQ(parse_seeds("1"), 1);
+  EXPECT_EQ(parse_seeds("1000"), 1000);
+  for (const char* bad : {"0", "1001", "-3", "2.5", "", "x", "5x"}) {
+    try {
+      parse_seeds(bad);
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.problems().at(0).key, "--seeds") << bad;
+      EXPECT_NE(e.problems().at(0).message.find("[1, 1000]"), std::string::npos) << e.problems().at(0).message;
+    }
+  }
+}
+
 TEST(SweepPlan, TheKeyChangesWithTheBedTheIntruderAndTheDuration) {
   liquefy::dem::DemScene s;
   const auto k = sweep_key(s, 10.0);
