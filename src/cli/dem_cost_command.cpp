@@ -17,6 +17,7 @@
 
 #include "commands.hpp"
 #include "dem_job.hpp"
+#include "liquefy/analysis/ensemble.hpp"
 #include "liquefy/analysis/run_analysis.hpp"
 #include "liquefy/core/error.hpp"
 #include "liquefy/io/output.hpp"
@@ -90,17 +91,7 @@ std::string key_hex(std::uint64_t k) {
   return b;
 }
 
-// s, when the intruder first got half way from its depth at rest to its final depth (by
-// linear interpolation between samples); NaN when it did not sink. Model-free, unlike the
-// paper's t_half (a straight ln H over >= 3 s), which short or levelling runs often lack.
-double half_settlement_time(const analysis::Trajectory& t) {
-  if (t.h.size() < 2) return NAN;
-  const double h0 = t.h.front(), half = h0 + 0.5 * (t.h.back() - h0);
-  if (!(t.h.back() > h0)) return NAN;
-  for (std::size_t i = 1; i < t.h.size(); ++i)
-    if (t.h[i] >= half) return t.t[i - 1] + (t.t[i] - t.t[i - 1]) * (half - t.h[i - 1]) / (t.h[i] - t.h[i - 1]);
-  return NAN;
-}
+using analysis::half_settlement_time;  // t_50 (s), liquefy/analysis/ensemble.hpp
 
 // The outcome of a finished run from its CSV alone, so a resumed chart needs no state.
 Outcome read_outcome(const std::string& csv, std::uint64_t key) {

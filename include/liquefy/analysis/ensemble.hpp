@@ -1,0 +1,45 @@
+// Seed ensembles of DEM runs (`sweep --seeds`): the realizations of one grid point, and the
+// statistics reported over them (the median and a percentile-bootstrap interval). Pure.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "liquefy/analysis/trajectory.hpp"
+
+namespace liquefy::analysis {
+
+// The median (mean of the two middle values for an even count); NaN for an empty sample.
+double median(std::vector<double> values);
+
+// The q-quantile (0 <= q <= 1) of a sample by linear interpolation between order statistics
+// (Hyndman & Fan type 7, R's default); NaN for an empty sample.
+double quantile(std::vector<double> values, double q);
+
+struct Interval {
+  double lo = 0.0, hi = 0.0;
+};
+
+// The percentile-bootstrap interval of the median at `level` (0.95: the 2.5 % and 97.5 %
+// quantiles of the medians of `resamples` resamples with replacement). The generator is
+// std::mt19937_64 seeded with `rng_seed` and indices are drawn by a multiply-shift of its
+// output, so the interval is the same on every platform. NaN ends for an empty sample.
+inline constexpr int default_resamples = 2000;
+inline constexpr std::uint64_t default_bootstrap_seed = 20240611;
+Interval bootstrap_median_interval(const std::vector<double>& values, double level = 0.95,
+                                   int resamples = default_resamples, std::uint64_t rng_seed = default_bootstrap_seed);
+
+// s, t_50: when the intruder first got half way from its first sampled depth to its last
+// (linear interpolation between samples); NaN when it did not sink. Model-free, unlike the
+// paper's t_half (a straight ln H over >= 3 s), which short or levelling runs often lack.
+double half_settlement_time(const Trajectory& t);
+
+// What makes runs realizations of one grid point: the same scene file, shaking, bed size,
+// medium, intruder, floor motion, time step and output interval, whatever their seed (the
+// packing's porosity, water level and h0 differ per seed and are not compared). Empty for a
+// run without a `seed` header line (not a DEM run): it is an ensemble of its own.
+std::string ensemble_key(const Trajectory& t);
+
+}  // namespace liquefy::analysis

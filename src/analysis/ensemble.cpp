@@ -1,0 +1,55 @@
+#include "liquefy/analysis/ensemble.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+namespace liquefy::analysis {
+
+double median(std::vector<double> v) { return quantile(std::move(v), 0.5); }
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double at = std::clamp(q, 0.0, 1.0) * static_cast<double>(v.size() - 1);
+  const auto i = static_cast<std::size_t>(std::floor(at));
+  if (i + 1 >= v.size()) return v.back();
+  return v[i] + (at - static_cast<double>(i)) * (v[i + 1] - v[i]);
+}
+
+Interval bootstrap_median_interval(const std::vector<double>& values, double level, int resamples, std::uint64_t rng_seed) {
+  if (values.empty() || resamples < 1) return {NAN, NAN};
+  std::mt19937_64 rng(rng_seed);
+  const auto n = static_cast<unsigned __int128>(values.size());
+  std::vector<double> medians, draw(values.size());
+  medians.reserve(static_cast<std::size_t>(resamples));
+  for (int b = 0; b < resamples; ++b) {
+    for (auto& x : draw) x = values[static_cast<std::size_t>((static_cast<unsigned __int128>(rng()) * n) >> 64)];
+    medians.push_back(median(draw));
+  }
+  const double tail = 0.5 * (1.0 - level);
+  return {quantile(medians, tail), quantile(medians, 1.0 - tail)};
+}
+
+double half_settlement_time(const Trajectory& t) {
+  if (t.h.size() < 2 || t.t.size() != t.h.size()) return NAN;
+  const double h0 = t.h.front(), half = h0 + 0.5 * (t.h.back() - h0);
+  if (!(t.h.back() > h0)) return NAN;
+  for (std::size_t i = 1; i < t.h.size(); ++i)
+    if (t.h[i] >= half) return t.t[i - 1] + (t.t[i] - t.t[i - 1]) * (half - t.h[i - 1]) / (t.h[i] - t.h[i - 1]);
+  return NAN;
+}
+
+std::string ensemble_key(const Trajectory& t) {
+  if (!t.meta.count("seed")) return {};
+  std::string key;
+  for (const char* k : {"scene", "shaking.amplitude_m", "shaking.frequency_Hz", "shaking.duration_s", "bed.count",
+                        "bed.saturated", "intruder.radius_m", "intruder.density_kg_m3", "floor_moves", "dt_s",
+                        "output_interval_s"}) {
+    const auto it = t.meta.find(k);
+    key += std::string(k) + "=" + (it == t.meta.end() ? std::string("?") : it->second) + ";";
+  }
+  return key;
+}
+
+}  // namespace liquefy::analysis

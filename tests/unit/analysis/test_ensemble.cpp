@@ -1,0 +1,104 @@
+// The ensemble statistics by hand-computable cases: the median, the quantile, the bootstrap
+// interval of a constant and of a two-valued sample, its reproducibility, and its coverage on
+// a known distribution.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "liquefy/analysis/ensemble.hpp"
+
+namespace {
+
+using namespace liquefy::analysis;
+
+TEST(Ensemble, MedianAndQuantileByHand) {
+  EXPECT_EQ(median({3, 1, 5, 2, 4}), 3.0);  // 1..5 in any order
+  EXPECT_EQ(median({4, 1, 3, 2}), 2.5);     // mean of the middle two
+  EXPECT_EQ(median({7}), 7.0);
+  EXPECT_TRUE(std::isnan(median({})));
+  EXPECT_EQ(quantile({1, 2, 3, 4, 5}, 0.0), 1.0);
+  EXPECT_EQ(quantile({1, 2, 3, 4, 5}, 1.0), 5.0);
+  EXPECT_DOUBLE_EQ(quantile({1, 2, 3, 4, 5}, 0.1), 1.4);  // (5 - 1) * 0.1 = 0.4 past the first
+  EXPECT_DOUBLE_EQ(quantile({10, 20}, 0.25), 12.5);
+}
+
+TEST(Ensemble, TheIntervalOfAConstantSampleIsThatConstant) {
+  const auto i = bootstrap_median_interval({0.021, 0.021, 0.021, 0.021, 0.021});
+  EXPECT_EQ(i.lo, 0.021);
+  EXPECT_EQ(i.hi, 0.021);
+  const auto one = bootstrap_median_interval({2.5});
+  EXPECT_EQ(one.lo, 2.5);
+  EXPECT_EQ(one.hi, 2.5);
+  const auto none = bootstrap_median_interval({});
+  EXPECT_TRUE(std::isnan(none.lo) && std::isnan(none.hi));
+}
+
+TEST(Ensemble, TheIntervalOfTwoValuesSpansThem) {
+  // A resample of {0, 1} has median 0 (both 0, p = 1/4), 0.5 (p = 1/2) or 1 (p = 1/4): the
+  // 2.5 % and 97.5 % quantiles of 2000 such medians are 0 and 1.
+  const auto i = bootstrap_median_interval({0.0, 1.0});
+  EXPECT_EQ(i.lo, 0.0);
+  EXPECT_EQ(i.hi, 1.0);
+  // Inside the sample's range, and the median inside the interval.
+  const std::vector<double> x{3, 9, 1, 4, 7, 2, 8};
+  const auto j = bootstrap_median_interval(x);
+  EXPECT_GE(j.lo, 1.0);
+  EXPECT_LE(j.hi, 9.0);
+  EXPECT_LE(j.lo, median(x));
+  EXPECT_GE(j.hi, median(x));
+}
+
+TEST(Ensemble, TheIntervalIsReproducibleForItsSeed) {
+  const std::vector<double> x{0.26, 0.52, 0.31, 0.40, 0.29, 0.35};
+  const auto a = bootstrap_median_interval(x), b = bootstrap_median_interval(x);
+  EXPECT_EQ(a.lo, b.lo);
+  EXPECT_EQ(a.hi, b.hi);
+}
+
+// Coverage: samples of 25 from N(0, 1), whose median is 0. The percentile bootstrap of a
+// median is conservative-to-nominal at this size; over 400 trials the share that covers 0
+// has a binomial s.d. of sqrt(0.95 * 0.05 / 400) = 0.011, so [0.90, 0.99] is more than 4 s.d.
+// below and 3.6 above nominal: a wrong interval (e.g. a 68 % one, or one of the mean's s.d.
+// divided by n) falls far outside it. 400 x 2000 resamples of 25: about 1 s.
+TEST(Ensemble, The95PercentIntervalCoversTheTrueMedianAbout95PercentOfTheTime) {
+  std::mt19937_64 rng(12345);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  int covered = 0;
+  const int trials = 400;
+  for (int k = 0; k < trials; ++k) {
+    std::vector<double> x(25);
+    for (auto& v : x) v = normal(rng);
+    const auto i = bootstrap_median_interval(x, 0.95, 2000, 1000 + static_cast<std::uint64_t>(k));
+    covered += i.lo <= 0.0 && 0.0 <= i.hi;
+  }
+  const double share = static_cast<double>(covered) / trials;
+  EXPECT_GE(share, 0.90);
+  EXPECT_LE(share, 0.99);
+}
+
+TEST(Ensemble, HalfSettlementTimeInterpolates) {
+  Trajectory t;
+  t.t = {0, 1, 2, 3};
+  t.h = {0.0, 0.2, 0.6, 1.0};  // half of 1.0 reached between t = 1 and 2, at 1.75
+  EXPECT_DOUBLE_EQ(half_settlement_time(t), 1.75);
+  t.h = {1.0, 1.0, 1.0, 1.0};
+  EXPECT_TRUE(std::isnan(half_settlement_time(t)));
+}
+
+TEST(Ensemble, RealizationsShareAKeyWhateverTheirSeedAndPacking) {
+  Trajectory a;
+  a.meta = {{"scene", "m.toml"}, {"seed", "1"}, {"shaking.amplitude_m", "0.001"}, {"shaking.frequency_Hz", "12"},
+            {"bed.porosity", "0.2"}, {"intruder.h0_m", "0.008"}};
+  Trajectory b = a;
+  b.meta["seed"] = "2";
+  b.meta["bed.porosity"] = "0.21";
+  b.meta["intruder.h0_m"] = "0.007";
+  EXPECT_EQ(ensemble_key(a), ensemble_key(b));
+  b.meta["shaking.frequency_Hz"] = "18";
+  EXPECT_NE(ensemble_key(a), ensemble_key(b));
+  Trajectory no_seed;
+  EXPECT_EQ(ensemble_key(no_seed), "");
+}
+
+}  // namespace
