@@ -5,10 +5,13 @@
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
+#include <map>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include "commands.hpp"
+#include "liquefy/analysis/ensemble.hpp"
 #include "liquefy/analysis/run_analysis.hpp"
 #include "liquefy/io/calibration.hpp"
 #include "liquefy/io/output.hpp"
@@ -42,9 +45,76 @@ bool counts_as_hl(const RunAnalysis& a) { return a.cls.regime == physics::Regime
 
 const char* csv_columns =
     "file,saturated,gamma,f_Hz,pgv_m_s,regime,chi_final,chi_drop,accel_sd_m_s2,t_half_s,t_half_pgv_m,h_inf_m,r,"
-    "window_start_s,window_end_s,law,r2_exp,r2_log,half_life_status\n";
+    "window_start_s,window_end_s,law,r2_exp,r2_log,half_life_status,seed,ensemble_seeds,"
+    "t_half_pgv_median_m,t_half_pgv_ci_lo_m,t_half_pgv_ci_hi_m,t_50_median_s,t_50_ci_lo_s,t_50_ci_hi_s,"
+    "h_final_over_iso_median,h_final_over_iso_ci_lo,h_final_over_iso_ci_hi,share_rigid,share_hl,share_gel\n";
 
-void write_csv_row(std::ostream& os, const RunAnalysis& a) {
+// A grid point's realizations (runs with one ensemble key and >= 2 seeds): the median and
+// bootstrap 95 % interval of each figure over the seeds that have it, and the regime shares.
+struct Stat {
+  long count = 0;
+  double median = NAN;
+  analysis::Interval ci{NAN, NAN};
+};
+Stat stat_of(const std::vector<double>& v) {
+  std::vector<double> finite;
+  for (double x : v)
+    if (std::isfinite(x)) finite.push_back(x);
+  if (finite.empty()) return {};
+  return {static_cast<long>(finite.size()), analysis::median(finite), analysis::bootstrap_median_interval(finite)};
+}
+struct Ensemble {
+  std::vector<std::size_t> members;  // indices into the runs
+  long seeds = 0;                    // distinct seeds among them
+  Stat t_half_pgv, t_50, h_over_iso;
+  double share_rigid = 0, share_hl = 0, share_gel = 0;
+};
+
+// Per run, its ensemble (none when it is alone or all its runs have one seed).
+std::vector<std::optional<std::size_t>> group_ensembles(const std::vector<RunAnalysis>& runs,
+                                                         const std::vector<analysis::Trajectory>& traj,
+                                                         std::vector<Ensemble>& out) {
+  std::vector<std::optional<std::size_t>> of(runs.size());
+  std::map<std::string, std::size_t> by_key;
+  std::vector<Ensemble> all;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const auto key = analysis::ensemble_key(traj[i]);
+    if (key.empty()) continue;
+    auto [it, fresh] = by_key.emplace(key, all.size());
+    if (fresh) all.emplace_back();
+    all[it->second].members.push_back(i);
+  }
+  for (auto& e : all) {
+    std::set<std::string> seeds;
+    std::vector<double> thp, t50, hiso;
+    long rigid = 0, hl = 0, gel = 0;
+    for (std::size_t i : e.members) {
+      seeds.insert(traj[i].meta.at("seed"));
+      const auto& a = runs[i];
+      thp.push_back(a.t_half_pgv.value_or(NAN));
+      t50.push_back(analysis::half_settlement_time(traj[i]));
+      hiso.push_back(a.conditions.h_iso && !traj[i].h.empty() ? traj[i].h.back() / *a.conditions.h_iso : NAN);
+      (a.cls.regime == physics::Regime::rigid ? rigid : a.cls.regime == physics::Regime::hl ? hl : gel)++;
+    }
+    e.seeds = static_cast<long>(seeds.size());
+    if (e.seeds < 2) continue;
+    e.t_half_pgv = stat_of(thp);
+    e.t_50 = stat_of(t50);
+    e.h_over_iso = stat_of(hiso);
+    const double n = static_cast<double>(e.members.size());
+    e.share_rigid = rigid / n, e.share_hl = hl / n, e.share_gel = gel / n;
+    for (std::size_t i : e.members) of[i] = out.size();
+    out.push_back(std::move(e));
+  }
+  return of;
+}
+
+std::string csv_stat(const Stat& s) {
+  auto n = [](double x) { return std::isfinite(x) ? fmt(x, 9) : std::string(); };
+  return n(s.median) + ',' + n(s.ci.lo) + ',' + n(s.ci.hi);
+}
+
+void write_csv_row(std::ostream& os, const RunAnalysis& a, const analysis::Trajectory& t, const Ensemble* e) {
   const auto& c = a.conditions;
   const bool fit = has_fit(a);
   os << csv_text(a.source) << ',' << (c.saturated ? "true" : "false") << ',' << fmt(c.gamma, 9) << ','
@@ -56,7 +126,14 @@ void write_csv_row(std::ostream& os, const RunAnalysis& a) {
      << analysis::sinking_law_names.name(a.law) << ','
      << csv_num(a.laws.fitted ? std::optional(a.laws.r2_exp) : std::nullopt) << ','
      << csv_num(a.laws.fitted ? std::optional(a.laws.r2_log) : std::nullopt) << ','
-     << analysis::half_life_status_names.name(a.half_life.status) << '\n';
+     << analysis::half_life_status_names.name(a.half_life.status) << ',';
+  const auto seed = t.meta.find("seed");
+  os << (seed == t.meta.end() ? std::string() : seed->second) << ',';
+  if (e)
+    os << e->seeds << ',' << csv_stat(e->t_half_pgv) << ',' << csv_stat(e->t_50) << ',' << csv_stat(e->h_over_iso) << ','
+       << fmt(e->share_rigid, 6) << ',' << fmt(e->share_hl, 6) << ',' << fmt(e->share_gel, 6) << '\n';
+  else
+    os << ",,,,,,,,,,,,\n";
 }
 
 io::JsonObject json_of(const RunAnalysis& a) {
@@ -185,6 +262,8 @@ int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
   }
   if (!problems.empty()) throw ConfigError(std::move(problems));
   const Summary s = summarize(runs);
+  std::vector<Ensemble> ensembles;
+  const auto ensemble_of = group_ensembles(runs, trajectories, ensembles);
   if (!o.master_png.empty() && std::none_of(runs.begin(), runs.end(), counts_as_hl))
     throw ConfigError("", "--master-curve", "has no H.L. run to draw among the " + std::to_string(runs.size()) + " runs");
 
@@ -195,8 +274,14 @@ int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
          << fmt(options.criteria.accel_sd, 3) << " m/s^2\n"
          << "# units: gamma = PGA/g (1), f_Hz (Hz), pgv_m_s (m/s), chi (1), accel_sd_m_s2 (m/s^2), t_half_s (s), "
             "t_half_pgv_m (m), h_inf_m (m), window_*_s (s); empty: does not exist for the run\n"
+         << "# ensemble columns: over the runs of the row's grid point (same scene, shaking, bed size, medium and dt; any "
+            "seed) when they have >= 2 seeds, else empty: median and percentile-bootstrap 95 % interval ("
+         << analysis::default_resamples << " resamples of the median, RNG seed " << analysis::default_bootstrap_seed
+         << ") over the seeds that have the figure; t_50_s time to half the final settlement (s); h_final_over_iso "
+            "final depth over isostasy (1); share_* fraction of the point's runs in each regime (1)\n"
          << csv_columns;
-      for (const auto& a : runs) write_csv_row(os, a);
+      for (std::size_t i = 0; i < runs.size(); ++i)
+        write_csv_row(os, runs[i], trajectories[i], ensemble_of[i] ? &ensembles[*ensemble_of[i]] : nullptr);
     });
   if (!o.master_png.empty()) plot_master_curve(o.master_png, runs, trajectories);
   if (!o.half_life_png.empty()) plot_half_lives(o.half_life_png, runs, calibration);
@@ -241,6 +326,19 @@ int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
         << fmt(sp.max, 4) << " m (paper: C = 0.02 m)\n";
   else
     out << "t_half*PGV   no H.L. run with a half-life\n";
+  for (const auto& e : ensembles) {
+    const auto& c = runs[e.members.front()].conditions;
+    auto stat = [](const Stat& st, int digits) {
+      return st.count ? fmt(st.median, digits) + " [" + fmt(st.ci.lo, digits) + ", " + fmt(st.ci.hi, digits) + "] (" +
+                            std::to_string(st.count) + ")"
+                      : std::string("-");
+    };
+    out << "ensemble     " << (c.saturated ? "sat" : "dry") << " Gamma " << fmt(c.gamma, 4) << " f " << fmt(c.frequency, 4)
+        << " Hz, " << e.seeds << " seeds: median [95 % CI] (seeds with it) t_half*PGV " << stat(e.t_half_pgv, 4)
+        << " m, t_50 " << stat(e.t_50, 4) << " s, h_final/h_iso " << stat(e.h_over_iso, 4) << "; rigid "
+        << fmt(100 * e.share_rigid, 3) << " %, hl " << fmt(100 * e.share_hl, 3) << " %, gel " << fmt(100 * e.share_gel, 3)
+        << " %\n";
+  }
   if (!o.out_csv.empty()) out << "wrote        " << o.out_csv << "\n";
   if (!o.master_png.empty()) out << "wrote        " << o.master_png << "\n";
   return 0;

@@ -6,7 +6,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
+#include <sstream>
 
 #include "run_binary.hpp"
 
@@ -36,12 +38,13 @@ struct Run {
   bool saturated;
   double t_half;  // s; 0: does not sink
   double ay_sd;   // m/s^2
+  int seed = 1;   // the realization (sweep --seeds)
 };
 
 // 10 s at 100 Hz: h = h_iso - (h_iso - h0) 2^(-t / t_half) plus 2e-5 m of noise, chi linear in h.
 void write_run(const std::string& path, const Run& r) {
   std::ofstream os(path);
-  os << "# liquefy 0.1.0 dem trajectory of the intruder\n# scene: models/paper_dem.toml\n# seed: 1\n"
+  os << "# liquefy 0.1.0 dem trajectory of the intruder\n# scene: models/paper_dem.toml\n# seed: " << r.seed << "\n"
      << "# shaking: amplitude_m = 0.0005, frequency_Hz = 12, duration_s = 10, gamma = " << r.gamma
      << ", pgv_m_s = " << r.pgv << "\n"
      << "# bed: count = 2000, porosity = 0.197, water_level_m = 0.1, saturated = " << (r.saturated ? "true" : "false") << "\n"
@@ -182,3 +185,64 @@ TEST(AnalyzeCli, RealDemRunGivesTheDemsOwnRegimeAndAccelerationSd) {
   EXPECT_TRUE(has(r.out, "\"t_half_s\": null")) << r.out;
   EXPECT_FALSE(has(r.out, "nan"));
 }
+
+namespace {
+
+// Three seeds of one grid point (t_half 1.0, 1.2, 1.4 s at PGV 0.02 m/s: t_half * PGV 0.020,
+// 0.024, 0.028 m) and a run of another point alone: the point's median and interval in the
+// CSV and the text, nothing for the lone run.
+TEST(AnalyzeCli, SeedsOfOneGridPointGetTheirMedianIntervalAndRegimeShares) {
+  Dir d("ensemble");
+  fs::create_directories(d.path / "runs");
+  for (int k = 0; k < 3; ++k)
+    write_run(d / ("runs/sat_g0.2_f12_s" + std::to_string(k + 1) + ".csv"), {"", 0.2, 0.02, true, 1.0 + 0.2 * k, 0.05, k + 1});
+  {
+    // Another point (another amplitude): alone, no ensemble figures.
+    write_run(d / "runs/lone.csv", {"", 0.1, 0.01, true, 2.0, 0.05, 2});
+    auto text = slurp(d / "runs/lone.csv");
+    text.replace(text.find("amplitude_m = 0.0005"), 20, "amplitude_m = 0.0002");
+    std::ofstream(d / "runs/lone.csv") << text;
+  }
+  const auto r = run_liquefy("analyze '" + d / "runs" + "' --out '" + d / "table.csv" + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(has(r.out, "ensemble     sat Gamma 0.2 f 12 Hz, 3 seeds")) << r.out;
+  EXPECT_TRUE(has(r.out, "rigid 0 %, hl 100 %, gel 0 %")) << r.out;
+  EXPECT_EQ(r.out.find("ensemble ", r.out.find("ensemble ") + 1), std::string::npos) << "the lone run is no ensemble\n" << r.out;
+  std::istringstream in(slurp(d / "table.csv"));
+  std::vector<std::string> columns;
+  std::map<std::string, std::map<std::string, std::string>> rows;  // file stem -> column -> value
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> f;
+    std::istringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+    if (line.back() == ',') f.emplace_back();
+    if (columns.empty()) {
+      columns = f;
+      continue;
+    }
+    ASSERT_EQ(f.size(), columns.size()) << line;
+    auto& row = rows[fs::path(f[0]).stem().string()];
+    for (std::size_t i = 0; i < f.size(); ++i) row[columns[i]] = f[i];
+  }
+  ASSERT_EQ(rows.size(), 4u);
+  for (int k = 1; k <= 3; ++k) {
+    const auto& row = rows.at("sat_g0.2_f12_s" + std::to_string(k));
+    EXPECT_EQ(row.at("seed"), std::to_string(k));
+    EXPECT_EQ(row.at("ensemble_seeds"), "3");
+    EXPECT_NEAR(std::stod(row.at("t_half_pgv_median_m")), 0.024, 0.0012);
+    // The interval of three values lies within them and holds the median.
+    EXPECT_GE(std::stod(row.at("t_half_pgv_ci_lo_m")), 0.019);
+    EXPECT_LE(std::stod(row.at("t_half_pgv_ci_hi_m")), 0.029);
+    EXPECT_LE(std::stod(row.at("t_half_pgv_ci_lo_m")), std::stod(row.at("t_half_pgv_median_m")));
+    EXPECT_GE(std::stod(row.at("t_half_pgv_ci_hi_m")), std::stod(row.at("t_half_pgv_median_m")));
+    EXPECT_GT(std::stod(row.at("t_50_median_s")), 0.8);  // t_50 just under t_half: h_inf is h_iso
+    EXPECT_LT(std::stod(row.at("t_50_median_s")), 1.3);
+    EXPECT_GT(std::stod(row.at("h_final_over_iso_median")), 0.95);
+    EXPECT_EQ(row.at("share_hl"), "1");
+  }
+  EXPECT_EQ(rows.at("lone").at("ensemble_seeds"), "");
+  EXPECT_EQ(rows.at("lone").at("t_half_pgv_median_m"), "");
+}
+
+}  // namespace
