@@ -92,6 +92,25 @@ RunConditions run_conditions(const Trajectory& t) {
   return c;
 }
 
+std::optional<ConfigProblem> unrested_problem(const Trajectory& t, const std::string& allow_flag) {
+  const auto it = t.meta.find("rest.rested");
+  if (it == t.meta.end() || it->second == "true") return std::nullopt;
+  const auto line = t.meta_line.find("rest.rested");
+  const std::string where = line == t.meta_line.end() ? t.source : t.source + ":" + std::to_string(line->second);
+  if (it->second != "false") return ConfigProblem{where, "rest.rested", "= '" + it->second + "' is not true | false"};
+  const auto value = [&](const std::string& key) {
+    const auto v = t.meta.find(key);
+    return v == t.meta.end() ? std::string("?") : v->second;
+  };
+  return ConfigProblem{where, "rest.rested",
+                       "= false: the intruder was not at rest when shaking began (kinetic energies after " +
+                           value("rest.settle_time_s") + " s of settling: intruder " + value("rest.intruder_ke_J") +
+                           " J, threshold " + value("rest.intruder_threshold_J") + " J; grains " +
+                           value("rest.grains_ke_J") + " J, threshold " + value("rest.grains_threshold_J") +
+                           " J), so its h0 and sinking are not a rested run's: rerun it with a longer "
+                           "dem.settle_time, or pass " + allow_flag + " to use it anyway"};
+}
+
 RunClass classify_trajectory(const Trajectory& t, double accel_window, const RegimeCriteria& c) {
   std::vector<double> ay;
   for (std::size_t i = 0; i < t.ay.size() && i < t.t.size(); ++i)

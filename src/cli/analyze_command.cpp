@@ -153,6 +153,8 @@ void setup_analyze(CLI::App& app, AnalyzeOptions& o) {
   cmd->add_option("--master-curve", o.master_png, "write a PNG of chi against t * PGV for the H.L. runs");
   cmd->add_option("--half-life-chart", o.half_life_png, "write a PNG of t_half against PGV for the H.L. runs");
   cmd->add_option("--calibration", o.calibration, "a calibration (liquefy fit --out) whose law the half-life chart draws");
+  cmd->add_flag("--allow-unrested", o.allow_unrested,
+                "analyse runs whose intruder was not at rest when shaking began (rest: rested = false); refused otherwise");
 }
 
 int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
@@ -177,6 +179,10 @@ int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
   for (const auto& p : paths) {
     try {
       auto t = io::read_trajectory_csv(p);
+      if (auto bad = analysis::unrested_problem(t); bad && !o.allow_unrested) {
+        problems.push_back(*bad);
+        continue;
+      }
       runs.push_back(analysis::analyze_trajectory(t, options));
       trajectories.push_back(std::move(t));
     } catch (const ConfigError& e) {

@@ -73,6 +73,7 @@ struct FitCommandOptions {
   std::vector<std::string> half_lives;  // FILE=SECONDS: measured half-lives (override the analysis)
   bool no_leave_one_out = false, no_compare = false;
   bool json = false;
+  bool allow_unrested = false;     // fit runs whose header says rest: rested = false
 };
 void setup_fit(CLI::App& app, FitCommandOptions& opts);
 int run_fit(const FitCommandOptions& opts, std::ostream& out);
@@ -85,6 +86,7 @@ struct DemCommandOptions {
   double checkpoint_every = 60.0;  // s of wall time
   int threads = 0;                 // 0: automatic
   bool no_progress = false;
+  bool allow_unrested = false;     // shake an intruder that did not come to rest (marked in the CSV)
 };
 void setup_dem(CLI::App& app, DemCommandOptions& opts);
 int run_dem(const DemCommandOptions& opts, std::ostream& out);
@@ -98,6 +100,7 @@ struct SweepCommandOptions {
   double checkpoint_every = 60.0;           // s of wall time
   int jobs = 0;                             // runs side by side; 0: the machine's cores
   bool list = false, no_progress = false;
+  bool allow_unrested = false;              // as dem's: shake runs that did not come to rest
 };
 void setup_sweep(CLI::App& app, SweepCommandOptions& opts);
 int run_sweep(const SweepCommandOptions& opts, std::ostream& out);
@@ -115,6 +118,7 @@ struct AnalyzeOptions {
   bool json = false;               // one JSON object {runs, summary} instead of the table
   bool experiment = false;         // rigid below a 10 % drop of chi (experiments), not 5 %
   bool h_inf_from_final = false;   // the half-life's h_inf grid around the final depth, not h_iso
+  bool allow_unrested = false;     // analyse runs whose header says rest: rested = false
   std::string out_csv;             // --out: the table as CSV
   std::string master_png;          // --master-curve: chi against t * PGV for the H.L. runs
   std::string half_life_png;       // --half-life-chart: t_half against PGV
@@ -130,6 +134,7 @@ struct PhaseOptions {
   std::string out_csv;             // --out: the points with measured and predicted regime
   bool json = false;
   bool experiment = false;
+  bool allow_unrested = false;     // place runs whose header says rest: rested = false
 };
 void setup_phase(CLI::App& app, PhaseOptions& opts);
 int run_phase(const PhaseOptions& opts, std::ostream& out);

@@ -33,6 +33,9 @@ void setup_dem(CLI::App& app, DemCommandOptions& o) {
   cmd->add_option("--bed-cache", o.bed_cache, "directory of cached packed beds (default $LIQUEFY_CACHE or ~/.cache/liquefy)");
   cmd->add_option("--threads", o.threads, "threads (default: 1 below 1000 grains, else all cores)");
   cmd->add_flag("--no-progress", o.no_progress, "no progress bar even on a terminal");
+  cmd->add_flag("--allow-unrested", o.allow_unrested,
+                "shake even if the intruder did not come to rest within dem.settle_time (else exit 3); the CSV then "
+                "says rest: rested = false, which analyze, phase and fit refuse unless given the same flag");
 }
 
 int run_dem(const DemCommandOptions& o, std::ostream& out) {
@@ -77,10 +80,10 @@ int run_dem(const DemCommandOptions& o, std::ostream& out) {
     bar.show(stage, t, total, frac);
   };
 
-  const auto res = run_dem_job(
-      DemJob{loaded.source, &scene, shake, threads, o.out_csv, o.plot_png, o.vtk_dir, o.checkpoint, o.vtk_every,
-             o.checkpoint_every, {}},
-      [&] { return cached_or_packed_bed(scene, o.bed_cache, threads, show); }, show);
+  DemJob job{loaded.source, &scene, shake, threads, o.out_csv, o.plot_png, o.vtk_dir, o.checkpoint, o.vtk_every,
+             o.checkpoint_every, {}};
+  job.allow_unrested = o.allow_unrested;
+  const auto res = run_dem_job(job, [&] { return cached_or_packed_bed(scene, o.bed_cache, threads, show); }, show);
   bar.done();
   if (res.failure)
     throw NumericalError("dem", "advance", "unstable", res.failure->t,
@@ -100,7 +103,9 @@ int run_dem(const DemCommandOptions& o, std::ostream& out) {
         .add("amplitude", shake.amplitude).add("frequency", shake.frequency).add("duration", shake.duration)
         .add("dt", s.dt).add("particle_steps", s.particle_steps).add("wall_s", wall_s)
         .add("shake_wall_s", wall_s - shake_wall0).add("shake_particle_steps_per_s", shake_rate)
-        .add("threads", static_cast<long>(threads)).add("resumed", resumed).add("notes", s.notes);
+        .add("threads", static_cast<long>(threads)).add("resumed", resumed).add("rested", s.rest.rested)
+        .add("rest_intruder_ke_J", s.rest.intruder_ke).add("rest_intruder_threshold_J", s.rest.intruder_threshold)
+        .add("notes", s.notes);
     out << j.str() << "\n";
     return 0;
   }

@@ -71,7 +71,7 @@ std::vector<Variant> plan_variants(const dem::DemScene& base, const std::vector<
 }
 
 struct Outcome {
-  std::string status = "missing";  // ok | unstable | refused | missing
+  std::string status = "missing";  // ok | unstable | unrested | refused | missing
   std::string regime, why;
   double cpu_s = NAN, wall_s = NAN, particle_steps = NAN, t_half = NAN, t_50 = NAN, h_over_iso = NAN;
 };
@@ -117,6 +117,14 @@ Outcome read_outcome(const std::string& csv, std::uint64_t key) {
   o.particle_steps = std::stod(meta("dem_cost.particle_steps").value_or("nan"));
   o.status = meta("dem_cost.status").value_or("ok");
   if (meta("dem_cost.resumed") == "true") o.why = "resumed from a checkpoint: its cost counts only the part after the resume";
+  // Not at rest when shaking began: its sinking is partly the settling's, so it is listed,
+  // not measured, and never a series' reference.
+  if (meta("rest.rested") == "false") {
+    o.status = "unrested";
+    o.why = "the intruder was not at rest when shaking began (kinetic energy " + meta("rest.intruder_ke_J").value_or("?") +
+            " J, threshold " + meta("rest.intruder_threshold_J").value_or("?") + " J)";
+    return o;
+  }
   analysis::AnalysisOptions ao;
   ao.h_inf_from_final = true;  // the bundled DEM levels off short of isostasy
   const auto a = analysis::analyze_trajectory(traj, ao);
@@ -205,6 +213,9 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
       try {
         DemJob job{loaded.source, &v.scene, shake, 1, (dir / (v.name + ".csv")).string(), "", "",
                    (dir / "checkpoints" / (v.name + ".ckpt")).string(), 0.05, 60.0, {}};
+        // A setting whose intruder never comes to rest is an outcome of that setting: it is
+        // run, and listed as unrested rather than measured.
+        job.allow_unrested = true;
         job.extra_header = [&](const DemJobResult& r) {
           const auto h = r.summary.h_final_over_iso;
           return std::vector<std::string>{"dem_cost: key = " + key_hex(key_of(v)) + ", cpu_s = " + fmt(thread_cpu_s() - cpu0 - bed_cpu, 6) +
@@ -213,7 +224,7 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
                                           (h ? ", h_final_over_iso = " + fmt(*h, 8) : std::string()) +
                                           // A resumed run's cost counts only what ran after the resume.
                                           ", resumed = " + (r.resumed ? "true" : "false") +
-                                          ", status = " + (r.failure ? "unstable" : "ok")};
+                                          ", status = " + (r.failure ? "unstable" : !r.summary.rest.rested ? "unrested" : "ok")};
         };
         auto bed = [&]() -> dem::Bed {
           const double c0 = thread_cpu_s();

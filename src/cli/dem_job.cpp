@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "liquefy/core/error.hpp"
 #include "liquefy/core/units.hpp"
 #include "liquefy/io/dem_output.hpp"
 #include "liquefy/io/output.hpp"
@@ -40,11 +41,16 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
   std::optional<dem::DemRun> run;
   if (!job.checkpoint.empty()) run = io::load_checkpoint(job.checkpoint, scene, shake, job.threads);
   res.resumed = run.has_value();
-  if (!run) {
-    run.emplace(scene, bed(), shake, job.threads, stage_progress);
-    // Settled and about to shake: the first point a killed run can resume from.
-    if (!job.checkpoint.empty()) io::save_checkpoint(job.checkpoint, *run);
-  }
+  if (!run) run.emplace(scene, bed(), shake, job.threads, stage_progress);
+  // A bed or intruder still moving when shaking starts makes its own sinking: not a run of
+  // the shaking asked for (its h0 is a moving intruder's), unless the user says otherwise.
+  if (const auto& rest = run->rest(); !rest.rested && !job.allow_unrested)
+    throw NumericalError("dem", "settle intruder", "not at rest", run->engine().time(),
+                         rest.str() + ", with dem.settle_time = " + fmt(scene.settle_time) + " s and dem.rest_energy = " +
+                             fmt(scene.rest_energy) + ": give it longer with --set dem.settle_time=SECONDS, or pass "
+                             "--allow-unrested to shake it anyway, marked rest: rested = false in its CSV");
+  // Settled and about to shake: the first point a killed run can resume from.
+  if (!res.resumed && !job.checkpoint.empty()) io::save_checkpoint(job.checkpoint, *run);
 
   // Shake in chunks: progress, VTK frames and checkpoints between them.
   const double chunk = std::min(job.vtk_every, std::max(0.001, shake.duration / 200.0));
@@ -95,6 +101,11 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
           ", water_level_m = " + fmt(s.water_level, 9) + ", saturated = " + (scene.saturated ? "true" : "false"),
       "intruder: radius_m = " + fmt(scene.intruder_radius, 9) + ", density_kg_m3 = " + fmt(scene.intruder_density, 9) +
           ", h0_m = " + fmt(s.h0, 9) + ", h_iso_m = " + (s.h_iso ? fmt(*s.h_iso, 9) : "none"),
+      "rest: rested = " + std::string(s.rest.rested ? "true" : "false") + ", intruder_ke_J = " + fmt(s.rest.intruder_ke, 6) +
+          ", intruder_threshold_J = " + fmt(s.rest.intruder_threshold, 6) + ", grains_ke_J = " + fmt(s.rest.grains_ke, 6) +
+          ", grains_threshold_J = " + fmt(s.rest.grains_threshold, 6) + ", settle_time_s = " + fmt(s.rest.settle_time, 6) +
+          ", packing_rows_unrested = " +
+          (s.rest.packing_unrested_rows < 0 ? std::string("unknown") : std::to_string(s.rest.packing_unrested_rows)),
       std::string("floor_moves: ") + (scene.floor_moves ? "true" : "false (lateral walls only)"),
       "dt_s = " + fmt(s.dt, 6) + ", output_interval_s = " + fmt(scene.output_interval, 6) +
           ", accel_window_s = " + fmt(window, 6)};

@@ -23,6 +23,9 @@ struct DemJob {
   double checkpoint_every = 60.0;    // s of wall time
   // More '# ' lines for the CSV, from the run's result (the sweep's index row).
   std::function<std::vector<std::string>(const struct DemJobResult&)> extra_header;
+  // Shake even when the intruder did not come to rest within dem.settle_time (the CSV then
+  // says rest: rested = false); otherwise that is a NumericalError before shaking.
+  bool allow_unrested = false;
 };
 
 struct DemJobResult {
@@ -39,7 +42,9 @@ struct DemJobResult {
 using JobProgress = std::function<void(const std::string&, double, double, double)>;
 
 // `bed` is called only when the run does not resume from its checkpoint. The checkpoint is
-// removed when the run completes; an unstable run keeps it (the state just before).
+// removed when the run completes; an unstable run keeps it (the state just before). A run
+// whose intruder did not come to rest throws NumericalError (exit 3) with the energies
+// reached, unless job.allow_unrested.
 DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed, const JobProgress& progress);
 
 // The bed for a scene from the cache directory (empty: the default), packed and cached if absent.

@@ -46,6 +46,8 @@ void setup_fit(CLI::App& app, FitCommandOptions& o) {
   cmd->add_flag("--no-leave-one-out", o.no_leave_one_out, "skip the leave-one-run-out refits");
   cmd->add_flag("--no-compare", o.no_compare, "skip the comparison of the three sinking models");
   cmd->add_flag("--json", o.json, "print one JSON object instead of the report");
+  cmd->add_flag("--allow-unrested", o.allow_unrested,
+                "fit runs whose intruder was not at rest when shaking began (rest: rested = false); refused otherwise");
 }
 
 namespace {
@@ -149,8 +151,13 @@ int run_fit(const FitCommandOptions& o, std::ostream& out) {
   std::vector<analysis::Trajectory> hl;
   std::vector<std::string> hl_files, skipped;
   std::vector<std::optional<double>> measured;
+  std::vector<ConfigProblem> unrested;  // every such run at once
   for (const auto& f : files) {
     auto t = io::read_trajectory_csv(f);
+    if (auto bad = analysis::unrested_problem(t); bad && !o.allow_unrested) {
+      unrested.push_back(*bad);
+      continue;
+    }
     const auto cond = analysis::run_conditions(t);
     const auto cls = analysis::classify_trajectory(t, cond.accel_window);
     if (cls.regime != physics::Regime::hl) {
@@ -177,6 +184,7 @@ int run_fit(const FitCommandOptions& o, std::ostream& out) {
     hl_files.push_back(f);
     measured.push_back(th);
   }
+  if (!unrested.empty()) throw ConfigError(std::move(unrested));
   if (hl.empty()) {
     std::string why;
     for (const auto& s : skipped) why += "\n  " + s;

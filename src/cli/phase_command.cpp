@@ -95,6 +95,8 @@ void setup_phase(CLI::App& app, PhaseOptions& o) {
   cmd->add_option("--out", o.out_csv, "write the points with measured and predicted regime as CSV");
   cmd->add_flag("--json", o.json, "print one JSON object instead of the report");
   cmd->add_flag("--experiment", o.experiment, "experiments: rigid below a 10 % drop of chi (simulations: 5 %)");
+  cmd->add_flag("--allow-unrested", o.allow_unrested,
+                "place runs whose intruder was not at rest when shaking began (rest: rested = false); refused otherwise");
 }
 
 int run_phase(const PhaseOptions& o, std::ostream& out) {
@@ -122,6 +124,10 @@ int run_phase(const PhaseOptions& o, std::ostream& out) {
   for (const auto& p : paths) {
     try {
       const auto t = io::read_trajectory_csv(p);
+      if (auto bad = analysis::unrested_problem(t); bad && !o.allow_unrested) {
+        problems.push_back(*bad);
+        continue;
+      }
       PhasePoint pt;
       pt.file = p;
       pt.conditions = analysis::run_conditions(t);

@@ -36,6 +36,9 @@ void setup_sweep(CLI::App& app, SweepCommandOptions& o) {
   cmd->add_option("--bed-cache", o.bed_cache, "directory of cached packed beds (default $LIQUEFY_CACHE or ~/.cache/liquefy)");
   cmd->add_flag("--list", o.list, "print the runs this command would do (after --shard) and stop");
   cmd->add_flag("--no-progress", o.no_progress, "no progress bar even on a terminal");
+  cmd->add_flag("--allow-unrested", o.allow_unrested,
+                "shake runs whose intruder did not come to rest within dem.settle_time (status unrested in the "
+                "index); without it such a run stops the sweep with exit 3");
 }
 
 namespace {
@@ -200,6 +203,7 @@ int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
         }
         DemJob job{loaded.source, &scene, p.shake, threads, (dir / (p.name + ".csv")).string(), "", "",
                    (dir / "checkpoints" / (p.name + ".ckpt")).string(), 0.05, o.checkpoint_every, {}};
+        job.allow_unrested = o.allow_unrested;
         job.extra_header = [&](const DemJobResult& r) {
           io::IndexRow row;
           row.run = p.name;
@@ -210,7 +214,7 @@ int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
           row.frequency = p.shake.frequency;
           row.pgv = r.summary.pgv;
           row.duration = p.shake.duration;
-          row.status = r.failure ? "unstable" : "done";
+          row.status = r.failure ? "unstable" : !r.summary.rest.rested ? "unrested" : "done";
           row.regime = physics::regime_names.name(r.cls.regime);
           row.chi_final = r.summary.chi_final;
           row.h_final_over_iso = r.summary.h_final_over_iso;
@@ -256,22 +260,25 @@ int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
   if (state.error) std::rethrow_exception(state.error);
 
   // The whole plan's outcome (earlier invocations and shards included), from the files.
-  int unstable = 0, done = 0;
+  int unstable = 0, unrested = 0, done = 0;
   for (const auto& p : plan.runs) {
     const auto info = io::read_run_file_info((dir / (p.name + ".csv")).string());
     if (!info.index_row) continue;
     ++done;
     if (info.index_row->find(",unstable,") != std::string::npos) ++unstable;
+    if (info.index_row->find(",unrested,") != std::string::npos) ++unrested;
   }
   if (o.scene.json) {
     io::JsonObject j;
     j.add("scene", loaded.source).add("runs", static_cast<long>(plan.runs.size())).add("ran_now", static_cast<long>(todo.size()))
         .add("finished", static_cast<long>(done)).add("unstable", static_cast<long>(unstable))
+        .add("unrested", static_cast<long>(unrested))
         .add("index_rows", static_cast<long>(indexed)).add("index", (dir / "index.csv").string()).add("wall_s", bar.elapsed());
     out << j.str() << "\n";
   } else {
     out << "sweep        " << loaded.source << ": " << done << " of " << plan.runs.size() << " runs finished ("
-        << todo.size() << " now, " << fmt(bar.elapsed(), 3) << " s wall), " << unstable << " unstable\n"
+        << todo.size() << " now, " << fmt(bar.elapsed(), 3) << " s wall), " << unstable << " unstable"
+        << (unrested ? ", " + std::to_string(unrested) + " not at rest before shaking (status unrested)" : std::string()) << "\n"
         << "index        " << (dir / "index.csv").string() << " (" << indexed << " runs in the directory)\n";
   }
   if (unstable > 0)

@@ -68,20 +68,22 @@ double porosity_below(const Particles& g, double box_width, double level) {
 }
 
 bool settle(Engine& engine, const DemScene& scene, double max_time, long& particle_steps,
-            std::optional<Instability>& failure, std::optional<std::size_t> watch, double watch_rest_energy) {
+            std::optional<Instability>& failure, std::optional<std::size_t> watch, double watch_rest_energy,
+            SettleEnergies* energies) {
   const auto& p = engine.particles();
   const double m_mean = scene.grain_density * pi * scene.grain_radius * scene.grain_radius * scene.l();
   const double threshold = packing_rest_energy * m_mean * 9.81 * scene.grain_radius * static_cast<double>(p.size());
   const long chunk = std::max(1L, static_cast<long>(std::round(1e-3 / engine.config().dt)));  // 1 ms
-  const double t_end = engine.time() + max_time;
+  const double t0 = engine.time(), t_end = t0 + max_time;
   while (engine.time() < t_end) {
     failure = engine.advance(chunk);
     particle_steps += chunk * static_cast<long>(p.size());
     if (failure) return false;
-    const bool grains_rest = engine.kinetic_energy(0, watch.value_or(p.size())) < threshold;
-    const bool watched_rests = !watch || engine.kinetic_energy(*watch, *watch + 1) <
-                                             watch_rest_energy * p.m[*watch] * 9.81 * p.r[*watch];
-    if (grains_rest && watched_rests) return true;
+    const double grains_ke = engine.kinetic_energy(0, watch.value_or(p.size()));
+    const double watched_ke = watch ? engine.kinetic_energy(*watch, *watch + 1) : 0.0;
+    const double watched_threshold = watch ? watch_rest_energy * p.m[*watch] * 9.81 * p.r[*watch] : 0.0;
+    if (energies) *energies = {grains_ke, threshold, watched_ke, watched_threshold, engine.time() - t0};
+    if (grains_ke < threshold && (!watch || watched_ke < watched_threshold)) return true;
   }
   return false;
 }
@@ -122,7 +124,10 @@ Bed pack_bed(const DemScene& s, int threads, const Progress& progress) {
     std::optional<Instability> failure;
     const bool rest = settle(*engine, s, 2.0, bed.particle_steps, failure);
     if (failure) throw std::runtime_error("packing became unstable: " + failure->str());
-    if (!rest) bed.notes.push_back("a packing row did not come to rest within 2 s");
+    if (!rest) {
+      ++bed.unrested_rows;
+      bed.notes.push_back("a packing row did not come to rest within 2 s");
+    }
     grains = engine->particles();
     top = 0.0;
     for (std::size_t i = 0; i < grains.size(); ++i) top = std::max(top, grains.y[i] + grains.r[i]);
@@ -148,6 +153,8 @@ void save_bed(std::ostream& out, const Bed& bed) {
   const auto& g = bed.grains;
   for (const auto* v : {&g.x, &g.y, &g.vx, &g.vy, &g.w, &g.r, &g.m, &g.inv_m, &g.inv_i, &g.density})
     out.write(reinterpret_cast<const char*>(v->data()), static_cast<std::streamsize>(n * sizeof(double)));
+  // After the grains, so beds cached before it was recorded still load (as unknown).
+  out.write(reinterpret_cast<const char*>(&bed.unrested_rows), sizeof bed.unrested_rows);
 }
 
 Bed load_bed(std::istream& in) {
@@ -169,6 +176,10 @@ Bed load_bed(std::istream& in) {
   for (auto* v : {&g.x, &g.y, &g.vx, &g.vy, &g.w, &g.r, &g.m, &g.inv_m, &g.inv_i, &g.density})
     if (!in.read(reinterpret_cast<char*>(v->data()), static_cast<std::streamsize>(n * sizeof(double))))
       throw std::runtime_error("truncated bed file");
+  if (!in.read(reinterpret_cast<char*>(&bed.unrested_rows), sizeof bed.unrested_rows)) bed.unrested_rows = -1;
+  else if (bed.unrested_rows < 0) throw std::runtime_error("corrupt bed file");
+  if (bed.unrested_rows > 0)
+    bed.notes.push_back(std::to_string(bed.unrested_rows) + " packing row(s) did not come to rest within 2 s");
   return bed;
 }
 

@@ -14,7 +14,8 @@
 namespace liquefy::dem {
 namespace {
 
-constexpr std::uint64_t run_magic = 0x316e75722d71696cull;  // "liq-run1"
+constexpr std::uint64_t run_magic = 0x326e75722d71696cull;  // "liq-run2": with the rest state
+constexpr std::uint64_t run_magic_v1 = 0x316e75722d71696cull;  // "liq-run1"
 
 EngineConfig engine_config(const DemScene& s, int threads) {
   EngineConfig cfg;
@@ -60,10 +61,17 @@ DemRun::DemRun(const DemScene& scene, const Bed& bed, const ShakeSpec& shake, in
   p.add(xb, yb, rb, scene.intruder_density, scene.l());
   if (progress) progress("settling the intruder", 0.0, 0.0);
   std::optional<Instability> failure;
-  const bool rest = settle(engine_, scene, 5.0, settle_particle_steps_, failure, engine_.particles().size() - 1,
-                           scene.rest_energy);
+  SettleEnergies e;
+  rest_.rested = settle(engine_, scene, scene.settle_time, settle_particle_steps_, failure, engine_.particles().size() - 1,
+                        scene.rest_energy, &e);
   if (failure) throw NumericalError("dem", "settle intruder", "unstable", failure->t, failure->str());
-  if (!rest) notes_.push_back("the intruder did not come to rest within 5 s before shaking");
+  rest_.intruder_ke = e.watched;
+  rest_.intruder_threshold = e.watched_threshold;
+  rest_.grains_ke = e.grains;
+  rest_.grains_threshold = e.grains_threshold;
+  rest_.settle_time = e.time;
+  rest_.packing_unrested_rows = bed.unrested_rows;
+  if (!rest_.rested) notes_.push_back("the intruder did not come to rest before shaking: " + rest_.str());
 
   const double omega = 2.0 * pi * shake.frequency;
   engine_.set_shaking({shake.amplitude, omega, engine_.time(), shake.amplitude > 0.0});
@@ -72,6 +80,14 @@ DemRun::DemRun(const DemScene& scene, const Bed& bed, const ShakeSpec& shake, in
   const auto& q = engine_.particles();
   h0_ = water_level_ - (q.y.back() - q.r.back());
   record();
+}
+
+std::string RestState::str() const {
+  const auto cmp = [](double e, double threshold) {
+    return fmt(e, 3) + " J " + (e < threshold ? "< " : ">= ") + "threshold " + fmt(threshold, 3) + " J";
+  };
+  return "the intruder's kinetic energy " + cmp(intruder_ke, intruder_threshold) + ", the grains' " +
+         cmp(grains_ke, grains_threshold) + " after " + fmt(settle_time, 4) + " s of settling";
 }
 
 double DemRun::shake_time() const {
@@ -136,6 +152,7 @@ DemSummary DemRun::summary() const {
   if (s.h_iso) s.h_final_over_iso = s.h_final / *s.h_iso;
   s.dt = engine_.config().dt;
   s.particle_steps = settle_particle_steps_ + (engine_.step_count() - shake_step0_) * static_cast<long>(p.size());
+  s.rest = rest_;
   s.notes = notes_;
   return s;
 }
@@ -151,6 +168,10 @@ void DemRun::save(std::ostream& out) const {
   put(shake_step0_);
   put(steps_per_row_);
   put(settle_particle_steps_);
+  // Field by field: the struct's padding is not state.
+  put(static_cast<std::uint8_t>(rest_.rested));
+  for (double v : {rest_.intruder_ke, rest_.intruder_threshold, rest_.grains_ke, rest_.grains_threshold, rest_.settle_time}) put(v);
+  put(rest_.packing_unrested_rows);
   const std::uint64_t n = rows_.size();
   put(n);
   out.write(reinterpret_cast<const char*>(rows_.data()), static_cast<std::streamsize>(n * sizeof(DemRow)));
@@ -170,6 +191,8 @@ DemRun DemRun::restore(const DemScene& scene, const ShakeSpec& shake, int thread
   };
   std::uint64_t magic = 0, key = 0;
   get(magic);
+  if (magic == run_magic_v1)
+    throw std::runtime_error("a checkpoint of an older liquefy (format liq-run1, without the rest state)");
   if (magic != run_magic) throw std::runtime_error("not a liquefy DEM checkpoint");
   get(key);
   ShakeSpec saved;
@@ -187,6 +210,13 @@ DemRun DemRun::restore(const DemScene& scene, const ShakeSpec& shake, int thread
   get(run.shake_step0_);
   get(run.steps_per_row_);
   get(run.settle_particle_steps_);
+  std::uint8_t rested = 1;
+  get(rested);
+  run.rest_.rested = rested != 0;
+  for (double* v : {&run.rest_.intruder_ke, &run.rest_.intruder_threshold, &run.rest_.grains_ke,
+                    &run.rest_.grains_threshold, &run.rest_.settle_time})
+    get(*v);
+  get(run.rest_.packing_unrested_rows);
   std::uint64_t n = 0;
   get(n);
   if (n > (1ull << 32)) throw std::runtime_error("corrupt checkpoint");

@@ -341,7 +341,8 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
   if (const auto* dm = r.table("dem")) {
     dem::DemScene d;
     r.allow_only(dm, "dem", {"count", "grain_radius", "radius_sd", "box_width", "thickness", "stiffness", "damping",
-                             "time_step", "output_interval", "seed", "rest_energy", "accel_window", "floor_moves"});
+                             "time_step", "output_interval", "seed", "rest_energy", "accel_window", "settle_time",
+                             "floor_moves"});
     if (auto x = r.integer(dm, "dem", "count", 2)) d.count = static_cast<int>(std::min(*x, 10000000L));
     if (auto x = r.number(dm, "dem", "grain_radius", positive, false, "m")) d.grain_radius = *x;
     if (auto x = r.number(dm, "dem", "radius_sd", Range{0.0, 1.0 / 3.0, false, true}, false, "1")) d.radius_sd = *x;
@@ -354,6 +355,8 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
     if (auto x = r.integer(dm, "dem", "seed", 0)) d.seed = static_cast<std::uint64_t>(*x);
     if (auto x = r.number(dm, "dem", "rest_energy", positive, false, "1")) d.rest_energy = *x;
     if (auto x = r.number(dm, "dem", "accel_window", positive, false, "s")) d.accel_window = *x;
+    // Up to 1000 s: 200 times the default, past any bed that comes to rest at all.
+    if (auto x = r.number(dm, "dem", "settle_time", Range{0.0, 1000.0, true, false}, false, "s")) d.settle_time = *x;
     if (auto b = r.boolean(dm, "dem", "floor_moves")) d.floor_moves = *b;
     d.grain_density = m.grain_density;
     d.fluid_density = m.fluid_density;

@@ -123,6 +123,8 @@ std::uint64_t sweep_key(const dem::DemScene& s, double duration) {
   const double fields[] = {s.intruder_radius, s.intruder_density, s.fluid_density, s.output_interval, s.accel_window,
                            s.rest_energy, duration, s.floor_moves ? 1.0 : 0.0};
   mix(fields, sizeof fields);
+  // Mixed only when not the default, so runs made before the key existed keep their key.
+  if (s.settle_time != 5.0) mix(&s.settle_time, sizeof s.settle_time);
   return h;
 }
 
@@ -159,7 +161,8 @@ int write_sweep_index(const std::string& dir, const std::string& scene_source) {
   write_atomically((fs::path(dir) / "index.csv").string(), [&](std::ostream& os) {
     os << "# liquefy " << LIQUEFY_VERSION << " sweep index: one row per finished run in this directory\n";
     os << "# scene: " << scene_source << "\n";
-    os << "# units: in the column names (gamma and chi_final dimensionless); status done | unstable\n";
+    os << "# units: in the column names (gamma and chi_final dimensionless); status done | unstable | unrested (the "
+          "intruder was not at rest when shaking began: sweep --allow-unrested)\n";
     os << index_columns << "\n";
     for (const auto& r : rows) os << r << "\n";
   });

@@ -9,6 +9,7 @@
 #include "liquefy/analysis/half_life.hpp"
 #include "liquefy/analysis/regime.hpp"
 #include "liquefy/analysis/trajectory.hpp"
+#include "liquefy/core/error.hpp"
 
 namespace liquefy::analysis {
 
@@ -27,6 +28,14 @@ struct RunConditions {
   double accel_window = 0.0;         // s, "accel_window_s": ay before it is start-up noise (0: none)
 };
 RunConditions run_conditions(const Trajectory& t);
+
+// A run whose header says `rest: rested = false` (`liquefy dem --allow-unrested`): the
+// intruder was still moving when shaking began, so its h0 and sinking are not a rested run's.
+// Returns the problem naming the file, its header line and the energies, for analyze, phase
+// and fit to refuse it unless told `allow_flag`; nothing for a rested run, or for one written
+// before the key existed (those ran under the same 5 s cap, but did not record its outcome),
+// and a problem for a value other than true | false.
+std::optional<ConfigProblem> unrested_problem(const Trajectory& t, const std::string& allow_flag = "--allow-unrested");
 
 // The regime by the paper's criteria, ay from accel_window on (the first window of the
 // differenced velocity straddles the start of shaking, as in `liquefy dem`).

@@ -27,6 +27,9 @@ struct DemScene {
   // 1e-10 is a speed of ~5e-6 m/s, 10 um of creep over 2 s of shaking.
   double rest_energy = 1e-10;
   double accel_window = 0.01;     // s, window over which the intruder's acceleration is differenced
+  // s, simulated time the intruder is given to come to rest before shaking. A run that does
+  // not rest within it is an error unless the user allows it (then marked rest.rested = false).
+  double settle_time = 5.0;
   // Whether the floor shakes with the lateral walls. The paper moves the lateral walls only,
   // but its thresholds assume the medium follows the imposed motion: with a fixed floor the
   // bed is sheared and the intruder sinks by ~3 % of chi per second even at Gamma = 0.01 on
@@ -56,6 +59,9 @@ struct Bed {
   double porosity = 0.0;     // 1, below the water level
   double packing_time = 0.0;  // s, simulated
   long particle_steps = 0;
+  // Rows of the packing that hit the 2 s cap before coming to rest; -1: unknown (a bed cached
+  // by a liquefy that did not record it).
+  long unrested_rows = 0;
   std::vector<std::string> notes;
 };
 
@@ -78,9 +84,15 @@ double porosity_below(const Particles& grains, double box_width, double level);
 // bounce for ever in their cages), but the intruder must be truly still: a loose criterion
 // lets it creep by per cents of chi once shaking starts, which reads as liquefaction at
 // Gamma = 0.01 (DESIGN.md, trap 2).
+// `energies`, when given, receives the kinetic energies and thresholds of the last check.
+struct SettleEnergies {
+  double grains = 0.0, grains_threshold = 0.0;    // J, every particle but the watched one
+  double watched = 0.0, watched_threshold = 0.0;  // J, the watched particle (0 without one)
+  double time = 0.0;                              // s, simulated until rest or the cap
+};
 bool settle(Engine& engine, const DemScene& scene, double max_time, long& particle_steps,
             std::optional<Instability>& failure, std::optional<std::size_t> watch = std::nullopt,
-            double watch_rest_energy = 0.0);
+            double watch_rest_energy = 0.0, SettleEnergies* energies = nullptr);
 
 // 1: rest of the grains (packing rows, and the bed under a settling intruder).
 inline constexpr double packing_rest_energy = 1e-6;

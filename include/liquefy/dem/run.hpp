@@ -24,6 +24,19 @@ struct DemRow {
   double t = 0, x = 0, y = 0, h = 0, chi = 0, vx = 0, vy = 0, ax = 0, ay = 0, box_x = 0;
 };
 
+// How settling the intruder before shaking ended: at rest (both energies below their
+// thresholds, bed.hpp settle()), or at the dem.settle_time cap with the energies it reached.
+struct RestState {
+  bool rested = true;
+  double intruder_ke = 0.0, intruder_threshold = 0.0;  // J; threshold dem.rest_energy x m g r
+  double grains_ke = 0.0, grains_threshold = 0.0;      // J; threshold packing_rest_energy x m g r_mean x N
+  double settle_time = 0.0;                            // s, simulated settling (the cap when not rested)
+  long packing_unrested_rows = 0;                      // packing rows that hit their 2 s cap; -1 unknown
+  // "the intruder's kinetic energy 3e-12 J > threshold 1e-13 J, the grains' 2e-9 J < 4e-7 J
+  // after 5 s of settling"
+  [[nodiscard]] std::string str() const;
+};
+
 // What the run measured; its regime is for the analysis module to tell (cli does).
 struct DemSummary {
   double chi_final = 1.0;  // 1
@@ -35,13 +48,15 @@ struct DemSummary {
   double gamma = 0.0, pgv = 0.0;
   double dt = 0.0;
   long particle_steps = 0;  // over the whole run: settling and shaking (not packing)
+  RestState rest;
   std::vector<std::string> notes;
 };
 
 class DemRun {
  public:
-  // Adds water (saturated scenes), places and settles the intruder. Throws NumericalError
-  // if that becomes unstable.
+  // Adds water (saturated scenes), places and settles the intruder for up to
+  // scene.settle_time. Throws NumericalError if that becomes unstable; a settling that hits
+  // the cap is not an error here: rest() says so, and the caller decides.
   DemRun(const DemScene& scene, const Bed& bed, const ShakeSpec& shake, int threads, const Progress& progress = {});
   // Continues a run saved by save(); throws IoError-free std::runtime_error on a mismatch.
   static DemRun restore(const DemScene& scene, const ShakeSpec& shake, int threads, std::istream& in);
@@ -57,6 +72,7 @@ class DemRun {
   [[nodiscard]] const Engine& engine() const { return engine_; }
   [[nodiscard]] DemSummary summary() const;
   [[nodiscard]] const ShakeSpec& shake() const { return shake_; }
+  [[nodiscard]] const RestState& rest() const { return rest_; }
 
  private:
   DemRun(const DemScene& scene, const ShakeSpec& shake, Engine engine);
@@ -70,6 +86,7 @@ class DemRun {
   long shake_step0_ = 0;   // engine step at which shaking started
   long steps_per_row_ = 1;
   long settle_particle_steps_ = 0;
+  RestState rest_;
   std::vector<DemRow> rows_;
   std::vector<std::string> notes_;
 };

@@ -51,7 +51,7 @@ struct IndexRow {
   std::string run, file;
   bool saturated = true;
   double gamma = 0, amplitude = 0, frequency = 0, pgv = 0, duration = 0;
-  std::string status;  // done | unstable
+  std::string status;  // done | unstable | unrested (not at rest before shaking, --allow-unrested)
   std::string regime;
   double chi_final = 0;
   std::optional<double> h_final_over_iso;
