@@ -1,6 +1,7 @@
 // `liquefy phase PATH...`: the paper's phase diagram of measured runs in the (f, Gamma) plane,
 // each run marked by its measured regime, against the analytic boundaries of the scene; and
 // how often the measured regime is the analytic one.
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <sstream>
@@ -43,13 +44,18 @@ std::string scene_of(const analysis::Trajectory& t) {
 }
 
 // The thresholds for one run: the scene's medium and intruder, with the run's own bed (its
-// measured porosity, its saturation), as the analytic model would see that run.
+// measured porosity, its saturation) and the run's own immersed depth at rest (its h0, not
+// the scene's immersed_fraction: the DEM's intruder settles where the bed holds it, a third
+// immersed rather than the scene's half, which moves Gamma_GEL_im from 0.30 to 0.40), as the
+// analytic model would see that run. h0 is clamped to the intruder (a dry bed's intruder
+// rests above the reference level: h0 < 0, nothing immersed).
 physics::Thresholds thresholds_for(const io::LoadedScene& scene, const analysis::RunConditions& c) {
   physics::Medium m = scene.scene.medium;
   if (c.porosity) m.porosity = *c.porosity;
   m.saturated = c.saturated;
   const auto& in = scene.scene.intruder;
-  return physics::compute_thresholds(m, in.shape, in.density, in.initial_depth);
+  const double h0 = std::clamp(c.h0, 0.0, physics::shape_height(in.shape));
+  return physics::compute_thresholds(m, in.shape, in.density, h0);
 }
 
 std::string name(Regime r) { return std::string(physics::regime_names.name(r)); }
@@ -150,10 +156,15 @@ int run_phase(const PhaseOptions& o, std::ostream& out) {
       break;
     }
   bool several = false;
+  double gel_lo = ref->thresholds.gamma_gel_immersed, gel_hi = gel_lo;  // over the saturated runs
   for (const auto& p : points)
-    if (p.conditions.saturated && (std::abs(p.thresholds.gamma_hl - ref->thresholds.gamma_hl) > 1e-9 ||
-                                   std::abs(p.thresholds.gamma_gel_immersed - ref->thresholds.gamma_gel_immersed) > 1e-9))
-      several = true;
+    if (p.conditions.saturated) {
+      if (std::abs(p.thresholds.gamma_hl - ref->thresholds.gamma_hl) > 1e-9 ||
+          std::abs(p.thresholds.gamma_gel_immersed - ref->thresholds.gamma_gel_immersed) > 1e-9)
+        several = true;
+      gel_lo = std::min(gel_lo, p.thresholds.gamma_gel_immersed);
+      gel_hi = std::max(gel_hi, p.thresholds.gamma_gel_immersed);
+    }
   long matches = 0;
   std::vector<std::string> mismatches;
   for (const auto& p : points) {
@@ -169,16 +180,17 @@ int run_phase(const PhaseOptions& o, std::ostream& out) {
     io::write_atomically(o.out_csv, [&](std::ostream& os) {
       os << "# liquefy " << LIQUEFY_VERSION << " phase: measured (DEM or experiment) and analytic regime per run\n"
          << "# units: f_Hz (Hz), gamma = PGA/g (1), pgv_m_s (m/s), chi_drop (1), accel_sd_m_s2 (m/s^2), gamma_hl and "
-            "gamma_gel_im the run's analytic boundaries (1)\n"
+            "gamma_gel_im the run's analytic boundaries (1), h0_m the run's immersed depth at rest that "
+            "gamma_gel_im is computed from (m)\n"
          << "file,saturated,f_Hz,gamma,pgv_m_s,regime_measured,regime_predicted,match,chi_drop,accel_sd_m_s2,gamma_hl,"
-            "gamma_gel_im\n";
+            "gamma_gel_im,h0_m\n";
       for (const auto& p : points)
         os << (p.file.find_first_of(",\"") == std::string::npos ? p.file : "\"" + p.file + "\"") << ','
            << (p.conditions.saturated ? "true" : "false") << ',' << fmt(p.conditions.frequency, 9) << ','
            << fmt(p.conditions.gamma, 9) << ',' << fmt(p.conditions.pgv, 9) << ',' << name(p.measured.regime) << ','
            << name(p.predicted) << ',' << (p.match() ? "true" : "false") << ',' << fmt(p.measured.chi_drop, 9) << ','
            << fmt(p.measured.accel_sd, 9) << ',' << fmt(p.thresholds.gamma_hl, 9) << ','
-           << fmt(p.thresholds.gamma_gel_immersed, 9) << '\n';
+           << fmt(p.thresholds.gamma_gel_immersed, 9) << ',' << fmt(p.conditions.h0, 9) << '\n';
     });
   if (!o.plot_png.empty()) plot_phase(o.plot_png, points, ref->thresholds, ref->scene);
 
@@ -195,8 +207,12 @@ int run_phase(const PhaseOptions& o, std::ostream& out) {
       << (ref->conditions.porosity ? ", porosity " + fmt(*ref->conditions.porosity, 4) + " from the run" : std::string())
       << ")\n"
       << "boundaries   Gamma_HL = " << fmt(th.gamma_hl, 4) << ", Gamma_GEL_im = " << fmt(th.gamma_gel_immersed, 4)
-      << ", Gamma_GEL = " << fmt(th.gamma_gel, 4) << (several ? "  (runs differ: each run is judged by its own)" : "")
+      << ", Gamma_GEL = " << fmt(th.gamma_gel, 4)
+      << (several ? "  (runs differ: Gamma_GEL_im " + fmt(gel_lo, 4) + " .. " + fmt(gel_hi, 4) +
+                        " over their h0; each run is judged by its own)"
+                  : std::string())
       << "\n"
+      << "h0           " << fmt(ref->conditions.h0, 4) << " m, each run's own immersed depth at rest (Gamma_GEL_im from it)\n"
       << "agreement    " << matches << " of " << points.size() << " runs (" << fmt(100 * share, 3)
       << " %): measured regime = analytic prediction\n";
   for (const auto& m : mismatches) out << "mismatch     " << m << "\n";

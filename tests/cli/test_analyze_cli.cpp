@@ -39,13 +39,13 @@ struct Run {
 };
 
 // 10 s at 100 Hz: h = h_iso - (h_iso - h0) 2^(-t / t_half) plus 2e-5 m of noise, chi linear in h.
-void write_run(const std::string& path, const Run& r) {
+void write_run(const std::string& path, const Run& r, double h_rest = h0) {
   std::ofstream os(path);
   os << "# liquefy 0.1.0 dem trajectory of the intruder\n# scene: models/paper_dem.toml\n# seed: 1\n"
      << "# shaking: amplitude_m = 0.0005, frequency_Hz = 12, duration_s = 10, gamma = " << r.gamma
      << ", pgv_m_s = " << r.pgv << "\n"
      << "# bed: count = 2000, porosity = 0.197, water_level_m = 0.1, saturated = " << (r.saturated ? "true" : "false") << "\n"
-     << "# intruder: radius_m = 0.012, density_kg_m3 = 1000, h0_m = " << h0 << ", h_iso_m = " << h_iso << "\n"
+     << "# intruder: radius_m = 0.012, density_kg_m3 = 1000, h0_m = " << h_rest << ", h_iso_m = " << h_iso << "\n"
      << "# dt_s = 1e-06, output_interval_s = 0.01, accel_window_s = 0.01\n"
      << "t_s,x_m,y_m,h_m,chi,vx_m_s,vy_m_s,ax_m_s2,ay_m_s2,box_x_m\n";
   os.precision(12);
@@ -53,8 +53,8 @@ void write_run(const std::string& path, const Run& r) {
   std::normal_distribution<double> noise(0.0, 2e-5), accel(0.0, r.ay_sd);
   for (int i = 0; i <= 1000; ++i) {
     const double t = i * 0.01;
-    const double h = (r.t_half > 0 ? h_iso - (h_iso - h0) * std::exp2(-t / r.t_half) : h0 + 1e-5 * t / 10) + noise(rng);
-    os << t << ",0,0," << h << ',' << 1.0 - (h - h0) / (h_iso - h0) << ",0,0,0," << accel(rng) << ",0\n";
+    const double h = (r.t_half > 0 ? h_iso - (h_iso - h_rest) * std::exp2(-t / r.t_half) : h_rest + 1e-5 * t / 10) + noise(rng);
+    os << t << ",0,0," << h << ',' << 1.0 - (h - h_rest) / (h_iso - h_rest) << ",0,0,0," << accel(rng) << ",0\n";
   }
 }
 
@@ -119,6 +119,31 @@ TEST(PhaseCli, WritesThePlotAndReportsTheAgreementShare) {
   const std::string csv = slurp(o / "phase.csv");
   EXPECT_TRUE(has(csv, "hl3.csv,true,12,0.02,0.002,hl,rigid,false,")) << csv;
   EXPECT_TRUE(has(csv, "dry.csv,false,12,0.3,0.04,rigid,rigid,true,")) << csv;
+}
+
+TEST(PhaseCli, TheGelBoundaryComesFromEachRunsMeasuredH0) {
+  // The DEM's intruder rests a third immersed, not half as paper_dem.toml's immersed_fraction
+  // says: V_im(h0) / V = 0.33 at h0 = 8.7556 mm (a circular segment of the 12 mm disc), so
+  // Gamma_GEL_im = mu (1 - 0.33 rho_w / rho_B) = 0.6 x 0.67 = 0.402, not 0.3. A run at
+  // Gamma = 0.35 that sinks with a quiet intruder (H.L.) is then predicted H.L.: the scene's
+  // h0 would call it G.E.L.
+  Dir d("phase_h0");
+  write_run(d / "third.csv", {"third", 0.35, 0.046, true, 1.0, 0.2}, 0.0087556);
+  Dir o("phase_h0_out");
+  const auto r = run_liquefy("phase '" + d.path.string() + "' --out '" + o / "phase.csv" + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // h0 is written with 6 digits (8.7556 mm): 1e-6 of it moves Gamma_GEL_im by ~1e-7.
+  EXPECT_NEAR(number(r.out, "gamma_gel_immersed"), 0.402, 1e-6) << r.out;
+  EXPECT_EQ(number(r.out, "share"), 1.0) << r.out;
+  const std::string csv = slurp(o / "phase.csv");
+  EXPECT_TRUE(has(csv, "third.csv,true,12,0.35,0.046,hl,hl,true,")) << csv;
+  EXPECT_TRUE(has(csv, ",0.0087556\n")) << csv;  // the run's h0, beside the boundary it gives
+  // Half immersed, the same run is past the boundary: G.E.L. predicted, a mismatch.
+  write_run(d / "third.csv", {"third", 0.35, 0.046, true, 1.0, 0.2});
+  const auto half = run_liquefy("phase '" + d.path.string() + "' --json");
+  ASSERT_EQ(half.code, 0) << half.err;
+  EXPECT_NEAR(number(half.out, "gamma_gel_immersed"), 0.3, 1e-6) << half.out;
+  EXPECT_EQ(number(half.out, "share"), 0.0) << half.out;
 }
 
 TEST(PhaseCli, SceneFlagOverridesTheRunsScene) {
