@@ -99,7 +99,8 @@ int run_dem(const DemCommandOptions& o, std::ostream& out) {
     j.add("scene", loaded.source).add("regime", std::string(physics::regime_names.name(cls.regime)))
         .add("chi_final", s.chi_final).add("chi_drop", cls.chi_drop).add("h_final_over_iso", s.h_final_over_iso)
         .add("accel_sd", cls.accel_sd).add("porosity", s.porosity).add("water_level", s.water_level)
-        .add("h0", s.h0).add("h_final", s.h_final).add("h_iso", s.h_iso).add("gamma", s.gamma).add("pgv", s.pgv)
+        .add("h0", s.h0).add("h_final", s.h_final).add("h0_level", s.h0_level).add("h_final_level", s.h_final_level)
+        .add("h_iso", s.h_iso).add("gamma", s.gamma).add("pgv", s.pgv)
         .add("amplitude", shake.amplitude).add("frequency", shake.frequency).add("duration", shake.duration)
         .add("dt", s.dt).add("particle_steps", s.particle_steps).add("wall_s", wall_s)
         .add("shake_wall_s", wall_s - shake_wall0).add("shake_particle_steps_per_s", shake_rate)
@@ -115,7 +116,9 @@ int run_dem(const DemCommandOptions& o, std::ostream& out) {
       << "bed          porosity " << fmt(s.porosity, 4) << ", water level " << fmt(s.water_level, 5) << " m"
       << (scene.saturated ? "" : " (dry: reference surface only)") << "\n"
       << "intruder     h0 = " << fmt(s.h0, 4) << " m, h_final = " << fmt(s.h_final, 4) << " m, h_iso = "
-      << (s.h_iso ? fmt(*s.h_iso, 4) + " m" : std::string("none")) << ", h(inf)/h_iso = " << fmt(ratio, 3) << "\n"
+      << (s.h_iso ? fmt(*s.h_iso, 4) + " m" : std::string("none")) << ", h(inf)/h_iso = " << fmt(ratio, 3)
+      << " (h below the bed surface beside it; below the water level: h0 = " << fmt(s.h0_level, 4) << " m, h_final = "
+      << fmt(s.h_final_level, 4) << " m)\n"
       << "regime       " << physics::regime_names.name(cls.regime) << "  (chi drop " << fmt(100 * cls.chi_drop, 3)
       << " % vs 5 %, vertical acceleration s.d. " << fmt(cls.accel_sd, 3) << " m/s^2 vs 0.6)\n"
       << "cost         " << fmt(wall_s, 3) << " s wall, " << s.particle_steps << " particle-steps (settling and shaking), "

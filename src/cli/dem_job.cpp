@@ -100,7 +100,10 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
       "bed: count = " + std::to_string(scene.count) + ", porosity = " + fmt(s.porosity, 6) +
           ", water_level_m = " + fmt(s.water_level, 9) + ", saturated = " + (scene.saturated ? "true" : "false"),
       "intruder: radius_m = " + fmt(scene.intruder_radius, 9) + ", density_kg_m3 = " + fmt(scene.intruder_density, 9) +
-          ", h0_m = " + fmt(s.h0, 9) + ", h_iso_m = " + (s.h_iso ? fmt(*s.h_iso, 9) : "none"),
+          ", h0_m = " + fmt(s.h0, 9) + ", h0_level_m = " + fmt(s.h0_level, 9) +
+          ", h_iso_m = " + (s.h_iso ? fmt(*s.h_iso, 9) : "none"),
+      "h: h_m and h0_m below the bed surface beside the intruder (the mean highest grain centre in columns 2 r_mean "
+      "wide from 1 to 3 intruder radii either side of its centre); h_level_m and h0_level_m below the fixed water level",
       "rest: rested = " + std::string(s.rest.rested ? "true" : "false") + ", intruder_ke_J = " + fmt(s.rest.intruder_ke, 6) +
           ", intruder_threshold_J = " + fmt(s.rest.intruder_threshold, 6) + ", grains_ke_J = " + fmt(s.rest.grains_ke, 6) +
           ", grains_threshold_J = " + fmt(s.rest.grains_threshold, 6) + ", settle_time_s = " + fmt(s.rest.settle_time, 6) +

@@ -60,6 +60,31 @@ double top_layer_height(const Particles& g, double box_width, double r_mean) {
   return used ? sum / static_cast<double>(used) : 0.0;
 }
 
+std::optional<double> surface_beside(const Particles& g, std::size_t b, double r_mean, double left, double right) {
+  const double xb = g.x[b], rb = g.r[b], w = 2.0 * r_mean;
+  const auto per_side = static_cast<std::size_t>(std::max(1.0, std::floor(2.0 * rb / w)));
+  std::vector<double> top(2 * per_side, -INFINITY);  // left side's columns, then the right side's
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    if (i == b) continue;
+    const double dx = g.x[i] - xb, d = std::abs(dx) - rb;  // distance beyond the intruder's side
+    if (d < 0.0) continue;                                 // under or over the intruder
+    const auto k = static_cast<std::size_t>(std::floor(d / w));
+    if (k >= per_side) continue;
+    double& t = top[(dx > 0.0 ? per_side : 0) + k];
+    t = std::max(t, g.y[i]);
+  }
+  double sum = 0.0;
+  std::size_t used = 0;
+  for (std::size_t c = 0; c < top.size(); ++c) {
+    const bool right_side = c >= per_side;
+    const double outer = rb + static_cast<double>(c % per_side + 1) * w;  // the column's far edge from the axis
+    const bool inside = right_side ? xb + outer <= right : xb - outer >= left;
+    if (inside && std::isfinite(top[c])) sum += top[c], ++used;
+  }
+  if (!used) return std::nullopt;
+  return sum / static_cast<double>(used);
+}
+
 double porosity_below(const Particles& g, double box_width, double level) {
   double area = 0.0;
   for (std::size_t i = 0; i < g.size(); ++i)

@@ -5,6 +5,7 @@
 #include <istream>
 #include <ostream>
 #include <stdexcept>
+#include <tuple>
 
 #include "liquefy/core/error.hpp"
 #include "liquefy/core/units.hpp"
@@ -14,8 +15,9 @@
 namespace liquefy::dem {
 namespace {
 
-constexpr std::uint64_t run_magic = 0x326e75722d71696cull;  // "liq-run2": with the rest state
-constexpr std::uint64_t run_magic_v1 = 0x316e75722d71696cull;  // "liq-run1"
+constexpr std::uint64_t run_magic = 0x336e75722d71696cull;  // "liq-run3": rows with h_level
+// Older formats: "liq-run1" (no rest state), "liq-run2" (rows without h_level).
+constexpr std::uint64_t run_magic_v1 = 0x316e75722d71696cull, run_magic_v2 = 0x326e75722d71696cull;
 
 EngineConfig engine_config(const DemScene& s, int threads) {
   EngineConfig cfg;
@@ -77,8 +79,10 @@ DemRun::DemRun(const DemScene& scene, const Bed& bed, const ShakeSpec& shake, in
   engine_.set_shaking({shake.amplitude, omega, engine_.time(), shake.amplitude > 0.0});
   shake_step0_ = engine_.step_count();
   steps_per_row_ = std::max(1L, std::lround(scene.output_interval / scene.dt()));
-  const auto& q = engine_.particles();
-  h0_ = water_level_ - (q.y.back() - q.r.back());
+  h0_ = depths().first;
+  if (!surface_beside(engine_.particles(), engine_.particles().size() - 1, scene.grain_radius, engine_.wall_offset(),
+                      engine_.wall_offset() + scene.box_width))
+    notes_.push_back("no grain within 3 intruder radii beside the intruder: h is measured from the water level");
   record();
 }
 
@@ -96,6 +100,15 @@ double DemRun::shake_time() const {
 
 bool DemRun::done() const { return shake_time() >= shake_.duration * (1.0 - 1e-12); }
 
+std::pair<double, double> DemRun::depths() const {
+  const auto& p = engine_.particles();
+  const std::size_t b = p.size() - 1;  // the intruder is the last particle
+  const double bottom = p.y[b] - p.r[b];
+  const double left = engine_.wall_offset();  // the box moves with the shaking
+  const double surface = surface_beside(p, b, scene_.grain_radius, left, left + scene_.box_width).value_or(water_level_);
+  return {surface - bottom, water_level_ - bottom};
+}
+
 void DemRun::record() {
   const auto& p = engine_.particles();
   const std::size_t b = p.size() - 1;  // the intruder is the last particle
@@ -103,7 +116,7 @@ void DemRun::record() {
   row.t = shake_time();
   row.x = p.x[b];
   row.y = p.y[b];
-  row.h = water_level_ - (p.y[b] - p.r[b]);
+  std::tie(row.h, row.h_level) = depths();
   const physics::Shape disc = physics::Shape::disc(p.r[b]);
   const double v_inf = physics::isostatic_volume(disc, p.density[b], rho_eff(scene_, porosity_));
   row.chi = physics::normalized_emerged_volume(disc, v_inf, physics::immersed_volume(disc, h0_), row.h);
@@ -143,6 +156,8 @@ DemSummary DemRun::summary() const {
   s.rho_eff = rho_eff(scene_, porosity_);
   s.h0 = h0_;
   s.h_final = rows_.back().h;
+  s.h0_level = rows_.front().h_level;
+  s.h_final_level = rows_.back().h_level;
   s.chi_final = rows_.back().chi;
   const double omega = 2.0 * pi * shake_.frequency;
   s.gamma = shake_.amplitude * omega * omega / standard_gravity;
@@ -191,8 +206,9 @@ DemRun DemRun::restore(const DemScene& scene, const ShakeSpec& shake, int thread
   };
   std::uint64_t magic = 0, key = 0;
   get(magic);
-  if (magic == run_magic_v1)
-    throw std::runtime_error("a checkpoint of an older liquefy (format liq-run1, without the rest state)");
+  if (magic == run_magic_v1 || magic == run_magic_v2)
+    throw std::runtime_error(std::string("a checkpoint of an older liquefy (format ") +
+                             (magic == run_magic_v1 ? "liq-run1, without the rest state" : "liq-run2, without h_level") + ")");
   if (magic != run_magic) throw std::runtime_error("not a liquefy DEM checkpoint");
   get(key);
   ShakeSpec saved;

@@ -16,13 +16,15 @@ void write_dem_csv(const std::string& path, const std::vector<dem::DemRow>& rows
     os << "# liquefy " << LIQUEFY_VERSION << " dem trajectory of the intruder\n";
     for (const auto& h : header) os << "# " << h << "\n";
     os << "# units: t_s time since shaking started (s); x_m, y_m intruder centre (m); h_m immersed depth of its lowest "
-          "point below the water level (m, downward); chi normalized emerged volume (1); vx_m_s, vy_m_s velocity (m/s); "
-          "ax_m_s2, ay_m_s2 acceleration, velocity differenced over the stated window (m/s^2); box_x_m lateral walls' "
-          "displacement (m)\n";
-    os << "t_s,x_m,y_m,h_m,chi,vx_m_s,vy_m_s,ax_m_s2,ay_m_s2,box_x_m\n";
+          "point below the bed surface beside it (m, downward; the surface: mean highest grain centre in columns "
+          "2 r_mean wide from 1 to 3 intruder radii either side of its centre); chi normalized emerged volume, from "
+          "h_m (1); vx_m_s, vy_m_s velocity (m/s); ax_m_s2, ay_m_s2 acceleration, velocity differenced over the stated "
+          "window (m/s^2); box_x_m lateral walls' displacement (m); h_level_m the depth of the lowest point below the "
+          "fixed water level (m, downward)\n";
+    os << "t_s,x_m,y_m,h_m,chi,vx_m_s,vy_m_s,ax_m_s2,ay_m_s2,box_x_m,h_level_m\n";
     for (const auto& r : rows)
       os << r.t << ',' << r.x << ',' << r.y << ',' << r.h << ',' << r.chi << ',' << r.vx << ',' << r.vy << ',' << r.ax
-         << ',' << r.ay << ',' << r.box_x << '\n';
+         << ',' << r.ay << ',' << r.box_x << ',' << r.h_level << '\n';
   });
 }
 

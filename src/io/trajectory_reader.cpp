@@ -1,5 +1,8 @@
 // Trajectory CSVs of `liquefy dem --out`, `liquefy sink --out` and experiments: a '#' header
-// of metadata, a column line, rows of numbers. Every defect is collected (up to a cap, so a
+// of metadata, a column line, rows of numbers. h_m is read whatever it is measured from: a
+// DEM run's h_m is from the bed surface beside the intruder (h_level_m, from the fixed water
+// level, is a column this reader leaves), and in DEM runs written before h_level_m existed it
+// is from the water level. Every defect is collected (up to a cap, so a
 // broken file of 10^5 rows does not print 10^5 lines) and thrown as one ConfigError.
 #include "liquefy/io/trajectory_reader.hpp"
 

@@ -40,7 +40,7 @@ TEST(DemCli, SmallRunWritesTheTrajectoryAndReportsTheKeys) {
     EXPECT_TRUE(has(r.out, std::string("\"") + key + "\":")) << key << " in " << r.out;
   EXPECT_FALSE(has(r.out, "nan"));
   const std::string csv = slurp(d / "t.csv");
-  EXPECT_TRUE(has(csv, "\nt_s,x_m,y_m,h_m,chi,vx_m_s,vy_m_s,ax_m_s2,ay_m_s2,box_x_m\n"));
+  EXPECT_TRUE(has(csv, "\nt_s,x_m,y_m,h_m,chi,vx_m_s,vy_m_s,ax_m_s2,ay_m_s2,box_x_m,h_level_m\n"));
   for (const char* h : {"# scene: models/paper_dem.toml", "# seed: 1", "porosity = ", "water_level_m = ", "# units: "})
     EXPECT_TRUE(has(csv, h)) << h;
   // 0.05 s at one row per ms: 51 rows after the header.

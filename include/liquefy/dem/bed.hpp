@@ -74,6 +74,15 @@ Bed pack_bed(const DemScene& scene, int threads, const Progress& progress = {});
 
 // Water level: mean of the highest grain centre in columns 2 r_mean wide.
 double top_layer_height(const Particles& grains, double box_width, double r_mean);
+// The bed's surface beside particle `intruder`, from which the paper measures h ("between the
+// surface of the medium and the bottom of the intruder"): the water level's own measure (the
+// mean of the highest grain centre per column 2 r_mean wide) over the columns laid from 1 to 3
+// intruder radii from its centre on each side (floor(2 r / 2 r_mean) columns per side; 6 for
+// the paper's 12 mm intruder on 2 mm grains), taking only columns wholly inside the box
+// [left, right] and holding a grain. Grains under or over the intruder (centre within one
+// radius of its axis) are outside every column. Nothing when no column holds a grain.
+std::optional<double> surface_beside(const Particles& grains, std::size_t intruder, double r_mean, double left,
+                                     double right);
 // Porosity of the box below `level`: 1 - (grain area below it) / (width x level).
 double porosity_below(const Particles& grains, double box_width, double level);
 

@@ -19,9 +19,12 @@ struct ShakeSpec {
   double duration = 0.0;   // s
 };
 
-// One output row: the DEM trajectory columns of DESIGN.md section 3.
+// One output row: the DEM trajectory columns of DESIGN.md section 3. h is the immersed depth
+// of the intruder's lowest point below the bed surface beside it (surface_beside(), bed.hpp),
+// h_level the same below the fixed water level (what h was before; the surface rises as the
+// intruder displaces the bed, by about V_im / box width).
 struct DemRow {
-  double t = 0, x = 0, y = 0, h = 0, chi = 0, vx = 0, vy = 0, ax = 0, ay = 0, box_x = 0;
+  double t = 0, x = 0, y = 0, h = 0, chi = 0, vx = 0, vy = 0, ax = 0, ay = 0, box_x = 0, h_level = 0;
 };
 
 // How settling the intruder before shaking ended: at rest (both energies below their
@@ -40,8 +43,9 @@ struct RestState {
 // What the run measured; its regime is for the analysis module to tell (cli does).
 struct DemSummary {
   double chi_final = 1.0;  // 1
-  double h0 = 0.0;         // m, immersed depth at rest before shaking
-  double h_final = 0.0;    // m
+  double h0 = 0.0;         // m, immersed depth at rest before shaking, below the surface beside it
+  double h_final = 0.0;    // m, the same at the end
+  double h0_level = 0.0, h_final_level = 0.0;  // m, the same two below the fixed water level
   std::optional<double> h_iso;  // m, isostatic depth in the bed's effective density
   std::optional<double> h_final_over_iso;
   double porosity = 0.0, water_level = 0.0, rho_eff = 0.0;
@@ -77,12 +81,15 @@ class DemRun {
  private:
   DemRun(const DemScene& scene, const ShakeSpec& shake, Engine engine);
   void record();
+  // m, the immersed depth of the intruder's lowest point below the surface beside it, and
+  // below the water level (the first where no column beside it holds a grain).
+  [[nodiscard]] std::pair<double, double> depths() const;
 
   DemScene scene_;
   ShakeSpec shake_;
   Engine engine_;
   double water_level_ = 0.0, porosity_ = 0.0;
-  double h0_ = 0.0;
+  double h0_ = 0.0;        // m, below the surface beside the intruder
   long shake_step0_ = 0;   // engine step at which shaking started
   long steps_per_row_ = 1;
   long settle_particle_steps_ = 0;

@@ -11,8 +11,10 @@
 
 namespace liquefy::io {
 
-// Columns t_s,x_m,y_m,h_m,chi,vx_m_s,vy_m_s,ax_m_s2,ay_m_s2,box_x_m; `header` lines are
-// written after '# ' before the units line.
+// Columns t_s,x_m,y_m,h_m,chi,vx_m_s,vy_m_s,ax_m_s2,ay_m_s2,box_x_m,h_level_m (h_m below the
+// bed surface beside the intruder, h_level_m below the fixed water level; files written before
+// h_level_m existed have h_m from the water level); `header` lines are written after '# '
+// before the units line.
 void write_dem_csv(const std::string& path, const std::vector<dem::DemRow>& rows, const std::vector<std::string>& header);
 
 // grains_NNNNN.vtk (points with radius, velocity, omega, contact count) and walls_NNNNN.vtk
