@@ -33,6 +33,9 @@ void setup_dem(CLI::App& app, DemCommandOptions& o) {
   cmd->add_option("--bed-cache", o.bed_cache, "directory of cached packed beds (default $LIQUEFY_CACHE or ~/.cache/liquefy)");
   cmd->add_option("--threads", o.threads, "threads (default: 1 below 1000 grains, else all cores)");
   cmd->add_flag("--no-progress", o.no_progress, "no progress bar even on a terminal");
+  cmd->add_flag("--allow-unrested", o.allow_unrested,
+                "shake even if the intruder did not come to rest within dem.settle_time (else exit 3); the CSV then "
+                "says rest: rested = false, which analyze, phase and fit refuse unless given the same flag");
 }
 
 int run_dem(const DemCommandOptions& o, std::ostream& out) {
@@ -77,10 +80,10 @@ int run_dem(const DemCommandOptions& o, std::ostream& out) {
     bar.show(stage, t, total, frac);
   };
 
-  const auto res = run_dem_job(
-      DemJob{loaded.source, &scene, shake, threads, o.out_csv, o.plot_png, o.vtk_dir, o.checkpoint, o.vtk_every,
-             o.checkpoint_every, {}},
-      [&] { return cached_or_packed_bed(scene, o.bed_cache, threads, show); }, show);
+  DemJob job{loaded.source, &scene, shake, threads, o.out_csv, o.plot_png, o.vtk_dir, o.checkpoint, o.vtk_every,
+             o.checkpoint_every, {}};
+  job.allow_unrested = o.allow_unrested;
+  const auto res = run_dem_job(job, [&] { return cached_or_packed_bed(scene, o.bed_cache, threads, show); }, show);
   bar.done();
   if (res.failure)
     throw NumericalError("dem", "advance", "unstable", res.failure->t,
@@ -96,11 +99,14 @@ int run_dem(const DemCommandOptions& o, std::ostream& out) {
     j.add("scene", loaded.source).add("regime", std::string(physics::regime_names.name(cls.regime)))
         .add("chi_final", s.chi_final).add("chi_drop", cls.chi_drop).add("h_final_over_iso", s.h_final_over_iso)
         .add("accel_sd", cls.accel_sd).add("porosity", s.porosity).add("water_level", s.water_level)
-        .add("h0", s.h0).add("h_final", s.h_final).add("h_iso", s.h_iso).add("gamma", s.gamma).add("pgv", s.pgv)
+        .add("h0", s.h0).add("h_final", s.h_final).add("h0_level", s.h0_level).add("h_final_level", s.h_final_level)
+        .add("h_iso", s.h_iso).add("gamma", s.gamma).add("pgv", s.pgv)
         .add("amplitude", shake.amplitude).add("frequency", shake.frequency).add("duration", shake.duration)
         .add("dt", s.dt).add("particle_steps", s.particle_steps).add("wall_s", wall_s)
         .add("shake_wall_s", wall_s - shake_wall0).add("shake_particle_steps_per_s", shake_rate)
-        .add("threads", static_cast<long>(threads)).add("resumed", resumed).add("notes", s.notes);
+        .add("threads", static_cast<long>(threads)).add("resumed", resumed).add("rested", s.rest.rested)
+        .add("rest_intruder_ke_J", s.rest.intruder_ke).add("rest_intruder_threshold_J", s.rest.intruder_threshold)
+        .add("notes", s.notes);
     out << j.str() << "\n";
     return 0;
   }
@@ -110,7 +116,9 @@ int run_dem(const DemCommandOptions& o, std::ostream& out) {
       << "bed          porosity " << fmt(s.porosity, 4) << ", water level " << fmt(s.water_level, 5) << " m"
       << (scene.saturated ? "" : " (dry: reference surface only)") << "\n"
       << "intruder     h0 = " << fmt(s.h0, 4) << " m, h_final = " << fmt(s.h_final, 4) << " m, h_iso = "
-      << (s.h_iso ? fmt(*s.h_iso, 4) + " m" : std::string("none")) << ", h(inf)/h_iso = " << fmt(ratio, 3) << "\n"
+      << (s.h_iso ? fmt(*s.h_iso, 4) + " m" : std::string("none")) << ", h(inf)/h_iso = " << fmt(ratio, 3)
+      << " (h below the bed surface beside it; below the water level: h0 = " << fmt(s.h0_level, 4) << " m, h_final = "
+      << fmt(s.h_final_level, 4) << " m)\n"
       << "regime       " << physics::regime_names.name(cls.regime) << "  (chi drop " << fmt(100 * cls.chi_drop, 3)
       << " % vs 5 %, vertical acceleration s.d. " << fmt(cls.accel_sd, 3) << " m/s^2 vs 0.6)\n"
       << "cost         " << fmt(wall_s, 3) << " s wall, " << s.particle_steps << " particle-steps (settling and shaking), "

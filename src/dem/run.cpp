@@ -5,6 +5,7 @@
 #include <istream>
 #include <ostream>
 #include <stdexcept>
+#include <tuple>
 
 #include "liquefy/core/error.hpp"
 #include "liquefy/core/units.hpp"
@@ -14,7 +15,9 @@
 namespace liquefy::dem {
 namespace {
 
-constexpr std::uint64_t run_magic = 0x316e75722d71696cull;  // "liq-run1"
+constexpr std::uint64_t run_magic = 0x336e75722d71696cull;  // "liq-run3": rows with h_level
+// Older formats: "liq-run1" (no rest state), "liq-run2" (rows without h_level).
+constexpr std::uint64_t run_magic_v1 = 0x316e75722d71696cull, run_magic_v2 = 0x326e75722d71696cull;
 
 EngineConfig engine_config(const DemScene& s, int threads) {
   EngineConfig cfg;
@@ -60,18 +63,35 @@ DemRun::DemRun(const DemScene& scene, const Bed& bed, const ShakeSpec& shake, in
   p.add(xb, yb, rb, scene.intruder_density, scene.l());
   if (progress) progress("settling the intruder", 0.0, 0.0);
   std::optional<Instability> failure;
-  const bool rest = settle(engine_, scene, 5.0, settle_particle_steps_, failure, engine_.particles().size() - 1,
-                           scene.rest_energy);
+  SettleEnergies e;
+  rest_.rested = settle(engine_, scene, scene.settle_time, settle_particle_steps_, failure, engine_.particles().size() - 1,
+                        scene.rest_energy, &e);
   if (failure) throw NumericalError("dem", "settle intruder", "unstable", failure->t, failure->str());
-  if (!rest) notes_.push_back("the intruder did not come to rest within 5 s before shaking");
+  rest_.intruder_ke = e.watched;
+  rest_.intruder_threshold = e.watched_threshold;
+  rest_.grains_ke = e.grains;
+  rest_.grains_threshold = e.grains_threshold;
+  rest_.settle_time = e.time;
+  rest_.packing_unrested_rows = bed.unrested_rows;
+  if (!rest_.rested) notes_.push_back("the intruder did not come to rest before shaking: " + rest_.str());
 
   const double omega = 2.0 * pi * shake.frequency;
   engine_.set_shaking({shake.amplitude, omega, engine_.time(), shake.amplitude > 0.0});
   shake_step0_ = engine_.step_count();
   steps_per_row_ = std::max(1L, std::lround(scene.output_interval / scene.dt()));
-  const auto& q = engine_.particles();
-  h0_ = water_level_ - (q.y.back() - q.r.back());
+  h0_ = depths().first;
+  if (!surface_beside(engine_.particles(), engine_.particles().size() - 1, scene.grain_radius, engine_.wall_offset(),
+                      engine_.wall_offset() + scene.box_width))
+    notes_.push_back("no grain within 3 intruder radii beside the intruder: h is measured from the water level");
   record();
+}
+
+std::string RestState::str() const {
+  const auto cmp = [](double e, double threshold) {
+    return fmt(e, 3) + " J " + (e < threshold ? "< " : ">= ") + "threshold " + fmt(threshold, 3) + " J";
+  };
+  return "the intruder's kinetic energy " + cmp(intruder_ke, intruder_threshold) + ", the grains' " +
+         cmp(grains_ke, grains_threshold) + " after " + fmt(settle_time, 4) + " s of settling";
 }
 
 double DemRun::shake_time() const {
@@ -80,6 +100,15 @@ double DemRun::shake_time() const {
 
 bool DemRun::done() const { return shake_time() >= shake_.duration * (1.0 - 1e-12); }
 
+std::pair<double, double> DemRun::depths() const {
+  const auto& p = engine_.particles();
+  const std::size_t b = p.size() - 1;  // the intruder is the last particle
+  const double bottom = p.y[b] - p.r[b];
+  const double left = engine_.wall_offset();  // the box moves with the shaking
+  const double surface = surface_beside(p, b, scene_.grain_radius, left, left + scene_.box_width).value_or(water_level_);
+  return {surface - bottom, water_level_ - bottom};
+}
+
 void DemRun::record() {
   const auto& p = engine_.particles();
   const std::size_t b = p.size() - 1;  // the intruder is the last particle
@@ -87,7 +116,7 @@ void DemRun::record() {
   row.t = shake_time();
   row.x = p.x[b];
   row.y = p.y[b];
-  row.h = water_level_ - (p.y[b] - p.r[b]);
+  std::tie(row.h, row.h_level) = depths();
   const physics::Shape disc = physics::Shape::disc(p.r[b]);
   const double v_inf = physics::isostatic_volume(disc, p.density[b], rho_eff(scene_, porosity_));
   row.chi = physics::normalized_emerged_volume(disc, v_inf, physics::immersed_volume(disc, h0_), row.h);
@@ -127,6 +156,8 @@ DemSummary DemRun::summary() const {
   s.rho_eff = rho_eff(scene_, porosity_);
   s.h0 = h0_;
   s.h_final = rows_.back().h;
+  s.h0_level = rows_.front().h_level;
+  s.h_final_level = rows_.back().h_level;
   s.chi_final = rows_.back().chi;
   const double omega = 2.0 * pi * shake_.frequency;
   s.gamma = shake_.amplitude * omega * omega / standard_gravity;
@@ -136,6 +167,7 @@ DemSummary DemRun::summary() const {
   if (s.h_iso) s.h_final_over_iso = s.h_final / *s.h_iso;
   s.dt = engine_.config().dt;
   s.particle_steps = settle_particle_steps_ + (engine_.step_count() - shake_step0_) * static_cast<long>(p.size());
+  s.rest = rest_;
   s.notes = notes_;
   return s;
 }
@@ -151,6 +183,10 @@ void DemRun::save(std::ostream& out) const {
   put(shake_step0_);
   put(steps_per_row_);
   put(settle_particle_steps_);
+  // Field by field: the struct's padding is not state.
+  put(static_cast<std::uint8_t>(rest_.rested));
+  for (double v : {rest_.intruder_ke, rest_.intruder_threshold, rest_.grains_ke, rest_.grains_threshold, rest_.settle_time}) put(v);
+  put(rest_.packing_unrested_rows);
   const std::uint64_t n = rows_.size();
   put(n);
   out.write(reinterpret_cast<const char*>(rows_.data()), static_cast<std::streamsize>(n * sizeof(DemRow)));
@@ -170,6 +206,9 @@ DemRun DemRun::restore(const DemScene& scene, const ShakeSpec& shake, int thread
   };
   std::uint64_t magic = 0, key = 0;
   get(magic);
+  if (magic == run_magic_v1 || magic == run_magic_v2)
+    throw std::runtime_error(std::string("a checkpoint of an older liquefy (format ") +
+                             (magic == run_magic_v1 ? "liq-run1, without the rest state" : "liq-run2, without h_level") + ")");
   if (magic != run_magic) throw std::runtime_error("not a liquefy DEM checkpoint");
   get(key);
   ShakeSpec saved;
@@ -187,6 +226,13 @@ DemRun DemRun::restore(const DemScene& scene, const ShakeSpec& shake, int thread
   get(run.shake_step0_);
   get(run.steps_per_row_);
   get(run.settle_particle_steps_);
+  std::uint8_t rested = 1;
+  get(rested);
+  run.rest_.rested = rested != 0;
+  for (double* v : {&run.rest_.intruder_ke, &run.rest_.intruder_threshold, &run.rest_.grains_ke,
+                    &run.rest_.grains_threshold, &run.rest_.settle_time})
+    get(*v);
+  get(run.rest_.packing_unrested_rows);
   std::uint64_t n = 0;
   get(n);
   if (n > (1ull << 32)) throw std::runtime_error("corrupt checkpoint");
