@@ -68,10 +68,8 @@ target_link_libraries(liquefy_analysis PUBLIC liquefy_physics PRIVATE GSL::gsl)
 # The DEM engine depends on physics only (not on sinking or fit).
 liquefy_module(dem)
 target_link_libraries(liquefy_dem PUBLIC liquefy_physics PRIVATE OpenMP::OpenMP_CXX)
-# sqrt without the errno branch in the contact loop (its argument is never negative), and
-# selects that may evaluate both sides (no FP traps are enabled): the pair loop vectorizes.
-# Neither changes a result: IEEE rounding stays, no reassociation, no contraction.
-target_compile_options(liquefy_dem PRIVATE -fno-math-errno -fno-trapping-math)
+# sqrt without the errno branch in the contact loop (its argument is never negative).
+target_compile_options(liquefy_dem PRIVATE -fno-math-errno)
 
 # The drag calibration uses the sinking models and the trajectory analysis; NLopt stays
 # behind its one backend file and Eigen behind the uncertainty estimate (both private).

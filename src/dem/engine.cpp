@@ -76,7 +76,6 @@ Engine::Engine(EngineConfig config, Particles particles) : cfg_(std::move(config
   wall_xi_.assign(3 * n, 0.0);
   wall_touch_.assign(n, 0);
   fbuf_.assign(static_cast<std::size_t>(cfg_.threads), std::vector<double>(3 * n, 0.0));
-  scratch_.assign(static_cast<std::size_t>(cfg_.threads) * 4 * pair_block, 0.0);
   rebuild_neighbours();
 }
 
@@ -196,12 +195,10 @@ void Engine::set_trapezoids() {
   wall_trap_.resize(p_.size());
   for (std::size_t i = 0; i < p_.size(); ++i)
     wall_trap_[i] = {trapezoid_factor(law, dt, p_.inv_m[i]), trapezoid_factor(law, dt, inv_t(i))};
-  pair_trap_n_.resize(pair_i_.size());
-  pair_trap_t_.resize(pair_i_.size());
+  pair_trap_.resize(pair_i_.size());
   for (std::size_t k = 0; k < pair_i_.size(); ++k) {
     const std::uint32_t i = pair_i_[k], j = pair_j_[k];
-    pair_trap_n_[k] = trapezoid_factor(law, dt, p_.inv_m[i] + p_.inv_m[j]);
-    pair_trap_t_[k] = trapezoid_factor(law, dt, inv_t(i) + inv_t(j));
+    pair_trap_[k] = {trapezoid_factor(law, dt, p_.inv_m[i] + p_.inv_m[j]), trapezoid_factor(law, dt, inv_t(i) + inv_t(j))};
   }
 }
 
@@ -314,69 +311,36 @@ void Engine::body_forces(std::size_t first, std::size_t last, double t, double* 
   }
 }
 
-namespace {
-
-// The contact law for a block of n pairs of the Verlet list, into per-pair outputs: the force on
-// i (fx, fy), its tangential part ft (torque r ft on both bodies) and the overlap (<= 0: apart).
-// One straight loop of selects, no jumps, so the compiler vectorizes it through contact.hpp's
-// kernels; built twice, for AVX2 and for the baseline ISA, and picked at load time. A pair
-// apart has no force, and its tangential spring goes (the contact opened).
-__attribute__((target_clones("avx2", "default"))) void contact_block(
-    std::size_t n, const std::uint32_t* __restrict pi, const std::uint32_t* __restrict pj, const double* __restrict x,
-    const double* __restrict y, const double* __restrict vx, const double* __restrict vy, const double* __restrict w,
-    const double* __restrict r, const double* __restrict trap_n, const double* __restrict trap_t, double* __restrict xi,
-    std::uint8_t* __restrict touch, double* __restrict out_fx, double* __restrict out_fy, double* __restrict out_ft,
-    double* __restrict out_delta, ContactLaw law, double dt) {
-  for (std::size_t q = 0; q < n; ++q) {
-    const std::uint32_t i = pi[q], j = pj[q];
-    const double dx = x[j] - x[i], dy = y[j] - y[i];
-    const double R = r[i] + r[j];
+void Engine::pair_forces(std::size_t first, std::size_t last, double* fx, double* fy, double* tq, Overlap& bad) {
+  const double dt = cfg_.dt;
+  const ContactLaw law = cfg_.law;
+  const double max_overlap = cfg_.max_overlap;
+  for (std::size_t k = first; k < last; ++k) {
+    const std::uint32_t i = pair_i_[k], j = pair_j_[k];
+    const double dx = p_.x[j] - p_.x[i], dy = p_.y[j] - p_.y[i];
+    const double R = p_.r[i] + p_.r[j];
     const double d2 = dx * dx + dy * dy;
-    const bool in_contact = d2 < R * R;
+    if (d2 >= R * R) {
+      pair_xi_[k] = 0.0;  // the contact opened: its history goes
+      pair_touch_[k] = 0;
+      continue;
+    }
     const double d = std::sqrt(d2);
     const double nx = dx / d, ny = dy / d, delta = R - d;
-    double s = xi[q];
-    const ContactForce f = contact_force(law, nx, ny, delta, vx[i] - vx[j], vy[i] - vy[j], w[i] * r[i] + w[j] * r[j], dt,
-                                         Trapezoid{trap_n[q], trap_t[q]}, s);
-    xi[q] = in_contact ? s : 0.0;
-    touch[q] = in_contact ? 1 : 0;
-    out_fx[q] = in_contact ? f.fx : 0.0;
-    out_fy[q] = in_contact ? f.fy : 0.0;
-    out_ft[q] = in_contact ? f.ft : 0.0;
-    out_delta[q] = in_contact ? delta : 0.0;
-  }
-}
-
-}  // namespace
-
-void Engine::pair_forces(std::size_t first, std::size_t last, double* fx, double* fy, double* tq, Overlap& bad,
-                         double* scratch) {
-  const double max_overlap = cfg_.max_overlap;
-  double* const ofx = scratch;
-  double* const ofy = scratch + pair_block;
-  double* const oft = scratch + 2 * pair_block;
-  double* const odelta = scratch + 3 * pair_block;
-  for (std::size_t k0 = first; k0 < last; k0 += pair_block) {
-    const std::size_t n = std::min(pair_block, last - k0);
-    contact_block(n, &pair_i_[k0], &pair_j_[k0], p_.x.data(), p_.y.data(), p_.vx.data(), p_.vy.data(), p_.w.data(),
-                  p_.r.data(), &pair_trap_n_[k0], &pair_trap_t_[k0], &pair_xi_[k0], &pair_touch_[k0], ofx, ofy, oft, odelta,
-                  cfg_.law, cfg_.dt);
-    // The forces onto the bodies, pair after pair in list order (the same sums every run).
-    for (std::size_t q = 0; q < n; ++q) {
-      const std::uint32_t i = pair_i_[k0 + q], j = pair_j_[k0 + q];
-      fx[i] += ofx[q];
-      fy[i] += ofy[q];
-      fx[j] -= ofx[q];
-      fy[j] -= ofy[q];
-      tq[i] += p_.r[i] * oft[q];
-      tq[j] += p_.r[j] * oft[q];
-      const double r_small = std::min(p_.r[i], p_.r[j]);
-      if (odelta[q] > max_overlap * r_small && bad.particle < 0) {
-        const bool i_small = p_.r[i] <= p_.r[j];
-        bad = {static_cast<long>(i_small ? i : j), odelta[q] / r_small, max_overlap,
-               "overlap with particle " + std::to_string(i_small ? j : i)};
-      }
+    if (delta > max_overlap * std::min(p_.r[i], p_.r[j]) && bad.particle < 0) {
+      const bool i_small = p_.r[i] <= p_.r[j];
+      bad = {static_cast<long>(i_small ? i : j), delta / std::min(p_.r[i], p_.r[j]), max_overlap,
+             "overlap with particle " + std::to_string(i_small ? j : i)};
     }
+    pair_touch_[k] = 1;
+    const ContactForce f = contact_force(law, nx, ny, delta, p_.vx[i] - p_.vx[j], p_.vy[i] - p_.vy[j],
+                                         p_.w[i] * p_.r[i] + p_.w[j] * p_.r[j], dt, pair_trap_[k], pair_xi_[k]);
+    fx[i] += f.fx;
+    fy[i] += f.fy;
+    fx[j] -= f.fx;
+    fy[j] -= f.fy;
+    tq[i] += p_.r[i] * f.ft;
+    tq[j] += p_.r[j] * f.ft;
   }
 }
 
@@ -433,7 +397,7 @@ std::optional<Instability> Engine::advance(long nsteps) {
     for (long s = 0; s < nsteps && !failure; ++s) {
       Overlap bad;
       body_forces(0, n, t_, f, f + n, f + 2 * n, bad);
-      pair_forces(0, pair_i_.size(), f, f + n, f + 2 * n, bad, scratch_.data());
+      pair_forces(0, pair_i_.size(), f, f + n, f + 2 * n, bad);
       const double disp2 = integrate(0, n, f, bad);
       failure = end_step(disp2, bad);
     }
@@ -461,7 +425,7 @@ std::optional<Instability> Engine::advance(long nsteps) {
       mine.bad = Overlap{};
       // The clock from the step count: thread 0 advances t_ while others start the next step.
       body_forces(sh.p0, sh.p1, static_cast<double>(step0 + s) * cfg_.dt, f, f + n, f + 2 * n, mine.bad);
-      pair_forces(sh.k0, sh.k1, f, f + n, f + 2 * n, mine.bad, scratch_.data() + me * 4 * pair_block);
+      pair_forces(sh.k0, sh.k1, f, f + n, f + 2 * n, mine.bad);
       barrier.wait();
       // Add the other threads' forces on my particles, in thread order (reproducible sums).
       for (std::size_t u = 0; u < shares_.size(); ++u) {

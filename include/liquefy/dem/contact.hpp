@@ -70,13 +70,13 @@ inline double normal_force(const ContactLaw& law, double delta, double delta_dot
 // spring is rescaled so that spring and full-step dashpot together give the capped force:
 // -k xi - nu (vt + dt ft / (2 m_eff)) = ft, i.e. xi = -(ft / trap_t + nu vt) / k.
 inline double tangential_force(const ContactLaw& law, double fn, double vt, double dt, double trap_t, double& xi) {
-  // Branch-free (selects, not jumps), so that the engine's pair loop vectorizes through it.
   xi += vt * dt;
-  const double ft0 = (-law.k * xi - law.nu * vt) * trap_t;
+  double ft = (-law.k * xi - law.nu * vt) * trap_t;
   const double cap = law.mu * (fn > 0.0 ? fn : 0.0);  // fn >= 0 from normal_force; robust to a caller's own
-  const bool slides = std::abs(ft0) > cap;
-  const double ft = slides ? std::copysign(cap, ft0) : ft0;
-  xi = slides ? -(ft / trap_t + law.nu * vt) / law.k : xi;
+  if (std::abs(ft) > cap) {
+    ft = std::copysign(cap, ft);
+    xi = -(ft / trap_t + law.nu * vt) / law.k;
+  }
   return ft;
 }
 

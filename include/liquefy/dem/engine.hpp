@@ -117,10 +117,7 @@ class Engine {
   // The pieces of one step, each over an index range, so threads split them statically.
   // `t` is the time of the step's start (the walls' position and velocity).
   void body_forces(std::size_t first, std::size_t last, double t, double* fx, double* fy, double* tq, Overlap& bad);
-  // `scratch` holds 4 x pair_block doubles of the calling thread's own.
-  void pair_forces(std::size_t first, std::size_t last, double* fx, double* fy, double* tq, Overlap& bad, double* scratch);
-  static constexpr std::size_t pair_block = 256;  // pairs per pass of the contact law (fits in L1 with its outputs)
-  std::vector<double> scratch_;                    // per thread: forces and overlaps of one block
+  void pair_forces(std::size_t first, std::size_t last, double* fx, double* fy, double* tq, Overlap& bad);
   // Leap-frog update; returns the largest squared displacement since the rebuild, and
   // records in `bad` a particle that moved more than half its radius in one step (a
   // diverging contact that bounces rather than overlaps: no contact force is resolved then).
@@ -140,7 +137,7 @@ class Engine {
   // Verlet list, sorted by (i, j), with each pair's tangential spring.
   std::vector<std::uint32_t> pair_i_, pair_j_;
   std::vector<double> pair_xi_;
-  std::vector<double> pair_trap_n_, pair_trap_t_;  // each pair's dashpot factors (contact.hpp), set at rebuilds
+  std::vector<Trapezoid> pair_trap_;  // each pair's dashpot factors (contact.hpp), set at rebuilds
   std::vector<std::uint8_t> pair_touch_;  // 1 while in contact (for counts)
   // Wall contacts: tangential springs per particle for left, right and floor.
   std::vector<double> wall_xi_;  // 3 per particle
