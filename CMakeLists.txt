@@ -1,6 +1,6 @@
 # liquefy: drained soil liquefaction under earthquake shaking (C++20, SI units).
 # One library target per module, so the link graph enforces the dependency DAG of
-# the design: cli -> io -> {fit -> {sinking, analysis}, dem} -> physics -> core.
+# the design: cli -> io -> {fit -> {sinking, analysis}, dem, motion} -> physics -> core.
 cmake_minimum_required(VERSION 3.25)
 project(liquefy VERSION 0.1.0 LANGUAGES C CXX)
 
@@ -57,6 +57,10 @@ liquefy_module(physics)
 target_link_libraries(liquefy_core PRIVATE GSL::gsl)
 target_link_libraries(liquefy_physics PUBLIC liquefy_core)
 
+# Ground motions (records, baseline correction, intensity measures): pure, like physics.
+liquefy_module(motion)
+target_link_libraries(liquefy_motion PUBLIC liquefy_physics)
+
 liquefy_module(sinking)
 target_link_libraries(liquefy_sinking PUBLIC liquefy_physics PRIVATE
   SUNDIALS::cvode_static SUNDIALS::arkode_static SUNDIALS::nvecserial_static
@@ -77,7 +81,7 @@ liquefy_module(fit)
 target_link_libraries(liquefy_fit PUBLIC liquefy_sinking liquefy_analysis PRIVATE NLopt::nlopt Eigen3::Eigen)
 
 liquefy_module(io)
-target_link_libraries(liquefy_io PUBLIC liquefy_sinking liquefy_dem liquefy_analysis liquefy_fit
+target_link_libraries(liquefy_io PUBLIC liquefy_sinking liquefy_dem liquefy_analysis liquefy_fit liquefy_motion
   PRIVATE tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX)
 
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
