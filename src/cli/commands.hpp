@@ -151,4 +151,21 @@ void setup_chart(CLI::App& app, ChartCommandOptions& opts);
 int run_chart(const ChartCommandOptions& opts, std::ostream& out);
 int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out);
 
+struct MotionCommandOptions {
+  std::string file;                  // the record (io/motion_reader.hpp's formats)
+  std::string format;                // --format: at2 | csv | two-column; empty: detected
+  std::optional<double> dt;          // --dt: s, a two-column file's sample interval
+  std::string units;                 // --units: a two-column file's units; empty: its comment, else m/s^2
+  bool no_resample = false;          // --no-resample: an uneven CSV is an error
+  std::optional<double> start, end;  // --start, --end: s, the window in the record's times
+  std::string window;                // --window: d5-95
+  std::optional<double> scale;       // --scale: factor (after the window)
+  std::optional<double> target_pga;  // --target-pga: g (after the window)
+  std::string scene;                 // --scene: thresholds to measure the record against
+  std::string out_csv, plot_png;     // --out: t_s,a_m_s2,v_m_s,d_m; --plot: a, v, d against t
+  bool json = false;
+};
+void setup_motion(CLI::App& app, MotionCommandOptions& opts);
+int run_motion(const MotionCommandOptions& opts, std::ostream& out);
+
 }  // namespace liquefy::cli

@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
   cli::setup_phase(app, phase);
   cli::ChartCommandOptions chart;
   cli::setup_chart(app, chart);
+  cli::MotionCommandOptions motion;
+  cli::setup_motion(app, motion);
 
   try {
     app.parse(argc, argv);
@@ -58,6 +60,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("analyze")) return cli::run_analyze(analyze, std::cout);
     if (app.got_subcommand("phase")) return cli::run_phase(phase, std::cout);
     if (app.got_subcommand("chart")) return cli::run_chart(chart, std::cout);
+    if (app.got_subcommand("motion")) return cli::run_motion(motion, std::cout);
   } catch (const ConfigError& e) {
     for (const auto& p : e.problems()) std::cerr << "liquefy: error: " << p.str() << "\n";
     return 2;
