@@ -155,7 +155,7 @@ LoadedMotion parse_at2(const Lines& l, const std::string& path, const MotionRead
   p.throw_if_any();
   const auto n = static_cast<std::size_t>(npts);
   r.motion.dt = dt;
-  r.motion.a.reserve(n);
+  r.motion.a.reserve(std::min<std::size_t>(n, std::size_t{1} << 20));  // a header that lies about NPTS allocates nothing huge
   std::size_t count = 0, last_line = 3;
   for (std::size_t i = 4; i < l.text.size(); ++i) {
     const auto fields = tokens(l.text[i]);
