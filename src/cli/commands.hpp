@@ -33,6 +33,9 @@ void apply_tolerance_flag(sinking::SinkOptions& solver, const std::optional<doub
 std::vector<ConfigProblem> output_clashes(const std::string& scene,
                                           const std::vector<std::pair<std::string, std::string>>& outputs);
 
+// The report's drag source and origin from where the scene (or a calibration) set C.
+void set_drag_provenance(sinking::SinkReport& report, const io::LoadedScene& loaded);
+
 struct ThresholdsOptions {
   SceneArgs scene;
 };
@@ -49,6 +52,7 @@ struct SinkCommandOptions {
   std::string calibration;  // --calibration: a drag.toml whose [drag] replaces the scene's
   std::string batch;        // --batch: a CSV of sites, one scene per row (sink_batch_command.cpp)
   int threads = 0;          // --threads for --batch; 0: all cores
+  std::string id_column;    // --id-column for --batch: a column copied to each result row
   bool no_progress = false;
   std::optional<double> tolerance;  // --tolerance: overrides [solver] tolerance (auto's accuracy)
   bool explain = false;             // --explain: print every rung auto weighed

@@ -122,4 +122,9 @@ io::LoadedScene load_reporting(const SceneArgs& args, std::vector<ConfigProblem>
   return loaded;
 }
 
+void set_drag_provenance(sinking::SinkReport& report, const io::LoadedScene& loaded) {
+  report.drag_source = loaded.drag_from_calibration ? "calibration" : loaded.drag_origin.empty() ? "default" : "scene";
+  report.drag_origin = loaded.drag_origin;
+}
+
 }  // namespace liquefy::cli

@@ -25,6 +25,8 @@ void setup_sink(CLI::App& app, SinkCommandOptions& opts) {
   cmd->add_flag("--list-integrators", opts.list_integrators, "list the registered integrators and exit");
   cmd->add_option("--batch", opts.batch, "a CSV of sites: one scene per row, each column overriding a scene key (--out: results CSV)");
   cmd->add_option("--threads", opts.threads, "threads for --batch (default: all cores)");
+  cmd->add_option("--id-column", opts.id_column,
+                  "--batch: a column of the sites that must be there, copied to each result row (as every column that names no scene table is)");
   cmd->add_flag("--no-progress", opts.no_progress, "no progress bar for --batch");
 }
 
@@ -41,6 +43,10 @@ std::string json_report(const sinking::SinkReport& r, const std::string& scene) 
       .add("gamma_gel_immersed", r.thresholds.gamma_gel_immersed)
       .add("h0", r.h0).add("h_eq", r.h_eq).add("t_half", r.t_half)
       .add("h_final", r.h_final).add("settlement", r.settlement).add("t_end", r.t_end)
+      .add("h_max", r.h_max).add("t_h_max", r.t_h_max).add("height", r.height)
+      .add("drag_constant", r.drag_constant).add("drag_constant_se", r.drag_constant_se)
+      .add("drag_constant_source", r.drag_source).add("drag_constant_origin", r.drag_origin)
+      .add("settlement_low", r.settlement_low).add("settlement_high", r.settlement_high)
       .add("model", std::string(r.choice.model ? sinking::model_names.name(*r.choice.model) : "none"))
       .add("integrator", r.choice.integrator).add("reason", r.choice.reason)
       .add("sinks_through", r.sinks_through)
@@ -51,6 +57,7 @@ std::string json_report(const sinking::SinkReport& r, const std::string& scene) 
       .add("steps", res.stats.steps).add("rhs_evals", res.stats.rhs_evals).add("jac_evals", res.stats.jac_evals)
       .add("notes", r.notes)
       .add("tolerance", r.choice.tolerance).add("error_bound", r.choice.bound)
+      .add("no_error_bound", r.choice.no_bound).add("fixed_step", r.choice.fixed_step)
       .add("rung", std::string(r.choice.rung ? sinking::rung_names.name(*r.choice.rung) : "none"));
   return j.str();
 }
@@ -75,6 +82,8 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
   if (!opts.integrator.empty() && opts.integrator != "auto" && !sinking::find_integrator(opts.integrator))
     problems.push_back({"", "--integrator", "= '" + opts.integrator + "' is not an integrator: one of auto | " +
                                                 sinking::integrator_choices()});
+  if (!opts.id_column.empty())
+    problems.push_back({"", "--id-column", "applies to --batch only: it names a column of the sites CSV"});
   // An output that is an input, or both outputs one file: refused before anything is written.
   const auto clashes = output_clashes(opts.scene.scene, {{"--out", opts.out_csv}, {"--plot", opts.plot_png}});
   problems.insert(problems.end(), clashes.begin(), clashes.end());
@@ -86,9 +95,10 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
 
   // A calibration's drag law replaces the scene's [drag] (the report says so).
   std::string calibration_note;
+  std::optional<io::Calibration> calibration;
   if (!opts.calibration.empty()) {
-    const auto cal = io::read_calibration(opts.calibration);
-    loaded.scene.drag = cal.drag;
+    const auto& cal = calibration.emplace(io::read_calibration(opts.calibration));
+    io::apply_calibration(loaded, cal);
     calibration_note = "drag from " + opts.calibration + " replaces the scene's [drag]: C = " + fmt(cal.drag.constant) +
                        " m, n = " + fmt(cal.drag.pgv_exponent) + ", pgv_reference = " + fmt(cal.drag.pgv_reference) + " m/s";
     if (cal.final_depth_factor != 1.0)
@@ -109,6 +119,9 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
     throw ConfigError(std::move(ps));
   }
   if (!calibration_note.empty()) report.notes.insert(report.notes.begin(), calibration_note);
+  set_drag_provenance(report, loaded);
+  if (calibration)
+    if (auto note = io::calibration_range_note(*calibration, report.pgv)) report.notes.push_back(*note);
   if (!sinking::is_success(report.result.status))
     throw NumericalError(report.choice.integrator, "integrate", std::string(sinking::status_names.name(report.result.status)),
                          report.result.t_reached, report.result.message);

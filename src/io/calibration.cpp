@@ -1,5 +1,6 @@
 #include "liquefy/io/calibration.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -172,6 +173,42 @@ Calibration calibration_from_fit(const fit::FitResult& f, const std::vector<std:
     }
   }
   return c;
+}
+
+namespace {
+// The smallest and largest PGV of the runs (m/s); none without runs.
+std::optional<std::pair<double, double>> pgv_range(const Calibration& c) {
+  if (c.runs.empty()) return std::nullopt;
+  double lo = c.runs.front().pgv_m_s, hi = lo;
+  for (const auto& r : c.runs) lo = std::min(lo, r.pgv_m_s), hi = std::max(hi, r.pgv_m_s);
+  return std::pair{lo, hi};
+}
+}  // namespace
+
+std::string calibration_provenance(const Calibration& c) {
+  std::string s = c.source + ": ";
+  s += c.status.empty() ? "fit status not recorded" : "fit status " + c.status;
+  s += c.constant_se ? ", s.e. of C " + fmt(*c.constant_se) + " m" : ", no s.e. of C";
+  if (const auto r = pgv_range(c))
+    s += ", " + std::to_string(c.runs.size()) + " runs at PGV " + fmt(r->first, 3) + " .. " + fmt(r->second, 3) + " m/s";
+  else
+    s += ", no runs recorded (no PGV range)";
+  return s + "; no grain size recorded";
+}
+
+void apply_calibration(LoadedScene& scene, const Calibration& c) {
+  scene.scene.drag = c.drag;
+  scene.scene.drag.constant_se = c.constant_se;
+  scene.drag_origin = calibration_provenance(c);
+  scene.drag_from_calibration = true;
+  if (const auto r = pgv_range(c)) scene.drag_pgv_min = r->first, scene.drag_pgv_max = r->second;
+}
+
+std::optional<std::string> calibration_range_note(const Calibration& c, double pgv) {
+  const auto r = pgv_range(c);
+  if (!r || (pgv >= r->first && pgv <= r->second)) return std::nullopt;
+  return "PGV = " + fmt(pgv, 4) + " m/s is outside the PGV range of " + c.source + "'s runs, " + fmt(r->first, 3) +
+         " .. " + fmt(r->second, 3) + " m/s: C is extrapolated";
 }
 
 void write_calibration(const std::string& path, const Calibration& c) {

@@ -7,7 +7,7 @@
 namespace liquefy::io {
 namespace {
 
-constexpr std::array<NumberKey, 18> keys{{
+constexpr std::array<NumberKey, 19> keys{{
     {"medium", "grain_density", "kg/m^3", limit(scene_limits::density)},
     {"medium", "fluid_density", "kg/m^3", limit(scene_limits::density)},
     {"medium", "porosity", "1", unit_open},
@@ -24,6 +24,7 @@ constexpr std::array<NumberKey, 18> keys{{
     {"shaking", "frequency", "Hz", limit(scene_limits::frequency)},
     {"shaking", "duration", "s", duration_range},
     {"drag", "constant", "m", limit(scene_limits::drag_constant)},
+    {"drag", "constant_se", "m", Range{0.0, scene_limits::drag_constant.hi, false, false}},
     {"drag", "pgv_exponent", "1", Range{0.0, 5.0, true, false}},
     {"drag", "pgv_reference", "m/s", limit(scene_limits::pgv_reference)},
 }};
@@ -54,6 +55,31 @@ std::vector<KeyProblem> relation_problems(const physics::Medium& m, double initi
                                                  " m violates initial_depth < medium.layer_thickness = " +
                                                  fmt(*m.layer_thickness) + " m"});
   return out;
+}
+
+std::optional<KeyProblem> buoyancy_problem(const physics::Medium& m, const physics::Intruder& in) {
+  if (!m.saturated) return std::nullopt;
+  const double ratio = physics::immersed_volume(in.shape, in.initial_depth) * m.fluid_density /
+                       (physics::volume(in.shape) * in.density);
+  if (!(ratio > 1.0)) return std::nullopt;
+  return KeyProblem{"intruder.density", "= " + fmt(in.density) + " kg/m^3 gives Gamma_GEL_im = mu (1 - V_im(h0) rho_w / (V rho_B)) = " +
+                                            fmt(m.friction * (1.0 - ratio), 4) + " < 0: the pore fluid's buoyancy on the immersed part "
+                                            "alone is " + fmt(ratio, 4) + " times the intruder's weight, so it cannot rest at h0 = " +
+                                            fmt(in.initial_depth) + " m (densities are in kg/m^3: a value in g/cm^3?)"};
+}
+
+std::optional<std::string> unit_warning(std::string_view table, std::string_view key, double x) {
+  const std::string name = std::string(table) + "." + std::string(key);
+  if (key.ends_with("density") && x < min_plausible_density)
+    return name + " = " + fmt(x) + " kg/m^3 is below " + fmt(min_plausible_density) +
+           " kg/m^3: allowed, but densities are in kg/m^3 (a value in g/cm^3?)";
+  if (table == "shaking" && key == "frequency" && x > max_plausible_frequency)
+    return name + " = " + fmt(x) + " Hz is above " + fmt(max_plausible_frequency) +
+           " Hz: allowed, but earthquake shaking is below it (an angular frequency in rad/s? f = omega / (2 pi))";
+  if (table == "shaking" && key == "amplitude" && x > max_plausible_amplitude)
+    return name + " = " + fmt(x) + " m is above " + fmt(max_plausible_amplitude) +
+           " m: allowed, but amplitudes are in m (a value in mm or cm?)";
+  return std::nullopt;
 }
 
 }  // namespace liquefy::io

@@ -208,12 +208,21 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
   auto& m = out.scene.medium;
   const auto* med = r.table("medium");
   if (!med && !r.node(&root, "medium")) r.problem(nullptr, "medium", "table is missing");
-  r.allow_only(med, "medium", {"grain_density", "fluid_density", "porosity", "friction", "saturated", "layer_thickness"});
+  r.allow_only(med, "medium", {"grain_density", "fluid_density", "porosity", "friction", "friction_angle_deg", "saturated",
+                               "layer_thickness"});
   if (auto b = r.boolean(med, "medium", "saturated")) m.saturated = *b;
   if (auto x = r.number(med, "medium", "grain_density", true)) m.grain_density = *x;
   if (auto x = r.number(med, "medium", "fluid_density", false)) m.fluid_density = *x;
   if (auto x = r.number(med, "medium", "porosity", true)) m.porosity = *x;
-  if (auto x = r.number(med, "medium", "friction", true)) m.friction = *x;
+  // The friction as tan of the repose angle, or the angle itself in degrees: one of them.
+  if (const toml::node* angle = r.node(med, "friction_angle_deg")) {
+    if (r.node(med, "friction"))
+      r.problem(angle, "medium.friction_angle_deg", "and medium.friction both given: give one");
+    else if (auto x = r.number(med, "medium", "friction_angle_deg", Range{0.0, max_friction_angle_deg, true, false}, false, "deg"))
+      m.friction = std::tan(*x * pi / 180.0);
+  } else if (auto x = r.number(med, "medium", "friction", true)) {
+    m.friction = *x;
+  }
   m.layer_thickness = r.number(med, "medium", "layer_thickness", false);
   // Grains heavier than the pore fluid: the shared relation check (scene_keys.hpp).
   if (r.node(med, "grain_density"))
@@ -292,7 +301,7 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
   // [drag]
   if (const auto* dr = r.table("drag")) {
     auto& d = out.scene.drag;
-    r.allow_only(dr, "drag", {"law", "constant", "pgv_exponent", "pgv_reference"});
+    r.allow_only(dr, "drag", {"law", "constant", "constant_se", "pgv_exponent", "pgv_reference"});
     std::string laws;
     for (const auto& l : physics::drag_laws()) laws += (laws.empty() ? "" : " | ") + std::string(l.name);
     if (auto s = r.string(dr, "drag", "law", false, laws)) {
@@ -301,10 +310,34 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
         if (l.name == *s) d.law = l.name, found = true;
       if (!found) r.problem(r.node(dr, "law"), "drag.law", "= '" + *s + "' is not a drag law: one of " + laws);
     }
-    if (auto x = r.number(dr, "drag", "constant", false)) d.constant = *x;
+    if (auto x = r.number(dr, "drag", "constant", false)) {
+      d.constant = *x;
+      out.drag_origin = r.where(r.node(dr, "constant"), "drag.constant");
+    }
+    d.constant_se = r.number(dr, "drag", "constant_se", false);
     if (auto x = r.number(dr, "drag", "pgv_exponent", false)) d.pgv_exponent = *x;
     if (auto x = r.number(dr, "drag", "pgv_reference", false)) d.pgv_reference = *x;
   }
+
+  // Values allowed but plausible only in another unit: warned, not refused.
+  {
+    auto warn = [&](const toml::table* t, const char* tname, const char* key, double x) {
+      if (t && r.node(t, key))
+        if (auto w = unit_warning(tname, key, x)) out.warnings.push_back(r.where(r.node(t, key), std::string(tname) + "." + key) + ": " + *w);
+    };
+    warn(med, "medium", "grain_density", m.grain_density);
+    if (m.saturated) warn(med, "medium", "fluid_density", m.fluid_density);  // a dry medium's air is light
+    warn(itr, "intruder", "density", in.density);
+    if (const auto* sh = root.get("shaking") ? root.get("shaking")->as_table() : nullptr) {
+      if (out.scene.shaking) {
+        warn(sh, "shaking", "amplitude", out.scene.shaking->amplitude);
+        warn(sh, "shaking", "frequency", out.scene.shaking->frequency);
+      }
+    }
+  }
+  // Gamma_GEL_im < 0: the intruder floats off h0 (scene_keys.hpp), refused with why.
+  if (shape_ok && r.node(itr, "density") && r.problems.empty())
+    if (const auto p = buoyancy_problem(m, in)) r.problem(r.node(itr, "density"), p->key, p->message);
 
   // [solver]
   if (const auto* so = r.table("solver")) {

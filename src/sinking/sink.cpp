@@ -8,6 +8,7 @@
 #include "liquefy/physics/isostasy.hpp"
 #include "liquefy/sinking/closed_form.hpp"
 #include "liquefy/sinking/error_bounds.hpp"
+#include "liquefy/sinking/step_integrator.hpp"
 
 namespace liquefy::sinking {
 
@@ -259,7 +260,45 @@ Schedule make_schedule(const physics::Scene& scene, const SinkingParameters& p, 
   return s;
 }
 
-SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) {
+namespace {
+
+// The largest h over the recorded points and, between two of them where v turns from + to -,
+// on the cubic Hermite interpolant of (h, v): the peak of an overshoot that falls between
+// output points.
+void find_h_max(const IntegrationResult& res, double& h_max, double& t_max) {
+  h_max = res.h.empty() ? 0.0 : res.h.front();
+  t_max = res.t.empty() ? 0.0 : res.t.front();
+  for (std::size_t i = 0; i < res.h.size(); ++i)
+    if (res.h[i] > h_max) h_max = res.h[i], t_max = res.t[i];
+  if (res.v.size() != res.h.size()) return;
+  for (std::size_t i = 0; i + 1 < res.h.size(); ++i) {
+    const double v0 = res.v[i], v1 = res.v[i + 1], h0 = res.h[i], h1 = res.h[i + 1], dt = res.t[i + 1] - res.t[i];
+    if (!(v0 > 0.0 && v1 <= 0.0 && dt > 0.0)) continue;
+    // dH/ds = a s^2 + b s + c on s in [0, 1].
+    const double a = 6.0 * h0 + 3.0 * dt * v0 - 6.0 * h1 + 3.0 * dt * v1;
+    const double b = -6.0 * h0 - 4.0 * dt * v0 + 6.0 * h1 - 2.0 * dt * v1;
+    const double c = dt * v0;
+    double roots[2];
+    int n = 0;
+    if (std::abs(a) < 1e-300) {
+      if (b != 0.0) roots[n++] = -c / b;
+    } else if (const double disc = b * b - 4.0 * a * c; disc >= 0.0) {
+      const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
+      roots[n++] = q / a;
+      if (q != 0.0) roots[n++] = c / q;
+    }
+    for (int k = 0; k < n; ++k) {
+      const double u = roots[k];
+      if (!(u > 0.0 && u < 1.0)) continue;
+      const double u2 = u * u, u3 = u2 * u;
+      const double h = (2 * u3 - 3 * u2 + 1) * h0 + (u3 - 2 * u2 + u) * dt * v0 + (-2 * u3 + 3 * u2) * h1 +
+                       (u3 - u2) * dt * v1;
+      if (h > h_max) h_max = h, t_max = res.t[i] + u * dt;
+    }
+  }
+}
+
+SinkReport run_sink_once(const physics::Scene& scene, const SinkOptions& options) {
   if (!scene.shaking)
     throw ConfigError("", "shaking", "is required by sink: add a [shaking] table with amplitude (m) and frequency (Hz)");
   if (auto problems = options.problems(); !problems.empty()) {
@@ -278,6 +317,10 @@ SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) {
   r.h0 = in.initial_depth;
   r.saturated = scene.medium.saturated;
   r.pgv_exponent = scene.drag.pgv_exponent;
+  r.drag_constant = scene.drag.constant;
+  r.drag_constant_se = scene.drag.constant_se;
+  r.height = physics::shape_height(in.shape);
+  r.h_max = r.h0;
 
   const SinkingParameters p = make_parameters(scene);
   r.h_eq = p.h_eq;
@@ -293,12 +336,35 @@ SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) {
   const Schedule s = make_schedule(scene, p, options);
 
   r.choice = choose_model(scene, r.regime, p, s, options);
+  if (r.choice.model && (r.choice.integrator == "euler" || r.choice.integrator == "rk4")) {
+    // Equal steps no longer than the requested one, landing on each output time (step_integrator.cpp).
+    const double requested = requested_fixed_step(r.choice.integrator_options, s);
+    const double interval = std::min(s.output_interval, s.t_end);
+    const double n_sub = std::ceil(interval / requested - 1e-9);
+    const double used = n_sub <= 1.0 ? interval : interval / n_sub;
+    r.choice.fixed_step = used;
+    const double asked = r.choice.integrator_options.fixed_step;
+    if (asked > 0.0 && std::abs(used - asked) > 1e-9 * asked)
+      r.notes.push_back("solver.fixed_step = " + fmt(asked) + " s was " +
+                        (asked > interval ? "cut to the output interval " + fmt(used) + " s"
+                                          : "shortened to " + fmt(used) + " s, to divide the output interval " + fmt(interval) + " s") +
+                        ": " + r.choice.integrator + " steps land on every output time");
+    if (r.choice.rung) {
+      r.choice.bound.reset();
+      r.choice.no_bound = r.choice.integrator + " at a fixed step of " + fmt(used, 3) +
+                          " s: the ladder's bounds hold for an adaptive integrator at rtol (or a closed form), "
+                          "not for a fixed step; measure its error with `liquefy chart work-precision`";
+    }
+  }
 
   if (r.regime == Regime::gel && scene.medium.saturated)
     r.notes.push_back("G.E.L.: Gamma >= Gamma_GEL_im, the intruder slides too; the drag law is calibrated in the "
                       "H.L. band, so this result is outside the calibrated range (the paper finds final depths of "
                       "0.7-1 of isostatic, sometimes rising)");
   if (r.gamma > 1.0) r.notes.push_back("Gamma > 1: grains leave contact (ballistic jumps)");
+  // C matters only where the intruder moves.
+  if (r.choice.model)
+    if (auto note = physics::drag_scale_note(scene.drag, in.shape)) r.notes.push_back(*note);
 
   const double v_inf = physics::isostatic_volume(in.shape, in.density, p.rho_eff);
   const double v0 = physics::immersed_volume(in.shape, r.h0);
@@ -354,6 +420,7 @@ SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) {
   for (double h : r.result.h) r.chi.push_back(physics::normalized_emerged_volume(in.shape, v_inf, v0, h));
   r.h_final = r.result.h.back();
   r.settlement = r.h_final - r.h0;
+  find_h_max(r.result, r.h_max, r.t_h_max);
   r.t_end = r.result.t_reached;
   r.stop_reason = stop_reason(r, scene, options);
   if (r.result.t_full_immersion && r.sinks_through)
@@ -365,6 +432,46 @@ SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) {
     r.notes.push_back("time cap: the intruder had not settled when the run stopped" + where +
                       "; h_final is not a final depth: raise solver.max_time_factor or give shaking.duration");
   }
+  return r;
+}
+
+}  // namespace
+
+SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) {
+  SinkReport r = run_sink_once(scene, options);
+  const auto& se = scene.drag.constant_se;
+  if (!se || !is_success(r.result.status)) return r;
+  if (!r.choice.model || *se == 0.0) {
+    // No motion (rigid, dry), or C exact: the interval is the value.
+    r.settlement_low = r.settlement_high = r.settlement;
+    return r;
+  }
+  double lo = r.settlement, hi = r.settlement;
+  const double c = scene.drag.constant;
+  for (const double sign : {-1.0, 1.0}) {
+    physics::Scene other = scene;
+    other.drag.constant_se.reset();
+    other.drag.constant = std::clamp(c + sign * drag_interval_se * *se, min_interval_drag_constant, 1e6);
+    SinkReport o;
+    try {
+      o = run_sink_once(other, options);
+    } catch (const ConfigError&) {
+      o.result.status = IntegrationStatus::failed;
+    }
+    if (!is_success(o.result.status)) {
+      r.notes.push_back("settlement interval: the run at C = " + fmt(other.drag.constant) + " m failed (" +
+                        std::string(status_names.name(o.result.status)) + "), no interval");
+      return r;
+    }
+    lo = std::min(lo, o.settlement);
+    hi = std::max(hi, o.settlement);
+  }
+  r.settlement_low = lo;
+  r.settlement_high = hi;
+  if (c - drag_interval_se * *se < min_interval_drag_constant)
+    r.notes.push_back("C - " + fmt(drag_interval_se) + " s.e. = " + fmt(c - drag_interval_se * *se) +
+                      " m is not a drag constant: the interval's low end of C is taken at " +
+                      fmt(min_interval_drag_constant) + " m");
   return r;
 }
 
@@ -398,10 +505,28 @@ std::string SinkReport::summary() const {
   os << "t_half       " << opt(t_half, "s") << (t_half ? "  (linearized, asymptotic half-life: " + law + ")" : "")
      << "\n";
   os << "h_final      " << fmt(h_final) << " m  (" << stop_reason << ")\n";
-  os << "settlement   " << fmt(settlement) << " m  (h_final - h0)\n";
+  os << "h_max        " << fmt(h_max) << " m at t = " << fmt(t_h_max) << " s  (deepest point; ";
+  if (result.t_full_immersion)
+    os << "fully immersed, h = H = " << fmt(height) << " m, at t = " << fmt(*result.t_full_immersion) << " s)\n";
+  else
+    os << "never fully immersed: H = " << fmt(height) << " m)\n";
+  os << "settlement   " << fmt(settlement) << " m  (h_final - h0" << (settlement < 0.0 ? "; negative: uplift, the intruder rose" : "")
+     << ")\n";
+  if (settlement_low && settlement_high)
+    os << "interval     settlement " << fmt(*settlement_low) << " .. " << fmt(*settlement_high) << " m  (C -+ "
+       << fmt(drag_interval_se) << " s.e.: the smallest and largest at C - " << fmt(drag_interval_se) << " s.e., C, C + "
+       << fmt(drag_interval_se) << " s.e.)\n";
+  os << "drag         C = " << fmt(drag_constant) << " m";
+  if (drag_constant_se) os << " +- " << fmt(*drag_constant_se) << " m (1 s.e.)";
+  os << ", " << drag_source;
+  if (drag_source == "default") os << " (the paper's: its 2D DEM, a 12 mm disc on 2 mm grains)";
+  if (!drag_origin.empty()) os << " (" << drag_origin << ")";
+  os << "\n";
   os << "model        " << (choice.model ? model_names.name(*choice.model) : "none") << ", integrator "
      << choice.integrator << ": " << choice.reason << "\n";
-  if (choice.rung)
+  if (choice.rung && !choice.no_bound.empty())
+    os << "accuracy     no error bound: " << choice.no_bound << " (tolerance " << fmt(choice.tolerance) << " not checked)\n";
+  else if (choice.rung)
     // Only the inertial ODE can exceed the tolerance: when rtol is at its floor (a motion D
     // too small against the depths for double precision), and then it is the best there is.
     os << "accuracy     error bound " << (choice.bound ? fmt(*choice.bound, 3) : "none")

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "liquefy/fit/drag_fit.hpp"
+#include "liquefy/io/scene_reader.hpp"
 #include "liquefy/physics/drag.hpp"
 
 namespace liquefy::io {
@@ -51,6 +52,16 @@ Calibration calibration_from_fit(const fit::FitResult& fit, const std::vector<st
 
 // The current UTC time as ISO 8601, "2024-05-01T12:00:00Z".
 std::string utc_now();
+
+// Where a calibration's C comes from, for a report: the file, the fit's status, C's standard
+// error and the range of validity the file records (its runs' PGVs; it records no grain size).
+std::string calibration_provenance(const Calibration& c);
+// A note when `pgv` (m/s) lies outside the PGV range of the calibration's runs: an extrapolation.
+std::optional<std::string> calibration_range_note(const Calibration& c, double pgv);
+
+// A scene with the calibration's drag law in place of its [drag]: C, its s.e., the provenance
+// (calibration_provenance) and the runs' PGV range.
+void apply_calibration(LoadedScene& scene, const Calibration& c);
 
 void write_calibration(const std::string& path, const Calibration& c);
 Calibration read_calibration(const std::string& path);

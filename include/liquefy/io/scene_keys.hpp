@@ -75,6 +75,8 @@ inline constexpr Limit duration{1e-6, 1e7, false, false};
 inline constexpr Limit drag_constant{1e-9, 1e6, false, false};
 inline constexpr Limit pgv_reference{1e-9, 1e3, false, false};
 }  // namespace scene_limits
+// deg, medium.friction_angle_deg (instead of medium.friction): tan(84 deg) = 9.5 <= 10.
+inline constexpr double max_friction_angle_deg = 84.0;
 inline constexpr Range limit(scene_limits::Limit l) { return {l.lo, l.hi, l.lo_open, l.hi_open}; }
 inline constexpr Range dimension = limit(scene_limits::dimension);      // m, intruder sizes
 inline constexpr Range duration_range = limit(scene_limits::duration);  // s, shaking durations
@@ -101,5 +103,15 @@ struct KeyProblem {
 // Gamma = A (2 pi f)^2 / g within scene_limits::gamma_max, or the problem (key shaking.amplitude).
 std::optional<KeyProblem> gamma_problem(double amplitude, double frequency);
 std::vector<KeyProblem> relation_problems(const physics::Medium& medium, double initial_depth);
+// A saturated scene whose Gamma_GEL_im = mu (1 - V_im(h0) rho_w / (V rho_B)) is negative: the
+// pore fluid's buoyancy on the immersed part alone exceeds the intruder's weight, so it cannot
+// rest at h0 (often a density in g/cm^3). The problem is keyed intruder.density.
+std::optional<KeyProblem> buoyancy_problem(const physics::Medium& medium, const physics::Intruder& intruder);
+// Values allowed but plausible only in another unit: a density below 100 kg/m^3 (g/cm^3?),
+// a frequency above 50 Hz (rad/s?), an amplitude above 1 m (mm?). Each: key, "= value ...".
+inline constexpr double min_plausible_density = 100.0;  // kg/m^3
+inline constexpr double max_plausible_frequency = 50.0;  // Hz
+inline constexpr double max_plausible_amplitude = 1.0;   // m
+std::optional<std::string> unit_warning(std::string_view table, std::string_view key, double x);
 
 }  // namespace liquefy::io

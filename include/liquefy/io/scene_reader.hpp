@@ -22,6 +22,12 @@ struct LoadedScene {
   std::optional<dem::DemScene> dem;   // from the [dem] table, with the medium and intruder it needs
   std::vector<std::string> warnings;  // allowed but unusual values (Gamma > 1)
   std::string source;                 // the file name, for headers and messages
+  // Where drag.constant was set: "file:line:col" or the --set flag; empty: the default
+  // (physics::paper_drag_constant). `sink --calibration` replaces it with the file's name.
+  std::string drag_origin;
+  bool drag_from_calibration = false;
+  // m/s, the PGV range of the calibration's runs (`sink --calibration`); absent: none known.
+  std::optional<double> drag_pgv_min, drag_pgv_max;
 };
 
 // Reads and validates a scene file; throws ConfigError (all problems) if it is not valid.

@@ -37,6 +37,12 @@ inline constexpr double min_beta_fraction = 1e-3;
 // steps stop resolving in double precision.
 inline constexpr double min_tolerance = 1e-8;
 
+// The settlement interval of a drag constant with a standard error: the settlement at
+// C - k s.e., C and C + k s.e. with k = drag_interval_se, its smallest and largest (C - k s.e.
+// floored at min_interval_drag_constant, the scene's lower limit of drag.constant).
+inline constexpr double drag_interval_se = 2.0;
+inline constexpr double min_interval_drag_constant = 1e-9;
+
 struct SinkOptions {
   std::string model = "auto";       // auto | inertial | overdamped | linear
   std::string integrator = "auto";  // auto: closed-form where it is exact, else cvode-bdf
@@ -102,6 +108,12 @@ struct ModelChoice {
   // every rung weighed up to it. Empty with an explicit model.
   std::optional<Rung> rung;
   std::optional<double> bound;
+  // Why the rung's bound does not hold for the integrator that runs (a fixed-step method: the
+  // ODE rungs' bound is that of an adaptive integrator at rtol); bound is then none. Empty: it holds.
+  std::string no_bound;
+  // s, the largest step a fixed-step integrator (euler, rk4) takes: solver.fixed_step (or a
+  // tenth of the output interval), cut so that it divides the output interval; absent otherwise.
+  std::optional<double> fixed_step;
   double tolerance = 0.0;
   std::vector<RungVerdict> ladder;
   // What the integrator runs with: the options', with rtol and atol tightened to the
@@ -132,6 +144,19 @@ struct SinkReport {
   double alpha = 0, beta = 0;          // kg/s, m^2
   double inertial_time = 0;            // s, m / alpha
   double h_final = 0, settlement = 0;  // m
+  // m and s: the deepest point of the run and when it was first reached (the recorded points,
+  // refined on the cubic Hermite interpolant of (h, v) between them); h0 at 0 without motion.
+  double h_max = 0, t_h_max = 0;
+  double height = 0;                   // m, the intruder's height (full immersion at h = height)
+  // The drag constant C (m) of the run, its standard error (m) and where it came from: source
+  // "default" (physics::paper_drag_constant), "scene", "calibration" (`sink --batch`: also
+  // "column"), origin the file:line, --set flag or calibration file. run_sink sets the value
+  // and the s.e.; the caller, which knows the files, the source and origin.
+  double drag_constant = 0;
+  std::optional<double> drag_constant_se;
+  std::string drag_source = "default", drag_origin;
+  // m, with drag_constant_se: min and max of the settlement at C -+ drag_interval_se s.e. and C.
+  std::optional<double> settlement_low, settlement_high;
   bool sinks_through = false;          // no equilibrium: rho_B > rho_eff
   bool saturated = true;               // false: dry medium, no isostasy
   bool integrated = false;

@@ -172,3 +172,24 @@ TEST(Calibration, BadInputNamesFileLineKeyAndRange) {
     EXPECT_EQ(e.problems().size(), 2u) << e.what();
   }
 }
+
+// A calibration applied to a scene: C and its s.e. replace the scene's drag, the provenance
+// names the file, the fit's status, the s.e. and the runs' PGV range (and that no grain size
+// is recorded), and a PGV outside that range gets an extrapolation note.
+TEST(Calibration, AppliedItCarriesItsProvenanceAndPgvRange) {
+  auto c = sample();
+  c.source = "fits/x/drag.toml";
+  io::LoadedScene scene;
+  io::apply_calibration(scene, c);
+  EXPECT_EQ(scene.scene.drag.constant, c.drag.constant);
+  EXPECT_EQ(scene.scene.drag.constant_se, c.constant_se);
+  EXPECT_TRUE(scene.drag_from_calibration);
+  EXPECT_EQ(scene.drag_origin,
+            "fits/x/drag.toml: fit status converged, s.e. of C 6.49e-05 m, 2 runs at PGV 0.02 .. 0.035 m/s; no grain size recorded");
+  EXPECT_EQ(scene.drag_pgv_min, 0.02);
+  EXPECT_EQ(scene.drag_pgv_max, 0.035);
+  EXPECT_FALSE(io::calibration_range_note(c, 0.03));
+  const auto note = io::calibration_range_note(c, 0.5);
+  ASSERT_TRUE(note);
+  EXPECT_EQ(*note, "PGV = 0.5 m/s is outside the PGV range of fits/x/drag.toml's runs, 0.02 .. 0.035 m/s: C is extrapolated");
+}

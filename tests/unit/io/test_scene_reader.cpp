@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "liquefy/core/error.hpp"
+#include "liquefy/core/units.hpp"
 #include "liquefy/io/scene_reader.hpp"
 #include "liquefy/physics/isostasy.hpp"
 
@@ -174,4 +176,71 @@ TEST(SceneReader, SolverChoicesRememberWhereTheyWereSet) {
   const auto ps = problems_of(minimal, {"solver.integrator=rk99"});
   ASSERT_EQ(ps.size(), 1u);
   EXPECT_NE(ps[0].message.find("auto | " + liquefy::sinking::integrator_choices()), std::string::npos) << ps[0].str();
+}
+
+// intruder.density = 0.3 (meant as g/cm^3) on the lab sphere 12 % immersed: the pore fluid's
+// buoyancy on the immersed part alone is 400 times its weight, Gamma_GEL_im = -192. The scene
+// is refused at the density's line, saying why and what unit is expected.
+TEST(SceneReader, ANegativeGammaGelImmersedIsRefusedSayingWhy) {
+  const std::string text = std::string(minimal).replace(std::string(minimal).find("1030.0"), 6, "0.3");
+  const auto ps = problems_of(text);
+  ASSERT_EQ(ps.size(), 1u);
+  EXPECT_EQ(ps[0].key, "intruder.density");
+  EXPECT_EQ(ps[0].where.rfind("scene.toml:", 0), 0u) << ps[0].where;
+  EXPECT_NE(ps[0].message.find("gives Gamma_GEL_im = mu (1 - V_im(h0) rho_w / (V rho_B)) = -"), std::string::npos) << ps[0].message;
+  EXPECT_NE(ps[0].message.find("kg/m^3: a value in g/cm^3?"), std::string::npos) << ps[0].message;
+  // Resting on the surface there is no immersed part: allowed (and warned as a unit slip).
+  const auto s = parse_scene(text, "scene.toml", {"intruder.immersed_fraction=0"});
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_NE(s.warnings[0].find("intruder.density = 0.3 kg/m^3 is below 100 kg/m^3"), std::string::npos) << s.warnings[0];
+  // A dry medium has no pore fluid to float in.
+  EXPECT_NO_THROW(parse_scene(text, "scene.toml", {"medium.saturated=false"}));
+}
+
+// Values plausible only in another unit are warned, not refused: a density below 100 kg/m^3,
+// a frequency above 50 Hz, an amplitude above 1 m; each warning names the place. A dry
+// medium's light pore fluid (air) is not warned.
+TEST(SceneReader, UnitSlipsAreWarnedButAllowed) {
+  const std::string shaken = std::string(minimal) + "[shaking]\namplitude = 2.0\nfrequency = 0.3\n";
+  std::string all;
+  for (const auto& w : parse_scene(shaken, "scene.toml", {"medium.grain_density=2.65", "medium.saturated=false",
+                                                          "medium.fluid_density=1.2"}).warnings)
+    all += w + "\n";
+  for (const auto& w : parse_scene(shaken, "scene.toml", {"shaking.amplitude=1e-5", "shaking.frequency=60"}).warnings)
+    all += w + "\n";
+  EXPECT_NE(all.find("--set medium.grain_density=2.65: medium.grain_density = 2.65 kg/m^3 is below 100 kg/m^3"), std::string::npos) << all;
+  EXPECT_NE(all.find("shaking.frequency = 60 Hz is above 50 Hz"), std::string::npos) << all;
+  EXPECT_NE(all.find("rad/s"), std::string::npos) << all;
+  EXPECT_NE(all.find("shaking.amplitude = 2 m is above 1 m"), std::string::npos) << all;
+  EXPECT_EQ(all.find("fluid_density"), std::string::npos) << all;
+  EXPECT_TRUE(parse_scene(minimal, "scene.toml").warnings.empty());
+}
+
+// The friction as a repose angle in degrees, tan of it, exclusive with friction, in (0, 84].
+TEST(SceneReader, FrictionAngleInDegreesGivesItsTangent) {
+  std::string text(minimal);
+  text.replace(text.find("friction = 0.48"), 15, "friction_angle_deg = 31.0");
+  EXPECT_NEAR(parse_scene(text, "scene.toml").scene.medium.friction, std::tan(31.0 * liquefy::pi / 180.0), 1e-15);
+  auto ps = problems_of(minimal, {"medium.friction_angle_deg=31"});
+  ASSERT_EQ(ps.size(), 1u);
+  EXPECT_EQ(ps[0].key, "medium.friction_angle_deg");
+  EXPECT_EQ(ps[0].message, "and medium.friction both given: give one");
+  ps = problems_of(text, {"medium.friction_angle_deg=90"});
+  ASSERT_EQ(ps.size(), 1u);
+  EXPECT_EQ(ps[0].message, "= 90 violates 0 < friction_angle_deg <= 84");
+}
+
+// drag.constant_se (m) is read, range-checked like the other keys, and where drag.constant
+// was set is kept for the report; without it the origin is empty (the default).
+TEST(SceneReader, DragConstantStandardErrorAndOriginAreRead) {
+  const auto plain = parse_scene(minimal, "scene.toml");
+  EXPECT_FALSE(plain.scene.drag.constant_se);
+  EXPECT_TRUE(plain.drag_origin.empty());
+  const auto s = parse_scene(std::string(minimal) + "[drag]\nconstant = 0.03\nconstant_se = 0.004\n", "scene.toml");
+  EXPECT_EQ(s.scene.drag.constant_se, 0.004);
+  EXPECT_EQ(s.drag_origin, "scene.toml:12:12");
+  const auto ps = problems_of(minimal, {"drag.constant_se=-1"});
+  ASSERT_EQ(ps.size(), 1u);
+  EXPECT_EQ(ps[0].where, "--set drag.constant_se=-1");
+  EXPECT_EQ(ps[0].message, "= -1 violates 0 <= constant_se <= 1e+06");
 }
