@@ -33,11 +33,12 @@ int run_sink_batch(const SinkCommandOptions& opts, std::ostream& out) {
     problems.push_back(p);
   }
   io::LoadedScene loaded = load_reporting(opts.scene, std::move(problems));
-  if (!opts.calibration.empty()) loaded.scene.drag = io::read_calibration(opts.calibration).drag;
+  if (!opts.calibration.empty()) io::apply_calibration(loaded, io::read_calibration(opts.calibration));
   apply_tolerance_flag(loaded.solver, opts.tolerance);
   io::check_writable(opts.out_csv);
 
   io::BatchOptions bo;
+  bo.id_column = opts.id_column;
   bo.threads = opts.threads > 0 ? opts.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   ProgressBar bar(!opts.no_progress && !opts.scene.json);
   std::size_t total = 0;

@@ -14,6 +14,7 @@
 #include "liquefy/core/error.hpp"
 #include "liquefy/io/output.hpp"
 #include "liquefy/io/scene_keys.hpp"
+#include "liquefy/physics/drag.hpp"
 #include "liquefy/physics/isostasy.hpp"
 #include "liquefy/sinking/estimate.hpp"
 
@@ -23,6 +24,7 @@ namespace {
 // Fields a column can set: the shared numeric keys (by their index in scene_number_keys())
 // and medium.saturated.
 constexpr int saturated_field = 1000;
+constexpr int passthrough_field = 1001;  // not a scene key: copied to the output
 constexpr std::size_t max_reported_problems = 20;
 constexpr std::size_t rows_per_block = 1024;  // a thread's unit of work; output kept per block
 
@@ -73,6 +75,7 @@ void set_field(physics::Scene& sc, const NumberKey& k, double x) {
   } else if (t == "drag") {
     auto& d = sc.drag;
     if (key == "constant") d.constant = x;
+    else if (key == "constant_se") d.constant_se = x;
     else if (key == "pgv_exponent") d.pgv_exponent = x;
     else if (key == "pgv_reference") d.pgv_reference = x;
   }
@@ -108,27 +111,52 @@ void append_optional(std::string& out, const std::optional<double>& x) {
   if (x) append_number(out, *x);
 }
 
-// One output row: line,regime,gamma,pgv_m_s,h_eq_m,t_half_s,h_final_m,settlement_m,model,status.
-void append_row(std::string& out, long line_no, physics::Regime regime, double gamma, double pgv, const std::optional<double>& h_eq,
-                const std::optional<double>& t_half, double h_final, double settlement, std::string_view model,
-                std::string_view integrator, std::string_view status) {
+// One output row's values.
+struct RowResult {
+  physics::Regime regime = physics::Regime::rigid;
+  double gamma = 0, pgv = 0;
+  std::optional<double> h_eq, t_half;
+  double h_final = 0, settlement = 0, h_max = 0, t_h_max = 0;
+  std::optional<double> t_full_immersion, settlement_low, settlement_high;
+  double drag_constant = 0;
+  std::string_view drag_source, model, status;
+  std::string integrator;  // a copy: the report it comes from is gone when the row is written
+  std::string notes;
+};
+
+// One output row: line,regime,gamma,pgv_m_s,h_eq_m,t_half_s,h_final_m,settlement_m,model,status,
+// h_max_m,t_h_max_s,t_full_immersion_s,drag_constant_m,drag_constant_source,settlement_low_m,
+// settlement_high_m,notes.
+void append_row(std::string& out, long line_no, const RowResult& r) {
   char num[24];
   const auto end = std::to_chars(num, num + sizeof num, line_no).ptr;
-  out.append(num, end).append(",").append(physics::regime_names.name(regime)).append(",");
-  append_number(out, gamma);
+  out.append(num, end).append(",").append(physics::regime_names.name(r.regime)).append(",");
+  append_number(out, r.gamma);
   out += ',';
-  append_number(out, pgv);
+  append_number(out, r.pgv);
   out += ',';
-  append_optional(out, h_eq);
+  append_optional(out, r.h_eq);
   out += ',';
-  append_optional(out, t_half);
+  append_optional(out, r.t_half);
   out += ',';
-  append_number(out, h_final);
+  append_number(out, r.h_final);
   out += ',';
-  append_number(out, settlement);
-  out.append(",").append(model);
-  if (!integrator.empty()) out.append("/").append(integrator);
-  out.append(",").append(status).append("\n");
+  append_number(out, r.settlement);
+  out.append(",").append(r.model);
+  if (!r.integrator.empty()) out.append("/").append(r.integrator);
+  out.append(",").append(r.status).append(",");
+  append_number(out, r.h_max);
+  out += ',';
+  append_number(out, r.t_h_max);
+  out += ',';
+  append_optional(out, r.t_full_immersion);
+  out += ',';
+  append_number(out, r.drag_constant);
+  out.append(",").append(r.drag_source).append(",");
+  append_optional(out, r.settlement_low);
+  out += ',';
+  append_optional(out, r.settlement_high);
+  out.append(",").append(r.notes);
 }
 
 // Every input is range-checked, so a non-finite number here is a bug upstream: the row
@@ -148,6 +176,9 @@ class LineReader {
  public:
   explicit LineReader(const std::string& path) : path_(path), f_(std::fopen(path.c_str(), "rb"), &std::fclose) {
     if (!f_) throw ConfigError(path, "", "cannot be read (no such file, or no permission)");
+    // A UTF-8 byte-order mark (a spreadsheet's "CSV UTF-8") is not part of the first column's name.
+    fill();
+    if (buf_.compare(0, 3, "\xEF\xBB\xBF") == 0) pos_ = 3;
   }
   // The next line that is not skipped, or false at the end of the file. The view is valid
   // until the next call.
@@ -227,7 +258,8 @@ std::vector<std::string> batch_column_names(const physics::Scene& scene) {
   return out;
 }
 
-BatchEngine::BatchEngine(const LoadedScene& base, std::string file, std::string_view header, long header_line)
+BatchEngine::BatchEngine(const LoadedScene& base, std::string file, std::string_view header, long header_line,
+                         std::string_view id_column)
     : base_(base), file_(std::move(file)) {
   const std::string where = file_ + ":" + std::to_string(header_line);
   std::vector<ConfigProblem> problems;
@@ -241,7 +273,22 @@ BatchEngine::BatchEngine(const LoadedScene& base, std::string file, std::string_
     if (name == "medium.saturated") field = saturated_field;
     for (std::size_t i = 0; i < keys.size() && field < 0; ++i)
       if (column_name(keys[i]) == name) field = static_cast<int>(i);
-    if (field >= 0 && field != saturated_field && !fits_shape(keys[field], base.scene.intruder.shape)) {
+    // A column that names no scene table (a site id, a comment) is copied to the output as it
+    // is, as is --id-column's; one that names a table must be one of its keys (a typo is refused).
+    const auto dot = name.find('.');
+    const std::string table = dot == std::string::npos ? "" : name.substr(0, dot);
+    const bool scene_table = table == "medium" || table == "intruder" || table == "shaking" || table == "drag" ||
+                             table == "solver" || table == "dem";
+    if (field < 0 && !name.empty() && (!scene_table || name == id_column)) field = passthrough_field;
+    const auto output_names = output_columns();
+    if (field == passthrough_field && std::find(output_names.begin(), output_names.end(), name) != output_names.end()) {
+      problems.push_back({where, name, "is also a column of the results: rename it (copied columns keep their names)"});
+    } else if (field == passthrough_field && std::any_of(columns_.begin(), columns_.end(), [&](const BatchColumn& c) { return c.name == name; })) {
+      problems.push_back({where, name, "is given twice"});
+    } else if (field == passthrough_field) {
+      columns_.push_back({name, field});
+      passthrough_.push_back(columns_.size() - 1);
+    } else if (field >= 0 && field != saturated_field && !fits_shape(keys[field], base.scene.intruder.shape)) {
       problems.push_back({where, name, "does not apply to the scene's intruder (" +
                                            std::string(physics::shape_names.name(base.scene.intruder.shape.kind)) +
                                            "); allowed columns: " + allowed_columns(base.scene)});
@@ -258,11 +305,20 @@ BatchEngine::BatchEngine(const LoadedScene& base, std::string file, std::string_
         frequency |= key == "frequency";
         fraction |= key == "immersed_fraction";
         sets_depth_ |= key == "initial_depth";
+        sets_constant_ |= keys[field].table == "drag" && key == "constant";
       }
     }
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
+  if (passthrough_.size() > max_copied_columns)
+    problems.push_back({where, columns_[passthrough_.back()].name, "is one copied column too many: at most " +
+                                                                     std::to_string(max_copied_columns) + " columns that are not scene keys"});
+  if (!id_column.empty() &&
+      std::none_of(columns_.begin(), columns_.end(), [&](const BatchColumn& c) { return c.name == id_column; }) &&
+      problems.empty())
+    problems.push_back({where, "--id-column", "= '" + std::string(id_column) + "' is not a column of the header: its columns are " +
+                                                  std::string(trim(header))});
   if (fraction && sets_depth_)
     problems.push_back({where, "intruder.initial_depth_m", "and intruder.immersed_fraction both given: give one"});
   if (!base.scene.shaking && !(amplitude && frequency))
@@ -272,8 +328,14 @@ BatchEngine::BatchEngine(const LoadedScene& base, std::string file, std::string_
   if (!base_.scene.shaking) base_.scene.shaking = physics::Shaking{};
   const auto& s = base.scene.intruder.shape;
   base_fraction_ = physics::immersed_volume(s, base.scene.intruder.initial_depth) / physics::volume(s);
-  // The output's ODE rows need only their last point.
-  base_.solver.output_points = 2;
+  base_source_ = base.drag_from_calibration ? "calibration" : base.drag_origin.empty() ? "default" : "scene";
+}
+
+std::vector<std::string> BatchEngine::output_columns() {
+  return {"line",     "regime",          "gamma",           "pgv_m_s",           "h_eq_m",
+          "t_half_s", "h_final_m",       "settlement_m",    "model",             "status",
+          "h_max_m",  "t_h_max_s",       "t_full_immersion_s", "drag_constant_m", "drag_constant_source",
+          "settlement_low_m", "settlement_high_m", "notes"};
 }
 
 std::string BatchEngine::output_header() const {
@@ -281,8 +343,17 @@ std::string BatchEngine::output_header() const {
   h += "# units: line input line number, regime rigid|hl|gel, gamma PGA/g (1), pgv_m_s peak ground velocity (m/s), "
        "h_eq_m isostatic depth (m; empty: none), t_half_s linearized half-life (s; empty: none), h_final_m immersed "
        "depth at the end of shaking or when settled (m), settlement_m h_final - h0 (m), model model/integrator "
-       "(none: no sinking), status how the sinking ended\n";
-  h += "line,regime,gamma,pgv_m_s,h_eq_m,t_half_s,h_final_m,settlement_m,model,status\n";
+       "(none: no sinking), status how the sinking ended, h_max_m deepest h (m), t_h_max_s when first reached (s), "
+       "t_full_immersion_s when h first reached the intruder's height (s; empty: never), drag_constant_m C (m), "
+       "drag_constant_source default|scene|calibration|column, settlement_low_m settlement_high_m smallest and largest "
+       "settlement at C -+ 2 s.e. and C (m; empty: no s.e.), notes '; '-separated; then the input's columns that "
+       "are not scene keys, copied\n";
+  h += "# drag: C from " + std::string(base_source_) +
+       (base_.drag_origin.empty() ? std::string(" (the paper's 0.02 m)") : " (" + base_.drag_origin + ")") + "\n";
+  std::string names;
+  for (const auto& c : output_columns()) names += (names.empty() ? "" : ",") + c;
+  for (const std::size_t i : passthrough_) names += "," + columns_[i].name;
+  h += names + "\n";
   return h;
 }
 
@@ -296,6 +367,9 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
   const auto keys = scene_number_keys();
   physics::Scene sc = base_.scene;
   std::optional<double> fraction, depth;
+  // The copied columns' fields, in header order (at most max_copied_columns).
+  std::string_view copied[max_copied_columns];
+  std::size_t copied_n = 0;
   std::size_t start = 0, n = 0;
   bool bad = false;
   for (;; ++n) {
@@ -303,7 +377,9 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
     const std::string_view field = trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
     if (n < columns_.size()) {
       const auto& col = columns_[n];
-      if (col.field == saturated_field) {
+      if (col.field == passthrough_field) {
+        copied[copied_n++] = field;
+      } else if (col.field == saturated_field) {
         if (field == "true" || field == "1") sc.medium.saturated = true;
         else if (field == "false" || field == "0") sc.medium.saturated = false;
         else problem(col.name, "= '" + std::string(field) + "' is not true, false, 1 or 0"), bad = true;
@@ -340,13 +416,20 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
     in.initial_depth = physics::depth_for_immersed_volume(in.shape, fraction.value_or(base_fraction_) * physics::volume(in.shape));
   }
   for (const auto& p : relation_problems(sc.medium, in.initial_depth)) bad = true, problem(p.key, p.message);
+  if (const auto p = buoyancy_problem(sc.medium, in)) bad = true, problem("intruder.density_kg_m3", p->message);
   if (sc.shaking)
     if (const auto p = gamma_problem(sc.shaking->amplitude, sc.shaking->frequency)) bad = true, problem("shaking.amplitude_m", p->message);
   if (bad) return;
 
+  RowResult res;
+  res.drag_constant = sc.drag.constant;
+  res.drag_source = sets_constant_ ? "column" : base_source_;
   const auto e = sinking::estimate_sink(sc, base_.solver);
-  double h_final = e.h_final, settlement = e.settlement;
-  std::string_view model = "none", integrator = "", status = sinking::status_names.name(e.status);
+  res.regime = e.regime;
+  res.gamma = e.gamma;
+  res.pgv = e.pgv;
+  const double height = physics::shape_height(in.shape);
+  bool moves = false;
   if (e.path == sinking::EstimatePath::needs_integration) {
     sinking::SinkReport r;
     try {
@@ -365,20 +448,65 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
         b.numerical_line = line_no;
       return;
     }
-    h_final = r.h_final;
-    settlement = r.settlement;
-    status = sinking::status_names.name(r.result.status);
-    if (!finite_row(b, line_no, e.gamma, e.pgv, r.h_eq, r.t_half, h_final, settlement)) return;
-    append_row(b.out, line_no, e.regime, e.gamma, e.pgv, r.h_eq, r.t_half, h_final, settlement,
-               r.choice.model ? sinking::model_names.name(*r.choice.model) : "none", r.choice.model ? r.choice.integrator : "", status);
+    res.h_eq = r.h_eq, res.t_half = r.t_half, res.h_final = r.h_final, res.settlement = r.settlement;
+    res.h_max = r.h_max, res.t_h_max = r.t_h_max, res.t_full_immersion = r.result.t_full_immersion;
+    res.settlement_low = r.settlement_low, res.settlement_high = r.settlement_high;
+    res.status = sinking::status_names.name(r.result.status);
+    res.model = r.choice.model ? sinking::model_names.name(*r.choice.model) : "none";
+    if (r.choice.model) res.integrator = r.choice.integrator;
+    moves = r.choice.model.has_value();
     ++b.integrated;
-    ++b.regime_count[static_cast<int>(e.regime)];
-    return;
+  } else {
+    res.h_eq = e.h_eq, res.t_half = e.t_half, res.h_final = e.h_final, res.settlement = e.settlement;
+    res.status = sinking::status_names.name(e.status);
+    res.model = "none";
+    if (e.model) res.model = sinking::model_names.name(*e.model), res.integrator = "closed-form";
+    moves = e.model.has_value();
+    // The closed form's motion is monotone (overdamped, or a non-oscillating box): the deepest
+    // point is at one end.
+    res.h_max = std::max(e.h0, e.h_final);
+    res.t_h_max = e.h_final > e.h0 ? e.t_end : 0.0;
+    if (e.h0 >= height) res.t_full_immersion = 0.0;
+    if (sc.drag.constant_se) {
+      // The settlement at C -+ k s.e. through whichever path answers it.
+      double lo = e.settlement, hi = e.settlement;
+      bool ok = true;
+      if (moves && *sc.drag.constant_se > 0.0)
+        for (const double sign : {-1.0, 1.0}) {
+          physics::Scene other = sc;
+          other.drag.constant_se.reset();
+          other.drag.constant = std::clamp(sc.drag.constant + sign * sinking::drag_interval_se * *sc.drag.constant_se,
+                                           sinking::min_interval_drag_constant, scene_limits::drag_constant.hi);
+          const auto o = sinking::estimate_sink(other, base_.solver);
+          double settlement = o.settlement;
+          if (o.path == sinking::EstimatePath::needs_integration) {
+            try {
+              const auto r = sinking::run_sink(other, base_.solver);
+              ok = ok && sinking::is_success(r.result.status);
+              settlement = r.settlement;
+            } catch (const std::exception&) {
+              ok = false;
+            }
+          }
+          lo = std::min(lo, settlement), hi = std::max(hi, settlement);
+        }
+      if (ok) res.settlement_low = lo, res.settlement_high = hi;
+    }
+    ++b.analytic;
   }
-  if (!finite_row(b, line_no, e.gamma, e.pgv, e.h_eq, e.t_half, h_final, settlement)) return;
-  if (e.model) model = sinking::model_names.name(*e.model), integrator = "closed-form";
-  append_row(b.out, line_no, e.regime, e.gamma, e.pgv, e.h_eq, e.t_half, h_final, settlement, model, integrator, status);
-  ++b.analytic;
+  if (!finite_row(b, line_no, res.gamma, res.pgv, res.h_eq, res.t_half, res.h_final, res.settlement)) return;
+  // Short notes without commas, "; " between them (README "Batches of sites").
+  auto note = [&](std::string_view text) { res.notes.append(res.notes.empty() ? "" : "; ").append(text); };
+  if (res.regime == physics::Regime::gel && sc.medium.saturated) note("G.E.L.: outside the calibrated range");
+  if (res.settlement < 0.0) note("uplift: settlement < 0 (the intruder rose)");
+  if (moves && physics::drag_scale_note(sc.drag, in.shape)) note("C is the paper's 0.02 m: intruder outside its calibrated scale");
+  if (moves && base_.drag_pgv_min && !sets_constant_ && (res.pgv < *base_.drag_pgv_min || res.pgv > *base_.drag_pgv_max))
+    note("PGV outside the calibration's runs: C extrapolated");
+  if (sc.drag.constant_se && !res.settlement_low) note("no settlement interval: a run at C -+ 2 s.e. failed");
+  if (res.status == sinking::status_names.name(sinking::IntegrationStatus::time_cap)) note("time cap: not settled");
+  append_row(b.out, line_no, res);
+  for (std::size_t i = 0; i < copied_n; ++i) b.out.append(",").append(copied[i]);
+  b.out += '\n';
   ++b.regime_count[static_cast<int>(e.regime)];
 }
 
@@ -438,7 +566,7 @@ BatchSummary run_batch(const LoadedScene& base, const std::string& input, const 
   if (!reader.next_line(header, header_line))
     throw ConfigError(input, "", "is empty: give a header line of columns, e.g. " + batch_column_names(base.scene).front() +
                                      ",shaking.amplitude_m, then one row of values per scene");
-  BatchEngine engine(base, input, header, header_line);
+  BatchEngine engine(base, input, header, header_line, options.id_column);
   std::vector<BatchEngine::Row> rows;
   if (!reader.next_rows(options.chunk_rows, rows))
     throw ConfigError(input, "", "has a header but no rows: give one row of values per scene");

@@ -103,6 +103,8 @@ analysis::Trajectory parse_trajectory_csv(std::istream& in, const std::string& p
   std::vector<double> values;
   for (std::string raw; std::getline(in, raw);) {
     ++line_no;
+    // A UTF-8 byte-order mark (a spreadsheet's "CSV UTF-8") is not part of the first line.
+    if (line_no == 1 && raw.compare(0, 3, "\xEF\xBB\xBF") == 0) raw.erase(0, 3);
     if (!raw.empty() && raw.back() == '\r') raw.pop_back();
     const std::string_view line = trim(raw);
     if (line.empty()) continue;

@@ -38,7 +38,12 @@ class BatchEngine {
  public:
   // `header` is the header line, at `header_line` of `file`; throws ConfigError for an
   // unknown or repeated column, or one that does not fit the scene (radius for a box).
-  BatchEngine(const LoadedScene& base, std::string file, std::string_view header, long header_line);
+  // `id_column`: a column that must be in the header and is copied to the output (as every
+  // column that names no scene table is), even if it looks like a scene key.
+  BatchEngine(const LoadedScene& base, std::string file, std::string_view header, long header_line,
+              std::string_view id_column = {});
+  // The output's own columns, before the copied ones.
+  static std::vector<std::string> output_columns();
 
   struct Row {
     long line;                // 1-based line number in the file
@@ -62,6 +67,9 @@ class BatchEngine {
   std::vector<BatchColumn> columns_;
   double base_fraction_ = 0;  // 1, V_im(h0) / V of the scene, kept when a row resizes the intruder
   bool sets_depth_ = false;
+  bool sets_constant_ = false;  // a drag.constant_m column
+  std::vector<std::size_t> passthrough_;  // indices into columns_ of the copied columns
+  std::string base_source_;     // default | scene | calibration: where the scene's C came from
   struct Block {
     std::string out;
     std::vector<ConfigProblem> problems;
@@ -73,8 +81,12 @@ class BatchEngine {
   void run_row(std::string_view line, long line_no, Block& b) const;
 };
 
+// Columns that name no scene key, copied from each row to its output row: at most this many.
+inline constexpr std::size_t max_copied_columns = 64;
+
 struct BatchOptions {
   int threads = 1;
+  std::string id_column;  // --id-column: a column that must exist, copied to the output
   std::size_t chunk_rows = 65536;  // rows read, evaluated and written at a time: bounds memory
   // Called after each chunk with the rows done so far.
   std::function<void(std::size_t rows_done)> progress;

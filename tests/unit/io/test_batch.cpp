@@ -93,7 +93,7 @@ TEST(Batch, RowsAgreeWithRunSinkOnTheSameScene) {
     const auto scene = liquefy::io::load_scene(footing, sets);
     const auto r = liquefy::sinking::run_sink(scene.scene, scene.solver);
     const auto& row = rows[i];
-    ASSERT_EQ(row.size(), 10u);
+    ASSERT_EQ(row.size(), 18u);  // the columns of BatchEngine::output_columns()
     EXPECT_EQ(row[0], std::to_string(i + 2));  // line numbers: the header is line 1
     EXPECT_EQ(row[1], liquefy::physics::regime_names.name(r.regime));
     const bool ode = row[8].find("cvode") != std::string::npos;
@@ -184,5 +184,110 @@ TEST(Batch, RelationsBetweenKeysAreCheckedPerRow) {
     EXPECT_EQ(e.problems()[1].where, in.path.string() + ":4");
     EXPECT_NE(e.problems()[1].message.find("= 1.5 m violates initial_depth < medium.layer_thickness = 1 m"), std::string::npos)
         << e.what();
+  }
+}
+
+namespace {
+// The results of `text` as a batch over the footing scene (with `options`), as text.
+std::string batch_text(const std::string& name, const std::string& text, liquefy::io::BatchOptions options = {},
+                       const std::vector<std::string>& sets = {}) {
+  const auto base = liquefy::io::load_scene(footing, sets);
+  TempFile in(name, text);
+  const fs::path out = in.path.string() + ".out";
+  liquefy::io::run_batch(base, in.path.string(), out.string(), options);
+  std::ifstream f(out);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  fs::remove(out);
+  return ss.str();
+}
+}  // namespace
+
+// Columns that name no scene table (a site id, a comment) are copied to the end of each
+// result row under their own names; a column that names a table but no key is still refused.
+TEST(Batch, ColumnsThatAreNotSceneKeysAreCopied) {
+  const std::string text = batch_text("copy.csv", "site,shaking.amplitude_m,comment\nA-1,0.0442,north\nB-2,0.005,south\n");
+  EXPECT_NE(text.find(",notes,site,comment\n"), std::string::npos) << text;
+  const auto rows = result_rows(text);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0][rows[0].size() - 2], "A-1");
+  EXPECT_EQ(rows[1].back(), "south");
+  EXPECT_THROW(batch_text("typo.csv", "site,shaking.amplitud_m\nA,0.04\n"), ConfigError);
+}
+
+// --id-column: the named column must be in the header (else a problem naming the flag and
+// the header's columns), and is copied even when it looks like a scene key.
+TEST(Batch, IdColumnMustExistAndIsCopied) {
+  liquefy::io::BatchOptions o;
+  o.id_column = "site.id";
+  const std::string text = batch_text("id.csv", "site.id,shaking.amplitude_m\nX7,0.0442\n", o);
+  EXPECT_NE(text.find(",notes,site.id\n"), std::string::npos) << text;
+  EXPECT_EQ(result_rows(text)[0].back(), "X7");
+  o.id_column = "site";
+  try {
+    batch_text("noid.csv", "shaking.amplitude_m\n0.0442\n", o);
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    ASSERT_EQ(e.problems().size(), 1u);
+    EXPECT_EQ(e.problems()[0].key, "--id-column");
+    EXPECT_EQ(e.problems()[0].message, "= 'site' is not a column of the header: its columns are shaking.amplitude_m");
+  }
+}
+
+// A UTF-8 byte-order mark before the header (a spreadsheet's "CSV UTF-8") is not part of the
+// first column's name.
+TEST(Batch, AByteOrderMarkIsSkipped) {
+  const auto rows = result_rows(batch_text("bom.csv", "\xEF\xBB\xBFshaking.amplitude_m\n0.0442\n"));
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0][1], "hl");
+}
+
+// The notes column: a G.E.L. row keeps "outside the calibrated range", a negative settlement
+// is labelled uplift, a rigid row has none; and the provenance columns say C and where from.
+TEST(Batch, RowsKeepTheirNotesAndTheDragProvenance) {
+  // Gamma 0.9 with a light building deeply embedded: G.E.L., rises to h_eq < h0.
+  const std::string text = batch_text("notes.csv", "intruder.density_kg_m3,intruder.initial_depth_m,shaking.amplitude_m\n"
+                                                   "300,4,0.1\n400,1.5,0.005\n");
+  const auto rows = result_rows(text);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0][1], "gel");
+  EXPECT_LT(std::stod(rows[0][7]), 0.0);
+  EXPECT_EQ(rows[0][17], "G.E.L.: outside the calibrated range; uplift: settlement < 0 (the intruder rose)");
+  EXPECT_EQ(rows[1][1], "rigid");
+  EXPECT_EQ(rows[1][17], "");
+  EXPECT_EQ(rows[0][13], "2");       // drag_constant_m: the scene's
+  EXPECT_EQ(rows[0][14], "scene");   // drag_constant_source
+  EXPECT_NE(text.find("# drag: C from scene (" + footing + ":41:12)"), std::string::npos) << text;
+  // h_max of a rising intruder is h0, at t = 0.
+  EXPECT_EQ(rows[0][10], "4");
+  EXPECT_EQ(rows[0][11], "0");
+}
+
+// A drag.constant_se_m column gives each moving row its settlement interval (C -+ 2 s.e.),
+// bracketing the settlement; a drag.constant_m column makes the source "column"; the paper's
+// C on the 12 x 20 m footing is noted as outside its calibrated scale.
+TEST(Batch, AStandardErrorColumnGivesASettlementInterval) {
+  const auto rows = result_rows(batch_text("se.csv", "drag.constant_m,drag.constant_se_m\n2,0.5\n0.02,0\n"));
+  ASSERT_EQ(rows.size(), 2u);
+  const double s = std::stod(rows[0][7]), lo = std::stod(rows[0][15]), hi = std::stod(rows[0][16]);
+  EXPECT_LT(lo, s);
+  EXPECT_GT(hi, s);
+  EXPECT_EQ(rows[0][14], "column");
+  EXPECT_EQ(rows[1][15], rows[1][7]);  // s.e. 0: the interval is the value
+  EXPECT_NE(rows[1][17].find("C is the paper's 0.02 m: intruder outside its calibrated scale"), std::string::npos) << rows[1][17];
+  // Without a s.e. the interval columns are empty.
+  EXPECT_EQ(result_rows(batch_text("nose.csv", "drag.constant_m\n2\n"))[0][15], "");
+}
+
+// The reader's Gamma_GEL_im < 0 refusal applies per row too, naming the row.
+TEST(Batch, ANegativeGammaGelImmersedRowIsRefused) {
+  try {
+    batch_text("neg.csv", "intruder.density_kg_m3\n400\n0.4\n");
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    ASSERT_EQ(e.problems().size(), 1u) << e.what();
+    EXPECT_EQ(e.problems()[0].key, "intruder.density_kg_m3");
+    EXPECT_NE(e.problems()[0].where.find(":3"), std::string::npos);
+    EXPECT_NE(e.problems()[0].message.find("Gamma_GEL_im"), std::string::npos);
   }
 }

@@ -140,3 +140,17 @@ TEST(TrajectoryReader, UnreadableFileIsAnIoError) {
   EXPECT_THROW(read_trajectory_csv("/nonexistent/liquefy/run.csv"), IoError);
   EXPECT_THROW(read_trajectory_csv(fs::temp_directory_path().string()), IoError);
 }
+
+// A UTF-8 byte-order mark before the first header line (a spreadsheet's "CSV UTF-8") is
+// skipped: the file reads as it would without it.
+TEST(TrajectoryReader, AByteOrderMarkIsSkipped) {
+  TempCsv plain("plain.csv", dem_header + "0,0,0,0.012,1,0,0,0,0,0\n0.001,0,0,0.0121,0.99,0,0,0,0,0\n");
+  TempCsv bom("bom.csv", "\xEF\xBB\xBF" + dem_header + "0,0,0,0.012,1,0,0,0,0,0\n0.001,0,0,0.0121,0.99,0,0,0,0,0\n");
+  const auto a = read_trajectory_csv(plain.path);
+  const auto b = read_trajectory_csv(bom.path);
+  EXPECT_EQ(b.meta, a.meta);
+  EXPECT_EQ(b.h, a.h);
+  // Without a header, the BOM sits before the column line itself.
+  TempCsv bare("bare.csv", "\xEF\xBB\xBFt_s,h_m,chi\n0,0.01,1\n0.1,0.011,0.9\n");
+  EXPECT_EQ(read_trajectory_csv(bare.path).t.size(), 2u);
+}
