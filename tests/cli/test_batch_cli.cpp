@@ -3,6 +3,7 @@
 // a message naming the file (and line), the column and the allowed values, and no output.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -51,7 +52,9 @@ TEST(BatchCli, TheExampleSitesRunAndEveryRowHasAResult) {
   EXPECT_TRUE(has(r.out, "36 rows")) << r.out;
   const std::string text = slurp(d / "out.csv");
   EXPECT_TRUE(has(text, "# units: "));
-  EXPECT_TRUE(has(text, "\nline,regime,gamma,pgv_m_s,h_eq_m,t_half_s,h_final_m,settlement_m,model,status\n"));
+  // The columns before `notes` keep their places; later ones were appended after them.
+  EXPECT_TRUE(has(text, "\nline,regime,gamma,pgv_m_s,h_eq_m,t_half_s,h_final_m,settlement_m,model,status,h_max_m,t_h_max_s,"
+                        "t_full_immersion_s,drag_constant_m,drag_constant_source,settlement_low_m,settlement_high_m,notes\n"));
   EXPECT_FALSE(has(text, "nan")) << text;
   std::size_t rows = 0;
   std::istringstream in(text);
@@ -83,7 +86,7 @@ TEST(BatchCli, RowsAgreeWithSinkOnTheSameScene) {
     std::vector<std::string> f;
     std::istringstream row(lines[i]);
     for (std::string x; std::getline(row, x, ',');) f.push_back(x);
-    ASSERT_EQ(f.size(), 10u) << lines[i];
+    ASSERT_EQ(std::count(lines[i].begin(), lines[i].end(), ','), 17) << lines[i];  // 18 fields, the last (notes) may be empty
     const double h = json_number(s.out, "h_final");
     const bool ode = has(f[8], "cvode");
     EXPECT_EQ(ode, i == 2) << lines[i];
