@@ -36,7 +36,7 @@ ReferenceRun synthetic_run(const DragModel& truth, double pgv, sinking::Model mo
   analysis::Trajectory t;
   t.source = "synthetic_pgv_" + fmt(pgv) + ".csv";
   t.meta = {{meta_pgv, fmt(pgv, 17)}, {meta_frequency, "2"}, {meta_porosity, "0.355"}, {meta_h0, "0.0086"}};
-  const double t_half = physics::half_life({"pgv", truth.constant, truth.pgv_exponent, truth.pgv_reference}, pgv);
+  const double t_half = physics::half_life({"pgv", truth.constant, truth.pgv_exponent, truth.pgv_reference, std::nullopt}, pgv);
   for (int i = 0; i < points; ++i) t.t.push_back(6.0 * t_half * i / (points - 1));
   auto run = make_reference_run(lab_base(), t);
   run.trajectory.chi = model_chi(run, truth, model);
