@@ -509,12 +509,13 @@ double stacked_discs_energy(double dt) {
 
 }  // namespace
 
-// h. Two stacked smallest discs in a column, the set-up that chattered at the Coulomb cap for
-// ever under the old dashpot at 1.6e-6 and 1.65e-6 s (steps the old limit, 1.69e-6 s,
-// accepted): with the trapezoidal dashpot they come to rest at both, and at the bed limit.
-// The bed limit is conservative here (measured: at rest up to 3 x, chattering from 3.5 x:
-// their contacts are not the squeezed chain the bound assumes); at 4 x they chatter, so the
-// test can tell the two apart.
+// h. Two stacked smallest discs in a column, spun 1 rad/s: under the old dashpot (on
+// v_{n-1/2}) they kept chattering at the Coulomb cap at 1.5e-6, 1.6e-6 and 1.65e-6 s, steps
+// the old limit (1.69e-6 s) accepted, with 0.5e-15 to 3.8e-15 J left after 0.3 s (8e-33 J at
+// 1e-6 s; measured on the old engine, see README "Time step"). With the trapezoidal dashpot
+// they come to rest at those steps and at the bed limit. The bed limit is conservative here
+// (measured: at rest up to 3 x, chattering from 3.5 x: their contacts are not the squeezed
+// chain the bound assumes); at 4 x they chatter, so the test can tell the two apart.
 TEST(DemStability, StackedSmallestDiscsComeToRestAtStepsTheOldSchemeChatteredAt) {
   DemScene s;  // the paper's grains
   const double limit = s.stability();
