@@ -1,13 +1,21 @@
-// Speed of the DEM's shaking stage on the paper scene (models/paper_dem.toml: 2000 grains,
-// dt = 1e-6 s), with 1 and 2 threads: particle-steps per second, and the peak memory.
-// The packed bed is cached in the build tree (packing it once takes minutes).
+// Speed of the DEM's shaking stage as a user's run does it: `liquefy dem models/paper_dem.toml
+// --gamma 0.1 --frequency 12` (2000 grains and the intruder, dt = 1e-6 s, the floor moving with
+// the walls), through the same DemRun::advance that `liquefy dem` calls, rows recorded every
+// output interval. One iteration = 1 ms of shaking (1000 steps). Reports particle-steps per
+// second, TSC cycles per particle-step (the time-stamp counter ticks at the nominal clock, so
+// this is wall time in cycles, not a hardware count), pairs and rebuilds.
+// The packed bed and the settled run (intruder at rest) are cached in the build tree: making
+// them once takes minutes.
 //   build/liquefy_dem_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 #include <gsl/gsl_errno.h>
 #include <sys/resource.h>
+#include <x86intrin.h>
 
 #include <cstdio>
+#include <filesystem>
 
+#include "liquefy/core/units.hpp"
 #include "liquefy/io/dem_output.hpp"
 #include "liquefy/io/scene_reader.hpp"
 
@@ -17,51 +25,58 @@ namespace {
 
 struct Paper {
   dem::DemScene scene;
-  dem::Bed bed;
+  dem::ShakeSpec shake;
+  std::string settled;  // checkpoint of the run at rest, about to shake
 };
 
 const Paper& paper() {
   static const Paper p = [] {
     Paper q;
     q.scene = *io::load_scene(LIQUEFY_SOURCE_DIR "/models/paper_dem.toml").dem;
-    const std::string path = io::bed_cache_path(LIQUEFY_BINARY_DIR "/bed-cache", q.scene);
-    auto bed = io::load_cached_bed(path);
-    if (!bed) {
-      std::fprintf(stderr, "packing the paper bed once (minutes); cached in %s\n", path.c_str());
-      bed = dem::pack_bed(q.scene, 2);
-      io::save_cached_bed(path, *bed);
+    const double omega = 2.0 * pi * 12.0;
+    q.shake = {0.1 * standard_gravity / (omega * omega), 12.0, 1e6};  // Gamma = 0.1 at 12 Hz, never ending
+    const std::string dir = LIQUEFY_BINARY_DIR "/bed-cache";
+    const std::string bed_path = io::bed_cache_path(dir, q.scene);
+    q.settled = bed_path + ".settled-g0.1-f12.ckpt";
+    if (!std::filesystem::exists(q.settled)) {
+      auto bed = io::load_cached_bed(bed_path);
+      if (!bed) {
+        std::fprintf(stderr, "packing the paper bed once (minutes); cached in %s\n", bed_path.c_str());
+        bed = dem::pack_bed(q.scene, 2);
+        io::save_cached_bed(bed_path, *bed);
+      }
+      std::fprintf(stderr, "settling the intruder once; cached in %s\n", q.settled.c_str());
+      io::save_checkpoint(q.settled, dem::DemRun(q.scene, *bed, q.shake, 2));
     }
-    q.bed = *bed;
     return q;
   }();
   return p;
 }
 
-// One iteration = 1000 steps of the shaking stage (1 ms at dt = 1e-6 s).
 void BM_DemShaking(benchmark::State& state) {
   const Paper& p = paper();
-  dem::EngineConfig cfg;
-  cfg.law = p.scene.law();
-  cfg.dt = p.scene.dt();
-  cfg.thickness = p.scene.l();
-  cfg.fluid_density = p.scene.fluid_density;
-  cfg.box.width = p.scene.box_width;
-  cfg.water_level = p.bed.water_level;
-  cfg.threads = static_cast<int>(state.range(0));
-  cfg.shaking = {0.0005, 2.0 * pi * 12.0, 0.0, true};  // Gamma = 0.29 at 12 Hz, the H.L. band
-  dem::Engine engine(cfg, p.bed.grains);
-  engine.advance(1000);  // warm the neighbour list and caches
-  const long rebuilds0 = engine.rebuilds();
-  for (auto _ : state) {
-    auto failure = engine.advance(1000);
-    if (failure) state.SkipWithError(failure->str().c_str());
+  const int threads = static_cast<int>(state.range(0));
+  auto run = io::load_checkpoint(p.settled, p.scene, p.shake, threads);
+  if (!run) {
+    state.SkipWithError("no settled run");
+    return;
   }
-  const double psteps = 1000.0 * static_cast<double>(p.bed.grains.size());
-  state.counters["particle_steps_per_s"] = benchmark::Counter(psteps, benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["pairs"] = static_cast<double>(engine.pair_count());
+  run->advance(0.001);  // warm the neighbour list and caches
+  const long rebuilds0 = run->engine().rebuilds();
+  const unsigned long long tsc0 = __rdtsc();
+  for (auto _ : state) {
+    if (auto failure = run->advance(0.001)) state.SkipWithError(failure->str().c_str());
+  }
+  const unsigned long long tsc = __rdtsc() - tsc0;
+  const double psteps_per_iter = 1000.0 * static_cast<double>(run->engine().particles().size());
+  const double psteps = psteps_per_iter * static_cast<double>(state.iterations());
+  state.counters["particle_steps_per_s"] = benchmark::Counter(psteps_per_iter, benchmark::Counter::kIsIterationInvariantRate);
+  // Every thread's cycles: one core's cost of a particle-step.
+  state.counters["tsc_cycles_per_particle_step"] = static_cast<double>(tsc) * threads / psteps;
+  state.counters["pairs"] = static_cast<double>(run->engine().pair_count());
   // Neighbour-list rebuilds run on one thread: their share bounds the 2-thread speed-up.
   state.counters["rebuilds_per_1000_steps"] =
-      static_cast<double>(engine.rebuilds() - rebuilds0) / static_cast<double>(state.iterations());
+      static_cast<double>(run->engine().rebuilds() - rebuilds0) / static_cast<double>(state.iterations());
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   state.counters["peak_rss_MiB"] = static_cast<double>(u.ru_maxrss) / 1024.0;
@@ -73,7 +88,7 @@ BENCHMARK(BM_DemShaking)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kM
 int main(int argc, char** argv) {
   gsl_set_error_handler_off();
   benchmark::Initialize(&argc, argv);
-  paper();  // pack (or load) before timing anything
+  paper();  // pack and settle (or load) before timing anything
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;
