@@ -112,6 +112,17 @@ std::optional<ConfigProblem> unrested_problem(const Trajectory& t, const std::st
 }
 
 RunClass classify_trajectory(const Trajectory& t, double accel_window, const RegimeCriteria& c) {
+  // The run's own statistic when its header has it (`# accel: sd_m_s2 = ...`, sampled every
+  // 1e-4 s inside the run, independent of the output interval); otherwise, for runs written
+  // before it, the estimate from the rows' ay, which depends on the output interval.
+  if (t.meta.count("accel.sd_m_s2")) {
+    MetaReader m(t);
+    const auto sd = m.number("accel.sd_m_s2", true, 0.0, huge, "the acceleration s.d. >= 0 m/s^2");
+    m.throw_if_any();
+    RunClass r = classify_run_sd(t.chi, *sd, c);
+    r.accel_from_run = true;
+    return r;
+  }
   std::vector<double> ay;
   for (std::size_t i = 0; i < t.ay.size() && i < t.t.size(); ++i)
     if (t.t[i] - t.t.front() >= accel_window) ay.push_back(t.ay[i]);
@@ -120,7 +131,11 @@ RunClass classify_trajectory(const Trajectory& t, double accel_window, const Reg
 
 std::string RunAnalysis::summary() const {
   std::string s = source + ": " + std::string(physics::regime_names.name(cls.regime)) + (conditions.saturated ? "" : " (dry)") +
-                  ", chi_final = " + fmt(chi_final, 4) + ", accel_sd = " + fmt(cls.accel_sd, 3) + " m/s^2\n";
+                  ", chi_final = " + fmt(chi_final, 4) + ", accel_sd = " + fmt(cls.accel_sd, 3) + " m/s^2 " +
+                  (cls.accel_from_run ? "(the run's own, sampled every 1e-4 s)"
+                                      : "(estimated from the CSV rows: the run has no '# accel:' line, so this "
+                                        "depends on its output interval)") +
+                  "\n";
   s += "  half-life: " + half_life.summary() + "\n";
   s += "  law: " + std::string(sinking_law_names.name(law)) + " (" + laws.summary() + ")";
   if (t_half_pgv) s += "\n  t_half * PGV = " + fmt(*t_half_pgv, 4) + " m";

@@ -143,7 +143,9 @@ io::JsonObject json_of(const RunAnalysis& a) {
   io::JsonObject j;
   j.add("file", a.source).add("saturated", c.saturated).add("gamma", c.gamma).add("f_Hz", c.frequency)
       .add("pgv_m_s", c.pgv).add("regime", regime_of(a)).add("chi_final", a.chi_final).add("chi_drop", a.cls.chi_drop)
-      .add("accel_sd_m_s2", a.cls.accel_sd).add("t_half_s", t_half(a)).add("t_half_pgv_m", a.t_half_pgv)
+      .add("accel_sd_m_s2", a.cls.accel_sd)
+      .add("accel_sd_from", std::string(a.cls.accel_from_run ? "run" : "csv_rows"))
+      .add("t_half_s", t_half(a)).add("t_half_pgv_m", a.t_half_pgv)
       .add("h_inf_m", when(fit, a.half_life.h_inf)).add("r", r_of(a))
       .add("window_start_s", when(fit, a.half_life.window_start)).add("window_end_s", when(fit, a.half_life.window_end))
       .add("law", std::string(analysis::sinking_law_names.name(a.law)))
@@ -326,6 +328,10 @@ int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
   out << t.str() << "\n"
       << "runs         " << runs.size() << ": rigid " << s.rigid << ", hl " << s.hl << ", gel " << s.gel
       << " (dry " << s.dry << "); rigid below a " << fmt(100 * options.criteria.chi_drop, 3) << " % drop of chi\n";
+  if (const auto old = std::count_if(runs.begin(), runs.end(), [](const RunAnalysis& a) { return !a.cls.accel_from_run; }))
+    out << "accel_sd     " << old << " of " << runs.size()
+        << " run(s) have no '# accel:' header line (written before the in-run statistic): their s.d. is estimated "
+           "from the CSV rows' ay, from accel_window_s on, and depends on the output interval\n";
   if (sp.count)
     out << "t_half*PGV   over " << sp.count << " H.L. run(s) with a half-life: median " << fmt(sp.median, 4)
         << " m, IQR " << fmt(sp.q1, 4) << " .. " << fmt(sp.q3, 4) << " m, range " << fmt(sp.min, 4) << " .. "

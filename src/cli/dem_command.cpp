@@ -17,6 +17,17 @@
 namespace liquefy::cli {
 namespace fs = std::filesystem;
 
+namespace {
+std::vector<std::optional<double>> opt_list(const std::vector<double>& v) { return {v.begin(), v.end()}; }
+// " 5 ms 0.9, 10 ms 0.73, ..." (m/s^2)
+std::string by_window(const dem::AccelSummary& a) {
+  std::string s;
+  for (std::size_t k = 0; k < a.windows.size(); ++k)
+    s += (k ? ", " : " ") + fmt(1000 * a.windows[k], 3) + " ms " + fmt(a.sds[k], 3);
+  return s + " m/s^2";
+}
+}  // namespace
+
 void setup_dem(CLI::App& app, DemCommandOptions& o) {
   auto* cmd = app.add_subcommand("dem", "run the bundled 2D DEM on a scene with a [dem] table");
   add_scene_args(*cmd, o.scene);
@@ -98,7 +109,9 @@ int run_dem(const DemCommandOptions& o, std::ostream& out) {
     io::JsonObject j;
     j.add("scene", loaded.source).add("regime", std::string(physics::regime_names.name(cls.regime)))
         .add("chi_final", s.chi_final).add("chi_drop", cls.chi_drop).add("h_final_over_iso", s.h_final_over_iso)
-        .add("accel_sd", cls.accel_sd).add("porosity", s.porosity).add("water_level", s.water_level)
+        .add("accel_sd", cls.accel_sd).add("accel_sample_s", s.accel.sample_interval)
+        .add("accel_window_s", s.accel.window).add("accel_windows_s", opt_list(s.accel.windows))
+        .add("accel_sd_by_window", opt_list(s.accel.sds)).add("porosity", s.porosity).add("water_level", s.water_level)
         .add("h0", s.h0).add("h_final", s.h_final).add("h0_level", s.h0_level).add("h_final_level", s.h_final_level)
         .add("h_iso", s.h_iso).add("gamma", s.gamma).add("pgv", s.pgv)
         .add("amplitude", shake.amplitude).add("frequency", shake.frequency).add("duration", shake.duration)
@@ -121,6 +134,8 @@ int run_dem(const DemCommandOptions& o, std::ostream& out) {
       << fmt(s.h_final_level, 4) << " m)\n"
       << "regime       " << physics::regime_names.name(cls.regime) << "  (chi drop " << fmt(100 * cls.chi_drop, 3)
       << " % vs 5 %, vertical acceleration s.d. " << fmt(cls.accel_sd, 3) << " m/s^2 vs 0.6)\n"
+      << "accel s.d.   " << fmt(cls.accel_sd, 3) << " m/s^2: the velocity sampled every " << fmt(s.accel.sample_interval, 3)
+      << " s, differenced over " << fmt(1000 * s.accel.window, 3) << " ms; by window:" << by_window(s.accel) << "\n"
       << "cost         " << fmt(wall_s, 3) << " s wall, " << s.particle_steps << " particle-steps (settling and shaking), "
       << "shaking at " << fmt(shake_rate, 3) << " particle-steps/s, dt = " << fmt(s.dt, 3) << " s"
       << (resumed ? " (resumed from checkpoint)" : "") << "\n";

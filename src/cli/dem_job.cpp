@@ -75,16 +75,18 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
   }
   if (!job.vtk_dir.empty() && !res.failure) io::write_vtk_frame(job.vtk_dir, frame, run->engine(), wall_height);
 
-  // Classification by the paper's criteria on the recorded motion; the acceleration only
-  // once a full differencing window has passed.
+  // Classification by the paper's criteria: chi from the recorded rows, the acceleration
+  // s.d. from the run's own statistic (the velocity sampled every 1e-4 s, differenced over
+  // dem.accel_window, from one window after shaking starts: run.hpp, accel.hpp), so the
+  // regime does not depend on output_interval (DESIGN.md, trap 1).
   const auto& rows = run->rows();
-  std::vector<double> chi, ay;
+  std::vector<double> chi;
   for (const auto& r : rows) chi.push_back(r.chi);
-  const double window = std::max(scene.accel_window, scene.output_interval);
-  for (const auto& r : rows)
-    if (r.t >= window) ay.push_back(r.ay);
-  res.cls = analysis::classify_run(chi, ay);
   res.summary = run->summary();
+  res.cls = analysis::classify_run_sd(chi, res.summary.accel.sd);
+  res.cls.accel_from_run = true;
+  // The CSV's ay column is still the velocity differenced over the window on the rows.
+  const double window = std::max(scene.accel_window, scene.output_interval);
   res.wall_s = elapsed();
   res.shake_wall_s = res.wall_s - shake_wall0;
   // Speed of the shaking stage alone (packing and settling excluded): the figure to compare.
@@ -112,6 +114,16 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
       std::string("floor_moves: ") + (scene.floor_moves ? "true" : "false (lateral walls only)"),
       "dt_s = " + fmt(s.dt, 6) + ", output_interval_s = " + fmt(scene.output_interval, 6) +
           ", accel_window_s = " + fmt(window, 6)};
+  {
+    // The G.E.L. statistic (analyze, phase and fit read sd_m_s2 from here), then its
+    // sensitivity to the window: sd_<W>ms_m_s2 over a window of W ms.
+    const auto& a = s.accel;
+    std::string line = "accel: sd_m_s2 = " + fmt(a.sd, 9) + ", sample_s = " + fmt(a.sample_interval, 6) +
+                       ", window_s = " + fmt(a.window, 6) + ", accelerations = " + std::to_string(a.accelerations);
+    for (std::size_t k = 0; k < a.windows.size(); ++k)
+      line += ", sd_" + std::to_string(std::lround(1000.0 * a.windows[k])) + "ms_m_s2 = " + fmt(a.sds[k], 9);
+    res.header.push_back(line);
+  }
   if (res.failure) res.header.push_back("stopped early: " + res.failure->str());
   if (job.extra_header)
     for (auto& line : job.extra_header(res)) res.header.push_back(std::move(line));

@@ -15,9 +15,11 @@
 namespace liquefy::dem {
 namespace {
 
-constexpr std::uint64_t run_magic = 0x336e75722d71696cull;  // "liq-run3": rows with h_level
-// Older formats: "liq-run1" (no rest state), "liq-run2" (rows without h_level).
-constexpr std::uint64_t run_magic_v1 = 0x316e75722d71696cull, run_magic_v2 = 0x326e75722d71696cull;
+constexpr std::uint64_t run_magic = 0x346e75722d71696cull;  // "liq-run4": the acceleration statistic's state
+// Older formats: "liq-run1" (no rest state), "liq-run2" (rows without h_level), "liq-run3"
+// (no in-run acceleration statistic: it cannot be rebuilt from the rows).
+constexpr std::uint64_t run_magic_v1 = 0x316e75722d71696cull, run_magic_v2 = 0x326e75722d71696cull,
+                        run_magic_v3 = 0x336e75722d71696cull;
 
 EngineConfig engine_config(const DemScene& s, int threads) {
   EngineConfig cfg;
@@ -79,6 +81,13 @@ DemRun::DemRun(const DemScene& scene, const Bed& bed, const ShakeSpec& shake, in
   engine_.set_shaking({shake.amplitude, omega, engine_.time(), shake.amplitude > 0.0});
   shake_step0_ = engine_.step_count();
   steps_per_row_ = std::max(1L, std::lround(scene.output_interval / scene.dt()));
+  // The G.E.L. statistic: the intruder's vertical velocity every 1e-4 s of shaking (the
+  // paper's recording interval), a fixed interval independent of output_interval.
+  steps_per_sample_ = std::max(1L, std::lround(accel_sample_interval / scene.dt()));
+  std::vector<double> windows{scene.accel_window};
+  windows.insert(windows.end(), std::begin(accel_sensitivity_windows), std::end(accel_sensitivity_windows));
+  accel_ = AccelSampler(static_cast<double>(steps_per_sample_) * scene.dt(), windows);
+  sample_accel();
   h0_ = depths().first;
   if (!surface_beside(engine_.particles(), engine_.particles().size() - 1, scene.grain_radius, engine_.wall_offset(),
                       engine_.wall_offset() + scene.box_width))
@@ -135,6 +144,8 @@ void DemRun::record() {
   rows_.push_back(row);
 }
 
+void DemRun::sample_accel() { accel_.add(engine_.particles().vy.back()); }  // the intruder is the last particle
+
 std::optional<Instability> DemRun::advance(double seconds) {
   const double dt = engine_.config().dt;
   const long end_step = shake_step0_ + std::lround(shake_.duration / dt);
@@ -142,9 +153,12 @@ std::optional<Instability> DemRun::advance(double seconds) {
   while (engine_.step_count() < stop) {
     const long into = engine_.step_count() - shake_step0_;
     const long next_row = (into / steps_per_row_ + 1) * steps_per_row_;
-    const long n = std::min(stop, shake_step0_ + next_row) - engine_.step_count();
+    const long next_sample = (into / steps_per_sample_ + 1) * steps_per_sample_;
+    const long n = std::min(stop, shake_step0_ + std::min(next_row, next_sample)) - engine_.step_count();
     if (auto failure = engine_.advance(n)) return failure;
-    if ((engine_.step_count() - shake_step0_) % steps_per_row_ == 0 || engine_.step_count() == end_step) record();
+    const long done = engine_.step_count() - shake_step0_;
+    if (done % steps_per_sample_ == 0) sample_accel();
+    if (done % steps_per_row_ == 0 || engine_.step_count() == end_step) record();
   }
   return std::nullopt;
 }
@@ -168,6 +182,14 @@ DemSummary DemRun::summary() const {
   s.dt = engine_.config().dt;
   s.particle_steps = settle_particle_steps_ + (engine_.step_count() - shake_step0_) * static_cast<long>(p.size());
   s.rest = rest_;
+  s.accel.sd = accel_.sd(0);
+  s.accel.window = accel_.window(0);
+  s.accel.sample_interval = accel_.interval();
+  s.accel.accelerations = static_cast<long>(accel_.stats(0).n);
+  for (std::size_t k = 1; k < accel_.windows(); ++k) {
+    s.accel.windows.push_back(accel_.window(k));
+    s.accel.sds.push_back(accel_.sd(k));
+  }
   s.notes = notes_;
   return s;
 }
@@ -182,6 +204,7 @@ void DemRun::save(std::ostream& out) const {
   put(h0_);
   put(shake_step0_);
   put(steps_per_row_);
+  put(steps_per_sample_);
   put(settle_particle_steps_);
   // Field by field: the struct's padding is not state.
   put(static_cast<std::uint8_t>(rest_.rested));
@@ -197,6 +220,7 @@ void DemRun::save(std::ostream& out) const {
     put(len);
     out.write(note.data(), static_cast<std::streamsize>(len));
   }
+  accel_.save(out);
   engine_.save(out);
 }
 
@@ -206,9 +230,12 @@ DemRun DemRun::restore(const DemScene& scene, const ShakeSpec& shake, int thread
   };
   std::uint64_t magic = 0, key = 0;
   get(magic);
-  if (magic == run_magic_v1 || magic == run_magic_v2)
+  if (magic == run_magic_v1 || magic == run_magic_v2 || magic == run_magic_v3)
     throw std::runtime_error(std::string("a checkpoint of an older liquefy (format ") +
-                             (magic == run_magic_v1 ? "liq-run1, without the rest state" : "liq-run2, without h_level") + ")");
+                             (magic == run_magic_v1   ? "liq-run1, without the rest state"
+                              : magic == run_magic_v2 ? "liq-run2, without h_level"
+                                                      : "liq-run3, without the in-run acceleration statistic") +
+                             ")");
   if (magic != run_magic) throw std::runtime_error("not a liquefy DEM checkpoint");
   get(key);
   ShakeSpec saved;
@@ -225,6 +252,8 @@ DemRun DemRun::restore(const DemScene& scene, const ShakeSpec& shake, int thread
   get(run.h0_);
   get(run.shake_step0_);
   get(run.steps_per_row_);
+  get(run.steps_per_sample_);
+  if (run.steps_per_row_ < 1 || run.steps_per_sample_ < 1) throw std::runtime_error("corrupt checkpoint");
   get(run.settle_particle_steps_);
   std::uint8_t rested = 1;
   get(rested);
@@ -250,6 +279,9 @@ DemRun DemRun::restore(const DemScene& scene, const ShakeSpec& shake, int thread
     if (!in.read(note.data(), static_cast<std::streamsize>(len))) throw std::runtime_error("truncated checkpoint");
     run.notes_.push_back(std::move(note));
   }
+  run.accel_.load(in);
+  if (run.accel_.windows() != 1 + std::size(accel_sensitivity_windows))
+    throw std::runtime_error("corrupt checkpoint (acceleration windows)");
   run.engine_.load(in);
   return run;
 }

@@ -2,6 +2,7 @@
 // --set so each run takes seconds): outputs, bad input, and resuming a killed run.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <sstream>
 
@@ -98,24 +99,55 @@ TEST(DemCli, AKilledRunResumedFromItsCheckpointGivesTheSameTrajectory) {
   EXPECT_FALSE(fs::exists(d / "x.ckpt"));  // removed once the run is complete
 }
 
-TEST(DemCli, TheRegimeDoesNotFlipWithTheOutputInterval) {
-  // The acceleration is the velocity differenced over a fixed 10 ms window, not over the
-  // output interval, so its s.d. (the G.E.L. criterion) and the regime must not depend on
-  // how often the trajectory is sampled (DESIGN.md, trap 1). Measured spread: about 3 %.
+TEST(DemCli, TheAccelSdDoesNotDependOnTheOutputInterval) {
+  // The acceleration s.d. (the G.E.L. criterion) is computed inside the run from the
+  // intruder's velocity sampled every 1e-4 s and differenced over dem.accel_window, so it is
+  // the same, bit for bit, whether the trajectory is written every 1 ms or every 5 ms, and so
+  // is the regime (DESIGN.md, trap 1). The four sensitivity windows come with it, in the JSON,
+  // the text report and the CSV's '# accel:' header line, which analyze then uses.
   Dir d("interval");
-  std::vector<double> sds;
-  std::vector<std::string> regimes;
-  for (const char* interval : {"0.0005", "0.001", "0.002"}) {
-    const auto r = run_liquefy("dem " + small + " --duration 0.3 --gamma 0.5 --bed-cache '" + d / "cache" +
-                               "' --set dem.output_interval=" + interval + " --json");
+  std::vector<std::string> sds, by_window, accel_lines, regimes;
+  const auto json_value = [](const std::string& json, const std::string& key) {
+    const auto at = json.find("\"" + key + "\": ");
+    if (at == std::string::npos) return std::string();
+    const auto from = at + key.size() + 4;
+    return json.substr(from, json.find_first_of(",}", json[from] == '[' ? json.find(']', from) : from) - from);
+  };
+  for (const char* interval : {"0.001", "0.005"}) {
+    const auto csv = d / (std::string("t") + interval + ".csv");
+    const auto r = run_liquefy("dem " + small + " --duration 0.1 --gamma 0.5 --bed-cache '" + d / "cache" +
+                               "' --set dem.output_interval=" + interval + " --out '" + csv + "' --json");
     ASSERT_EQ(r.code, 0) << r.err;
-    sds.push_back(number(r.out, "accel_sd"));
-    const auto at = r.out.find("\"regime\": \"");
-    regimes.push_back(r.out.substr(at + 11, r.out.find('"', at + 11) - at - 11));
+    sds.push_back(json_value(r.out, "accel_sd"));
+    by_window.push_back(json_value(r.out, "accel_sd_by_window"));
+    regimes.push_back(json_value(r.out, "regime"));
+    EXPECT_NEAR(number(r.out, "accel_sample_s"), 1e-4, 1e-12) << r.out;
+    std::istringstream windows(json_value(r.out, "accel_windows_s").substr(1));
+    for (double expected : {0.005, 0.010, 0.015, 0.020}) {
+      double w = 0;
+      char sep = 0;
+      windows >> w >> sep;
+      EXPECT_NEAR(w, expected, 1e-12) << r.out;
+    }
+    std::istringstream in(slurp(csv));
+    std::string line, accel;
+    while (std::getline(in, line))
+      if (line.rfind("# accel: ", 0) == 0) accel = line;
+    EXPECT_NE(accel.find("sample_s = 0.0001, window_s = 0.01"), std::string::npos) << accel;
+    for (const char* key : {"sd_5ms_m_s2 = ", "sd_10ms_m_s2 = ", "sd_15ms_m_s2 = ", "sd_20ms_m_s2 = "})
+      EXPECT_NE(accel.find(key), std::string::npos) << accel;
+    accel_lines.push_back(accel);
+    // analyze classifies by the header's value, and says so.
+    const auto a = run_liquefy("analyze '" + csv + "' --json");
+    ASSERT_EQ(a.code, 0) << a.err;
+    EXPECT_TRUE(has(a.out, "\"accel_sd_from\": \"run\"")) << a.out;
+    EXPECT_DOUBLE_EQ(number(a.out, "accel_sd_m_s2"), std::stod(sds.back()));
   }
-  EXPECT_GT(sds[1], 0.1);  // the shaking really moves the intruder
-  for (std::size_t i = 1; i < sds.size(); ++i) {
-    EXPECT_EQ(regimes[i], regimes[0]);
-    EXPECT_NEAR(sds[i], sds[0], 0.15 * sds[0]);
-  }
+  EXPECT_GT(std::stod(sds[0]), 0.1);  // the shaking really moves the intruder
+  EXPECT_EQ(sds[1], sds[0]);          // 17 significant digits: bitwise
+  EXPECT_EQ(by_window[1], by_window[0]);
+  EXPECT_EQ(accel_lines[1], accel_lines[0]);
+  EXPECT_EQ(regimes[1], regimes[0]);
+  // Four values, in an array.
+  EXPECT_EQ(std::count(by_window[0].begin(), by_window[0].end(), ','), 3) << by_window[0];
 }

@@ -28,9 +28,15 @@ struct RunClass {
   physics::Regime regime = physics::Regime::rigid;
   double chi_drop = 0.0;  // 1, 1 - chi at the end
   double accel_sd = 0.0;  // m/s^2, s.d. of the vertical acceleration samples
+  // Where accel_sd came from: the run's own statistic (sampled every 1e-4 s inside the run,
+  // the CSV's `# accel: sd_m_s2` line), or, for runs written before it, the estimate from
+  // the CSV rows' ay (which depends on the output interval).
+  bool accel_from_run = false;
 };
 
 // chi and the vertical acceleration ay, sampled over the shaking (same length or not).
 RunClass classify_run(std::span<const double> chi, std::span<const double> ay, const RegimeCriteria& c = {});
+// The same with the acceleration s.d. already known (the run's own, DemSummary::accel).
+RunClass classify_run_sd(std::span<const double> chi, double accel_sd, const RegimeCriteria& c = {});
 
 }  // namespace liquefy::analysis

@@ -29,7 +29,7 @@ struct DemScene {
   // 1, the intruder is at rest before shaking when its kinetic energy < this x m g r:
   // 1e-10 is a speed of ~5e-6 m/s, 10 um of creep over 2 s of shaking.
   double rest_energy = 1e-10;
-  double accel_window = 0.01;     // s, window over which the intruder's acceleration is differenced
+  double accel_window = 0.01;     // s, the G.E.L. statistic's differencing window: why 10 ms, see accel.hpp
   // s, simulated time the intruder is given to come to rest before shaking. A run that does
   // not rest within it is an error unless the user allows it (then marked rest.rested = false).
   double settle_time = 5.0;

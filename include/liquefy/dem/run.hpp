@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "liquefy/dem/accel.hpp"
 #include "liquefy/dem/bed.hpp"
 
 namespace liquefy::dem {
@@ -40,6 +41,17 @@ struct RestState {
   [[nodiscard]] std::string str() const;
 };
 
+// The intruder's vertical-acceleration s.d. as the run measured it (accel.hpp): the
+// velocity sampled every `sample_interval` of shaking, differenced over `window`; the same
+// for the sensitivity windows (5, 10, 15, 20 ms) alongside.
+struct AccelSummary {
+  double sd = 0.0;               // m/s^2, over dem.accel_window: the G.E.L. criterion
+  double window = 0.0;           // s, dem.accel_window rounded to whole samples
+  double sample_interval = 0.0;  // s, accel_sample_interval rounded to whole steps
+  long accelerations = 0;        // differences in sd (0: shaking shorter than the window)
+  std::vector<double> windows, sds;  // s and m/s^2, accel_sensitivity_windows
+};
+
 // What the run measured; its regime is for the analysis module to tell (cli does).
 struct DemSummary {
   double chi_final = 1.0;  // 1
@@ -53,6 +65,7 @@ struct DemSummary {
   double dt = 0.0;
   long particle_steps = 0;  // over the whole run: settling and shaking (not packing)
   RestState rest;
+  AccelSummary accel;
   std::vector<std::string> notes;
 };
 
@@ -81,6 +94,7 @@ class DemRun {
  private:
   DemRun(const DemScene& scene, const ShakeSpec& shake, Engine engine);
   void record();
+  void sample_accel();
   // m, the immersed depth of the intruder's lowest point below the surface beside it, and
   // below the water level (the first where no column beside it holds a grain).
   [[nodiscard]] std::pair<double, double> depths() const;
@@ -92,6 +106,8 @@ class DemRun {
   double h0_ = 0.0;        // m, below the surface beside the intruder
   long shake_step0_ = 0;   // engine step at which shaking started
   long steps_per_row_ = 1;
+  long steps_per_sample_ = 1;  // steps between the acceleration statistic's velocity samples
+  AccelSampler accel_;         // window 0: dem.accel_window; then accel_sensitivity_windows
   long settle_particle_steps_ = 0;
   RestState rest_;
   std::vector<DemRow> rows_;
