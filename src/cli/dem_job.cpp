@@ -118,7 +118,8 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
     // The G.E.L. statistic (analyze, phase and fit read sd_m_s2 from here), then its
     // sensitivity to the window: sd_<W>ms_m_s2 over a window of W ms.
     const auto& a = s.accel;
-    std::string line = "accel: sd_m_s2 = " + fmt(a.sd, 9) + ", sample_s = " + fmt(a.sample_interval, 6) +
+    // sd_m_s2 to 17 digits, so what analyze reads back classifies exactly as this run did.
+    std::string line = "accel: sd_m_s2 = " + fmt(a.sd, 17) + ", sample_s = " + fmt(a.sample_interval, 6) +
                        ", window_s = " + fmt(a.window, 6) + ", accelerations = " + std::to_string(a.accelerations);
     for (std::size_t k = 0; k < a.windows.size(); ++k)
       line += ", sd_" + std::to_string(std::lround(1000.0 * a.windows[k])) + "ms_m_s2 = " + fmt(a.sds[k], 9);

@@ -105,6 +105,32 @@ TEST(AnalyzeCli, JsonHalfLivesAndTheMedianOfTHalfTimesPgv) {
   EXPECT_NEAR(number(r.out, "t_half_pgv_median_m"), 0.04505, 0.03 * 0.04505) << r.out;
   EXPECT_NEAR(number(r.out, "t_half_s"), 1.7, 0.03 * 1.7) << r.out;  // the first run's
   EXPECT_EQ(number(r.out, "hl"), 3);
+  // These runs have no '# accel:' line (written as before the in-run statistic): the s.d. is
+  // the CSV rows' estimate, and analyze says so.
+  EXPECT_TRUE(has(r.out, "\"accel_sd_from\": \"csv_rows\"")) << r.out;
+  EXPECT_FALSE(has(r.out, "\"accel_sd_from\": \"run\"")) << r.out;
+  const auto text = run_liquefy("analyze '" + (d / "hl1.csv") + "'");
+  ASSERT_EQ(text.code, 0) << text.err;
+  EXPECT_TRUE(has(text.out, "1 of 1 run(s) have no '# accel:' header line")) << text.out;
+}
+
+TEST(AnalyzeCli, TheHeadersAccelSdDecidesTheRegimeOverTheRows) {
+  // The same run with an '# accel:' line added: its value (here above 0.6 m/s^2) classifies
+  // it, whatever the rows' ay say.
+  Dir d("accel_header");
+  write_sweep(d);
+  std::ifstream in(d / "hl1.csv");
+  std::string first;
+  std::getline(in, first);  // the '# liquefy VERSION' line stays first
+  std::stringstream rest;
+  rest << in.rdbuf();
+  std::ofstream(d / "hl1_accel.csv") << first << "\n# accel: sd_m_s2 = 0.75, sample_s = 0.0001, window_s = 0.01\n"
+                                     << rest.str();
+  const auto r = run_liquefy("analyze '" + (d / "hl1_accel.csv") + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(has(r.out, "\"regime\": \"gel\"")) << r.out;
+  EXPECT_TRUE(has(r.out, "\"accel_sd_from\": \"run\"")) << r.out;
+  EXPECT_EQ(number(r.out, "accel_sd_m_s2"), 0.75);
 }
 
 TEST(PhaseCli, WritesThePlotAndReportsTheAgreementShare) {

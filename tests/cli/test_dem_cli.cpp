@@ -141,7 +141,7 @@ TEST(DemCli, TheAccelSdDoesNotDependOnTheOutputInterval) {
     const auto a = run_liquefy("analyze '" + csv + "' --json");
     ASSERT_EQ(a.code, 0) << a.err;
     EXPECT_TRUE(has(a.out, "\"accel_sd_from\": \"run\"")) << a.out;
-    EXPECT_DOUBLE_EQ(number(a.out, "accel_sd_m_s2"), std::stod(sds.back()));
+    EXPECT_EQ(number(a.out, "accel_sd_m_s2"), std::stod(sds.back()));  // the header keeps 17 digits
   }
   EXPECT_GT(std::stod(sds[0]), 0.1);  // the shaking really moves the intruder
   EXPECT_EQ(sds[1], sds[0]);          // 17 significant digits: bitwise
