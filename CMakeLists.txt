@@ -44,11 +44,18 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   add_compile_options(-Wno-restrict)
 endif()
 
+include(GNUInstallDirs)
+set(LIQUEFY_MODULES "")
 function(liquefy_module name)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cpp)
   add_library(liquefy_${name} STATIC ${sources})
-  target_include_directories(liquefy_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  # Installed as liquefy::${name} (find_package(liquefy)); the same name in this build.
+  add_library(liquefy::${name} ALIAS liquefy_${name})
+  set_target_properties(liquefy_${name} PROPERTIES EXPORT_NAME ${name})
+  target_include_directories(liquefy_${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_definitions(liquefy_${name} PUBLIC LIQUEFY_VERSION="${PROJECT_VERSION}")
+  set(LIQUEFY_MODULES ${LIQUEFY_MODULES} liquefy_${name} PARENT_SCOPE)
 endfunction()
 
 liquefy_module(core)
@@ -82,10 +89,54 @@ liquefy_module(io)
 target_link_libraries(liquefy_io PUBLIC liquefy_sinking liquefy_dem liquefy_analysis liquefy_fit
   PRIVATE tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX)
 
+# The umbrella target liquefy::liquefy: every module (io links them all).
+add_library(liquefy_liquefy INTERFACE)
+add_library(liquefy::liquefy ALIAS liquefy_liquefy)
+set_target_properties(liquefy_liquefy PROPERTIES EXPORT_NAME liquefy)
+target_link_libraries(liquefy_liquefy INTERFACE ${LIQUEFY_MODULES})
+
+# `liquefy --version`: the version, the git commit at configure time ("unknown" without git)
+# and the build type, in a generated header only main.cpp includes (a new commit recompiles
+# that one file).
+set(LIQUEFY_GIT_COMMIT unknown)
+find_package(Git QUIET)
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                  OUTPUT_VARIABLE commit OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE commit_rc ERROR_QUIET)
+  if(commit_rc EQUAL 0 AND commit)
+    execute_process(COMMAND ${GIT_EXECUTABLE} status --porcelain --untracked-files=no
+                    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} OUTPUT_VARIABLE dirty ERROR_QUIET)
+    set(LIQUEFY_GIT_COMMIT ${commit})
+    if(dirty)
+      string(APPEND LIQUEFY_GIT_COMMIT "-dirty")
+    endif()
+  endif()
+endif()
+set(LIQUEFY_BUILD_TYPE "${CMAKE_BUILD_TYPE}")
+configure_file(cmake/build_info.hpp.in ${CMAKE_BINARY_DIR}/generated/liquefy_build_info.hpp @ONLY)
+
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(liquefy ${cli_sources})
 target_link_libraries(liquefy PRIVATE liquefy_io CLI11::CLI11 GSL::gsl)
+target_include_directories(liquefy PRIVATE ${CMAKE_BINARY_DIR}/generated)
 set_target_properties(liquefy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# `cmake --install build [--prefix P]`: the program, the static module libraries, the
+# headers and a CMake package: find_package(liquefy) then link liquefy::liquefy (or one
+# module, liquefy::core ...). The libraries are static, so liquefyConfig.cmake finds
+# their private dependencies too (cmake/liquefyConfig.cmake.in).
+include(CMakePackageConfigHelpers)
+set(LIQUEFY_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/liquefy)
+install(TARGETS liquefy RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS ${LIQUEFY_MODULES} liquefy_liquefy EXPORT liquefyTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/liquefy DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT liquefyTargets NAMESPACE liquefy:: DESTINATION ${LIQUEFY_CMAKE_DIR})
+configure_package_config_file(cmake/liquefyConfig.cmake.in ${CMAKE_BINARY_DIR}/liquefyConfig.cmake
+                              INSTALL_DESTINATION ${LIQUEFY_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/liquefyConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/liquefyConfig.cmake ${CMAKE_BINARY_DIR}/liquefyConfigVersion.cmake
+        DESTINATION ${LIQUEFY_CMAKE_DIR})
 
 if(LIQUEFY_BUILD_TESTS)
   enable_testing()

@@ -75,3 +75,18 @@ if(LIQUEFY_FUZZ)
   liquefy_fuzz_target(fuzz_trajectory ${PROJECT_SOURCE_DIR}/fits/paper_dem/runs)
   liquefy_fuzz_target(fuzz_calibration ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/seeds/fuzz_calibration)
 endif()
+
+# The installed CMake package: `cmake --install` into a fresh prefix, then a consumer project
+# (tests/package/) configured, built and run against it. Label `package`, in the default run.
+set(package_flags "")
+if(LIQUEFY_SANITIZE)
+  set(package_flags "-fsanitize=address,undefined")
+endif()
+add_test(NAME package_consumer COMMAND ${CMAKE_COMMAND}
+  -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package-test
+  -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package -DSCENE=${PROJECT_SOURCE_DIR}/models/lab_experiment.toml
+  -DCXX=${CMAKE_CXX_COMPILER} -DCXX_FLAGS=${package_flags} -DLINKER_FLAGS=${package_flags}
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.cmake)
+set_tests_properties(package_consumer PROPERTIES LABELS package TIMEOUT 600
+  PASS_REGULAR_EXPRESSION "gamma_hl 0\\.0228571 h_eq 0\\.0389119 version ${PROJECT_VERSION}")
+

@@ -7,13 +7,16 @@
 
 #include "commands.hpp"
 #include "liquefy/core/error.hpp"
+#include "liquefy_build_info.hpp"
 
 int main(int argc, char** argv) {
   using namespace liquefy;
   gsl_set_error_handler_off();  // GSL return codes are checked; never abort()
 
   CLI::App app{"liquefy " LIQUEFY_VERSION ": sinking of buildings in liquefied soil (SI units)"};
-  app.set_version_flag("--version", std::string(LIQUEFY_VERSION));
+  // "liquefy 0.1.0 (commit 93d3d36a1b2c, Release)": the commit and build type from configure time.
+  app.set_version_flag("--version", std::string("liquefy " LIQUEFY_VERSION " (commit " LIQUEFY_GIT_COMMIT
+                                                ", " LIQUEFY_BUILD_TYPE ")"));
   app.require_subcommand(1);
   cli::ThresholdsOptions thresholds;
   cli::SinkCommandOptions sink;
