@@ -44,6 +44,22 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   add_compile_options(-Wno-restrict)
 endif()
 
+# The Python module (python/) links the static libraries into a shared object, so they are
+# then compiled as position-independent code; -fno-semantic-interposition keeps GCC inlining
+# and calling within a library as it does without -fPIC.
+# The distribution's interpreter, /usr/bin/python3, where it exists: the python3 on PATH may
+# be a pyenv or venv one that cannot see Debian's pybind11, numpy and pytest.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter for the module and its tests")
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+find_package(pybind11 CONFIG QUIET)
+set(liquefy_python_default OFF)
+if(pybind11_FOUND AND Python3_FOUND AND NOT LIQUEFY_SANITIZE)
+  set(liquefy_python_default ON)
+endif()
+option(LIQUEFY_PYTHON "Build the Python module (pybind11; Debian pybind11-dev python3-pybind11)" ${liquefy_python_default})
+
 include(GNUInstallDirs)
 set(LIQUEFY_MODULES "")
 function(liquefy_module name)
@@ -55,6 +71,10 @@ function(liquefy_module name)
   target_include_directories(liquefy_${name} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_definitions(liquefy_${name} PUBLIC LIQUEFY_VERSION="${PROJECT_VERSION}")
+  if(LIQUEFY_PYTHON)
+    set_target_properties(liquefy_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    target_compile_options(liquefy_${name} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
+  endif()
   set(LIQUEFY_MODULES ${LIQUEFY_MODULES} liquefy_${name} PARENT_SCOPE)
 endfunction()
 
@@ -137,6 +157,26 @@ configure_package_config_file(cmake/liquefyConfig.cmake.in ${CMAKE_BINARY_DIR}/l
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/liquefyConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/liquefyConfig.cmake ${CMAKE_BINARY_DIR}/liquefyConfigVersion.cmake
         DESTINATION ${LIQUEFY_CMAKE_DIR})
+
+# The Python module `liquefy` (python/liquefy_module.cpp), built into build/python/ and
+# installed into lib/python3.X/dist-packages under the prefix (on sys.path of Debian's
+# python3 for the default prefix /usr/local).
+if(LIQUEFY_PYTHON)
+  if(NOT pybind11_FOUND OR NOT Python3_FOUND)
+    message(FATAL_ERROR "LIQUEFY_PYTHON needs pybind11 and Python 3 headers (Debian: pybind11-dev python3-pybind11 python3-dev)")
+  endif()
+  # NO_EXTRAS: no link-time optimisation of the module (the libraries are not LTO objects).
+  pybind11_add_module(liquefy_python NO_EXTRAS python/liquefy_module.cpp)
+  target_link_libraries(liquefy_python PRIVATE liquefy_io GSL::gsl)
+  set_target_properties(liquefy_python PROPERTIES OUTPUT_NAME liquefy
+                        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+  set(LIQUEFY_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
+      CACHE STRING "where cmake --install puts the Python module, relative to the prefix")
+  install(TARGETS liquefy_python LIBRARY DESTINATION ${LIQUEFY_PYTHON_INSTALL_DIR})
+  message(STATUS "liquefy: Python module for ${Python3_EXECUTABLE} (${Python3_VERSION})")
+else()
+  message(STATUS "liquefy: no Python module (LIQUEFY_PYTHON=OFF; needs pybind11-dev python3-pybind11)")
+endif()
 
 if(LIQUEFY_BUILD_TESTS)
   enable_testing()

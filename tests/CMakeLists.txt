@@ -79,14 +79,29 @@ endif()
 # The installed CMake package: `cmake --install` into a fresh prefix, then a consumer project
 # (tests/package/) configured, built and run against it. Label `package`, in the default run.
 set(package_flags "")
+set(package_python "")
+if(LIQUEFY_PYTHON)
+  set(package_python ${Python3_EXECUTABLE})
+endif()
 if(LIQUEFY_SANITIZE)
   set(package_flags "-fsanitize=address,undefined")
 endif()
 add_test(NAME package_consumer COMMAND ${CMAKE_COMMAND}
   -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package-test
   -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package -DSCENE=${PROJECT_SOURCE_DIR}/models/lab_experiment.toml
-  -DCXX=${CMAKE_CXX_COMPILER} -DCXX_FLAGS=${package_flags} -DLINKER_FLAGS=${package_flags}
+  "-DEXPECT=^gamma_hl 0\\.0228571 h_eq 0\\.0389119 version ${PROJECT_VERSION}$"
+  -DCXX=${CMAKE_CXX_COMPILER} -DCXX_FLAGS=${package_flags} -DLINKER_FLAGS=${package_flags} -DPYTHON=${package_python}
   -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.cmake)
-set_tests_properties(package_consumer PROPERTIES LABELS package TIMEOUT 600
-  PASS_REGULAR_EXPRESSION "gamma_hl 0\\.0228571 h_eq 0\\.0389119 version ${PROJECT_VERSION}")
+set_tests_properties(package_consumer PROPERTIES LABELS package TIMEOUT 600)
 
+# The Python module's pytest suite (tests/python/), with the interpreter the module was
+# built for (/usr/bin/python3 by default). Skipped (exit 77) when the module was not built or
+# pytest or numpy is missing; the runner says which.
+if(Python3_Interpreter_FOUND)
+  add_test(NAME python_module COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/run_tests.py
+           ${PROJECT_BINARY_DIR}/python)
+else()
+  add_test(NAME python_module COMMAND sh -c "echo 'skipped: no Python 3 interpreter found'; exit 77")
+endif()
+set_tests_properties(python_module PROPERTIES LABELS python SKIP_RETURN_CODE 77 TIMEOUT 600
+  ENVIRONMENT "LIQUEFY_BINARY=$<TARGET_FILE:liquefy>;LIQUEFY_SOURCE_DIR=${PROJECT_SOURCE_DIR};LIQUEFY_PYTHON_BUILT=$<BOOL:${LIQUEFY_PYTHON}>")

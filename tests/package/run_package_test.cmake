@@ -1,5 +1,6 @@
 # ctest package_consumer: cmake -P this with BUILD_DIR, WORK_DIR, SOURCE_DIR, SCENE, CXX,
-# CXX_FLAGS, LINKER_FLAGS. Installs the built tree into a fresh prefix, then configures,
+# CXX_FLAGS, LINKER_FLAGS, EXPECT (a regex of the consumer's output), and PYTHON where the Python module is built (it must import from
+# the prefix). Installs the built tree into a fresh prefix, then configures,
 # builds and runs the consumer project in this directory against it (nothing of liquefy is
 # recompiled: the consumer only links the installed static libraries).
 file(REMOVE_RECURSE ${WORK_DIR})
@@ -9,6 +10,7 @@ function(run)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "failed (${rc}): ${ARGN}\n${out}\n${err}")
   endif()
+  string(STRIP "${out}" out)
   set(out "${out}" PARENT_SCOPE)
 endfunction()
 run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
@@ -23,3 +25,19 @@ run(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build -DCMAKE_PREFIX_PATH=$
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
 run(${WORK_DIR}/build/consumer ${SCENE})
 message("${out}")
+if(NOT out MATCHES "${EXPECT}")
+  message(FATAL_ERROR "the consumer printed\n${out}\nnot\n${EXPECT}")
+endif()
+if(PYTHON)
+  file(GLOB_RECURSE module ${prefix}/liquefy*.so)
+  list(FILTER module INCLUDE REGEX "/dist-packages/")
+  if(NOT module)
+    message(FATAL_ERROR "the Python module was not installed under ${prefix}")
+  endif()
+  get_filename_component(module_dir "${module}" DIRECTORY)
+  # (no ';' in the code: run() passes its arguments on as a list)
+  run(${CMAKE_COMMAND} -E env PYTHONPATH=${module_dir} ${PYTHON} -c
+      "import liquefy, sys\nassert liquefy.__file__.startswith(sys.argv[1]), liquefy.__file__\nprint('python module', liquefy.__version__)"
+      ${prefix})
+  message("${out}")
+endif()
