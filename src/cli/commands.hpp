@@ -102,6 +102,7 @@ struct SweepCommandOptions {
   int jobs = 0;                             // runs side by side; 0: the machine's cores
   bool list = false, no_progress = false;
   bool allow_unrested = false;              // as dem's: shake runs that did not come to rest
+  std::optional<int> sbatch;                // --sbatch N: print the Slurm job-array script, run nothing
 };
 void setup_sweep(CLI::App& app, SweepCommandOptions& opts);
 int run_sweep(const SweepCommandOptions& opts, std::ostream& out);

@@ -18,6 +18,7 @@
 #include "liquefy/io/output.hpp"
 #include "liquefy/io/sweep.hpp"
 #include "progress.hpp"
+#include "sweep_sbatch.hpp"
 
 namespace liquefy::cli {
 namespace fs = std::filesystem;
@@ -43,6 +44,8 @@ void setup_sweep(CLI::App& app, SweepCommandOptions& o) {
   cmd->add_flag("--allow-unrested", o.allow_unrested,
                 "shake runs whose intruder did not come to rest within dem.settle_time (status unrested in the "
                 "index); without it such a run stops the sweep with exit 3");
+  cmd->add_option("--sbatch", o.sbatch,
+                  "N: print a Slurm job-array script (sbatch) of N tasks running this sweep, --shard I/N each, and stop");
 }
 
 namespace {
@@ -132,6 +135,21 @@ struct SweepState {
   std::exception_ptr error;
 };
 
+// --sbatch N: the job-array script of this (checked) sweep; the array does the sharding.
+int print_sbatch(const SweepCommandOptions& o, std::size_t total, std::ostream& out) {
+  std::vector<ConfigProblem> problems;
+  if (!o.shard.empty()) problems.push_back({"", "--sbatch", "and --shard: the script gives each array task its shard"});
+  if (o.list) problems.push_back({"", "--sbatch", "and --list: give one (the script takes --list: bash SCRIPT --list)"});
+  if (*o.sbatch < 1 || static_cast<std::size_t>(*o.sbatch) > total)
+    problems.push_back({"", "--sbatch", "= " + std::to_string(*o.sbatch) + " violates 1 <= tasks <= " +
+                                            std::to_string(total) + " (the sweep's runs)"});
+  if (!problems.empty()) throw ConfigError(std::move(problems));
+  std::error_code ec;
+  const auto self = fs::read_symlink("/proc/self/exe", ec);
+  out << sbatch_script(o, *o.sbatch, total, ec ? std::string("liquefy") : self.string());
+  return 0;
+}
+
 }  // namespace
 
 int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
@@ -140,6 +158,7 @@ int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
     throw ConfigError(loaded.source, "dem", "table is missing: the sweep needs [dem] (see models/paper_dem.toml)");
   const SweepPlan plan = plan_from(o, loaded);
   const dem::DemScene& base = *loaded.dem;
+  if (o.sbatch) return print_sbatch(o, plan.total, out);
 
   if (o.list) {
     out << plan.runs.size() << " of " << plan.total << " runs (name, Gamma, A_m, f_Hz, PGV_m_s, duration_s, seed)\n";
