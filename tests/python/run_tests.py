@@ -12,8 +12,8 @@ SKIP = 77
 def main():
     module_dir = sys.argv[1]
     if os.environ.get("LIQUEFY_PYTHON_BUILT", "1") in ("0", "", "OFF"):
-        print("skipped: the Python module was not built (LIQUEFY_PYTHON=OFF; "
-              "Debian pybind11-dev python3-pybind11)")
+        print("skipped: the Python module was not built (LIQUEFY_PYTHON=OFF: off under the sanitizers, "
+              "else pybind11-dev python3-pybind11 python3-dev are missing; cmake's configure output says which)")
         return SKIP
     for name, package in (("pytest", "python3-pytest"), ("numpy", "python3-numpy")):
         try:
