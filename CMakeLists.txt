@@ -44,9 +44,6 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   add_compile_options(-Wno-restrict)
 endif()
 
-# The Python module (python/) links the static libraries into a shared object, so they are
-# then compiled as position-independent code; -fno-semantic-interposition keeps GCC inlining
-# and calling within a library as it does without -fPIC.
 # The distribution's interpreter, /usr/bin/python3, where it exists: the python3 on PATH may
 # be a pyenv or venv one that cannot see Debian's pybind11, numpy and pytest.
 if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
@@ -71,6 +68,9 @@ function(liquefy_module name)
   target_include_directories(liquefy_${name} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_definitions(liquefy_${name} PUBLIC LIQUEFY_VERSION="${PROJECT_VERSION}")
+  # The Python module links the static libraries into a shared object, so they are then
+  # position-independent code; -fno-semantic-interposition keeps GCC inlining and calling
+  # within a library as it does without -fPIC.
   if(LIQUEFY_PYTHON)
     set_target_properties(liquefy_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
     target_compile_options(liquefy_${name} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
