@@ -44,11 +44,38 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   add_compile_options(-Wno-restrict)
 endif()
 
+# The distribution's interpreter, /usr/bin/python3, where it exists: the python3 on PATH may
+# be a pyenv or venv one that cannot see Debian's pybind11, numpy and pytest.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter for the module and its tests")
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+find_package(pybind11 CONFIG QUIET)
+set(liquefy_python_default OFF)
+if(pybind11_FOUND AND Python3_FOUND AND NOT LIQUEFY_SANITIZE)
+  set(liquefy_python_default ON)
+endif()
+option(LIQUEFY_PYTHON "Build the Python module (pybind11; Debian pybind11-dev python3-pybind11)" ${liquefy_python_default})
+
+include(GNUInstallDirs)
+set(LIQUEFY_MODULES "")
 function(liquefy_module name)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cpp)
   add_library(liquefy_${name} STATIC ${sources})
-  target_include_directories(liquefy_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  # Installed as liquefy::${name} (find_package(liquefy)); the same name in this build.
+  add_library(liquefy::${name} ALIAS liquefy_${name})
+  set_target_properties(liquefy_${name} PROPERTIES EXPORT_NAME ${name})
+  target_include_directories(liquefy_${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_definitions(liquefy_${name} PUBLIC LIQUEFY_VERSION="${PROJECT_VERSION}")
+  # The Python module links the static libraries into a shared object, so they are then
+  # position-independent code; -fno-semantic-interposition keeps GCC inlining and calling
+  # within a library as it does without -fPIC.
+  if(LIQUEFY_PYTHON)
+    set_target_properties(liquefy_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    target_compile_options(liquefy_${name} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
+  endif()
+  set(LIQUEFY_MODULES ${LIQUEFY_MODULES} liquefy_${name} PARENT_SCOPE)
 endfunction()
 
 liquefy_module(core)
@@ -84,10 +111,78 @@ liquefy_module(io)
 target_link_libraries(liquefy_io PUBLIC liquefy_sinking liquefy_dem liquefy_analysis liquefy_fit liquefy_motion
   PRIVATE tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX)
 
+# The umbrella target liquefy::liquefy: every module (io links them all).
+add_library(liquefy_liquefy INTERFACE)
+add_library(liquefy::liquefy ALIAS liquefy_liquefy)
+set_target_properties(liquefy_liquefy PROPERTIES EXPORT_NAME liquefy)
+target_link_libraries(liquefy_liquefy INTERFACE ${LIQUEFY_MODULES})
+
+# `liquefy --version`: the version, the git commit at configure time ("unknown" without git)
+# and the build type, in a generated header only main.cpp includes (a new commit recompiles
+# that one file).
+set(LIQUEFY_GIT_COMMIT unknown)
+find_package(Git QUIET)
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                  OUTPUT_VARIABLE commit OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE commit_rc ERROR_QUIET)
+  if(commit_rc EQUAL 0 AND commit)
+    execute_process(COMMAND ${GIT_EXECUTABLE} status --porcelain --untracked-files=no
+                    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} OUTPUT_VARIABLE dirty ERROR_QUIET)
+    set(LIQUEFY_GIT_COMMIT ${commit})
+    if(dirty)
+      string(APPEND LIQUEFY_GIT_COMMIT "-dirty")
+    endif()
+  endif()
+endif()
+set(LIQUEFY_BUILD_TYPE "${CMAKE_BUILD_TYPE}")
+configure_file(cmake/build_info.hpp.in ${CMAKE_BINARY_DIR}/generated/liquefy_build_info.hpp @ONLY)
+
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(liquefy ${cli_sources})
 target_link_libraries(liquefy PRIVATE liquefy_io CLI11::CLI11 GSL::gsl)
+target_include_directories(liquefy PRIVATE ${CMAKE_BINARY_DIR}/generated)
 set_target_properties(liquefy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# `cmake --install build [--prefix P]`: the program, the static module libraries, the
+# headers and a CMake package: find_package(liquefy) then link liquefy::liquefy (or one
+# module, liquefy::core ...). The libraries are static, so liquefyConfig.cmake finds
+# their private dependencies too (cmake/liquefyConfig.cmake.in).
+include(CMakePackageConfigHelpers)
+set(LIQUEFY_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/liquefy)
+install(TARGETS liquefy RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS ${LIQUEFY_MODULES} liquefy_liquefy EXPORT liquefyTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/liquefy DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT liquefyTargets NAMESPACE liquefy:: DESTINATION ${LIQUEFY_CMAKE_DIR})
+configure_package_config_file(cmake/liquefyConfig.cmake.in ${CMAKE_BINARY_DIR}/liquefyConfig.cmake
+                              INSTALL_DESTINATION ${LIQUEFY_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/liquefyConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/liquefyConfig.cmake ${CMAKE_BINARY_DIR}/liquefyConfigVersion.cmake
+        DESTINATION ${LIQUEFY_CMAKE_DIR})
+
+# The Python module `liquefy` (python/liquefy_module.cpp), built into build/python/ and
+# installed into lib/python3.X/dist-packages under the prefix (on sys.path of Debian's
+# python3 for the default prefix /usr/local).
+if(LIQUEFY_PYTHON)
+  if(NOT pybind11_FOUND OR NOT Python3_FOUND)
+    message(FATAL_ERROR "LIQUEFY_PYTHON needs pybind11 and Python 3 headers (Debian: pybind11-dev python3-pybind11 python3-dev)")
+  endif()
+  # NO_EXTRAS: no link-time optimisation of the module (the libraries are not LTO objects).
+  pybind11_add_module(liquefy_python NO_EXTRAS python/liquefy_module.cpp)
+  target_link_libraries(liquefy_python PRIVATE liquefy_io GSL::gsl)
+  set_target_properties(liquefy_python PROPERTIES OUTPUT_NAME liquefy
+                        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+  set(LIQUEFY_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
+      CACHE STRING "where cmake --install puts the Python module, relative to the prefix")
+  install(TARGETS liquefy_python LIBRARY DESTINATION ${LIQUEFY_PYTHON_INSTALL_DIR})
+  message(STATUS "liquefy: Python module for ${Python3_EXECUTABLE} (${Python3_VERSION})")
+else()
+  if(LIQUEFY_SANITIZE)
+    message(STATUS "liquefy: no Python module (LIQUEFY_PYTHON=OFF: sanitized libraries cannot load into python3)")
+  else()
+    message(STATUS "liquefy: no Python module (LIQUEFY_PYTHON=OFF; needs pybind11-dev python3-pybind11 python3-dev)")
+  endif()
+endif()
 
 if(LIQUEFY_BUILD_TESTS)
   enable_testing()
