@@ -12,6 +12,7 @@
 #include <fstream>
 #include <string_view>
 
+#include "csv_fields.hpp"
 #include "liquefy/core/error.hpp"
 #include "liquefy/core/units.hpp"
 
@@ -23,22 +24,8 @@ constexpr std::size_t max_problems = 20;
 // times are rounded (0.005 written as 0.0050), never by a tenth of a per cent of a step.
 constexpr double even_tolerance = 1e-3;
 
-std::string_view trim(std::string_view s) {
-  const auto first = s.find_first_not_of(" \t");
-  if (first == std::string_view::npos) return {};
-  const auto last = s.find_last_not_of(" \t");
-  return s.substr(first, last - first + 1);
-}
-
-std::vector<std::string_view> split(std::string_view s, char sep) {
-  std::vector<std::string_view> out;
-  for (std::size_t start = 0;;) {
-    const auto at = s.find(sep, start);
-    out.push_back(trim(s.substr(start, at == std::string_view::npos ? std::string_view::npos : at - start)));
-    if (at == std::string_view::npos) return out;
-    start = at + 1;
-  }
-}
+using fields::split;
+using fields::trim;
 
 // Fields separated by blanks and/or commas (AT2 values, two-column lines).
 std::vector<std::string_view> tokens(std::string_view s) {

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <string_view>
 
+#include "csv_fields.hpp"
 #include "liquefy/core/error.hpp"
 #include "liquefy/core/units.hpp"
 
@@ -21,22 +22,8 @@ namespace {
 
 constexpr std::size_t max_problems = 20;  // enough to see a pattern, short enough to read
 
-std::string_view trim(std::string_view s) {
-  const auto first = s.find_first_not_of(" \t");
-  if (first == std::string_view::npos) return {};
-  const auto last = s.find_last_not_of(" \t");
-  return s.substr(first, last - first + 1);
-}
-
-std::vector<std::string_view> split(std::string_view s, char sep) {
-  std::vector<std::string_view> out;
-  for (std::size_t start = 0;;) {
-    const auto at = s.find(sep, start);
-    out.push_back(trim(s.substr(start, at == std::string_view::npos ? std::string_view::npos : at - start)));
-    if (at == std::string_view::npos) return out;
-    start = at + 1;
-  }
-}
+using fields::split;
+using fields::trim;
 
 // `section: key = value, key = value` -> "section.key"; `section: text` -> "section" (the text
 // whole); `key = value, ...` without a section -> "key". A line whose comma pieces do not all
