@@ -17,14 +17,18 @@ double quantile(std::vector<double> v, double q) {
   return v[i] + (at - static_cast<double>(i)) * (v[i + 1] - v[i]);
 }
 
+// A 128-bit product maps a 64-bit draw onto [0, n) without modulo bias and the same on every
+// platform (std::uniform_int_distribution is not specified bit for bit).
+__extension__ using u128 = unsigned __int128;
+
 Interval bootstrap_median_interval(const std::vector<double>& values, double level, int resamples, std::uint64_t rng_seed) {
   if (values.empty() || resamples < 1) return {NAN, NAN};
   std::mt19937_64 rng(rng_seed);
-  const auto n = static_cast<unsigned __int128>(values.size());
+  const auto n = static_cast<u128>(values.size());
   std::vector<double> medians, draw(values.size());
   medians.reserve(static_cast<std::size_t>(resamples));
   for (int b = 0; b < resamples; ++b) {
-    for (auto& x : draw) x = values[static_cast<std::size_t>((static_cast<unsigned __int128>(rng()) * n) >> 64)];
+    for (auto& x : draw) x = values[static_cast<std::size_t>((static_cast<u128>(rng()) * n) >> 64)];
     medians.push_back(median(draw));
   }
   const double tail = 0.5 * (1.0 - level);
