@@ -101,6 +101,14 @@ def main():
                 diffs.append(f"s{s} {t50s[s] - t50(*runs[(finest, s)][:2]):+.3f}")
         print(f"| {dt:g} | {len(seeds)} | " + " | ".join(cells) + f" | {', '.join(diffs) or '-'} |")
 
+    seeds_all = sorted({s for _, s in runs})
+    print("\nh(2 s) (mm), each seed's packed bed at every step:\n")
+    print("| seed | " + " | ".join(f"dt = {dt:g} s" for dt in dts) + " |")
+    print("|---|" + "---|" * len(dts))
+    for s in seeds_all:
+        cells = [f"{1e3 * runs[(dt, s)][1][-1]:.2f}" if (dt, s) in runs else "-" for dt in dts]
+        print(f"| {s} | " + " | ".join(cells) + " |")
+
     if args.plot:
         import matplotlib
         matplotlib.use("Agg")
