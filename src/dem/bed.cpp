@@ -49,6 +49,19 @@ std::uint64_t DemScene::bed_key() const {
   return h;
 }
 
+std::uint64_t DemScene::run_key() const {
+  std::uint64_t h = bed_key();
+  auto mix = [&](const void* p, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
+  };
+  const double fields[] = {intruder_radius, intruder_density, fluid_density, output_interval, accel_window,
+                           rest_energy, floor_moves ? 1.0 : 0.0, dt()};
+  mix(fields, sizeof fields);
+  // Mixed only when not the default, so runs made before the key existed keep their key.
+  if (settle_time != 5.0) mix(&settle_time, sizeof settle_time);
+  return h;
+}
+
 double top_layer_height(const Particles& g, double box_width, double r_mean) {
   const auto ncol = static_cast<std::size_t>(std::max(1.0, std::floor(box_width / (2.0 * r_mean))));
   std::vector<double> top(ncol, -INFINITY);

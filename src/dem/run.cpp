@@ -197,7 +197,7 @@ DemSummary DemRun::summary() const {
 void DemRun::save(std::ostream& out) const {
   auto put = [&](const auto& v) { out.write(reinterpret_cast<const char*>(&v), sizeof v); };
   put(run_magic);
-  put(scene_.bed_key());
+  put(scene_.run_key());
   put(shake_);
   put(water_level_);
   put(porosity_);
@@ -240,7 +240,7 @@ DemRun DemRun::restore(const DemScene& scene, const ShakeSpec& shake, int thread
   get(key);
   ShakeSpec saved;
   get(saved);
-  if (key != scene.bed_key() || saved.amplitude != shake.amplitude || saved.frequency != shake.frequency ||
+  if (key != scene.run_key() || saved.amplitude != shake.amplitude || saved.frequency != shake.frequency ||
       saved.duration != shake.duration)
     throw std::runtime_error("the checkpoint belongs to another scene or shaking");
   // A placeholder engine, overwritten by the saved state.

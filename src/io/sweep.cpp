@@ -136,15 +136,9 @@ std::vector<SweepPoint> select_shard(const std::vector<SweepPoint>& plan, const 
 }
 
 std::uint64_t sweep_key(const dem::DemScene& s, double duration) {
-  std::uint64_t h = s.bed_key();
-  auto mix = [&](const void* p, std::size_t n) {
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
-  };
-  const double fields[] = {s.intruder_radius, s.intruder_density, s.fluid_density, s.output_interval, s.accel_window,
-                           s.rest_energy, duration, s.floor_moves ? 1.0 : 0.0, s.dt()};  // dt: the bed's is packing_dt
-  mix(fields, sizeof fields);
-  // Mixed only when not the default, so runs made before the key existed keep their key.
-  if (s.settle_time != 5.0) mix(&s.settle_time, sizeof s.settle_time);
+  std::uint64_t h = s.run_key();
+  for (std::size_t i = 0; i < sizeof duration; ++i)
+    h = (h ^ reinterpret_cast<const unsigned char*>(&duration)[i]) * 1099511628211ull;
   return h;
 }
 

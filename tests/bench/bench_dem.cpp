@@ -38,6 +38,12 @@ const Paper& paper() {
     const std::string dir = LIQUEFY_BINARY_DIR "/bed-cache";
     const std::string bed_path = io::bed_cache_path(dir, q.scene);
     q.settled = bed_path + ".settled-g0.1-f12.ckpt";
+    try {
+      if (std::filesystem::exists(q.settled)) io::load_checkpoint(q.settled, q.scene, q.shake, 1);
+    } catch (const std::exception& e) {  // made by another version of the run: settle anew
+      std::fprintf(stderr, "%s: %s\n", q.settled.c_str(), e.what());
+      std::filesystem::remove(q.settled);
+    }
     if (!std::filesystem::exists(q.settled)) {
       auto bed = io::load_cached_bed(bed_path);
       if (!bed) {

@@ -55,6 +55,11 @@ struct DemScene {
   [[nodiscard]] std::vector<std::string> problems() const;
   // A digest of everything the packed bed depends on, for the bed cache.
   [[nodiscard]] std::uint64_t bed_key() const;
+  // The bed key and everything else a run's trajectory depends on but its shaking: the
+  // shaking step (the bed's is packing_dt), the intruder, the fluid, the output and rest
+  // settings. A checkpoint is resumed only under the same run key; a sweep's key adds the
+  // duration to it.
+  [[nodiscard]] std::uint64_t run_key() const;
 };
 
 struct Bed {
