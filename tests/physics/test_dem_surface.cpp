@@ -41,11 +41,11 @@ TEST(DemSurface, TheSurfaceBesideARestingIntruderRisesByAboutItsDisplacedAreaOve
               bed.water_level, *surface_before, row.h, row.h_level, rise, displaced);
   // The intruder's immersed area goes somewhere: spread over the width, it lifts the surface
   // by V_im / W (2.0 mm here). The bed it disturbs also dilates, which adds: measured over
-  // five 8-10 cm beds (seeds 1-3) the rise over V_im / W was 1.1 - 2.0. Below 0.5 the
-  // surface would not follow the displacement (h from the level gives 0); above 2.5 the band
-  // would be taking grains heaped on the intruder for the surface.
-  EXPECT_GT(rise, 0.5 * displaced);
-  EXPECT_LT(rise, 2.5 * displaced);
+  // five 8-10 cm beds (seeds 1-3) the rise over V_im / W was 1.1 - 2.0 (1.24 on this one).
+  // Below 0.9 the surface would not follow the displacement (h from the level gives 0);
+  // above 2.3 the band would be taking grains heaped on the intruder for the surface.
+  EXPECT_GT(rise, 0.9 * displaced);
+  EXPECT_LT(rise, 2.3 * displaced);
   // The same against those columns before the intruder came, free of where the band's
   // roughness sits against the whole box's mean (the water level).
   EXPECT_GT(rise - (*surface_before - bed.water_level), 0.5 * displaced);

@@ -40,13 +40,17 @@ TEST(Ensemble, TheIntervalOfTwoValuesSpansThem) {
   const auto i = bootstrap_median_interval({0.0, 1.0});
   EXPECT_EQ(i.lo, 0.0);
   EXPECT_EQ(i.hi, 1.0);
-  // Inside the sample's range, and the median inside the interval.
-  const std::vector<double> x{3, 9, 1, 4, 7, 2, 8};
+  // Its width follows the median's standard error: 0, 1, ..., 1000 (a uniform density
+  // f = 1/1000 at the median) gives s.e. = 1 / (2 f sqrt(n)) = 1000 / (2 sqrt(1001)) = 15.8,
+  // so a 95 % interval about 2 x 1.96 x 15.8 = 62 wide around 500. Allowed: 45 to 85 (the
+  // bootstrap's own 2000-draw noise and the sample's discreteness, about 10 % each).
+  std::vector<double> x;
+  for (int k = 0; k <= 1000; ++k) x.push_back(k);
   const auto j = bootstrap_median_interval(x);
-  EXPECT_GE(j.lo, 1.0);
-  EXPECT_LE(j.hi, 9.0);
-  EXPECT_LE(j.lo, median(x));
-  EXPECT_GE(j.hi, median(x));
+  EXPECT_GT(j.hi - j.lo, 45.0);
+  EXPECT_LT(j.hi - j.lo, 85.0);
+  EXPECT_LT(j.lo, 500.0);
+  EXPECT_GT(j.hi, 500.0);
 }
 
 TEST(Ensemble, TheIntervalIsReproducibleForItsSeed) {
