@@ -4,7 +4,7 @@ percentile-bootstrap 95 % interval (2000 resamples, fixed RNG seed) of t_50 (s; 
 which h - h0 reaches half of its value at the end, as `analyze` computes it), of h (m) at
 0.5, 1 and 2 s of shaking, and of h_final / h_iso (1); and each seed's t_50 and h(2 s) against
 the finest step on the same packed bed. Writes a markdown table to stdout and, with
---plot FILE, h(t) per step (median line, interval band).
+--plot FILE, the settlement h(t) - h0 per step (median line, min-max band over seeds).
 
     /usr/bin/python3 fits/dt_study/summarize.py [--runs fits/dt_study/runs] [--plot fits/dt_study/h_t.png]
 
@@ -76,19 +76,21 @@ def main():
     def fmt(x):
         return f"{x:.4g}"
 
-    print("| dt (s) | seeds | t_50 (s) | h(0.5 s) (mm) | h(1 s) (mm) | h(2 s) (mm) | h_final/h_iso | "
+    print("| dt (s) | seeds | t_50 (s) | h(0.5 s) (mm) | h(1 s) (mm) | h(2 s) (mm) | h(2 s) - h0 (mm) | h_final/h_iso | "
           f"t_50 - t_50(dt={finest:g}), per seed (s) |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|")
     for dt in dts:
         seeds = sorted(s for d, s in runs if d == dt)
         cells = []
         t50s = {s: t50(*runs[(dt, s)][:2]) for s in seeds}
-        for q in ("t50", 0.5, 1.0, 2.0, "iso"):
+        for q in ("t50", 0.5, 1.0, 2.0, "settle", "iso"):
             vals = []
             for s in seeds:
                 t, h, meta = runs[(dt, s)]
                 if q == "t50":
                     vals.append(t50s[s])
+                elif q == "settle":
+                    vals.append(1e3 * (h[-1] - h[0]))
                 elif q == "iso":
                     vals.append(h[-1] / meta["h_iso"])
                 else:
@@ -118,11 +120,12 @@ def main():
         colours = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9"]
         for k, dt in enumerate(dts):
             hs = np.array([np.interp(grid, *runs[(dt, s)][:2]) for s in sorted(s for d, s in runs if d == dt)]) * 1e3
+            hs -= hs[:, :1]  # settlement since shaking started: each seed's bed starts at its own h0
             ax.fill_between(grid, np.min(hs, axis=0), np.max(hs, axis=0), color=colours[k % 6], alpha=0.15, lw=0)
             ax.plot(grid, np.median(hs, axis=0), color=colours[k % 6], lw=1.8,
                     label=f"dt = {dt:g} s: median of {len(hs)} seeds (band: min-max)")
         ax.set_xlabel("t since shaking started (s)")
-        ax.set_ylabel("h, immersed depth of the intruder (mm)")
+        ax.set_ylabel("h - h0, settlement of the intruder (mm)")
         ax.set_title("Time-step study: 1000 grains, 15 cm box, Gamma 0.2 at 12 Hz", fontsize=11)
         ax.legend(loc="lower right", fontsize=9)
         ax.grid(alpha=0.3)
