@@ -423,7 +423,8 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
 
   RowResult res;
   res.drag_constant = sc.drag.constant;
-  res.drag_source = sets_constant_ ? "column" : base_source_;
+  // Both sides string_view: "column" : a std::string would make a temporary string to view.
+  res.drag_source = sets_constant_ ? std::string_view("column") : std::string_view(base_source_);
   const auto e = sinking::estimate_sink(sc, base_.solver);
   res.regime = e.regime;
   res.gamma = e.gamma;
