@@ -24,6 +24,7 @@ constexpr std::size_t max_problems = 20;
 // times are rounded (0.005 written as 0.0050), never by a tenth of a per cent of a step.
 constexpr double even_tolerance = 1e-3;
 
+using fields::parse_number;
 using fields::split;
 using fields::trim;
 
@@ -47,17 +48,6 @@ std::string upper(std::string_view s) {
   return out;
 }
 
-// A finite number filling the whole field, or why not.
-std::optional<std::string> parse_number(std::string_view field, double& x) {
-  if (field.empty()) return "is empty (a number is required)";
-  const std::string s(field);
-  char* end = nullptr;
-  errno = 0;
-  x = std::strtod(s.c_str(), &end);
-  if (end != s.c_str() + s.size()) return "= '" + s + "' is not a number";
-  if (!std::isfinite(x) || errno == ERANGE) return "= " + s + " is not finite (NaN and inf are not allowed)";
-  return std::nullopt;
-}
 
 struct Lines {
   std::vector<std::string> text;  // without the BOM, the '\r' and the '\n'

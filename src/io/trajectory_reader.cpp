@@ -22,6 +22,7 @@ namespace {
 
 constexpr std::size_t max_problems = 20;  // enough to see a pattern, short enough to read
 
+using fields::parse_number;
 using fields::split;
 using fields::trim;
 
@@ -55,17 +56,6 @@ void parse_header_line(std::string_view body, int line, analysis::Trajectory& t)
   }
 }
 
-// A finite number filling the whole field, or why not.
-std::optional<std::string> parse_number(std::string_view field, double& x) {
-  if (field.empty()) return "is empty (a number is required)";
-  const std::string s(field);
-  char* end = nullptr;
-  errno = 0;
-  x = std::strtod(s.c_str(), &end);
-  if (end != s.c_str() + s.size()) return "= '" + s + "' is not a number";
-  if (!std::isfinite(x) || errno == ERANGE) return "= " + s + " is not finite (NaN and inf are not allowed)";
-  return std::nullopt;
-}
 
 }  // namespace
 
