@@ -474,10 +474,7 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
       bool ok = true;
       if (moves && *sc.drag.constant_se > 0.0)
         for (const double sign : {-1.0, 1.0}) {
-          physics::Scene other = sc;
-          other.drag.constant_se.reset();
-          other.drag.constant = std::clamp(sc.drag.constant + sign * sinking::drag_interval_se * *sc.drag.constant_se,
-                                           sinking::min_interval_drag_constant, scene_limits::drag_constant.hi);
+          const physics::Scene other = sinking::drag_interval_scene(sc, sign);
           const auto o = sinking::estimate_sink(other, base_.solver);
           double settlement = o.settlement;
           if (o.path == sinking::EstimatePath::needs_integration) {

@@ -437,6 +437,14 @@ SinkReport run_sink_once(const physics::Scene& scene, const SinkOptions& options
 
 }  // namespace
 
+physics::Scene drag_interval_scene(const physics::Scene& scene, double sign) {
+  physics::Scene other = scene;
+  other.drag.constant_se.reset();
+  other.drag.constant = std::clamp(scene.drag.constant + sign * drag_interval_se * scene.drag.constant_se.value_or(0.0),
+                                   min_interval_drag_constant, 1e6);
+  return other;
+}
+
 SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) {
   SinkReport r = run_sink_once(scene, options);
   const auto& se = scene.drag.constant_se;
@@ -449,9 +457,7 @@ SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) {
   double lo = r.settlement, hi = r.settlement;
   const double c = scene.drag.constant;
   for (const double sign : {-1.0, 1.0}) {
-    physics::Scene other = scene;
-    other.drag.constant_se.reset();
-    other.drag.constant = std::clamp(c + sign * drag_interval_se * *se, min_interval_drag_constant, 1e6);
+    const physics::Scene other = drag_interval_scene(scene, sign);
     SinkReport o;
     try {
       o = run_sink_once(other, options);

@@ -42,6 +42,10 @@ inline constexpr double min_tolerance = 1e-8;
 // floored at min_interval_drag_constant, the scene's lower limit of drag.constant).
 inline constexpr double drag_interval_se = 2.0;
 inline constexpr double min_interval_drag_constant = 1e-9;
+// The scene at one end of that interval: C + sign x drag_interval_se s.e., floored at
+// min_interval_drag_constant and capped at 1e6 m (the scene's range of drag.constant), with no
+// s.e. of its own. The one rule for sink and its batch.
+physics::Scene drag_interval_scene(const physics::Scene& scene, double sign);
 
 struct SinkOptions {
   std::string model = "auto";       // auto | inertial | overdamped | linear
