@@ -20,6 +20,7 @@
 #include "liquefy/analysis/ensemble.hpp"
 #include "liquefy/analysis/run_analysis.hpp"
 #include "liquefy/core/error.hpp"
+#include "liquefy/core/hash.hpp"
 #include "liquefy/io/output.hpp"
 #include "liquefy/io/sweep.hpp"
 #include "liquefy/io/trajectory_reader.hpp"
@@ -174,7 +175,7 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
   const fs::path dir = opts.runs_dir;
   fs::create_directories(dir / "checkpoints");
   auto key_of = [&](const Variant& v) {
-    return io::sweep_key(v.scene, duration) ^ std::hash<double>{}(shake.amplitude) ^ (std::hash<double>{}(frequency) << 1);
+    return Fnv1a(io::sweep_key(v.scene, duration)).value(shake.amplitude).value(frequency).digest();
   };
 
   // The scene's own run belongs to every series: run once per name.

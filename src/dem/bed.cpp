@@ -7,6 +7,8 @@
 #include <random>
 #include <stdexcept>
 
+#include "liquefy/core/error.hpp"
+#include "liquefy/core/hash.hpp"
 #include "liquefy/core/units.hpp"
 #include "liquefy/physics/shape.hpp"
 
@@ -35,31 +37,23 @@ std::vector<std::string> DemScene::problems() const {
 }
 
 std::uint64_t DemScene::bed_key() const {
-  // FNV-1a over the bytes of every field the packing reads.
-  std::uint64_t h = 1469598103934665603ull;
-  auto mix = [&](const void* p, std::size_t n) {
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
-  };
+  // Every field the packing reads. The key starts from 1469598103934665603, FNV's offset basis
+  // with its last digit lost when the key was first written: kept, since changing it would
+  // make every stored bed and checkpoint foreign (the hash is as good from any start).
+  constexpr std::uint64_t dem_key_start = 1469598103934665603ULL;
   const double fields[] = {grain_radius, radius_sd, box_width, l(), stiffness, damping, packing_dt(), grain_density, friction,
                            packing_rest_energy};
-  mix(fields, sizeof fields);
-  mix(&count, sizeof count);
-  mix(&seed, sizeof seed);
-  mix(&contact_scheme_version, sizeof contact_scheme_version);
-  return h;
+  return Fnv1a(dem_key_start).value(fields).value(count).value(seed).value(contact_scheme_version).digest();
 }
 
 std::uint64_t DemScene::run_key() const {
-  std::uint64_t h = bed_key();
-  auto mix = [&](const void* p, std::size_t n) {
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
-  };
   const double fields[] = {intruder_radius, intruder_density, fluid_density, output_interval, accel_window,
                            rest_energy, floor_moves ? 1.0 : 0.0, dt()};
-  mix(fields, sizeof fields);
+  Fnv1a h(bed_key());
+  h.value(fields);
   // Mixed only when not the default, so runs made before the key existed keep their key.
-  if (settle_time != 5.0) mix(&settle_time, sizeof settle_time);
-  return h;
+  if (settle_time != 5.0) h.value(settle_time);
+  return h.digest();
 }
 
 double top_layer_height(const Particles& g, double box_width, double r_mean) {
@@ -164,7 +158,7 @@ Bed pack_bed(const DemScene& s, int threads, const Progress& progress) {
     engine.emplace(cfg, std::move(next));
     std::optional<Instability> failure;
     const bool rest = settle(*engine, s, 2.0, bed.particle_steps, failure);
-    if (failure) throw std::runtime_error("packing became unstable: " + failure->str());
+    if (failure) throw NumericalError("dem", "pack bed", "unstable", failure->t, failure->str());
     if (!rest) {
       ++bed.unrested_rows;
       bed.notes.push_back("a packing row did not come to rest within 2 s");

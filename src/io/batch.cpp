@@ -175,7 +175,7 @@ bool finite_row(Block& b, long line_no, double gamma, double pgv, const std::opt
 class LineReader {
  public:
   explicit LineReader(const std::string& path) : path_(path), f_(std::fopen(path.c_str(), "rb"), &std::fclose) {
-    if (!f_) throw ConfigError(path, "", "cannot be read (no such file, or no permission)");
+    if (!f_) throw IoError(path, "cannot be read (no such file, or no permission)");
     // A UTF-8 byte-order mark (a spreadsheet's "CSV UTF-8") is not part of the first column's name.
     fill();
     if (buf_.compare(0, 3, "\xEF\xBB\xBF") == 0) pos_ = 3;

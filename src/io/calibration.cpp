@@ -11,6 +11,7 @@
 #include <toml++/toml.h>
 
 #include "liquefy/core/error.hpp"
+#include "liquefy/core/hash.hpp"
 #include "liquefy/io/output.hpp"
 #include "liquefy/io/scene_reader.hpp"
 
@@ -121,17 +122,14 @@ std::string quoted(const std::string& s) {
 std::string fnv1a64_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path, "cannot be read (to hash it)");
-  std::uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a 64 offset basis
+  Fnv1a h;
   char buf[65536];
   while (in.read(buf, sizeof buf) || in.gcount() > 0) {
-    for (std::streamsize i = 0; i < in.gcount(); ++i) {
-      h ^= static_cast<unsigned char>(buf[i]);
-      h *= 0x100000001b3ULL;  // FNV 64 prime
-    }
+    h.bytes(buf, static_cast<std::size_t>(in.gcount()));
     if (!in) break;
   }
   char out[24];
-  std::snprintf(out, sizeof out, "0x%016llx", static_cast<unsigned long long>(h));
+  std::snprintf(out, sizeof out, "0x%016llx", static_cast<unsigned long long>(h.digest()));
   return out;
 }
 

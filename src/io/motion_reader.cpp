@@ -384,10 +384,11 @@ std::optional<double> acceleration_unit(const std::string& name) {
 LoadedMotion read_motion(const std::string& path, const MotionReadOptions& options) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  // An input the user named, like a scene: a missing one is bad input (exit 2), not an I/O failure.
+  // As for a scene: a directory is bad input (exit 2), a file that cannot be opened an I/O
+  // failure (exit 4).
   if (fs::is_directory(path, ec)) throw ConfigError(path, "", "is a directory, not a ground-motion record");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path, "", "cannot be read (no such file, or no permission)");
+  if (!in) throw IoError(path, "cannot be read (no such file, or no permission)");
   return parse_motion(in, path, options);
 }
 

@@ -432,10 +432,12 @@ LoadedScene load_scene(const std::string& path, const std::vector<std::string>& 
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw ConfigError(path, "", "is a directory, not a scene file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path, "", "cannot be read (no such file, or no permission)");
+  // A file that cannot be opened is an I/O failure (exit 4); a file whose content is wrong is
+  // bad input (exit 2).
+  if (!in) throw IoError(path, "cannot be read (no such file, or no permission)");
   std::ostringstream text;
   text << in.rdbuf();
-  if (in.bad()) throw ConfigError(path, "", "cannot be read");
+  if (in.bad()) throw IoError(path, "cannot be read");
   return parse_scene(text.str(), path, overrides);
 }
 

@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "liquefy/core/error.hpp"
+#include "liquefy/core/hash.hpp"
 #include "liquefy/core/units.hpp"
 #include "liquefy/io/output.hpp"
 
@@ -136,10 +137,7 @@ std::vector<SweepPoint> select_shard(const std::vector<SweepPoint>& plan, const 
 }
 
 std::uint64_t sweep_key(const dem::DemScene& s, double duration) {
-  std::uint64_t h = s.run_key();
-  for (std::size_t i = 0; i < sizeof duration; ++i)
-    h = (h ^ reinterpret_cast<const unsigned char*>(&duration)[i]) * 1099511628211ull;
-  return h;
+  return Fnv1a(s.run_key()).value(duration).digest();
 }
 
 std::string IndexRow::csv() const {

@@ -31,9 +31,9 @@ double json_number(const std::string& json, const std::string& key) {
 
 // Exit 2, every needle in stderr, and nothing but the inputs left in the directory.
 void expect_refused(const TempDir& d, const std::string& args, const std::vector<std::string>& needles,
-                    std::size_t inputs) {
+                    std::size_t inputs, int code = 2) {
   const auto r = run_liquefy(args);
-  EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
+  EXPECT_EQ(r.code, code) << args << "\n" << r.err;
   for (const auto& n : needles) EXPECT_TRUE(has(r.err, n)) << "missing '" << n << "' in:\n" << r.err;
   std::size_t files = 0;
   for (const auto& e : fs::directory_iterator(d.path)) {
@@ -103,7 +103,7 @@ TEST(BatchCli, EveryClassOfBadInputIsRefusedWithoutOutput) {
     write(sites, text);
     expect_refused(d, "sink " + footing + " --batch " + sites + out, needles, 1);
   };
-  expect_refused(d, "sink " + footing + " --batch " + d / "nope.csv" + out, {d / "nope.csv", "cannot be read"}, 0);
+  expect_refused(d, "sink " + footing + " --batch " + d / "nope.csv" + out, {d / "nope.csv", "cannot be read"}, 0, 4);
   run("", {sites, "is empty"});
   run("# only a comment\n", {sites, "is empty"});
   run("medium.friction\n", {sites, "has a header but no rows"});

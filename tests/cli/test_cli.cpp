@@ -481,10 +481,16 @@ TEST(Cli, MalformedTomlReportsLineAndColumn) {
   EXPECT_TRUE(std::isdigit(static_cast<unsigned char>(r.err[p + place.size()]))) << r.err;
 }
 
-TEST(Cli, UnreadableSceneFileIsReported) {
+TEST(Cli, UnreadableSceneFileIsAnIoError) {
+  // A file that cannot be opened is an I/O failure (exit 4), not bad content (exit 2).
   TempDir dir;
   const std::string path = dir.file("no_such_scene.toml");
-  expect_bad_scene(path, {path});
+  for (const char* cmd : {"thresholds", "sink"}) {
+    const auto r = run_liquefy(std::string(cmd) + " " + quoted(path));
+    SCOPED_TRACE(describe(cmd, r));
+    EXPECT_EQ(r.code, 4);
+    EXPECT_TRUE(contains(r.err, "liquefy: I/O error: " + path + ": cannot be read (no such file, or no permission)"));
+  }
 }
 
 TEST(Cli, BadSetSyntaxIsReported) {

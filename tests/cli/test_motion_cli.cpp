@@ -137,7 +137,7 @@ TEST(MotionCli, BadRecordsExitTwoNamingTheFileLineAndWhatWasExpected) {
     EXPECT_TRUE(has(r.err, c.want)) << c.name << "\n" << r.err;
   }
   auto r = run_liquefy("motion nosuch.at2");
-  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(r.code, 4) << r.err;  // a file that cannot be opened: I/O, as for a scene
   EXPECT_TRUE(has(r.err, "nosuch.at2: cannot be read")) << r.err;
   r = run_liquefy("motion " + pulse + " --scale 2 --target-pga 0.3 --format txt");
   EXPECT_EQ(r.code, 2) << r.err;

@@ -152,11 +152,11 @@ def test_config_error_scene_without_shaking():
         liquefy.sink(s)
 
 
-def test_missing_scene_is_a_config_error_as_in_the_cli(tmp_path):
+def test_missing_scene_is_an_io_error_as_in_the_cli(tmp_path):
     missing = str(tmp_path / "nope.toml")
     lines, rc = cli_errors("thresholds", missing)
-    assert rc == 2 and len(lines) == 1
-    with pytest.raises(liquefy.ConfigError) as e:
+    assert rc == 4 and len(lines) == 1
+    with pytest.raises(liquefy.IoError) as e:
         liquefy.load_scene(missing)
     assert str(e.value) == lines[0]
 
