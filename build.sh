@@ -10,12 +10,19 @@
 #                      for LIQUEFY_FUZZ_SECONDS (default 60) from the committed seeds
 set -euo pipefail
 cd "$(dirname "$0")"
+case "${1:-run}" in
+  run | test | bench | sanitize | fuzz) ;;
+  *) echo "usage: ./build.sh [run|test|bench|sanitize|fuzz]" >&2; exit 2 ;;
+esac
 
 packages=(g++ cmake make libsundials-dev libgsl-dev libeigen3-dev libnlopt-cxx-dev
           libtomlplusplus-dev libcli11-dev libgtest-dev libbenchmark-dev gnuplot-nox
           pybind11-dev python3-pybind11 python3-dev python3-pytest python3-numpy)
 # libFuzzer comes with clang's runtime; OpenMP under clang needs LLVM's.
 [ "${1:-run}" = fuzz ] && packages+=(clang libclang-rt-14-dev libomp-dev)
+# The SciPy comparison runs with the distribution's interpreter, the one that sees python3-scipy
+# (a pyenv, conda or venv `python3` on PATH may not).
+[ "${1:-run}" = bench ] && packages+=(python3-scipy)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -61,7 +68,7 @@ case "${1:-run}" in
     build/liquefy_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
     build/liquefy_dem_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
     # liquefy against SciPy's solve_ivp at equal accuracy (skipped, exit 77, without SciPy).
-    python3 tests/compare_scipy.py --build build || [ $? -eq 77 ] ;;
+    /usr/bin/python3 tests/compare_scipy.py --build build || [ $? -eq 77 ] ;;
   *)
     echo "usage: ./build.sh [run|test|bench|sanitize|fuzz]" >&2; exit 2 ;;
 esac

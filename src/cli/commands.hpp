@@ -33,6 +33,15 @@ void apply_tolerance_flag(sinking::SinkOptions& solver, const std::optional<doub
 std::vector<ConfigProblem> output_clashes(const std::string& scene,
                                           const std::vector<std::pair<std::string, std::string>>& outputs);
 
+// What a command line that CLI11 refused got wrong, in the user's terms: a command, flag or
+// `--set` spelled nearly right gets the nearest name; else CLI11's own message. `args` are
+// argv[1..].
+std::string explain_parse_error(CLI::App& app, const CLI::ParseError& e, const std::vector<std::string>& args);
+
+// A warning on stderr when `flag` asks for more threads or runs side by side than the machine
+// has cores: they then share cores, which for the DEM's barriers is much slower, not faster.
+void warn_if_oversubscribed(const std::string& flag, int asked);
+
 // The report's drag source and origin from where the scene (or a calibration) set C.
 void set_drag_provenance(sinking::SinkReport& report, const io::LoadedScene& loaded);
 

@@ -1,9 +1,11 @@
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
+#include <thread>
 
 #include "commands.hpp"
 #include "liquefy/core/error.hpp"
+#include "liquefy/core/suggest.hpp"
 
 namespace liquefy::cli {
 
@@ -120,6 +122,51 @@ io::LoadedScene load_reporting(const SceneArgs& args, std::vector<ConfigProblem>
   }
   if (!problems.empty()) throw ConfigError(std::move(problems));
   return loaded;
+}
+
+std::string explain_parse_error(CLI::App& app, const CLI::ParseError& e, const std::vector<std::string>& args) {
+  const auto subs = app.get_subcommands([](CLI::App*) { return true; });
+  std::vector<std::string> commands;
+  for (const auto* c : subs) commands.push_back(c->get_name());
+  auto join = [](const std::vector<std::string>& v) {
+    std::string out;
+    for (const auto& s : v) out += (out.empty() ? "" : ", ") + s;
+    return out;
+  };
+  // A mistyped command reaches CLI11 as a stray argument ("A subcommand is required").
+  if (app.get_subcommands().empty()) {
+    if (!args.empty() && !args.front().empty() && args.front()[0] != '-')
+      return "'" + args.front() + "' is not a command: one of " + join(commands) + did_you_mean(args.front(), commands);
+    return e.what();
+  }
+  CLI::App* cmd = app.get_subcommands().front();
+  std::vector<std::string> flags;
+  for (const auto* o : cmd->get_options())
+    for (const auto& l : o->get_lnames()) flags.push_back("--" + l);
+  std::vector<std::string> found;
+  for (std::size_t i = 1; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a.rfind("--", 0) == 0 && a.size() > 2) {
+      const std::string name = a.substr(0, a.find('='));
+      if (!cmd->get_option_no_throw(name))
+        found.push_back("'" + name + "' is not a flag of '" + cmd->get_name() + "'" + did_you_mean(name, flags));
+    }
+    // `--set key value`: the value became a stray argument.
+    if (a == "--set" && i + 2 < args.size() && args[i + 1].find('=') == std::string::npos &&
+        args[i + 1].find('.') != std::string::npos && args[i + 2].rfind("-", 0) != 0)
+      found.push_back("--set takes one argument, table.key=value: write --set " + args[i + 1] + "=" + args[i + 2]);
+  }
+  if (found.empty()) return e.what();
+  std::string out;
+  for (const auto& f : found) out += (out.empty() ? "" : "\nliquefy: error: ") + f;
+  return out;
+}
+
+void warn_if_oversubscribed(const std::string& flag, int asked) {
+  const unsigned cores = std::thread::hardware_concurrency();
+  if (cores > 0 && asked > static_cast<int>(cores))
+    std::cerr << "liquefy: warning: " << flag << " " << asked << " on a machine with " << cores
+              << " cores: they share cores, which is slower, not faster\n";
 }
 
 void set_drag_provenance(sinking::SinkReport& report, const io::LoadedScene& loaded) {

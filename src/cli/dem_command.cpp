@@ -71,6 +71,7 @@ int run_dem(const DemCommandOptions& o, std::ostream& out) {
   const auto clashes = output_clashes(o.scene.scene, {{"--out", o.out_csv}, {"--plot", o.plot_png}, {"--checkpoint", o.checkpoint}});
   problems.insert(problems.end(), clashes.begin(), clashes.end());
   if (!problems.empty()) throw ConfigError(std::move(problems));
+  warn_if_oversubscribed("--threads", o.threads);
   shake.frequency = f;
   shake.duration = d;
   const double omega = 2.0 * pi * shake.frequency;
@@ -129,7 +130,7 @@ int run_dem(const DemCommandOptions& o, std::ostream& out) {
       << "bed          porosity " << fmt(s.porosity, 4) << ", water level " << fmt(s.water_level, 5) << " m"
       << (scene.saturated ? "" : " (dry: reference surface only)") << "\n"
       << "intruder     h0 = " << fmt(s.h0, 4) << " m, h_final = " << fmt(s.h_final, 4) << " m, h_iso = "
-      << (s.h_iso ? fmt(*s.h_iso, 4) + " m" : std::string("none")) << ", h(inf)/h_iso = " << fmt(ratio, 3)
+      << (s.h_iso ? fmt(*s.h_iso, 4) + " m" : std::string("none")) << ", h(inf)/h_iso = " << (s.h_final_over_iso ? fmt(ratio, 3) : std::string("none"))
       << " (h below the bed surface beside it; below the water level: h0 = " << fmt(s.h0_level, 4) << " m, h_final = "
       << fmt(s.h_final_level, 4) << " m)\n"
       << "regime       " << physics::regime_names.name(cls.regime) << "  (chi drop " << fmt(100 * cls.chi_drop, 3)

@@ -41,16 +41,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
-    // A mistyped command reaches CLI11 as a stray argument ("A subcommand is required"): name it.
-    if (app.get_subcommands().empty() && argc > 1 && argv[1][0] != '-') {
-      std::string names;
-      for (const auto* c : app.get_subcommands([](CLI::App*) { return true; }))
-        names += (names.empty() ? "" : ", ") + c->get_name();
-      std::cerr << "liquefy: '" << argv[1] << "' is not a command: one of " << names << "\n";
-    } else {
-      std::cerr << "liquefy: " << e.what() << "\n";
-    }
-    std::cerr << "run 'liquefy --help' for usage\n";
+    std::cerr << "liquefy: error: " << cli::explain_parse_error(app, e, std::vector<std::string>(argv + 1, argv + argc)) << "\n"
+              << "run 'liquefy " << (app.get_subcommands().empty() ? "" : app.get_subcommands().front()->get_name() + " ")
+              << "--help' for usage\n";
     return 2;
   }
 

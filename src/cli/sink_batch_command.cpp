@@ -39,6 +39,7 @@ int run_sink_batch(const SinkCommandOptions& opts, std::ostream& out) {
 
   io::BatchOptions bo;
   bo.id_column = opts.id_column;
+  warn_if_oversubscribed("--threads", opts.threads);
   bo.threads = opts.threads > 0 ? opts.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   ProgressBar bar(!opts.no_progress && !opts.scene.json);
   std::size_t total = 0;

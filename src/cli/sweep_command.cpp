@@ -118,6 +118,7 @@ SweepPlan plan_from(const SweepCommandOptions& o, const io::LoadedScene& loaded)
   if (seeds > 0) all = io::with_seeds(all, loaded.dem ? loaded.dem->seed : 1, seeds);
   plan.total = all.size();
   plan.runs = io::select_shard(all, shard);
+  warn_if_oversubscribed("--jobs", o.jobs);
   plan.jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   return plan;
 }

@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "liquefy/core/error.hpp"
+#include "liquefy/core/suggest.hpp"
 #include "liquefy/io/output.hpp"
 #include "liquefy/io/scene_keys.hpp"
 #include "liquefy/physics/drag.hpp"
@@ -294,7 +295,8 @@ BatchEngine::BatchEngine(const LoadedScene& base, std::string file, std::string_
                                            "); allowed columns: " + allowed_columns(base.scene)});
     } else if (field < 0) {
       problems.push_back({where, name.empty() ? "(empty column name)" : name,
-                          "is not a column of a batch: allowed columns (table.key_unit): " + allowed_columns(base.scene)});
+                          "is not a column of a batch: allowed columns (table.key_unit): " + allowed_columns(base.scene) +
+                              did_you_mean(name, batch_column_names(base.scene))});
     } else if (std::any_of(columns_.begin(), columns_.end(), [&](const BatchColumn& c) { return c.field == field; })) {
       problems.push_back({where, name, "is given twice"});
     } else {

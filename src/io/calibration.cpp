@@ -12,6 +12,7 @@
 
 #include "liquefy/core/error.hpp"
 #include "liquefy/core/hash.hpp"
+#include "liquefy/core/suggest.hpp"
 #include "liquefy/io/output.hpp"
 #include "liquefy/io/scene_reader.hpp"
 
@@ -38,7 +39,7 @@ class CalReader {
       if (!keys.count(std::string(k.str()))) {
         std::string list;
         for (const auto& s : keys) list += (list.empty() ? "" : ", ") + s;
-        problem(&v, prefix + std::string(k.str()), "is not a known key: one of " + list);
+        problem(&v, prefix + std::string(k.str()), "is not a known key: one of " + list + did_you_mean(k.str(), {keys.begin(), keys.end()}));
       }
   }
   // A number in (lo, hi) (or [lo, hi) with lo_closed).

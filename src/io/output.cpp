@@ -21,8 +21,15 @@ namespace fs = std::filesystem;
 
 void check_writable(const std::string& path) {
   const fs::path target(path);
-  if (target.has_parent_path() && !fs::is_directory(target.parent_path()))
-    throw IoError(path, "directory " + target.parent_path().string() + " does not exist");
+  // Missing parent directories are made, as `sweep --out` and `--vtk` make theirs: a user's
+  // `--out runs/x.csv` should not fail for want of a `mkdir runs`.
+  if (target.has_parent_path() && !fs::is_directory(target.parent_path())) {
+    std::error_code ec;
+    fs::create_directories(target.parent_path(), ec);
+    if (ec || !fs::is_directory(target.parent_path()))
+      throw IoError(path, "directory " + target.parent_path().string() + " cannot be made (" +
+                              (ec ? ec.message() : std::string("a file of that name is in the way")) + ")");
+  }
   if (fs::is_directory(target)) throw IoError(path, "is a directory");
 }
 

@@ -10,6 +10,7 @@
 #include <toml++/toml.h>
 
 #include "liquefy/core/error.hpp"
+#include "liquefy/core/suggest.hpp"
 #include "liquefy/io/scene_keys.hpp"
 #include "liquefy/physics/isostasy.hpp"
 
@@ -53,14 +54,16 @@ class Reader {
   void allow_only(const std::set<std::string>& tables) {
     for (const auto& [k, v] : root_)
       if (!tables.count(std::string(k.str())))
-        problem(&v, std::string(k.str()), "is not a known table: one of " + join(tables));
+        problem(&v, std::string(k.str()), "is not a known table: one of " + join(tables) +
+                                              did_you_mean(k.str(), {tables.begin(), tables.end()}));
   }
 
   void allow_only(const toml::table* t, const std::string& tname, const std::set<std::string>& keys) {
     if (!t) return;
     for (const auto& [k, v] : *t)
       if (!keys.count(std::string(k.str())))
-        problem(&v, tname + "." + std::string(k.str()), "is not a known key of [" + tname + "]: one of " + join(keys));
+        problem(&v, tname + "." + std::string(k.str()),
+                "is not a known key of [" + tname + "]: one of " + join(keys) + did_you_mean(k.str(), {keys.begin(), keys.end()}));
   }
 
   std::optional<double> number(const toml::table* t, const std::string& tname, const std::string& key,
@@ -425,7 +428,17 @@ LoadedScene parse_scene(std::string_view text, const std::string& source, const 
   }
   std::vector<ConfigProblem> problems;
   auto where = apply_overrides(root, overrides, problems);
-  return read(root, source, std::move(where), std::move(problems));
+  LoadedScene loaded = read(root, source, std::move(where), std::move(problems));
+  // A key set twice keeps the last value, as a TOML reader would refuse to: say so, since the
+  // first was likely meant too (a script's default and a user's value, say).
+  std::map<std::string, std::vector<std::string>> values;
+  for (const auto& o : overrides)
+    if (const auto eq = o.find('='); eq != std::string::npos) values[o.substr(0, eq)].push_back(o.substr(eq + 1));
+  for (const auto& [key, v] : values)
+    if (v.size() > 1)
+      loaded.warnings.push_back("--set " + key + " is given " + std::to_string(v.size()) + " times: the last, " + v.back() +
+                                ", is used");
+  return loaded;
 }
 
 LoadedScene load_scene(const std::string& path, const std::vector<std::string>& overrides) {

@@ -499,6 +499,48 @@ TEST(Cli, BadSetSyntaxIsReported) {
   expect_bad_input("sink " + lab_scene + " --set medium.porosity", {"--set", "porosity"});
 }
 
+TEST(Cli, NearMissesGetTheNearestName) {
+  // A flag, a command, a table and a key spelled nearly right: the nearest is named.
+  expect_bad_input("sink " + lab_scene + " --outt x.csv", {"'--outt' is not a flag of 'sink' (did you mean '--out'?)"});
+  expect_bad_input("snk " + lab_scene, {"'snk' is not a command", "(did you mean 'sink'?)"});
+  expect_bad_input("sink " + lab_scene + " --set medim.porosity=0.4", {"medim is not a known table", "(did you mean 'medium'?)"});
+  expect_bad_input("sink " + lab_scene + " --set medium.porosty=0.4", {"medium.porosty is not a known key", "(did you mean 'porosity'?)"});
+  TempDir dir;
+  const std::string sites = dir.write("sites.csv", "shaking.amplitude\n0.01\n");
+  expect_bad_input("sink " + lab_scene + " --batch " + quoted(sites) + " --out " + quoted(dir.file("o.csv")),
+                   {"shaking.amplitude is not a column of a batch", "(did you mean 'shaking.amplitude_m'?)"});
+  // Nothing near: no guess.
+  const auto r = run_liquefy("sink " + lab_scene + " --set medium.colour=1");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_FALSE(contains(r.err, "did you mean")) << r.err;
+}
+
+TEST(Cli, SetWithASpaceIsExplained) {
+  expect_bad_input("sink " + lab_scene + " --set shaking.frequency 2",
+                   {"--set takes one argument, table.key=value: write --set shaking.frequency=2"});
+}
+
+TEST(Cli, RepeatedSetWarnsAndKeepsTheLast) {
+  const std::string args = "thresholds " + lab_scene + " --set shaking.frequency=2 --set shaking.frequency=3 --json";
+  const auto r = run_liquefy(args);
+  SCOPED_TRACE(describe(args, r));
+  ASSERT_EQ(r.code, 0);
+  EXPECT_TRUE(contains(r.err, "warning: --set shaking.frequency is given 2 times: the last, 3, is used"));
+  const auto once = run_liquefy("thresholds " + lab_scene + " --set shaking.frequency=3 --json");
+  EXPECT_EQ(json_number(r.out, "gamma"), json_number(once.out, "gamma"));
+}
+
+TEST(Cli, MoreThreadsThanCoresWarns) {
+  // No machine running this suite has 256 cores; the batch still runs.
+  TempDir dir;
+  const std::string sites = dir.write("sites.csv", "shaking.amplitude_m\n0.01\n");
+  const std::string args = "sink " + lab_scene + " --batch " + quoted(sites) + " --out " + quoted(dir.file("o.csv")) + " --threads 256";
+  const auto r = run_liquefy(args);
+  SCOPED_TRACE(describe(args, r));
+  EXPECT_EQ(r.code, 0);
+  EXPECT_TRUE(contains(r.err, "warning: --threads 256 on a machine with")) << r.err;
+}
+
 TEST(Cli, UnknownIntegratorIsReported) {
   expect_bad_input("sink " + lab_scene + " --integrator rk99", {"--integrator", "rk99", "cvode-bdf"});
 }
@@ -563,15 +605,26 @@ TEST(Cli, FailingRunCreatesNoCsv) {
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"bad.toml"}) << "nothing but the scene in the directory";
 }
 
-TEST(Cli, OutIntoMissingDirectoryIsAnIoErrorAndLeavesNothing) {
-  const std::string missing = "/nonexistent_dir";
-  ASSERT_FALSE(fs::exists(missing));
-  const std::string args = "sink " + lab_scene + " --out " + missing + "/x.csv";
+TEST(Cli, OutIntoMissingDirectoryMakesIt) {
+  TempDir dir;
+  const std::string csv = dir.file("runs/deeper/x.csv");
+  const std::string args = "sink " + lab_scene + " --out " + quoted(csv);
+  const auto r = run_liquefy(args);
+  SCOPED_TRACE(describe(args, r));
+  EXPECT_EQ(r.code, 0);
+  EXPECT_TRUE(fs::is_regular_file(csv));
+}
+
+TEST(Cli, OutUnderAFileIsAnIoErrorAndLeavesNothing) {
+  // A directory that cannot be made (a plain file has its name): exit 4, nothing written.
+  TempDir dir;
+  const std::string blocker = dir.write("plain", "not a directory\n");
+  const std::string args = "sink " + lab_scene + " --out " + quoted(blocker + "/x.csv");
   const auto r = run_liquefy(args);
   SCOPED_TRACE(describe(args, r));
   EXPECT_EQ(r.code, 4);
-  EXPECT_TRUE(contains(r.err, missing + "/x.csv"));
-  EXPECT_FALSE(fs::exists(missing));
+  EXPECT_TRUE(contains(r.err, blocker + "/x.csv: directory " + blocker + " cannot be made"));
+  EXPECT_TRUE(fs::is_regular_file(blocker));
 }
 
 // ---------------------------------------------------------------------------------------
@@ -618,11 +671,12 @@ TEST(Cli, UnwritablePlotWritesNoCsvEither) {
   // Outputs are checked before any is written: a run that cannot write all writes none.
   TempDir dir;
   const std::string csv = dir.file("ok.csv");
-  const std::string args = "sink " + lab_scene + " --out " + quoted(csv) + " --plot /nonexistent_dir/a.png";
+  const std::string blocker = dir.write("plain", "not a directory\n");
+  const std::string args = "sink " + lab_scene + " --out " + quoted(csv) + " --plot " + quoted(blocker + "/a.png");
   const auto r = run_liquefy(args);
   SCOPED_TRACE(describe(args, r));
   EXPECT_EQ(r.code, 4);
-  EXPECT_TRUE(contains(r.err, "/nonexistent_dir does not exist"));
+  EXPECT_TRUE(contains(r.err, blocker + " cannot be made"));
   EXPECT_FALSE(fs::exists(csv));
 }
 

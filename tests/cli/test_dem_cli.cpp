@@ -151,3 +151,14 @@ TEST(DemCli, TheAccelSdDoesNotDependOnTheOutputInterval) {
   // Four values, in an array.
   EXPECT_EQ(std::count(by_window[0].begin(), by_window[0].end(), ','), 3) << by_window[0];
 }
+
+TEST(DemCli, ADryRunsTextReportSaysNoneNotNan) {
+  // A dry bed has no isostatic depth: the ratio to it is "none", never a NaN in the text.
+  Dir d("dry");
+  const auto r = run_liquefy("dem " + small + " --set medium.saturated=false --duration 0.02 --bed-cache '" + d / "cache" + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(has(r.out, "h(inf)/h_iso = none")) << r.out;
+  std::string lower = r.out;
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  EXPECT_FALSE(has(lower, "nan")) << r.out;
+}

@@ -162,7 +162,9 @@ def test_missing_scene_is_an_io_error_as_in_the_cli(tmp_path):
 
 
 def test_io_error_carries_the_cli_message(tmp_path):
-    out = str(tmp_path / "no" / "such" / "dir.csv")
+    blocker = tmp_path / "plain"  # a file where the directory would go: it cannot be made
+    blocker.write_text("not a directory\n")
+    out = str(blocker / "dir.csv")
     lines, rc = cli_errors("sink", LAB, "--out", out)
     assert rc == 4 and len(lines) == 1
     r = liquefy.sink(liquefy.load_scene(LAB))
