@@ -5,7 +5,7 @@
 // CSV each, written atomically), so an interrupted chart resumes and a finished one is
 // redrawn without running anything.
 #include <algorithm>
-#include <atomic>
+#include <cstdlib>
 #include <chrono>
 #include <ctime>
 #include <map>
@@ -25,6 +25,7 @@
 #include "liquefy/io/sweep.hpp"
 #include "liquefy/io/trajectory_reader.hpp"
 #include "progress.hpp"
+#include "worker_pool.hpp"
 
 namespace liquefy::cli {
 namespace fs = std::filesystem;
@@ -104,9 +105,20 @@ Outcome read_outcome(const std::string& csv, std::uint64_t key) {
   };
   if (meta("dem_cost.key") != key_hex(key))
     throw ConfigError(csv, "dem_cost.key", "is not a run of this chart (another scene, shaking or duration): remove it or give another --runs");
-  o.cpu_s = std::stod(meta("dem_cost.cpu_s").value_or("nan"));
-  o.wall_s = std::stod(meta("dem_cost.wall_s").value_or("nan"));
-  o.particle_steps = std::stod(meta("dem_cost.particle_steps").value_or("nan"));
+  // The chart's own header fields: a missing one is NaN (drawn as not available), a garbled
+  // one an error naming the file and the field.
+  auto number = [&](const std::string& k) -> double {
+    const auto text = meta(k);
+    if (!text) return NAN;
+    char* end = nullptr;
+    const double x = std::strtod(text->c_str(), &end);
+    if (text->empty() || end != text->c_str() + text->size() || !std::isfinite(x))
+      throw ConfigError(csv, k, "= '" + *text + "' is not a finite number (the chart's header: remove the run to redo it)");
+    return x;
+  };
+  o.cpu_s = number("dem_cost.cpu_s");
+  o.wall_s = number("dem_cost.wall_s");
+  o.particle_steps = number("dem_cost.particle_steps");
   o.status = meta("dem_cost.status").value_or("ok");
   if (meta("dem_cost.resumed") == "true") o.why = "resumed from a checkpoint: its cost counts only the part after the resume";
   // Not at rest when shaking began: its sinking is partly the settling's, so it is listed,
@@ -124,7 +136,7 @@ Outcome read_outcome(const std::string& csv, std::uint64_t key) {
   o.t_50 = half_settlement_time(traj);
   if (a.half_life.ok()) o.t_half = a.half_life.t_half;
   else o.why += (o.why.empty() ? "" : "; ") + a.half_life.why;
-  o.h_over_iso = std::stod(meta("dem_cost.h_final_over_iso").value_or("nan"));
+  o.h_over_iso = number("dem_cost.h_final_over_iso");
   return o;
 }
 
@@ -194,61 +206,49 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
   ProgressBar bar(!opts.no_progress);
   std::mutex m;
   std::optional<dem::Bed> base_bed;
-  std::atomic<std::size_t> next{0}, finished{0};
-  std::exception_ptr error;  // under m
-  std::atomic<bool> failed{false};
-  auto worker = [&] {
-    for (std::size_t i; !failed && (i = next++) < todo.size();) {
-      const Variant& v = *todo[i];
-      const double cpu0 = thread_cpu_s();
-      double bed_cpu = 0.0, bed_wall = 0.0;  // packing is not the run's cost (beds are cached)
-      try {
-        DemJob job{loaded.source, &v.scene, shake, 1, (dir / (v.name + ".csv")).string(), "", "",
-                   (dir / "checkpoints" / (v.name + ".ckpt")).string(), 0.05, 60.0, {}};
-        // A setting whose intruder never comes to rest is an outcome of that setting: it is
-        // run, and listed as unrested rather than measured.
-        job.allow_unrested = true;
-        job.extra_header = [&](const DemJobResult& r) {
-          const auto h = r.summary.h_final_over_iso;
-          return std::vector<std::string>{"dem_cost: key = " + key_hex(key_of(v)) + ", cpu_s = " + fmt(thread_cpu_s() - cpu0 - bed_cpu, 6) +
-                                          ", wall_s = " + fmt(r.wall_s - bed_wall, 6) +
-                                          ", particle_steps = " + std::to_string(r.summary.particle_steps) +
-                                          (h ? ", h_final_over_iso = " + fmt(*h, 8) : std::string()) +
-                                          // A resumed run's cost counts only what ran after the resume.
-                                          ", resumed = " + (r.resumed ? "true" : "false") +
-                                          ", status = " + (r.failure ? "unstable" : !r.summary.rest.rested ? "unrested" : "ok")};
-        };
-        auto bed = [&]() -> dem::Bed {
-          const double c0 = thread_cpu_s();
-          const auto w0 = std::chrono::steady_clock::now();
-          std::lock_guard lock(m);  // one packing at a time: packing uses every core
-          if (!v.shares_base_bed) {
-            auto b = cached_or_packed_bed(v.scene, opts.bed_cache, pack_threads(v.scene), {});
-            bed_cpu = thread_cpu_s() - c0, bed_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-            return b;
-          }
-          if (!base_bed) base_bed = cached_or_packed_bed(base, opts.bed_cache, pack_threads(base), {});
-          bed_cpu = thread_cpu_s() - c0, bed_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-          return *base_bed;
-        };
-        run_dem_job(job, bed, {});
-      } catch (...) {
-        std::lock_guard lock(m);
-        if (!error) error = std::current_exception();
-        failed = true;
+  auto work = [&](std::size_t i, std::size_t) {
+    const Variant& v = *todo[i];
+    const double cpu0 = thread_cpu_s();
+    double bed_cpu = 0.0, bed_wall = 0.0;  // packing is not the run's cost (beds are cached)
+    DemJob job{loaded.source, &v.scene, shake, 1, (dir / (v.name + ".csv")).string(), "", "",
+               (dir / "checkpoints" / (v.name + ".ckpt")).string(), 0.05, 60.0, {}};
+    // A setting whose intruder never comes to rest is an outcome of that setting: it is
+    // run, and listed as unrested rather than measured.
+    job.allow_unrested = true;
+    job.extra_header = [&](const DemJobResult& r) {
+      const auto h = r.summary.h_final_over_iso;
+      return std::vector<std::string>{"dem_cost: key = " + key_hex(key_of(v)) + ", cpu_s = " + fmt(thread_cpu_s() - cpu0 - bed_cpu, 6) +
+                                      ", wall_s = " + fmt(r.wall_s - bed_wall, 6) +
+                                      ", particle_steps = " + std::to_string(r.summary.particle_steps) +
+                                      (h ? ", h_final_over_iso = " + fmt(*h, 8) : std::string()) +
+                                      // A resumed run's cost counts only what ran after the resume.
+                                      ", resumed = " + (r.resumed ? "true" : "false") +
+                                      ", status = " + (r.failure ? "unstable" : !r.summary.rest.rested ? "unrested" : "ok")};
+    };
+    auto bed = [&]() -> dem::Bed {
+      const double c0 = thread_cpu_s();
+      const auto w0 = std::chrono::steady_clock::now();
+      std::lock_guard lock(m);  // one packing at a time: packing uses every core
+      if (!v.shares_base_bed) {
+        auto b = cached_or_packed_bed(v.scene, opts.bed_cache, pack_threads(v.scene), {});
+        bed_cpu = thread_cpu_s() - c0, bed_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+        return b;
       }
-      ++finished;
-    }
+      if (!base_bed) base_bed = cached_or_packed_bed(base, opts.bed_cache, pack_threads(base), {});
+      bed_cpu = thread_cpu_s() - c0, bed_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+      return *base_bed;
+    };
+    run_dem_job(job, bed, {});
   };
-  std::vector<std::thread> pool;
-  for (int w = 0; w < std::min<int>(jobs, static_cast<int>(todo.size())); ++w) pool.emplace_back(worker);
-  while (finished < todo.size() && !failed) {
-    bar.line("dem-cost " + std::to_string(finished.load()) + "/" + std::to_string(todo.size()) + " runs  wall " + fmt(bar.elapsed(), 3) + " s");
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  try {
+    run_pool(todo.size(), jobs, work, [&](std::size_t finished) {
+      bar.line("dem-cost " + std::to_string(finished) + "/" + std::to_string(todo.size()) + " runs  wall " + fmt(bar.elapsed(), 3) + " s");
+    });
+  } catch (...) {
+    bar.done();
+    throw;
   }
-  for (auto& t : pool) t.join();
   bar.done();
-  if (error) std::rethrow_exception(error);
 
   // Every run's outcome from its file; each series against its most refined run.
   std::vector<Outcome> outcomes;

@@ -2,8 +2,6 @@
 // cores, one CSV per run plus index.csv. Resumable: finished runs (their CSV exists, written
 // atomically) are skipped, an interrupted run continues from its checkpoint. --shard I/N
 // takes every N-th run, for a scheduler's job array over several machines.
-#include <atomic>
-#include <condition_variable>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -19,6 +17,7 @@
 #include "liquefy/io/sweep.hpp"
 #include "progress.hpp"
 #include "sweep_sbatch.hpp"
+#include "worker_pool.hpp"
 
 namespace liquefy::cli {
 namespace fs = std::filesystem;
@@ -128,12 +127,10 @@ bool seeds_given(const SweepPlan& plan) {
 }
 
 // What the progress line shows: runs finished and the fraction of each running one.
-struct SweepState {
+// What each worker runs now, for the progress line: run name and fraction done.
+struct Running {
   std::mutex m;
-  std::condition_variable cv;
-  std::vector<std::pair<std::string, double>> running;  // per worker: run name, fraction
-  std::size_t finished = 0;
-  std::exception_ptr error;
+  std::vector<std::pair<std::string, double>> slots;
 };
 
 // --sbatch N: the job-array script of this (checked) sweep; the array does the sharding.
@@ -240,78 +237,69 @@ int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
     if (!fs::exists(dir / "checkpoints" / (p.name + ".ckpt"))) bed_of(p.seed.value_or(base.seed)), packed = true;
   if (packed) bar.done();
 
-  SweepState state;
-  state.running.assign(static_cast<std::size_t>(workers), {"", 0.0});
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> stop{false};
-  auto worker = [&](std::size_t slot) {
-    for (std::size_t i; !stop && (i = next++) < todo.size();) {
-      const auto& p = todo[i];
-      try {
-        const dem::DemScene scene = scene_of(p);
-        const std::uint64_t key = key_of(p);
-        {
-          std::lock_guard lock(state.m);
-          state.running[slot] = {p.name, 0.0};
-        }
-        DemJob job{loaded.source, &scene, p.shake, threads, (dir / (p.name + ".csv")).string(), "", "",
-                   (dir / "checkpoints" / (p.name + ".ckpt")).string(), 0.05, o.checkpoint_every, {}};
-        job.allow_unrested = o.allow_unrested;
-        job.extra_header = [&](const DemJobResult& r) {
-          io::IndexRow row;
-          row.run = p.name;
-          row.file = p.name + ".csv";
-          row.saturated = p.saturated;
-          row.gamma = r.summary.gamma;
-          row.amplitude = p.shake.amplitude;
-          row.frequency = p.shake.frequency;
-          row.pgv = r.summary.pgv;
-          row.duration = p.shake.duration;
-          row.status = r.failure ? "unstable" : !r.summary.rest.rested ? "unrested" : "done";
-          row.regime = physics::regime_names.name(r.cls.regime);
-          row.chi_final = r.summary.chi_final;
-          row.h_final_over_iso = r.summary.h_final_over_iso;
-          row.accel_sd = r.cls.accel_sd;
-          row.dt = r.summary.dt;
-          row.particle_steps = r.summary.particle_steps;
-          row.wall_s = r.wall_s;
-          row.seed = scene.seed;
-          return std::vector<std::string>{"sweep: key = " + key_hex(key), "index: " + row.csv()};
-        };
-        run_dem_job(job, [&] { return bed_of(scene.seed); }, [&](const std::string&, double, double, double f) {
-          std::lock_guard lock(state.m);
-          state.running[slot].second = f;
-        });
-      } catch (...) {
-        std::lock_guard lock(state.m);
-        if (!state.error) state.error = std::current_exception();
-        stop = true;
-      }
-      std::lock_guard lock(state.m);
-      state.running[slot] = {"", 0.0};
-      ++state.finished;
-      state.cv.notify_all();
+  Running running;
+  running.slots.assign(static_cast<std::size_t>(workers), {"", 0.0});
+  auto work = [&](std::size_t i, std::size_t slot) {
+    const auto& p = todo[i];
+    const dem::DemScene scene = scene_of(p);
+    const std::uint64_t key = key_of(p);
+    {
+      std::lock_guard lock(running.m);
+      running.slots[slot] = {p.name, 0.0};
     }
+    DemJob job{loaded.source, &scene, p.shake, threads, (dir / (p.name + ".csv")).string(), "", "",
+               (dir / "checkpoints" / (p.name + ".ckpt")).string(), 0.05, o.checkpoint_every, {}};
+    job.allow_unrested = o.allow_unrested;
+    job.extra_header = [&](const DemJobResult& r) {
+      io::IndexRow row;
+      row.run = p.name;
+      row.file = p.name + ".csv";
+      row.saturated = p.saturated;
+      row.gamma = r.summary.gamma;
+      row.amplitude = p.shake.amplitude;
+      row.frequency = p.shake.frequency;
+      row.pgv = r.summary.pgv;
+      row.duration = p.shake.duration;
+      row.status = r.failure ? "unstable" : !r.summary.rest.rested ? "unrested" : "done";
+      row.regime = physics::regime_names.name(r.cls.regime);
+      row.chi_final = r.summary.chi_final;
+      row.h_final_over_iso = r.summary.h_final_over_iso;
+      row.accel_sd = r.cls.accel_sd;
+      row.dt = r.summary.dt;
+      row.particle_steps = r.summary.particle_steps;
+      row.wall_s = r.wall_s;
+      row.seed = scene.seed;
+      return std::vector<std::string>{"sweep: key = " + key_hex(key), "index: " + row.csv()};
+    };
+    run_dem_job(job, [&] { return bed_of(scene.seed); }, [&](const std::string&, double, double, double f) {
+      std::lock_guard lock(running.m);
+      running.slots[slot].second = f;
+    });
+    std::lock_guard lock(running.m);
+    running.slots[slot] = {"", 0.0};
   };
-  std::vector<std::thread> pool;
-  for (int w = 0; w < workers && !todo.empty(); ++w) pool.emplace_back(worker, static_cast<std::size_t>(w));
-  {
-    std::unique_lock lock(state.m);
-    while (state.finished < todo.size() && !stop) {
-      state.cv.wait_for(lock, std::chrono::milliseconds(500));
-      double done = static_cast<double>(state.finished);
-      std::string names;
-      for (const auto& [name, f] : state.running)
+  auto tick = [&](std::size_t finished) {
+    double done = static_cast<double>(finished);
+    std::string names;
+    {
+      std::lock_guard lock(running.m);
+      for (const auto& [name, f] : running.slots)
         if (!name.empty()) done += f, names += "  " + name + " " + fmt(100 * f, 2) + " %";
-      const double frac = done / static_cast<double>(todo.size()), wall = bar.elapsed();
-      bar.line("sweep " + std::to_string(state.finished) + "/" + std::to_string(todo.size()) + names + "  wall " +
-               fmt(wall, 3) + " s" + (frac > 0.01 ? "  ETA " + fmt(wall * (1 - frac) / frac, 3) + " s" : ""));
     }
+    const double frac = done / static_cast<double>(todo.size()), wall = bar.elapsed();
+    bar.line("sweep " + std::to_string(finished) + "/" + std::to_string(todo.size()) + names + "  wall " + fmt(wall, 3) +
+             " s" + (frac > 0.01 ? "  ETA " + fmt(wall * (1 - frac) / frac, 3) + " s" : ""));
+  };
+  // The index lists what finished, also when a run failed.
+  try {
+    run_pool(todo.size(), workers, work, tick);
+  } catch (...) {
+    bar.done();
+    io::write_sweep_index(dir.string(), loaded.source);
+    throw;
   }
-  for (auto& t : pool) t.join();
   bar.done();
   const int indexed = io::write_sweep_index(dir.string(), loaded.source);
-  if (state.error) std::rethrow_exception(state.error);
 
   // The whole plan's outcome (earlier invocations and shards included), from the files.
   int unstable = 0, unrested = 0, done = 0;
