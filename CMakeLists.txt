@@ -135,7 +135,7 @@ if(GIT_FOUND)
   endif()
 endif()
 set(LIQUEFY_BUILD_TYPE "${CMAKE_BUILD_TYPE}")
-configure_file(cmake/build_info.hpp.in ${CMAKE_BINARY_DIR}/generated/liquefy_build_info.hpp @ONLY)
+configure_file(src/cmake/build_info.hpp.in ${CMAKE_BINARY_DIR}/generated/liquefy_build_info.hpp @ONLY)
 
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(liquefy ${cli_sources})
@@ -146,7 +146,7 @@ set_target_properties(liquefy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY
 # `cmake --install build [--prefix P]`: the program, the static module libraries, the
 # headers and a CMake package: find_package(liquefy) then link liquefy::liquefy (or one
 # module, liquefy::core ...). The libraries are static, so liquefyConfig.cmake finds
-# their private dependencies too (cmake/liquefyConfig.cmake.in).
+# their private dependencies too (src/cmake/liquefyConfig.cmake.in).
 include(CMakePackageConfigHelpers)
 set(LIQUEFY_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/liquefy)
 install(TARGETS liquefy RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
@@ -154,13 +154,13 @@ install(TARGETS ${LIQUEFY_MODULES} liquefy_liquefy EXPORT liquefyTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/liquefy DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT liquefyTargets NAMESPACE liquefy:: DESTINATION ${LIQUEFY_CMAKE_DIR})
-configure_package_config_file(cmake/liquefyConfig.cmake.in ${CMAKE_BINARY_DIR}/liquefyConfig.cmake
+configure_package_config_file(src/cmake/liquefyConfig.cmake.in ${CMAKE_BINARY_DIR}/liquefyConfig.cmake
                               INSTALL_DESTINATION ${LIQUEFY_CMAKE_DIR})
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/liquefyConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/liquefyConfig.cmake ${CMAKE_BINARY_DIR}/liquefyConfigVersion.cmake
         DESTINATION ${LIQUEFY_CMAKE_DIR})
 
-# The Python module `liquefy` (python/liquefy_module.cpp), built into build/python/ and
+# The Python module `liquefy` (src/python/liquefy_module.cpp), built into build/python/ and
 # installed into lib/python3.X/dist-packages under the prefix (on sys.path of Debian's
 # python3 for the default prefix /usr/local).
 if(LIQUEFY_PYTHON)
@@ -168,7 +168,7 @@ if(LIQUEFY_PYTHON)
     message(FATAL_ERROR "LIQUEFY_PYTHON needs pybind11 and Python 3 headers (Debian: pybind11-dev python3-pybind11 python3-dev)")
   endif()
   # NO_EXTRAS: no link-time optimisation of the module (the libraries are not LTO objects).
-  pybind11_add_module(liquefy_python NO_EXTRAS python/liquefy_module.cpp)
+  pybind11_add_module(liquefy_python NO_EXTRAS src/python/liquefy_module.cpp)
   target_link_libraries(liquefy_python PRIVATE liquefy_io GSL::gsl)
   set_target_properties(liquefy_python PROPERTIES OUTPUT_NAME liquefy
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
