@@ -141,6 +141,7 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
 
   if (opts.scene.json) {
     std::string j = json_report(report, loaded.source);
+    if (loaded.scene.medium.saturated) j.insert(j.size() - 1, ", \"scope\": " + io::json_quote(std::string(physics::drained_scope)));
     // The calibration file used, null without one.
     j.insert(j.size() - 1, ", \"calibration\": " + (opts.calibration.empty() ? std::string("null") : io::json_quote(opts.calibration)));
     if (opts.explain) {
@@ -157,6 +158,7 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
     out << j << "\n";
   } else {
     out << "scene        " << loaded.source << "\n" << report.summary();
+    if (loaded.scene.medium.saturated) out << "scope        " << physics::drained_scope << "\n";
     if (opts.explain) out << report.explanation();
     if (!opts.out_csv.empty()) out << "wrote        " << opts.out_csv << "\n";
     if (!opts.plot_png.empty()) out << "wrote        " << opts.plot_png << "\n";

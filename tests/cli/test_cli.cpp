@@ -499,6 +499,21 @@ TEST(Cli, BadSetSyntaxIsReported) {
   expect_bad_input("sink " + lab_scene + " --set medium.porosity", {"--set", "porosity"});
 }
 
+TEST(Cli, SaturatedResultsStateTheDrainedScope) {
+  // Every saturated sink result says what "rigid" does and does not mean; a dry one has no
+  // pore water and no such caveat.
+  auto r = run_liquefy("sink " + lab_scene + " --set shaking.amplitude=0.001");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "scope        drained model:")) << r.out;
+  EXPECT_TRUE(contains(r.out, "not 'safe'")) << r.out;
+  r = run_liquefy("sink " + lab_scene + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(json_string(r.out, "scope").has_value()) << r.out;
+  r = run_liquefy("sink " + lab_scene + " --set medium.saturated=false");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(contains(r.out, "scope")) << r.out;
+}
+
 TEST(Cli, NearMissesGetTheNearestName) {
   // A flag, a command, a table and a key spelled nearly right: the nearest is named.
   expect_bad_input("sink " + lab_scene + " --outt x.csv", {"'--outt' is not a flag of 'sink' (did you mean '--out'?)"});

@@ -40,4 +40,12 @@ struct RegimeMargin {
 };
 RegimeMargin regime_margin(double gamma, const Thresholds& t);
 
+// What the thresholds mean for a saturated scene, and what they do not cover: printed with
+// every saturated result, since an engineer used to CSR/CRR triggering reads "rigid,
+// settlement 0" as "safe". One text, so the CLI, the Python module and the README agree.
+inline constexpr std::string_view drained_scope =
+    "drained model: Gamma_HL is where shaking overcomes the grains' friction while the pore water drains freely; "
+    "it does not cover pore-pressure build-up in loose sand (undrained, cyclic triggering as in CSR/CRR methods), "
+    "so 'rigid' means no drained fluidization, not 'safe'";
+
 }  // namespace liquefy::physics
