@@ -1,6 +1,9 @@
 // sink --batch: the per-scene estimate (ns per scene, one thread) and the batch core, parse +
 // estimate + format of a 64k-row chunk (scenes/s on 1 and 2 threads). The footing scene
-// (a box: the analytic closed form), every row a different site.
+// (a box: the analytic closed form), every row a different site; and a sphere scene whose
+// every row is H.L. and overdamped within the default tolerance, through the closed-form
+// travel time (path:0) or, as before it, an ODE per row (path:1, solver.integrator = cvode-bdf,
+// which the ladder would pick for these rows otherwise).
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -66,5 +69,53 @@ void BM_BatchChunk(benchmark::State& state) {
   state.counters["integrated"] = static_cast<double>(engine.integrated) / static_cast<double>(engine.rows_done);
 }
 BENCHMARK(BM_BatchChunk)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The lab sphere with a drag constant 15x the paper's (C = 0.3 m): strongly damped, so the
+// ladder takes the overdamped model at the default tolerance 2e-2 (inertial lag <= 6e-3).
+liquefy::io::LoadedScene sphere_scene(bool ode) {
+  auto s = liquefy::io::load_scene(LIQUEFY_SOURCE_DIR "/models/lab_experiment.toml");
+  s.scene.drag.constant = 0.3;
+  if (ode) s.solver.integrator = "cvode-bdf";
+  return s;
+}
+
+// H.L. over 2.5 .. 6 mm at 1.6 Hz (Gamma 0.026 .. 0.062, Gamma_HL = 0.023), densities
+// 900 .. 1029 kg/m^3 (rho_eff = 1032), immersed fractions 0.05 .. 0.35: each row another path.
+std::string sphere_rows_text(int n) {
+  std::string t = "shaking.amplitude_m,intruder.density_kg_m3,intruder.immersed_fraction\n";
+  for (int i = 0; i < n; ++i)
+    t += std::to_string(0.0025 + 0.0035 * (i % 1000) / 1000.0) + "," + std::to_string(900 + i % 130) + "," +
+         std::to_string(0.05 + 0.3 * (i % 17) / 17.0) + "\n";
+  return t;
+}
+
+void BM_BatchChunkSphere(benchmark::State& state) {
+  const int rows = 16384;
+  const std::string text = sphere_rows_text(rows);
+  const auto header_end = text.find('\n');
+  const auto scene = sphere_scene(state.range(1) == 1);
+  liquefy::io::BatchEngine engine(scene, "bench.csv", std::string_view(text).substr(0, header_end), 1);
+  std::vector<liquefy::io::BatchEngine::Row> rs;
+  for (std::size_t b = header_end + 1, line = 2; b < text.size(); ++line) {
+    const auto e = text.find('\n', b);
+    rs.push_back({static_cast<long>(line), b, e - b});
+    b = e + 1;
+  }
+  std::string out;
+  for (auto _ : state) {
+    out.clear();
+    engine.run_chunk(text, rs, static_cast<int>(state.range(0)), out);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["scenes_per_s"] =
+      benchmark::Counter(static_cast<double>(rows) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["integrated"] = static_cast<double>(engine.integrated) / static_cast<double>(engine.rows_done);
+  state.counters["hl"] = static_cast<double>(engine.regime_count[1]) / static_cast<double>(engine.rows_done);
+}
+BENCHMARK(BM_BatchChunkSphere)
+    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->ArgNames({"threads", "path"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
