@@ -461,10 +461,10 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
     res.h_eq = e.h_eq, res.t_half = e.t_half, res.h_final = e.h_final, res.settlement = e.settlement;
     res.status = sinking::status_names.name(e.status);
     res.model = "none";
-    if (e.model) res.model = sinking::model_names.name(*e.model), res.integrator = "closed-form";
+    if (e.model) res.model = sinking::model_names.name(*e.model), res.integrator = e.integrator;
     moves = e.model.has_value();
-    // The closed form's motion is monotone (overdamped, or a non-oscillating box): the deepest
-    // point is at one end.
+    // The analytic motion is monotone (first-order models, or a non-oscillating box): the
+    // deepest point is at one end.
     res.h_max = std::max(e.h0, e.h_final);
     res.t_h_max = e.h_final > e.h0 ? e.t_end : 0.0;
     if (e.h0 >= height) res.t_full_immersion = 0.0;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "liquefy/core/units.hpp"
 
@@ -86,13 +87,11 @@ ErrorBound inertial_lag_bound(const SinkingParameters& p, double h0) {
 //     max_t |y - z| / D <= max(|G(h0)|, |G(2r - h_eq)| if on the path) / (beta D)
 //                       <= max |V_im''| D / (2 beta)  (Taylor).
 // Requires beta = S(h_eq) itself (not the floor of make_parameters).
-ErrorBound linearization_bound(const SinkingParameters& p, double h0) {
-  ErrorBound b;
-  if (!p.h_eq) return {b.value, "no equilibrium: nothing to linearize about"};
+double linearization_error(const SinkingParameters& p, double h0) {
+  if (!p.h_eq) return std::numeric_limits<double>::infinity();
   const double h_eq = *p.h_eq, d = std::abs(h0 - h_eq);
-  if (d == 0.0) return {0.0, "at equilibrium: no motion"};
-  if (p.beta != physics::waterline_area_below(p.shape, h_eq))
-    return {b.value, "beta is floored (the waterline closes at h_eq): the linearization breaks down"};
+  if (d == 0.0) return 0.0;
+  if (p.beta != physics::waterline_area_below(p.shape, h_eq)) return std::numeric_limits<double>::infinity();
   auto G = [&](double h) {
     return physics::immersed_volume(p.shape, h) - physics::immersed_volume(p.shape, h_eq) - p.beta * (h - h_eq);
   };
@@ -101,7 +100,17 @@ ErrorBound linearization_bound(const SinkingParameters& p, double h0) {
     const double mirror = 2.0 * p.shape.radius - h_eq;
     if ((mirror - h0) * (mirror - h_eq) < 0.0) g = std::max(g, std::abs(G(mirror)));
   }
-  b.value = g / (p.beta * d);
+  return g / (p.beta * d);
+}
+
+ErrorBound linearization_bound(const SinkingParameters& p, double h0) {
+  ErrorBound b;
+  if (!p.h_eq) return {b.value, "no equilibrium: nothing to linearize about"};
+  const double h_eq = *p.h_eq, d = std::abs(h0 - h_eq);
+  if (d == 0.0) return {0.0, "at equilibrium: no motion"};
+  if (p.beta != physics::waterline_area_below(p.shape, h_eq))
+    return {b.value, "beta is floored (the waterline closes at h_eq): the linearization breaks down"};
+  b.value = linearization_error(p, h0);
   b.why = "curvature of V_im max_path |V_im(h) - V_im(h_eq) - beta (h - h_eq)| / (beta D) = " + fmt(b.value, 3);
   return b;
 }

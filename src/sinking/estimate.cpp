@@ -1,11 +1,81 @@
 #include "liquefy/sinking/estimate.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "liquefy/sinking/closed_form.hpp"
 #include "liquefy/sinking/error_bounds.hpp"
+#include "liquefy/sinking/overdamped_travel.hpp"
 
 namespace liquefy::sinking {
+namespace {
+
+// ClosedFormIntegrator::integrate's last point, without the points before it: the box's
+// linear relaxation or damped oscillator, or a round intruder's linear model.
+SinkEstimate closed_form_estimate(SinkEstimate e, const SinkingProblem& problem, const Schedule& s) {
+  const auto& p = problem.p;
+  e.path = EstimatePath::closed_form;
+  e.model = problem.model;
+  e.integrator = "closed-form";
+  const double x0 = s.h0 - *p.h_eq;
+  const bool oscillator = problem.model == Model::inertial;
+  const DampedOscillator osc = oscillator ? DampedOscillator::make(p.mass, p.alpha, box_stiffness(p)) : DampedOscillator{};
+  double t_stop = s.t_end;
+  e.status = s.t_end_is_cap ? IntegrationStatus::time_cap : IntegrationStatus::reached_end;
+  if (s.settle_tolerance) {
+    const double tol = *s.settle_tolerance;
+    const double t_settle = x0 == 0.0 ? 0.0 : oscillator ? osc.time_to(tol, p.tau) : p.tau * std::log(1.0 / tol);
+    if (t_settle <= t_stop) t_stop = t_settle, e.status = IntegrationStatus::settled;
+  }
+  e.h_final = *p.h_eq + x0 * (oscillator ? osc.ratio(t_stop) : linear_ratio(t_stop, p.tau));
+  e.settlement = e.h_final - e.h0;
+  e.t_end = t_stop;
+  return e;
+}
+
+// The ladder of choose_model (sink.cpp, walk_ladder) for a sphere or a disc, by the rungs'
+// values alone: the linear closed form where its bound plus the lag is within the tolerance and
+// the closed form supports the schedule, else the overdamped model where the lag plus the ODE
+// share is (run_sink integrates it by CVODE; here its travel time answers exactly), else the
+// inertial ODE (needs_integration). The same decision as the ladder's, kept in step by
+// tests/physics/test_round_batch.cpp, which compares the two on random scenes.
+SinkEstimate round_estimate(SinkEstimate e, const SinkingParameters& p, const Schedule& s, const SinkOptions& options,
+                            double lag) {
+  const double tol = options.tolerance, h0 = s.h0;
+  if (!std::isfinite(lag)) return e;
+  if (ClosedFormIntegrator({}).supports({Model::linear, p}, s, nullptr) && linearization_error(p, h0) + lag <= tol)
+    return closed_form_estimate(e, {Model::linear, p}, s);
+  const double rtol = ode_rtol(p, h0, tol, options.integrator_options.rtol);
+  if (!(lag + ode_error_bound(p, h0, rtol) <= tol)) return e;
+  const OverdampedTravel travel = OverdampedTravel::make(p, h0);
+  if (!travel.ok()) return e;
+
+  // ExactOverdampedIntegrator::integrate's last point: the first event on the path, else t_end.
+  const double h_end = travel.h_end(), dir = h_end >= h0 ? 1.0 : -1.0;
+  auto on_path = [&](double x) { return dir * (x - h0) >= 0.0 && dir * (h_end - x) > 0.0; };
+  double t_stop = s.t_end, h_stop = std::numeric_limits<double>::quiet_NaN();
+  e.status = s.t_end_is_cap ? IntegrationStatus::time_cap : IntegrationStatus::reached_end;
+  auto stop_at = [&](double t, double h, IntegrationStatus status) {
+    if (t <= t_stop) t_stop = t, h_stop = h, e.status = status;
+  };
+  if (s.settle_tolerance) {
+    const double d = std::abs(*p.h_eq - h0);
+    const double h_s = *p.h_eq - dir * *s.settle_tolerance * d;
+    if (d <= 1e-14 * physics::shape_height(p.shape)) stop_at(0.0, h0, IntegrationStatus::settled);
+    else if (on_path(h_s)) stop_at(travel.time_to(h_s), h_s, IntegrationStatus::settled);
+  }
+  if (s.bottom_depth && on_path(*s.bottom_depth))
+    stop_at(travel.time_to(*s.bottom_depth), *s.bottom_depth, IntegrationStatus::reached_bottom);
+  e.path = EstimatePath::overdamped_travel;
+  e.model = Model::overdamped;
+  e.integrator = "exact-overdamped";
+  e.h_final = std::isnan(h_stop) ? travel.depth_at(t_stop) : h_stop;
+  e.settlement = e.h_final - e.h0;
+  e.t_end = t_stop;
+  return e;
+}
+
+}  // namespace
 
 SinkEstimate estimate_sink(const physics::Scene& scene, const SinkOptions& options) {
   const auto& shaking = *scene.shaking;
@@ -32,33 +102,16 @@ SinkEstimate estimate_sink(const physics::Scene& scene, const SinkOptions& optio
     e.path = EstimatePath::rigid;
     return e;
   }
-  // The closed form is what choose_model picks where it is exact: a box with an equilibrium.
-  if (in.shape.kind != physics::ShapeKind::box) return e;
   if (options.model != "auto" || options.integrator != "auto" || !p.h_eq) return e;
+  const Schedule s = make_schedule(scene, p, options);
+  const double lag = inertial_lag(p, in.initial_depth);
+  if (in.shape.kind != physics::ShapeKind::box) return round_estimate(e, p, s, options, lag);
   // The model choose_model's ladder takes for a box: the exact overdamped curve where the
   // inertial lag bound is within the tolerance, else the inertial one (both closed forms).
-  const SinkingProblem problem{inertial_lag(p, in.initial_depth) <= options.tolerance ? Model::overdamped : Model::inertial, p};
+  const SinkingProblem problem{lag <= options.tolerance ? Model::overdamped : Model::inertial, p};
   if (!closed_form_is_exact(problem)) return e;
-  const Schedule s = make_schedule(scene, p, options);
   if (!ClosedFormIntegrator({}).supports(problem, s, nullptr)) return e;
-
-  // ClosedFormIntegrator::integrate's last point, without the points before it.
-  e.path = EstimatePath::closed_form;
-  e.model = problem.model;
-  const double x0 = s.h0 - *p.h_eq;
-  const bool oscillator = problem.model == Model::inertial;
-  const DampedOscillator osc = oscillator ? DampedOscillator::make(p.mass, p.alpha, box_stiffness(p)) : DampedOscillator{};
-  double t_stop = s.t_end;
-  e.status = s.t_end_is_cap ? IntegrationStatus::time_cap : IntegrationStatus::reached_end;
-  if (s.settle_tolerance) {
-    const double tol = *s.settle_tolerance;
-    const double t_settle = x0 == 0.0 ? 0.0 : oscillator ? osc.time_to(tol, p.tau) : p.tau * std::log(1.0 / tol);
-    if (t_settle <= t_stop) t_stop = t_settle, e.status = IntegrationStatus::settled;
-  }
-  e.h_final = *p.h_eq + x0 * (oscillator ? osc.ratio(t_stop) : linear_ratio(t_stop, p.tau));
-  e.settlement = e.h_final - e.h0;
-  e.t_end = t_stop;
-  return e;
+  return closed_form_estimate(e, problem, s);
 }
 
 }  // namespace liquefy::sinking

@@ -10,6 +10,7 @@
 
 #include "liquefy/core/error.hpp"
 #include "liquefy/core/root_find.hpp"
+#include "liquefy/sinking/overdamped_travel.hpp"
 
 namespace liquefy::sinking {
 namespace {
@@ -133,7 +134,14 @@ void ExactOverdampedIntegrator::integrate(const SinkingProblem& problem, const S
   const double H = physics::shape_height(p.shape);
   const double h0 = schedule.h0;
   long evals = 0;
-  auto travel = [&](double a, double b) { return travel_time(problem, a, b, &evals); };
+  // The closed form (sphere, box) or the disc's fitted series where they answer; GSL
+  // quadrature and Brent elsewhere (no equilibrium, a closed waterline, a disc within about
+  // 1 % of neutral or of zero density).
+  const OverdampedTravel fast =
+      problem.model == Model::overdamped ? OverdampedTravel::make(p, h0) : OverdampedTravel{};
+  auto travel = [&](double a, double b) {
+    return fast.ok() ? fast.time_to(b) - fast.time_to(a) : travel_time(problem, a, b, &evals);
+  };
   auto speed = [&](double h) {  // m/s, h'(h); sized for any model, though only first-order ones come here
     double y[2] = {h, 0.0}, dy[2] = {0.0, 0.0};
     rhs(problem, y, dy);
@@ -143,7 +151,9 @@ void ExactOverdampedIntegrator::integrate(const SinkingProblem& problem, const S
   // Where the path ends: h_eq (approached, never reached), or nowhere (sinking through).
   const double inf = std::numeric_limits<double>::infinity();
   const double limit =
-      p.h_eq ? (p.shape.kind == physics::ShapeKind::box || problem.model == Model::linear ? *p.h_eq : exact_root(p)) : inf;
+      fast.ok() ? fast.h_end()
+      : p.h_eq  ? (p.shape.kind == physics::ShapeKind::box || problem.model == Model::linear ? *p.h_eq : exact_root(p))
+                : inf;
   const double dir = p.h_eq ? (limit >= h0 ? 1.0 : -1.0) : 1.0;
   // Whether depth x lies strictly on the way from h0 to the end of the path.
   auto on_path = [&](double x) { return dir * (x - h0) >= 0.0 && dir * (limit - x) > 0.0; };
@@ -178,6 +188,7 @@ void ExactOverdampedIntegrator::integrate(const SinkingProblem& problem, const S
     double t_prev = 0.0, h_prev = h0;
     auto depth_at = [&](double t) {
       if (at_rest) return h0;
+      if (fast.ok()) return fast.depth_at(t);
       const double dt = t - t_prev;
       double hi = h_prev + speed(h_prev) * dt * (1.0 + 1e-9) + dir * 1e-15 * H;
       // Clamped just short of the root, where t(h) is infinite.
@@ -209,7 +220,7 @@ void ExactOverdampedIntegrator::integrate(const SinkingProblem& problem, const S
     out.t_reached = out.t.empty() ? 0.0 : out.t.back();
     if (out.t.empty()) out.t = {0.0}, out.h = {h0}, out.v = {speed(h0)};
   }
-  out.stats.rhs_evals = evals;
+  out.stats.rhs_evals = evals + (fast.ok() ? fast.evaluations() : 0);
 }
 
 }  // namespace liquefy::sinking

@@ -166,11 +166,22 @@ OverdampedTravel OverdampedTravel::make(const SinkingParameters& p, double h0) {
           const double v = x - phi;
           samples[k] = (t.c_ - disc_w(x, phi)) / v;
         }
-        for (int j = 0; j < n; ++j) {
-          double sum = 0.0;
-          for (int k = 0; k < n; ++k) sum += samples[k] * std::cos(pi * j * (k + 0.5) / n);
-          t.coef_[j] = 2.0 * sum / n;
+        // a_j = 2/n sum_k R(y_k) T_j(y_k), T_j(y_k) = cos(pi j (k + 1/2) / n) by the three-term
+        // recurrence (n^2 multiply-adds instead of n^2 cosines; stable on [-1, 1]).
+        for (int j = 0; j < n; ++j) t.coef_[j] = 0.0;
+        for (int k = 0; k < n; ++k) {
+          const double y = std::cos(pi * (k + 0.5) / n);
+          double tm = 1.0, tj = y;
+          t.coef_[0] += samples[k];
+          t.coef_[1] += samples[k] * y;
+          for (int j = 2; j < n; ++j) {
+            const double tn = 2.0 * y * tj - tm;
+            t.coef_[j] += samples[k] * tn;
+            tm = tj;
+            tj = tn;
+          }
         }
+        for (int j = 0; j < n; ++j) t.coef_[j] *= 2.0 / n;
         const double tail = std::abs(t.coef_[n - 1]) + std::abs(t.coef_[n - 2]);
         if (!std::isfinite(tail)) return t;
         if (t.half_ * tail > fit_tolerance * t.c_) continue;
@@ -219,21 +230,24 @@ double OverdampedTravel::time_of_u(double u) const {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
-double OverdampedTravel::time_of_s(double s) const {
+OverdampedTravel::Eval OverdampedTravel::eval(double s) const {
   ++evals_;
   const double u = u0_ * std::exp(-s);
-  if (u == 0.0) return inf;
-  if (kind_ == Kind::disc) return scale_ * (c_ * s + series_integral(phi_eq_ + u));
-  if (kind_ == Kind::box) return tau_ * s;
-  return time_of_u(u);
-}
-
-double OverdampedTravel::rate_of_s(double s) const {
-  const double u = u0_ * std::exp(-s);
+  Eval e;
   switch (kind_) {
-    case Kind::sphere: return scale_ / ((u + d1_) * (d3_ - u));
-    case Kind::disc: return scale_ * (c_ - u * series_value(phi_eq_ + u));
-    default: return tau_;
+    case Kind::sphere: {
+      // dt/ds = scale / Q(u), Q = (u + d1)(d3 - u); d2t/ds2 = scale u Q'(u) / Q^2 (du/ds = -u).
+      const double Q = (u + d1_) * (d3_ - u);
+      e.t = u == 0.0 ? inf : time_of_u(u);
+      e.rate = scale_ / Q;
+      e.curvature = e.rate * u * (d3_ - d1_ - 2.0 * u) / Q;
+      return e;
+    }
+    case Kind::disc:
+      e.t = u == 0.0 ? inf : scale_ * (c_ * s + series_integral(phi_eq_ + u));
+      e.rate = scale_ * (c_ - u * series_value(phi_eq_ + u));
+      return e;
+    default: e.t = tau_ * s, e.rate = tau_; return e;
   }
 }
 
@@ -266,14 +280,28 @@ double OverdampedTravel::depth_at(double t) const {
     lo = t * q_min / scale_ * (1.0 - 1e-12);
     hi = t * q_max / scale_ * (1.0 + 1e-12);
   }
+  // Halley's step where the curvature is known (sphere: cubic convergence, about three
+  // evaluations from the linearized guess), Newton's elsewhere; bisection if a step leaves
+  // the bracket.
+  // Past about 745 tau the remaining distance exp(-s) underflows: at h_eq.
+  if (u0_ * std::exp(-lo) == 0.0) return h_eq_;
   double s = std::clamp(t / tau_, lo, hi);
   for (int it = 0; it < 60 && lo < hi; ++it) {
-    const double f = time_of_s(s) - t;
+    const Eval e = eval(s);
+    const double f = e.t - t;
     if (f == 0.0) break;
     (f < 0.0 ? lo : hi) = s;
-    double next = s - f / rate_of_s(s);
-    if (!(next > lo && next < hi)) next = std::isfinite(hi) ? 0.5 * (lo + hi) : 2.0 * std::max(s, 1.0);
-    const bool done = std::abs(next - s) <= 4e-16 * std::max(1.0, next);
+    const double newton = f / e.rate, halley = 1.0 - 0.5 * newton * e.curvature / e.rate;
+    const bool cubic = e.curvature != 0.0 && halley > 0.5 && halley < 2.0;
+    double next = s - (cubic ? newton / halley : newton);
+    bool bisected = false;
+    if (!(next > lo && next < hi))
+      next = std::isfinite(hi) ? 0.5 * (lo + hi) : 2.0 * std::max(s, 1.0), bisected = true;
+    // t(s) is smooth on the scale of s = 1 (its derivatives over t' are O(1), near the double
+    // roots too), so a step of eps leaves an error of about eps^3 (Halley) or eps^2 (Newton):
+    // below 1e-18 past steps of 1e-6 and 1e-9.
+    const double step = std::abs(next - s), scale = std::max(1.0, next);
+    const bool done = step <= 4e-16 * scale || (!bisected && step <= (cubic ? 1e-6 : 1e-9) * scale);
     s = next;
     if (done) break;
   }

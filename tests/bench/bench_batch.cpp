@@ -11,6 +11,7 @@
 
 #include "liquefy/io/batch.hpp"
 #include "liquefy/io/scene_reader.hpp"
+#include "liquefy/physics/isostasy.hpp"
 #include "liquefy/sinking/estimate.hpp"
 
 namespace {
@@ -80,14 +81,53 @@ liquefy::io::LoadedScene sphere_scene(bool ode) {
 }
 
 // H.L. over 2.5 .. 6 mm at 1.6 Hz (Gamma 0.026 .. 0.062, Gamma_HL = 0.023), densities
-// 900 .. 1029 kg/m^3 (rho_eff = 1032), immersed fractions 0.05 .. 0.35: each row another path.
+// 900 .. 1029 kg/m^3 (rho_eff = 1032), immersed fractions 0.05 .. 0.35, shaking for 1 .. 20 s
+// (tau is 5 .. 20 s, so no row settles: each inverts t(h) at the end of shaking).
+double sphere_duration(int i) { return 1.0 + 19.0 * (i % 101) / 101.0; }
 std::string sphere_rows_text(int n) {
-  std::string t = "shaking.amplitude_m,intruder.density_kg_m3,intruder.immersed_fraction\n";
+  std::string t = "shaking.amplitude_m,intruder.density_kg_m3,intruder.immersed_fraction,shaking.duration_s\n";
   for (int i = 0; i < n; ++i)
     t += std::to_string(0.0025 + 0.0035 * (i % 1000) / 1000.0) + "," + std::to_string(900 + i % 130) + "," +
-         std::to_string(0.05 + 0.3 * (i % 17) / 17.0) + "\n";
+         std::to_string(0.05 + 0.3 * (i % 17) / 17.0) + "," + std::to_string(sphere_duration(i)) + "\n";
   return t;
 }
+
+// The estimate alone on the sphere rows' scenes (ns per scene, one thread): the closed-form
+// travel time, its bracketed Newton inverse and the ladder's bounds, against the rest of a row.
+void BM_EstimateSinkSphere(benchmark::State& state) {
+  const auto base = sphere_scene(false);
+  std::vector<liquefy::physics::Scene> scenes(1024, base.scene);
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    auto& in = scenes[i].intruder;
+    scenes[i].shaking->amplitude = 0.0025 + 0.0035 * static_cast<double>(i) / 1024.0;
+    in.density = 900.0 + static_cast<double>(i % 130);
+    in.initial_depth = liquefy::physics::depth_for_immersed_volume(in.shape, (0.05 + 0.3 * (i % 17) / 17.0) * liquefy::physics::volume(in.shape));
+    scenes[i].shaking->duration = sphere_duration(static_cast<int>(i));
+  }
+  std::size_t i = 0, analytic = 0;
+  for (auto _ : state) {
+    const auto e = liquefy::sinking::estimate_sink(scenes[i++ & 1023], base.solver);
+    analytic += e.path != liquefy::sinking::EstimatePath::needs_integration;
+    benchmark::DoNotOptimize(e.h_final);
+  }
+  state.counters["analytic_fraction"] = static_cast<double>(analytic) / static_cast<double>(state.iterations());
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_EstimateSinkSphere);
+
+// The isostatic depth alone (a Brent root on V_im): one per row for h_eq, one more for a row's
+// initial depth from its immersed fraction.
+void BM_SphereIsostaticDepth(benchmark::State& state) {
+  const auto shape = liquefy::physics::Shape::sphere(0.02);
+  double x = 0.0;
+  int i = 0;
+  for (auto _ : state) {
+    x += liquefy::physics::depth_for_immersed_volume(shape, (0.1 + 0.8 * (i++ & 1023) / 1024.0) * liquefy::physics::volume(shape));
+    benchmark::DoNotOptimize(x);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_SphereIsostaticDepth);
 
 void BM_BatchChunkSphere(benchmark::State& state) {
   const int rows = 16384;

@@ -95,6 +95,45 @@ TEST(BatchCli, RowsAgreeWithSinkOnTheSameScene) {
   }
 }
 
+TEST(BatchCli, SphereAndDiscRowsTakeTheOverdampedTravelTimeWhereTheLadderAllowsIt) {
+  // The lab sphere and the paper's disc with drag constants from the paper's 0.02 m (the lab
+  // sphere overshoots: inertial ODE) up to 0.3 m (strongly damped: the overdamped model, by its
+  // travel time instead of CVODE). Each row against `sink` on the same scene: the same model;
+  // the depth to the ODE's share of the default tolerance 2e-2, 0.1 x 2e-2 of |h0 - h_eq|
+  // (sink's CVODE run is itself that far off the exact curve at most).
+  TempDir d("batch_round");
+  write(d / "sites.csv", "drag.constant_m,shaking.duration_s\n0.3,4\n0.3,40\n0.02,4\n");
+  struct Scene {
+    std::string path, shape;
+  };
+  for (const Scene& scene : {Scene{"models/lab_experiment.toml", "sphere"}, Scene{"models/paper_dem.toml", "disc"}}) {
+    const auto r = run_liquefy("sink " + scene.path + " --batch " + d / "sites.csv" + " --out " + d / "out.csv");
+    ASSERT_EQ(r.code, 0) << r.err;
+    std::istringstream in(slurp(d / "out.csv"));
+    std::vector<std::string> lines;
+    for (std::string line; std::getline(in, line);)
+      if (!line.empty() && line[0] != '#' && line.rfind("line,", 0) != 0) lines.push_back(line);
+    ASSERT_EQ(lines.size(), 3u);
+    const char* sets[3] = {"--set drag.constant=0.3 --set shaking.duration=4", "--set drag.constant=0.3 --set shaking.duration=40",
+                           "--set drag.constant=0.02 --set shaking.duration=4"};
+    for (int i = 0; i < 3; ++i) {
+      const auto s = run_liquefy("sink " + scene.path + " " + sets[i] + " --json");
+      ASSERT_EQ(s.code, 0) << s.err;
+      std::vector<std::string> f;
+      std::istringstream row(lines[i]);
+      for (std::string x; std::getline(row, x, ',');) f.push_back(x);
+      const std::string model = f[8].substr(0, f[8].find('/'));
+      EXPECT_TRUE(has(s.out, "\"model\": \"" + model + "\"")) << scene.shape << " " << lines[i] << "\n" << s.out;
+      if (i < 2) EXPECT_EQ(f[8], "overdamped/exact-overdamped") << scene.shape << " " << lines[i];
+      const double h = json_number(s.out, "h_final"), h0 = json_number(s.out, "h0"), h_eq = json_number(s.out, "h_eq");
+      EXPECT_NEAR(std::stod(f[6]), h, 2e-3 * std::abs(h_eq - h0)) << scene.shape << " " << lines[i] << "\n" << s.out;
+    }
+    // The lab sphere at the paper's C overshoots h_eq: that row still runs its ODE.
+    if (scene.shape == "sphere") EXPECT_TRUE(has(lines[2], "inertial/cvode-bdf")) << lines[2];
+    EXPECT_TRUE(has(r.out, "integrated (run_sink)")) << r.out;
+  }
+}
+
 TEST(BatchCli, EveryClassOfBadInputIsRefusedWithoutOutput) {
   TempDir d("batch_bad");
   const std::string out = " --out " + d / "out.csv";

@@ -33,6 +33,8 @@ double inertial_lag(const SinkingParameters& p, double h0);
 // (b) The linear exponential against the nonlinear overdamped curve:
 // |V_im(h0) - V_im(h_eq) - beta (h0 - h_eq)| / (beta D) <= max |V_im''| D / (2 beta).
 ErrorBound linearization_bound(const SinkingParameters& p, double h0);
+// Its value alone, allocation-free (inf where it does not apply): for sink --batch.
+double linearization_error(const SinkingParameters& p, double h0);
 
 // (c) The ODE rungs' integration error. CVODE controls the local error against
 // rtol |h| + atol; on these contracting relaxations its global error stays within a few

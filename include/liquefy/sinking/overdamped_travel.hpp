@@ -44,8 +44,10 @@ class OverdampedTravel {
 
  private:
   enum class Kind { none, box, sphere, disc };
-  [[nodiscard]] double time_of_s(double s) const;  // s, t at ln(|u0| / |u|) = s
-  [[nodiscard]] double rate_of_s(double s) const;  // s, dt/ds
+  struct Eval {
+    double t = 0.0, rate = 0.0, curvature = 0.0;  // s: t, dt/ds and d2t/ds2 (0: not known)
+  };
+  [[nodiscard]] Eval eval(double s) const;         // at ln(|u0| / |u|) = s
   [[nodiscard]] double time_of_u(double u) const;  // sphere: u = x - e; disc: u = phi - phi_eq
   [[nodiscard]] double series_integral(double phi) const;  // disc: integral of the fit from phi0
   [[nodiscard]] double series_value(double phi) const;     // disc: the fit itself

@@ -1,6 +1,9 @@
-// Isostatic depth and the inverse of V_im by GSL's Brent solver.
+// Isostatic depth and the inverse of V_im by GSL's Brent solver (the sphere's by Cardano).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include "liquefy/core/root_find.hpp"
 #include "liquefy/physics/isostasy.hpp"
 
 using namespace liquefy::physics;
@@ -16,6 +19,24 @@ TEST(Isostasy, DepthForImmersedVolumeInvertsImmersedVolume) {
     }
     EXPECT_EQ(depth_for_immersed_volume(s, 0.0), 0.0);
     EXPECT_EQ(depth_for_immersed_volume(s, V), H);
+  }
+}
+
+TEST(Isostasy, SphereCardanoRootMatchesBrentAtTheDoubleRootsToo) {
+  // The cap depth is a cubic's root, in closed form; Brent on V_im is the reference. Near the
+  // double roots (f -> 0: h ~ sqrt(f); f -> 1: 2r - h ~ sqrt(1 - f)) the root itself is as
+  // sensitive as dh/dV = 1 / S(h): both are held to 1e-14 of the volume through that slope,
+  // plus 4e-15 r (Brent's own tolerance is 1e-15 r), and the small depth to its own relative precision.
+  const Shape s = Shape::sphere(0.7);
+  const double V = volume(s), r = s.radius;
+  for (double f : {1e-15, 1e-10, 1e-6, 1e-3, 0.07, 0.3, 0.5, 0.77, 0.999, 1 - 1e-6, 1 - 1e-10}) {
+    const double target = f * V;
+    const double h = depth_for_immersed_volume(s, target);
+    const double brent =
+        liquefy::find_root([&](double x) { return immersed_volume(s, x) - target; }, 0.0, 2.0 * r, 1e-15 * r);
+    const double slope = 1.0 / std::max(waterline_area(s, h), 1e-300);
+    EXPECT_NEAR(h, brent, 1e-14 * V * slope + 4e-15 * r) << "f = " << f;
+    if (f < 1e-9) EXPECT_NEAR(h, std::sqrt(target / (liquefy::pi * r)) * (1.0 + h / (6.0 * r)), 1e-9 * h) << "f = " << f;
   }
 }
 

@@ -114,6 +114,14 @@ TEST(OverdampedTravel, InverseIsExactAndTheEndpointsHold) {
       // The inverse returns the depth to 1e-12 of the motion and of its distance to h_eq.
       EXPECT_NEAR(tr.depth_at(tr.time_to(h)), h, 1e-12 * d) << i << " frac " << frac;
     }
+    // And t -> h -> t on a dense grid of times (Halley's iteration must not stop early where
+    // t'' crosses zero): the depth found is the one at t to 1e-13 of the motion.
+    for (int k = 1; k <= 60; ++k) {
+      const double t = 0.1 * k * p.tau, h = tr.depth_at(t);
+      if (std::abs(h - tr.h_end()) < 1e-9 * d) break;
+      const double speed = std::abs(net_force(p, h)) / p.alpha;
+      EXPECT_NEAR(tr.time_to(h) * speed, t * speed, 1e-13 * d) << i << " t " << t;
+    }
     EXPECT_EQ(tr.depth_at(0.0), h0);
     // Far past tau the depth is h_eq: exp(-t / tau) has underflowed or is below rounding.
     EXPECT_NEAR(tr.depth_at(1e4 * p.tau), tr.h_end(), 1e-15 * H) << i;
