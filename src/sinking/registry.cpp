@@ -30,7 +30,7 @@ constexpr std::array<IntegratorEntry, 11> registry{{
     {"gsl-msbdf", "GSL odeiv2 multistep BDF orders 1-5, Newton with the analytic Jacobian", &make_gsl_msbdf},
     {"euler", "explicit Euler, fixed step (solver.fixed_step; order 1, unstable past 2 / |lambda|)", &make_euler},
     {"rk4", "classical Runge-Kutta, fixed step (solver.fixed_step; order 4)", &make_rk4},
-    {"exact-overdamped", "the overdamped model by separation of variables: t(h) in closed form (box) or GSL quadrature, h(t) by Brent",
+    {"exact-overdamped", "the overdamped model by separation of variables: t(h) in closed form (box, sphere) or a fitted series (disc), h(t) by Newton; GSL quadrature and Brent without an equilibrium",
      &make<ExactOverdampedIntegrator>},
     {"closed-form", "exact solution of the linear model (and of the box footing, where V_im is linear)",
      &make<ClosedFormIntegrator>},
