@@ -12,7 +12,7 @@ namespace {
 
 // ClosedFormIntegrator::integrate's last point, without the points before it: the box's
 // linear relaxation or damped oscillator, or a round intruder's linear model.
-SinkEstimate closed_form_estimate(SinkEstimate e, const SinkingProblem& problem, const Schedule& s) {
+void closed_form_estimate(SinkEstimate& e, const SinkingProblem& problem, const Schedule& s) {
   const auto& p = problem.p;
   e.path = EstimatePath::closed_form;
   e.model = problem.model;
@@ -30,7 +30,6 @@ SinkEstimate closed_form_estimate(SinkEstimate e, const SinkingProblem& problem,
   e.h_final = *p.h_eq + x0 * (oscillator ? osc.ratio(t_stop) : linear_ratio(t_stop, p.tau));
   e.settlement = e.h_final - e.h0;
   e.t_end = t_stop;
-  return e;
 }
 
 // The ladder of choose_model (sink.cpp, walk_ladder) for a sphere or a disc, by the rungs'
@@ -39,16 +38,16 @@ SinkEstimate closed_form_estimate(SinkEstimate e, const SinkingProblem& problem,
 // share is (run_sink integrates it by CVODE; here its travel time answers exactly), else the
 // inertial ODE (needs_integration). The same decision as the ladder's, kept in step by
 // tests/physics/test_round_batch.cpp, which compares the two on random scenes.
-SinkEstimate round_estimate(SinkEstimate e, const SinkingParameters& p, const Schedule& s, const SinkOptions& options,
-                            double lag) {
+void round_estimate(SinkEstimate& e, const SinkingParameters& p, const Schedule& s, const SinkOptions& options,
+                    double lag) {
   const double tol = options.tolerance, h0 = s.h0;
-  if (!std::isfinite(lag)) return e;
+  if (!std::isfinite(lag)) return;
   if (ClosedFormIntegrator({}).supports({Model::linear, p}, s, nullptr) && linearization_error(p, h0) + lag <= tol)
     return closed_form_estimate(e, {Model::linear, p}, s);
   const double rtol = ode_rtol(p, h0, tol, options.integrator_options.rtol);
-  if (!(lag + ode_error_bound(p, h0, rtol) <= tol)) return e;
+  if (!(lag + ode_error_bound(p, h0, rtol) <= tol)) return;
   const OverdampedTravel travel = OverdampedTravel::make(p, h0);
-  if (!travel.ok()) return e;
+  if (!travel.ok()) return;
 
   // ExactOverdampedIntegrator::integrate's last point: the first event on the path, else t_end.
   const double h_end = travel.h_end(), dir = h_end >= h0 ? 1.0 : -1.0;
@@ -72,7 +71,6 @@ SinkEstimate round_estimate(SinkEstimate e, const SinkingParameters& p, const Sc
   e.h_final = std::isnan(h_stop) ? travel.depth_at(t_stop) : h_stop;
   e.settlement = e.h_final - e.h0;
   e.t_end = t_stop;
-  return e;
 }
 
 }  // namespace
@@ -105,13 +103,17 @@ SinkEstimate estimate_sink(const physics::Scene& scene, const SinkOptions& optio
   if (options.model != "auto" || options.integrator != "auto" || !p.h_eq) return e;
   const Schedule s = make_schedule(scene, p, options);
   const double lag = inertial_lag(p, in.initial_depth);
-  if (in.shape.kind != physics::ShapeKind::box) return round_estimate(e, p, s, options, lag);
+  if (in.shape.kind != physics::ShapeKind::box) {
+    round_estimate(e, p, s, options, lag);
+    return e;
+  }
   // The model choose_model's ladder takes for a box: the exact overdamped curve where the
   // inertial lag bound is within the tolerance, else the inertial one (both closed forms).
   const SinkingProblem problem{lag <= options.tolerance ? Model::overdamped : Model::inertial, p};
   if (!closed_form_is_exact(problem)) return e;
   if (!ClosedFormIntegrator({}).supports(problem, s, nullptr)) return e;
-  return closed_form_estimate(e, problem, s);
+  closed_form_estimate(e, problem, s);
+  return e;
 }
 
 }  // namespace liquefy::sinking

@@ -6,6 +6,7 @@
 // which the ladder would pick for these rows otherwise).
 #include <benchmark/benchmark.h>
 
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -60,13 +61,18 @@ void BM_BatchChunk(benchmark::State& state) {
     b = e + 1;
   }
   std::string out;
+  timespec c0{}, c1{};  // the process's CPU time, as in BM_BatchChunkSphere
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
   for (auto _ : state) {
     out.clear();
     engine.run_chunk(text, rs, static_cast<int>(state.range(0)), out);
     benchmark::DoNotOptimize(out.data());
   }
-  state.counters["scenes_per_s"] =
-      benchmark::Counter(static_cast<double>(rows) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
+  const double cpu = static_cast<double>(c1.tv_sec - c0.tv_sec) + 1e-9 * static_cast<double>(c1.tv_nsec - c0.tv_nsec);
+  const double done = static_cast<double>(rows) * static_cast<double>(state.iterations());
+  state.counters["scenes_per_s"] = benchmark::Counter(done, benchmark::Counter::kIsRate);
+  state.counters["scenes_per_cpu_s"] = done / cpu;
   state.counters["integrated"] = static_cast<double>(engine.integrated) / static_cast<double>(engine.rows_done);
 }
 BENCHMARK(BM_BatchChunk)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -142,13 +148,20 @@ void BM_BatchChunkSphere(benchmark::State& state) {
     b = e + 1;
   }
   std::string out;
+  // The process's CPU time over all threads: on a loaded machine the wall rate is the share
+  // of the cores this process got, while rows per CPU-second is the cost of a row.
+  timespec c0{}, c1{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
   for (auto _ : state) {
     out.clear();
     engine.run_chunk(text, rs, static_cast<int>(state.range(0)), out);
     benchmark::DoNotOptimize(out.data());
   }
-  state.counters["scenes_per_s"] =
-      benchmark::Counter(static_cast<double>(rows) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
+  const double cpu = static_cast<double>(c1.tv_sec - c0.tv_sec) + 1e-9 * static_cast<double>(c1.tv_nsec - c0.tv_nsec);
+  const double done = static_cast<double>(rows) * static_cast<double>(state.iterations());
+  state.counters["scenes_per_s"] = benchmark::Counter(done, benchmark::Counter::kIsRate);
+  state.counters["scenes_per_cpu_s"] = done / cpu;
   state.counters["integrated"] = static_cast<double>(engine.integrated) / static_cast<double>(engine.rows_done);
   state.counters["hl"] = static_cast<double>(engine.regime_count[1]) / static_cast<double>(engine.rows_done);
 }
