@@ -121,6 +121,28 @@ void BM_EstimateSinkSphere(benchmark::State& state) {
 }
 BENCHMARK(BM_EstimateSinkSphere);
 
+// The same for the paper's DEM disc (the overdamped model at the default tolerance): its
+// travel time is a Chebyshev series fitted once per scene (32 terms here), then inverted.
+void BM_EstimateSinkDisc(benchmark::State& state) {
+  const auto base = liquefy::io::load_scene(LIQUEFY_SOURCE_DIR "/models/paper_dem.toml");
+  std::vector<liquefy::physics::Scene> scenes(1024, base.scene);
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    auto& in = scenes[i].intruder;
+    in.density = 900.0 + static_cast<double>(i % 100);
+    in.initial_depth = liquefy::physics::depth_for_immersed_volume(in.shape, (0.2 + 0.3 * (i % 17) / 17.0) * liquefy::physics::volume(in.shape));
+    scenes[i].shaking->duration = 0.5 + 5.0 * static_cast<double>(i % 101) / 101.0;
+  }
+  std::size_t i = 0, analytic = 0;
+  for (auto _ : state) {
+    const auto e = liquefy::sinking::estimate_sink(scenes[i++ & 1023], base.solver);
+    analytic += e.path != liquefy::sinking::EstimatePath::needs_integration;
+    benchmark::DoNotOptimize(e.h_final);
+  }
+  state.counters["analytic_fraction"] = static_cast<double>(analytic) / static_cast<double>(state.iterations());
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_EstimateSinkDisc);
+
 // The isostatic depth alone (a Brent root on V_im): one per row for h_eq, one more for a row's
 // initial depth from its immersed fraction.
 void BM_SphereIsostaticDepth(benchmark::State& state) {
