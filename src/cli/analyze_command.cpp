@@ -40,8 +40,9 @@ std::optional<double> t_half(const RunAnalysis& a) {
   return a.half_life.ok() ? std::optional(a.half_life.t_half) : std::nullopt;
 }
 std::optional<double> r_of(const RunAnalysis& a) { return has_fit(a) ? std::optional(a.half_life.r) : std::nullopt; }
-std::string regime_of(const RunAnalysis& a) { return std::string(physics::regime_names.name(a.cls.regime)); }
-bool counts_as_hl(const RunAnalysis& a) { return a.cls.regime == physics::Regime::hl && a.conditions.saturated; }
+// The regime, or too_short for a run shorter than one shaking period (no regime).
+std::string regime_of(const RunAnalysis& a) { return a.cls.label(); }
+bool counts_as_hl(const RunAnalysis& a) { return a.cls.is(physics::Regime::hl) && a.conditions.saturated; }
 
 const char* csv_columns =
     "file,saturated,gamma,f_Hz,pgv_m_s,regime,chi_final,chi_drop,accel_sd_m_s2,t_half_s,t_half_pgv_m,h_inf_m,r,"
@@ -94,7 +95,7 @@ std::vector<std::optional<std::size_t>> group_ensembles(const std::vector<RunAna
       thp.push_back(a.t_half_pgv.value_or(NAN));
       t50.push_back(analysis::half_settlement_time(traj[i]));
       hiso.push_back(a.conditions.h_iso && !traj[i].h.empty() ? traj[i].h.back() / *a.conditions.h_iso : NAN);
-      (a.cls.regime == physics::Regime::rigid ? rigid : a.cls.regime == physics::Regime::hl ? hl : gel)++;
+      if (!a.cls.too_short) (a.cls.regime == physics::Regime::rigid ? rigid : a.cls.regime == physics::Regime::hl ? hl : gel)++;
     }
     e.seeds = static_cast<long>(seeds.size());
     if (e.seeds < 2) continue;
@@ -156,14 +157,15 @@ io::JsonObject json_of(const RunAnalysis& a) {
 }
 
 struct Summary {
-  long rigid = 0, hl = 0, gel = 0, dry = 0;
+  long rigid = 0, hl = 0, gel = 0, dry = 0, too_short = 0;
   analysis::Spread t_half_pgv;  // m, over the saturated H.L. runs with a half-life
 };
 Summary summarize(const std::vector<RunAnalysis>& runs) {
   Summary s;
   std::vector<double> products;
   for (const auto& a : runs) {
-    (a.cls.regime == physics::Regime::rigid ? s.rigid : a.cls.regime == physics::Regime::hl ? s.hl : s.gel)++;
+    if (a.cls.too_short) ++s.too_short;
+    else (a.cls.regime == physics::Regime::rigid ? s.rigid : a.cls.regime == physics::Regime::hl ? s.hl : s.gel)++;
     if (!a.conditions.saturated) ++s.dry;
     if (counts_as_hl(a) && a.t_half_pgv) products.push_back(*a.t_half_pgv);
   }
@@ -301,7 +303,7 @@ int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
     const auto when = [&](double x) { return sp.count ? std::optional(x) : std::nullopt; };
     io::JsonObject j;
     j.add("runs", static_cast<long>(runs.size())).add("rigid", s.rigid).add("hl", s.hl).add("gel", s.gel)
-        .add("dry", s.dry).add("chi_drop_threshold", options.criteria.chi_drop)
+        .add("dry", s.dry).add("too_short", s.too_short).add("chi_drop_threshold", options.criteria.chi_drop)
         .add("t_half_pgv_count", sp.count).add("t_half_pgv_median_m", when(sp.median))
         .add("t_half_pgv_q1_m", when(sp.q1)).add("t_half_pgv_q3_m", when(sp.q3))
         .add("t_half_pgv_min_m", when(sp.min)).add("t_half_pgv_max_m", when(sp.max));
@@ -327,6 +329,8 @@ int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
   }
   out << t.str() << "\n"
       << "runs         " << runs.size() << ": rigid " << s.rigid << ", hl " << s.hl << ", gel " << s.gel
+      << (s.too_short ? ", too_short " + std::to_string(s.too_short) + " (shorter than one shaking period: no regime)"
+                      : std::string())
       << " (dry " << s.dry << "); rigid below a " << fmt(100 * options.criteria.chi_drop, 3) << " % drop of chi\n";
   if (const auto old = std::count_if(runs.begin(), runs.end(), [](const RunAnalysis& a) { return !a.cls.accel_from_run; }))
     out << "accel_sd     " << old << " of " << runs.size()

@@ -108,7 +108,7 @@ int run_dem(const DemCommandOptions& o, std::ostream& out) {
   const double ratio = s.h_final_over_iso.value_or(NAN);
   if (o.scene.json) {
     io::JsonObject j;
-    j.add("scene", loaded.source).add("regime", std::string(physics::regime_names.name(cls.regime)))
+    j.add("scene", loaded.source).add("regime", cls.label())
         .add("chi_final", s.chi_final).add("chi_drop", cls.chi_drop).add("h_final_over_iso", s.h_final_over_iso)
         .add("accel_sd", cls.accel_sd).add("accel_sample_s", s.accel.sample_interval)
         .add("accel_window_s", s.accel.window).add("accel_windows_s", opt_list(s.accel.windows))
@@ -133,8 +133,13 @@ int run_dem(const DemCommandOptions& o, std::ostream& out) {
       << (s.h_iso ? fmt(*s.h_iso, 4) + " m" : std::string("none")) << ", h(inf)/h_iso = " << (s.h_final_over_iso ? fmt(ratio, 3) : std::string("none"))
       << " (h below the bed surface beside it; below the water level: h0 = " << fmt(s.h0_level, 4) << " m, h_final = "
       << fmt(s.h_final_level, 4) << " m)\n"
-      << "regime       " << physics::regime_names.name(cls.regime) << "  (chi drop " << fmt(100 * cls.chi_drop, 3)
-      << " % vs 5 %, vertical acceleration s.d. " << fmt(cls.accel_sd, 3) << " m/s^2 vs 0.6)\n"
+      << "regime       " << cls.label()
+      << (cls.too_short ? "  (shook " + fmt(shake.duration, 4) + " s, less than one period 1/f = " +
+                              fmt(1.0 / shake.frequency, 4) + " s: no regime can be told; give --duration >= " +
+                              fmt(1.0 / shake.frequency, 4) + ")"
+                        : "  (chi drop " + fmt(100 * cls.chi_drop, 3) + " % vs 5 %, vertical acceleration s.d. " +
+                              fmt(cls.accel_sd, 3) + " m/s^2 vs 0.6)")
+      << "\n"
       << "accel s.d.   " << fmt(cls.accel_sd, 3) << " m/s^2: the velocity sampled every " << fmt(s.accel.sample_interval, 3)
       << " s, differenced over " << fmt(1000 * s.accel.window, 3) << " ms; by window:" << by_window(s.accel) << "\n"
       << "cost         " << fmt(wall_s, 3) << " s wall, " << s.particle_steps << " particle-steps (settling and shaking), "

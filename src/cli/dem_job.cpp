@@ -8,6 +8,8 @@
 #include "liquefy/core/units.hpp"
 #include "liquefy/io/dem_output.hpp"
 #include "liquefy/io/output.hpp"
+#include "liquefy/analysis/run_analysis.hpp"
+#include "liquefy/io/run_header.hpp"
 
 namespace liquefy::cli {
 namespace fs = std::filesystem;
@@ -75,18 +77,9 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
   }
   if (!job.vtk_dir.empty() && !res.failure) io::write_vtk_frame(job.vtk_dir, frame, run->engine(), wall_height);
 
-  // Classification by the paper's criteria: chi from the recorded rows, the acceleration
-  // s.d. from the run's own statistic (the velocity sampled every 1e-4 s, differenced over
-  // dem.accel_window, from one window after shaking starts: run.hpp, accel.hpp), so the
-  // regime does not depend on output_interval (DESIGN.md, trap 1).
-  const auto& rows = run->rows();
-  std::vector<double> chi;
-  for (const auto& r : rows) chi.push_back(r.chi);
   res.summary = run->summary();
-  res.cls = analysis::classify_run_sd(chi, res.summary.accel.sd);
-  res.cls.accel_from_run = true;
-  // The CSV's ay column is still the velocity differenced over the window on the rows.
-  const double window = std::max(scene.accel_window, scene.output_interval);
+  const auto& s = res.summary;
+  const auto& rows = run->rows();
   res.wall_s = elapsed();
   res.shake_wall_s = res.wall_s - shake_wall0;
   // Speed of the shaking stage alone (packing and settling excluded): the figure to compare.
@@ -94,49 +87,57 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
                                        static_cast<long>(run->engine().particles().size())) /
                    std::max(1e-9, res.shake_wall_s);
 
-  const auto& s = res.summary;
-  res.header = {
-      "scene: " + job.scene_source, "seed: " + std::to_string(scene.seed),
-      "shaking: amplitude_m = " + fmt(shake.amplitude, 9) + ", frequency_Hz = " + fmt(shake.frequency, 9) +
-          ", duration_s = " + fmt(shake.duration, 9) + ", gamma = " + fmt(s.gamma, 6) + ", pgv_m_s = " + fmt(s.pgv, 6),
-      "bed: count = " + std::to_string(scene.count) + ", porosity = " + fmt(s.porosity, 6) +
-          ", water_level_m = " + fmt(s.water_level, 9) + ", saturated = " + (scene.saturated ? "true" : "false"),
-      "intruder: radius_m = " + fmt(scene.intruder_radius, 9) + ", density_kg_m3 = " + fmt(scene.intruder_density, 9) +
-          ", h0_m = " + fmt(s.h0, 9) + ", h0_level_m = " + fmt(s.h0_level, 9) +
-          ", h_iso_m = " + (s.h_iso ? fmt(*s.h_iso, 9) : "none"),
-      "h: h_m and h0_m below the bed surface beside the intruder (the mean highest grain centre in columns 2 r_mean "
-      "wide from 1 to 3 intruder radii either side of its centre); h_level_m and h0_level_m below the fixed water level",
-      "rest: rested = " + std::string(s.rest.rested ? "true" : "false") + ", intruder_ke_J = " + fmt(s.rest.intruder_ke, 6) +
-          ", intruder_threshold_J = " + fmt(s.rest.intruder_threshold, 6) + ", grains_ke_J = " + fmt(s.rest.grains_ke, 6) +
-          ", grains_threshold_J = " + fmt(s.rest.grains_threshold, 6) + ", settle_time_s = " + fmt(s.rest.settle_time, 6) +
-          ", packing_rows_unrested = " +
-          (s.rest.packing_unrested_rows < 0 ? std::string("unknown") : std::to_string(s.rest.packing_unrested_rows)),
-      std::string("floor_moves: ") + (scene.floor_moves ? "true" : "false (lateral walls only)"),
-      "dt_s = " + fmt(s.dt, 6) + ", output_interval_s = " + fmt(scene.output_interval, 6) +
-          ", accel_window_s = " + fmt(window, 6)};
-  {
-    // The G.E.L. statistic (analyze, phase and fit read sd_m_s2 from here), then its
-    // sensitivity to the window: sd_<W>ms_m_s2 over a window of W ms.
-    const auto& a = s.accel;
-    // sd_m_s2 to 17 digits, so what analyze reads back classifies exactly as this run did.
-    std::string line = "accel: sd_m_s2 = " + fmt(a.sd, 17) + ", sample_s = " + fmt(a.sample_interval, 6) +
-                       ", window_s = " + fmt(a.window, 6) + ", accelerations = " + std::to_string(a.accelerations);
-    for (std::size_t k = 0; k < a.windows.size(); ++k)
-      line += ", sd_" + std::to_string(std::lround(1000.0 * a.windows[k])) + "ms_m_s2 = " + fmt(a.sds[k], 9);
-    res.header.push_back(line);
+  // The run as its CSV will say it (io/run_header.hpp writes it), and as analyze reads it.
+  analysis::Trajectory record;
+  record.source = job.out_csv;
+  auto& h = record.header;
+  h.source = job.out_csv;
+  h.scene = job.scene_source;
+  h.seed = scene.seed;
+  h.amplitude = shake.amplitude, h.frequency = shake.frequency, h.duration = shake.duration;
+  h.gamma = s.gamma, h.pgv = s.pgv;
+  h.count = scene.count, h.porosity = s.porosity, h.water_level = s.water_level, h.saturated = scene.saturated;
+  h.radius = scene.intruder_radius, h.density = scene.intruder_density;
+  h.h0 = s.h0, h.h0_level = s.h0_level, h.h_iso = s.h_iso, h.h_iso_given = true;
+  h.rest = analysis::RunRest{s.rest.rested, s.rest.intruder_ke, s.rest.intruder_threshold, s.rest.grains_ke,
+                             s.rest.grains_threshold, s.rest.settle_time,
+                             s.rest.packing_unrested_rows < 0 ? std::nullopt : std::optional(s.rest.packing_unrested_rows)};
+  h.floor_moves = scene.floor_moves;
+  // The CSV's ay column is the velocity differenced over the window on the rows.
+  h.dt = s.dt, h.output_interval = scene.output_interval;
+  h.accel_window = std::max(scene.accel_window, scene.output_interval);
+  h.accel = analysis::RunAccel{s.accel.sd, s.accel.sample_interval, s.accel.window, s.accel.accelerations,
+                               s.accel.windows, s.accel.sds};
+  if (res.failure) h.stopped_early = res.failure->str();
+  h.effective_scene = io::make_effective_scene(io::effective_scene_toml(scene, shake, s.porosity));
+  for (const auto& r : rows) {
+    record.t.push_back(r.t);
+    record.h.push_back(r.h);
+    record.chi.push_back(r.chi);
+    record.ay.push_back(r.ay);
   }
-  if (res.failure) res.header.push_back("stopped early: " + res.failure->str());
+  // Classification by the paper's criteria, the same function analyze uses: chi from the
+  // recorded rows, the acceleration s.d. from the run's own statistic (the velocity sampled
+  // every 1e-4 s, differenced over dem.accel_window, from one window after shaking starts:
+  // run.hpp, accel.hpp), so the regime does not depend on output_interval (DESIGN.md, trap 1);
+  // too_short when it shook for less than one period.
+  res.cls = analysis::classify_trajectory(record);
+
+  res.header = io::run_header_lines(h);
   if (job.extra_header)
     for (auto& line : job.extra_header(res)) res.header.push_back(std::move(line));
   if (!job.out_csv.empty()) io::write_dem_csv(job.out_csv, rows, res.header);
   if (!job.plot_png.empty()) {
     std::vector<double> t, box;
     for (const auto& r : rows) t.push_back(r.t), box.push_back(r.box_x);
+    // The title names the scene as the run had it (after --set), not the file it started from.
+    io::LoadedScene described;
+    described.dem = scene;
     io::plot_panels(job.plot_png,
-                    job.scene_source + "\nGamma = " + fmt(s.gamma, 3) + ", f = " + fmt(shake.frequency, 3) +
-                        " Hz: " + std::string(physics::regime_names.name(res.cls.regime)),
+                    io::describe_scene(described) + "\nGamma = " + fmt(s.gamma, 3) + ", f = " + fmt(shake.frequency, 3) +
+                        " Hz: " + res.cls.label(),
                     t, "t (s)",
-                    {{"chi (1)", "top right", {{"chi(t), normalized emerged volume", chi}}},
+                    {{"chi (1)", "top right", {{"chi(t), normalized emerged volume", record.chi}}},
                      {"box x (m)", "top right", {{"lateral walls' displacement", box}}}});
   }
   if (!res.failure && !job.checkpoint.empty()) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <ostream>
 
 #include "commands.hpp"
@@ -12,6 +13,7 @@
 #include "liquefy/fit/drag_fit.hpp"
 #include "liquefy/io/calibration.hpp"
 #include "liquefy/io/output.hpp"
+#include "liquefy/io/run_header.hpp"
 #include "liquefy/io/trajectory_reader.hpp"
 
 namespace liquefy::cli {
@@ -74,6 +76,19 @@ std::vector<std::string> expand_paths(const std::vector<std::string>& paths) {
   }
   if (!problems.empty()) throw ConfigError(std::move(problems));
   return out;
+}
+
+// What a calibration depends on besides each run's own porosity, shaking and h0: the grains,
+// the fluid and the intruder (fit::run_scene keeps these from the base scene).
+bool same_grains_and_intruder(const physics::Scene& a, const physics::Scene& b) {
+  const auto& ma = a.medium;
+  const auto& mb = b.medium;
+  const auto& ia = a.intruder;
+  const auto& ib = b.intruder;
+  return ma.grain_density == mb.grain_density && ma.fluid_density == mb.fluid_density && ma.friction == mb.friction &&
+         ma.saturated == mb.saturated && ia.density == ib.density && ia.shape.kind == ib.shape.kind &&
+         ia.shape.radius == ib.shape.radius && ia.shape.width == ib.shape.width && ia.shape.length == ib.shape.length &&
+         ia.shape.height == ib.shape.height;
 }
 
 void set_range(fit::ParameterRange& r, const std::vector<double>& v) {
@@ -159,9 +174,9 @@ int run_fit(const FitCommandOptions& o, std::ostream& out) {
       continue;
     }
     const auto cond = analysis::run_conditions(t);
-    const auto cls = analysis::classify_trajectory(t, cond.accel_window);
-    if (cls.regime != physics::Regime::hl) {
-      skipped.push_back(f + ": " + std::string(physics::regime_names.name(cls.regime)) + " (chi drop " +
+    const auto cls = analysis::classify_trajectory(t);
+    if (!cls.is(physics::Regime::hl)) {
+      skipped.push_back(f + ": " + cls.label() + " (chi drop " +
                         fmt(cls.chi_drop, 3) + ", acceleration s.d. " + fmt(cls.accel_sd, 3) + " m/s^2), not H.L.");
       continue;
     }
@@ -191,22 +206,50 @@ int run_fit(const FitCommandOptions& o, std::ostream& out) {
     throw ConfigError("", "paths", "hold no H.L. run to fit (" + std::to_string(files.size()) + " file(s)):" + why);
   }
 
-  // The scene: --scene, else the one the runs name (all the same one).
-  std::string scene_path = o.scene;
-  if (scene_path.empty()) {
+  // The scene: --scene; else each run's own effective scene (its header's block, so the scene
+  // file is not needed), or for runs written before the block the scene file they name. One
+  // calibration is for one intruder and grains: the runs must agree on those.
+  io::LoadedScene loaded;
+  std::vector<physics::Scene> bases;
+  if (!o.scene.empty()) {
+    loaded = io::load_scene(o.scene);
+    bases.assign(hl.size(), loaded.scene);
+  } else {
+    std::string scene_path, first_described;
+    std::map<std::string, io::LoadedScene> by_path;
+    std::optional<std::size_t> first;
     for (std::size_t i = 0; i < hl.size(); ++i) {
-      const auto it = hl[i].meta.find("scene");
-      if (it == hl[i].meta.end())
-        throw ConfigError(hl_files[i], "scene", "is not in the header: give --scene SCENE (the intruder and grains)");
-      if (scene_path.empty()) scene_path = it->second;
-      else if (it->second != scene_path)
-        throw ConfigError(hl_files[i], "scene", "= '" + it->second + "' differs from '" + scene_path +
-                                                    "' of the other runs: give --scene SCENE");
+      std::optional<io::LoadedScene> own = io::run_scene_of(hl[i].header);
+      std::string named;  // how the message names this run's scene
+      if (own) {
+        named = io::describe_scene(*own) + " (its effective scene)";
+      } else {
+        const auto it = hl[i].meta.find("scene");
+        if (it == hl[i].meta.end())
+          throw ConfigError(hl_files[i], "scene", "is not in the header: give --scene SCENE (the intruder and grains)");
+        if (scene_path.empty()) scene_path = it->second;
+        else if (it->second != scene_path)
+          throw ConfigError(hl_files[i], "scene", "= '" + it->second + "' differs from '" + scene_path +
+                                                      "' of the other runs: give --scene SCENE");
+        auto at = by_path.find(it->second);
+        if (at == by_path.end()) at = by_path.emplace(it->second, io::load_scene(it->second)).first;
+        own = at->second;
+        named = "'" + it->second + "'";
+      }
+      if (first && !same_grains_and_intruder(own->scene, bases[*first]))
+        throw ConfigError(hl_files[i], "scene", "= " + named + " differs from " + first_described +
+                                                    " of the other runs in its grains or intruder: give --scene SCENE");
+      if (!first) {
+        first = i;
+        first_described = named;
+        loaded = *own;
+        if (io::run_scene_of(hl[i].header)) loaded.source = io::describe_scene(*own) + " (the runs' effective scene)";
+      }
+      bases.push_back(own->scene);
     }
   }
-  const auto loaded = io::load_scene(scene_path);
   std::vector<fit::ReferenceRun> runs;
-  for (std::size_t i = 0; i < hl.size(); ++i) runs.push_back(fit::make_reference_run(loaded.scene, std::move(hl[i]), measured[i]));
+  for (std::size_t i = 0; i < hl.size(); ++i) runs.push_back(fit::make_reference_run(bases[i], std::move(hl[i]), measured[i]));
 
   const auto result = fit::fit_drag(runs, options);
   std::vector<fit::ModelScore> scores;

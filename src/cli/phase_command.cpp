@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "liquefy/analysis/run_analysis.hpp"
 #include "liquefy/io/output.hpp"
+#include "liquefy/io/run_header.hpp"
 #include "liquefy/io/trajectory_reader.hpp"
 #include "liquefy/physics/thresholds.hpp"
 
@@ -24,8 +25,10 @@ struct PhasePoint {
   analysis::RunClass measured;
   Regime predicted = Regime::rigid;
   physics::Thresholds thresholds;
-  std::string scene;
-  [[nodiscard]] bool match() const { return measured.regime == predicted; }
+  std::string scene;      // the scene's file, or for a run with its effective scene "FILE (effective scene)"
+  std::string described;  // the scene in a few words, for the chart's title
+  // A run too short to have a regime matches no prediction.
+  [[nodiscard]] bool match() const { return measured.is(predicted); }
 };
 
 // The scene a run names in its header, as written (relative to where `liquefy dem` ran): tried
@@ -81,7 +84,7 @@ void plot_phase(const std::string& path, const std::vector<PhasePoint>& points, 
   for (const auto& k : kinds) {
     io::XYSeries s{k.title, {}, {}, io::SeriesStyle::points, k.pt};
     for (const auto& p : points)
-      if (p.conditions.saturated == k.saturated && p.measured.regime == k.regime)
+      if (p.conditions.saturated == k.saturated && p.measured.is(k.regime))
         s.x.push_back(p.conditions.frequency), s.y.push_back(p.conditions.gamma);
     if (!s.x.empty()) chart.series.push_back(std::move(s));
   }
@@ -137,9 +140,18 @@ int run_phase(const PhaseOptions& o, std::ostream& out) {
       PhasePoint pt;
       pt.file = p;
       pt.conditions = analysis::run_conditions(t);
-      pt.measured = analysis::classify_trajectory(t, pt.conditions.accel_window, criteria);
-      pt.scene = o.scene.empty() ? scene_of(t) : o.scene;
-      pt.thresholds = thresholds_for(scene_at(pt.scene), pt.conditions);
+      pt.measured = analysis::classify_trajectory(t, criteria);
+      // The run's own effective scene when it has one (no scene file needed), else the file.
+      const auto own = o.scene.empty() ? io::run_scene_of(t.header) : std::nullopt;
+      if (own) {
+        pt.scene = p + " (effective scene)";
+        scenes.emplace(pt.scene, *own);
+      } else {
+        pt.scene = o.scene.empty() ? scene_of(t) : o.scene;
+      }
+      const auto& scene = scene_at(pt.scene);
+      pt.described = own ? io::describe_scene(scene) : pt.scene;
+      pt.thresholds = thresholds_for(scene, pt.conditions);
       pt.predicted = physics::classify(pt.conditions.gamma, pt.thresholds);
       points.push_back(std::move(pt));
     } catch (const ConfigError& e) {
@@ -171,7 +183,7 @@ int run_phase(const PhaseOptions& o, std::ostream& out) {
     if (p.match()) ++matches;
     else
       mismatches.push_back(p.file + ": Gamma = " + fmt(p.conditions.gamma, 4) + ", f = " + fmt(p.conditions.frequency, 4) +
-                           " Hz" + (p.conditions.saturated ? "" : " (dry)") + ": measured " + name(p.measured.regime) +
+                           " Hz" + (p.conditions.saturated ? "" : " (dry)") + ": measured " + p.measured.label() +
                            ", predicted " + name(p.predicted));
   }
   const double share = static_cast<double>(matches) / static_cast<double>(points.size());
@@ -187,12 +199,12 @@ int run_phase(const PhaseOptions& o, std::ostream& out) {
       for (const auto& p : points)
         os << (p.file.find_first_of(",\"") == std::string::npos ? p.file : "\"" + p.file + "\"") << ','
            << (p.conditions.saturated ? "true" : "false") << ',' << fmt(p.conditions.frequency, 9) << ','
-           << fmt(p.conditions.gamma, 9) << ',' << fmt(p.conditions.pgv, 9) << ',' << name(p.measured.regime) << ','
+           << fmt(p.conditions.gamma, 9) << ',' << fmt(p.conditions.pgv, 9) << ',' << p.measured.label() << ','
            << name(p.predicted) << ',' << (p.match() ? "true" : "false") << ',' << fmt(p.measured.chi_drop, 9) << ','
            << fmt(p.measured.accel_sd, 9) << ',' << fmt(p.thresholds.gamma_hl, 9) << ','
            << fmt(p.thresholds.gamma_gel_immersed, 9) << ',' << fmt(p.conditions.h0, 9) << '\n';
     });
-  if (!o.plot_png.empty()) plot_phase(o.plot_png, points, ref->thresholds, ref->scene);
+  if (!o.plot_png.empty()) plot_phase(o.plot_png, points, ref->thresholds, ref->described);
 
   const auto& th = ref->thresholds;
   if (o.json) {

@@ -1,7 +1,6 @@
 #include "liquefy/fit/drag_fit.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <memory>
 #include <numeric>
@@ -18,24 +17,6 @@ namespace liquefy::fit {
 const char* parameter_unit(Parameter p) { return p == Parameter::constant ? "m" : "1"; }
 
 namespace {
-
-// A number from the trajectory's header, in (lo, hi); ConfigError naming the file and key.
-std::optional<double> meta_number(const analysis::Trajectory& t, const std::string& key, double lo, double hi,
-                                  bool required) {
-  const auto it = t.meta.find(key);
-  if (it == t.meta.end()) {
-    if (required) throw ConfigError(t.source, key, "is missing from the trajectory's header (needed to rebuild its scene)");
-    return std::nullopt;
-  }
-  const std::string& s = it->second;
-  double x = 0.0;
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), x);
-  if (ec != std::errc() || end != s.data() + s.size() || !std::isfinite(x))
-    throw ConfigError(t.source, key, "= '" + s + "' is not a number");
-  if (!(x > lo && x < hi))
-    throw ConfigError(t.source, key, "= " + s + " violates " + fmt(lo) + " < " + key + " < " + fmt(hi));
-  return x;
-}
 
 void check_range(std::vector<std::string>& out, const std::string& name, const ParameterRange& r, double lo, double hi) {
   if (!(r.lower >= lo && r.upper <= hi && r.lower < r.upper))
@@ -289,20 +270,29 @@ void check_runs(const std::vector<ReferenceRun>& runs) {
 }  // namespace
 
 physics::Scene run_scene(const physics::Scene& base, const analysis::Trajectory& t) {
+  // The header is typed and range-checked by io's reader (run_header.hpp); here what the
+  // scene needs of it, and the checks that depend on the scene (PGV > 0, h0 within the intruder).
+  namespace k = analysis::header_key;
+  const analysis::RunHeader& h = t.header;
+  const std::string need = "needed to rebuild the run's scene";
+  std::vector<ConfigProblem> problems;
+  if (!h.pgv) problems.push_back(h.missing(k::pgv, "PGV > 0 m/s, " + need));
+  else if (!(*h.pgv > 0.0)) problems.push_back({h.where(k::pgv), k::pgv, "= " + fmt(*h.pgv) + " violates 0 < " + k::pgv + ": a run without shaking cannot calibrate a drag"});
+  if (!h.frequency && !h.gamma)
+    problems.push_back({t.source, k::frequency, "is missing, and so is shaking.gamma: one gives the shaking's frequency"});
+  if (!h.porosity) problems.push_back(h.missing(k::porosity, "0 < porosity < 1, " + need));
+  if (!h.h0) problems.push_back(h.missing(k::h0, "m, " + need));
+  const double height = physics::shape_height(base.intruder.shape);
+  if (h.h0 && !(*h.h0 > -1e-12 && *h.h0 < height * (1.0 + 1e-12)))
+    problems.push_back({h.where(k::h0), k::h0, "= " + fmt(*h.h0) + " violates 0 <= " + k::h0 + " <= " + fmt(height) +
+                                                   " (the intruder's height): it is not immersed in this scene's bed"});
+  if (!problems.empty()) throw ConfigError(std::move(problems));
   physics::Scene s = base;
-  const double pgv = *meta_number(t, meta_pgv, 0.0, 1e3, true);
-  auto f = meta_number(t, meta_frequency, 0.0, 1e6, false);
-  if (!f) {
-    const auto gamma = meta_number(t, meta_gamma, 0.0, 1e3, false);
-    if (!gamma)
-      throw ConfigError(t.source, meta_frequency, "is missing, and so is shaking.gamma: one gives the shaking's frequency");
-    f = *gamma * standard_gravity / (2.0 * pi * pgv);  // PGA = Gamma g = PGV omega
-  }
-  s.medium.porosity = *meta_number(t, meta_porosity, 0.0, 1.0, true);
-  s.shaking = physics::Shaking{pgv / (2.0 * pi * *f), *f, std::nullopt};
-  const double height = physics::shape_height(s.intruder.shape);
-  const auto h0 = meta_number(t, meta_h0, -1e-12, height * (1.0 + 1e-12), true);
-  s.intruder.initial_depth = std::clamp(*h0, 0.0, height);
+  const double pgv = *h.pgv;
+  const double f = h.frequency ? *h.frequency : *h.gamma * standard_gravity / (2.0 * pi * pgv);  // PGA = Gamma g = PGV omega
+  s.medium.porosity = *h.porosity;
+  s.shaking = physics::Shaking{pgv / (2.0 * pi * f), f, std::nullopt};
+  s.intruder.initial_depth = std::clamp(*h.h0, 0.0, height);
   return s;
 }
 

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "liquefy/analysis/run_header.hpp"
 #include "liquefy/core/error.hpp"
 #include "liquefy/core/hash.hpp"
 #include "liquefy/core/units.hpp"
@@ -142,8 +143,12 @@ std::uint64_t sweep_key(const dem::DemScene& s, double duration) {
 
 std::string IndexRow::csv() const {
   auto num = [](double v) { return fmt(v, 9); };
+  // A finished run shorter than one shaking period has no regime (the rule analyze applies).
+  const bool too_short = status == "done" && analysis::shorter_than_a_period(duration, frequency);
+  const std::string shown_status = too_short ? "too_short" : status;
+  const std::string shown_regime = too_short ? "too_short" : regime;
   return run + ',' + file + ',' + (saturated ? "true" : "false") + ',' + num(gamma) + ',' + num(amplitude) + ',' +
-         num(frequency) + ',' + num(pgv) + ',' + num(duration) + ',' + status + ',' + regime + ',' + num(chi_final) + ',' +
+         num(frequency) + ',' + num(pgv) + ',' + num(duration) + ',' + shown_status + ',' + shown_regime + ',' + num(chi_final) + ',' +
          (h_final_over_iso ? num(*h_final_over_iso) : std::string()) + ',' + num(accel_sd) + ',' + num(dt) + ',' +
          std::to_string(particle_steps) + ',' + fmt(wall_s, 4) + ',' + std::to_string(seed);
 }

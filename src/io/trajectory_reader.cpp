@@ -16,6 +16,7 @@
 #include "csv_fields.hpp"
 #include "liquefy/core/error.hpp"
 #include "liquefy/core/units.hpp"
+#include "liquefy/io/run_header.hpp"
 
 namespace liquefy::io {
 namespace {
@@ -81,6 +82,7 @@ analysis::Trajectory parse_trajectory_csv(std::istream& in, const std::string& p
   int line_no = 0, last_t_line = 0;
   bool first_header = true;
   std::vector<double> values;
+  std::vector<std::pair<int, std::string>> scene_block;  // the effective scene's '# | ' lines
   for (std::string raw; std::getline(in, raw);) {
     ++line_no;
     // A UTF-8 byte-order mark (a spreadsheet's "CSV UTF-8") is not part of the first line.
@@ -91,6 +93,12 @@ analysis::Trajectory parse_trajectory_csv(std::istream& in, const std::string& p
     if (line.front() == '#') {
       if (column_line) continue;  // a comment among the rows
       const std::string_view body = trim(line.substr(1));
+      if (body.starts_with("|")) {
+        // A line of the effective scene (TOML): run_header.hpp reads the block whole.
+        scene_block.emplace_back(line_no, std::string(body.size() > 1 ? body.substr(body.starts_with("| ") ? 2 : 1) : ""));
+        first_header = false;
+        continue;
+      }
       if (first_header && body.starts_with("liquefy ")) {
         // "# liquefy VERSION what": only the version is data.
         const auto words = split(body, ' ');
@@ -155,6 +163,7 @@ analysis::Trajectory parse_trajectory_csv(std::istream& in, const std::string& p
   if (t.t.empty())
     throw ConfigError(path + ":" + std::to_string(line_no), "", "has no data rows after the column line (line " +
                                                                      std::to_string(column_line) + ")");
+  t.header = parse_run_header(t, scene_block);
   return t;
 }
 

@@ -235,6 +235,43 @@ TEST(AnalyzeCli, RealDemRunGivesTheDemsOwnRegimeAndAccelerationSd) {
   // 0.05 s is far below the 3 s window: a status, never a number.
   EXPECT_TRUE(has(r.out, "\"t_half_s\": null")) << r.out;
   EXPECT_FALSE(has(r.out, "nan"));
+  // And 0.6 of a 12 Hz period: no regime at all (issue 13 item 8), in both outputs alike.
+  EXPECT_EQ(regime_of(dem.out), "too_short") << dem.out;
+}
+
+TEST(AnalyzeCli, ARunMadeWithOverridesIsReadFromAnywhereWithItsOwnScene) {
+  // Issue 13 "Provenance": a run made with --set carries its effective scene, so phase and
+  // analyze need no scene file: moved to another directory and read from a third, where the
+  // header's `scene: models/paper_dem.toml` does not exist, it still gives its boundaries from
+  // the scene it was made with (120 grains, a 5 cm box). An edited block is refused at its line.
+  Dir d("provenance");
+  fs::create_directories(d.path / "made");
+  const std::string cache = (fs::temp_directory_path() / "liquefy_analyze_cli_bed_cache").string();
+  const auto dem = run_liquefy("dem models/paper_dem.toml --set dem.count=120 --set dem.box_width=0.05 --no-progress "
+                               "--duration 0.1 --gamma 0.2 --bed-cache '" + cache + "' --out '" + d / "made/run.csv" + "'");
+  ASSERT_EQ(dem.code, 0) << dem.err;
+  fs::create_directories(d.path / "moved");
+  fs::create_directories(d.path / "elsewhere");
+  fs::rename(d.path / "made/run.csv", d.path / "moved/run.csv");
+  const std::string text = slurp(d / "moved/run.csv");
+  EXPECT_TRUE(has(text, "# | count = 120\n")) << text.substr(0, 3000);
+  EXPECT_TRUE(has(text, "# | box_width = 0.05")) << text.substr(0, 3000);
+  const std::string elsewhere = (d.path / "elsewhere").string();
+  const auto phase = run_liquefy("phase ../moved --json", elsewhere);
+  ASSERT_EQ(phase.code, 0) << phase.err;
+  EXPECT_TRUE(has(phase.out, "run.csv (effective scene)")) << phase.out;
+  const auto analyze = run_liquefy("analyze ../moved", elsewhere);
+  ASSERT_EQ(analyze.code, 0) << analyze.err;
+  // One period and a fifth: a run with a regime.
+  EXPECT_FALSE(has(analyze.out, "too_short")) << analyze.out;
+  std::string edited = text;
+  edited.replace(edited.find("# | count = 120\n"), 16, "# | count = 121\n");
+  std::ofstream(d / "moved/run.csv") << edited;
+  const auto refused = run_liquefy("analyze ../moved", elsewhere);
+  EXPECT_EQ(refused.code, 2) << refused.out;
+  EXPECT_TRUE(has(refused.err, "moved/run.csv:")) << refused.err;
+  EXPECT_TRUE(has(refused.err, "effective_scene.fnv1a64")) << refused.err;
+  EXPECT_TRUE(has(refused.err, "edited after the run")) << refused.err;
 }
 
 namespace {

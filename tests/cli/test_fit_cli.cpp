@@ -6,14 +6,17 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <random>
+#include <sstream>
 #include <string>
 
 #include "liquefy/fit/drag_fit.hpp"
 #include "liquefy/io/calibration.hpp"
+#include "liquefy/io/run_header.hpp"
 #include "liquefy/io/scene_reader.hpp"
 #include "liquefy/physics/isostasy.hpp"
 #include "run_binary.hpp"
@@ -50,8 +53,7 @@ void write_run(const std::string& path, double pgv, double c, std::uint64_t seed
   const double h0 = base.intruder.initial_depth;
   analysis::Trajectory t;
   t.source = path;
-  t.meta = {{fit::meta_pgv, fmt(pgv, 17)}, {fit::meta_frequency, fmt(f)}, {fit::meta_porosity, "0.355"},
-            {fit::meta_h0, fmt(h0, 17)}};
+  t.header.pgv = pgv, t.header.frequency = f, t.header.porosity = 0.355, t.header.h0 = h0;
   const double t_half = c / pgv;
   for (int i = 0; i <= 150; ++i) t.t.push_back(6.0 * t_half * i / 150.0);
   const auto run = fit::make_reference_run(base, t);
@@ -249,4 +251,69 @@ TEST(FitCli, RunsOfAnotherSceneAreRefusedNamingTheFile) {
   const auto forced = run_liquefy("fit '" + d.file("a.csv") + "' '" + d.file("b.csv") + "' --scene " + lab_scene +
                                   " --no-leave-one-out --no-compare");
   EXPECT_EQ(forced.code, 0) << forced.err;
+}
+
+namespace {
+
+// The run's file with an effective-scene block (the lab scene's TOML) in its header and its
+// `# scene:` pointing at a file that does not exist where the fit runs.
+void add_effective_scene(const std::string& path) {
+  std::ifstream scene_in(std::string(LIQUEFY_SOURCE_DIR) + "/" + lab_scene);
+  const std::string toml{std::istreambuf_iterator<char>(scene_in), {}};
+  const auto block = io::make_effective_scene(toml);
+  std::ifstream in(path);
+  std::string text{std::istreambuf_iterator<char>(in), {}};
+  in.close();
+  std::string lines;
+  int n = 0;
+  std::istringstream toml_lines(block.toml);
+  for (std::string l; std::getline(toml_lines, l); ++n) lines += l.empty() ? "# |\n" : "# | " + l + "\n";
+  char hash[24];
+  std::snprintf(hash, sizeof hash, "0x%016llx", static_cast<unsigned long long>(block.fnv1a64));
+  const auto at = text.find("t_s,");
+  text.insert(at, "# effective_scene: fnv1a64 = " + std::string(hash) + ", lines = " + std::to_string(n) + "\n" + lines);
+  text.replace(text.find("# scene: " + lab_scene), 9 + lab_scene.size(), "# scene: models/moved_away.toml");
+  std::ofstream(path) << text;
+}
+
+}  // namespace
+
+TEST(FitCli, RunsCarryingTheirSceneFitFromAnyDirectoryAndAnEditedSceneIsRefused) {
+  // Issue 13 "Provenance": the runs' own effective scene, not the file their header names
+  // (here absent), gives the fit its intruder and grains, from a directory of its own.
+  Dir d;
+  const fs::path runs = d.path / "b" / "runs";
+  fs::create_directories(runs);
+  write_run((runs / "a.csv").string(), 0.03, 0.027, 11);
+  write_run((runs / "b.csv").string(), 0.06, 0.027, 12);
+  add_effective_scene((runs / "a.csv").string());
+  add_effective_scene((runs / "b.csv").string());
+  const fs::path elsewhere = d.path / "elsewhere";
+  fs::create_directories(elsewhere);
+  const auto r = run_liquefy("fit ../b/runs --no-leave-one-out --no-compare", elsewhere.string());
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("(the runs' effective scene)"), std::string::npos) << r.out;
+  // Same C as with the scene file itself: the block is that scene.
+  const auto c = json_number(run_liquefy("fit ../b/runs --no-leave-one-out --no-compare --json", elsewhere.string()).out,
+                             "constant");
+  const auto with_file = json_number(
+      run_liquefy("fit '" + runs.string() + "' --scene " + lab_scene + " --no-leave-one-out --no-compare --json").out,
+      "constant");
+  EXPECT_EQ(c, with_file);
+  EXPECT_NEAR(c, 0.027, 0.02 * 0.027);
+  // An edited block (the intruder made denser) no longer matches its hash: refused at its line.
+  {
+    std::ifstream in((runs / "b.csv").string());
+    std::string text{std::istreambuf_iterator<char>(in), {}};
+    in.close();
+    const auto at = text.find("# | density = 1030.0");
+    ASSERT_NE(at, std::string::npos) << text.substr(0, 2000);
+    text.replace(at, 20, "# | density = 1040.0");
+    std::ofstream((runs / "b.csv").string()) << text;
+  }
+  const auto edited = run_liquefy("fit ../b/runs --no-leave-one-out --no-compare", elsewhere.string());
+  EXPECT_EQ(edited.code, 2) << edited.out << edited.err;
+  EXPECT_NE(edited.err.find("runs/b.csv:"), std::string::npos) << edited.err;
+  EXPECT_NE(edited.err.find("effective_scene.fnv1a64"), std::string::npos) << edited.err;
+  EXPECT_NE(edited.err.find("edited after the run"), std::string::npos) << edited.err;
 }

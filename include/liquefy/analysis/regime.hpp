@@ -5,6 +5,7 @@
 #pragma once
 
 #include <span>
+#include <string>
 
 #include "liquefy/physics/thresholds.hpp"
 
@@ -32,6 +33,15 @@ struct RunClass {
   // the CSV's `# accel: sd_m_s2` line), or, for runs written before it, the estimate from
   // the CSV rows' ay (which depends on the output interval).
   bool accel_from_run = false;
+  // The run shook for less than one period (shorter_than_a_period, run_header.hpp): no
+  // regime can be told, whatever chi_drop and accel_sd say (issue 13 item 8).
+  bool too_short = false;
+  // "rigid" | "hl" | "gel", or "too_short": what tables and reports print for the run.
+  [[nodiscard]] std::string label() const {
+    return too_short ? "too_short" : std::string(physics::regime_names.name(regime));
+  }
+  // Whether the run is of regime r (never, when too short).
+  [[nodiscard]] bool is(physics::Regime r) const { return !too_short && regime == r; }
 };
 
 // chi and the vertical acceleration ay, sampled over the shaking (same length or not).

@@ -8,14 +8,15 @@
 
 #include "liquefy/analysis/half_life.hpp"
 #include "liquefy/analysis/regime.hpp"
+#include "liquefy/analysis/run_header.hpp"
 #include "liquefy/analysis/trajectory.hpp"
 #include "liquefy/core/error.hpp"
 
 namespace liquefy::analysis {
 
-// The shaking and the bed a run was made with, from its metadata (keys as `liquefy dem`
-// writes them). Missing or non-numeric required keys throw one ConfigError naming the file
-// (with the header line where there is one) and every key at fault.
+// What the analysis needs of a run's header (run_header.hpp, read and range-checked by io):
+// the shaking and the bed it was made with. run_conditions throws one ConfigError naming the
+// file and every required key that is missing.
 struct RunConditions {
   double gamma = 0.0;      // 1, "shaking.gamma", PGA / g
   double frequency = 0.0;  // Hz, "shaking.frequency_Hz"
@@ -33,13 +34,15 @@ RunConditions run_conditions(const Trajectory& t);
 // intruder was still moving when shaking began, so its h0 and sinking are not a rested run's.
 // Returns the problem naming the file, its header line and the energies, for analyze, phase
 // and fit to refuse it unless told `allow_flag`; nothing for a rested run, or for one written
-// before the key existed (those ran under the same 5 s cap, but did not record its outcome),
-// and a problem for a value other than true | false.
+// before the key existed (those ran under the same 5 s cap, but did not record its outcome).
+// (A value other than true | false is the reader's problem: the file does not read.)
 std::optional<ConfigProblem> unrested_problem(const Trajectory& t, const std::string& allow_flag = "--allow-unrested");
 
-// The regime by the paper's criteria, ay from accel_window on (the first window of the
-// differenced velocity straddles the start of shaking, as in `liquefy dem`).
-RunClass classify_trajectory(const Trajectory& t, double accel_window, const RegimeCriteria& c = {});
+// The one classification of a run, for `liquefy dem` (on its own rows and header) as for
+// analyze, phase and fit: the paper's criteria on chi and on the run's own acceleration s.d.
+// (the header's `accel.sd_m_s2`; for runs written before it, the rows' ay from the header's
+// accel_window_s on), and too_short when it shook for less than one period.
+RunClass classify_trajectory(const Trajectory& t, const RegimeCriteria& c = {});
 
 struct AnalysisOptions {
   RegimeCriteria criteria;   // default: simulations (5 %); regime_criteria(DataKind::experiment) for 10 %

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "liquefy/analysis/run_header.hpp"
+
 namespace liquefy::analysis {
 
 struct Trajectory {
@@ -17,6 +19,9 @@ struct Trajectory {
   // "shaking.frequency_Hz", "bed.porosity", "bed.saturated", "intruder.h0_m", "intruder.h_iso_m".
   std::map<std::string, std::string> meta;
   std::map<std::string, int> meta_line;  // the header line each meta entry came from (messages)
+  // The same header typed and checked (io's reader fills it from meta; in-memory trajectories
+  // set it directly). Analysis and fit read the run's conditions from here, never from meta.
+  RunHeader header;
   std::vector<double> t;    // s, strictly increasing
   std::vector<double> h;    // m, immersed depth of the intruder's lowest point (downward)
   std::vector<double> chi;  // 1, normalized emerged volume

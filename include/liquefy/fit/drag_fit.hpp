@@ -26,16 +26,10 @@ struct ReferenceRun {
   std::optional<double> t_half;     // s, a measured half-life (optional): the C cross-check
 };
 
-// The trajectory metadata a run's scene is built from (the DEM header's keys).
-inline constexpr const char* meta_pgv = "shaking.pgv_m_s";          // m/s, required
-inline constexpr const char* meta_frequency = "shaking.frequency_Hz";  // Hz, or shaking.gamma
-inline constexpr const char* meta_gamma = "shaking.gamma";          // 1, PGA / g
-inline constexpr const char* meta_porosity = "bed.porosity";        // 1, required
-inline constexpr const char* meta_h0 = "intruder.h0_m";             // m, required
-
 // A run's scene: `base` (intruder shape and density, grain and fluid densities, friction) with
-// the trajectory's bed porosity, shaking (amplitude PGV / (2 pi f), frequency f, no duration)
-// and initial depth h0. Throws ConfigError naming the trajectory's file, the key and its range.
+// the run header's (trajectory.header, analysis/run_header.hpp) bed porosity, shaking
+// (amplitude PGV / (2 pi f), frequency f, or f from Gamma, no duration) and initial depth h0.
+// Throws ConfigError naming the trajectory's file, the key and its range.
 physics::Scene run_scene(const physics::Scene& base, const analysis::Trajectory& trajectory);
 
 // A reference run from a trajectory: run_scene, plus an optional measured half-life (s).

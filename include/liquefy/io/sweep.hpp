@@ -66,7 +66,9 @@ struct IndexRow {
   std::string run, file;
   bool saturated = true;
   double gamma = 0, amplitude = 0, frequency = 0, pgv = 0, duration = 0;
-  std::string status;  // done | unstable | unrested (not at rest before shaking, --allow-unrested)
+  // done | unstable | unrested (not at rest before shaking, --allow-unrested); csv() writes a
+  // done run shorter than one shaking period as too_short, its regime too_short as well.
+  std::string status;
   std::string regime;
   double chi_final = 0;
   std::optional<double> h_final_over_iso;

@@ -43,9 +43,10 @@ Synthetic make(double duration, F law, double noise_h, double ay_sd, unsigned se
 Trajectory trajectory_of(const Synthetic& s, bool with_h_iso = true) {
   Trajectory t;
   t.source = "synthetic.csv";
-  t.meta = {{"shaking.gamma", "0.2"}, {"shaking.frequency_Hz", "12"}, {"shaking.pgv_m_s", "0.0265"},
-            {"bed.saturated", "true"}, {"intruder.h0_m", "0.012"}, {"accel_window_s", "0.01"}};
-  if (with_h_iso) t.meta["intruder.h_iso_m"] = "0.0215";
+  auto& h = t.header;  // typed, as io's reader gives it
+  h.source = t.source;
+  h.gamma = 0.2, h.frequency = 12.0, h.pgv = 0.0265, h.saturated = true, h.h0 = 0.012, h.accel_window = 0.01;
+  if (with_h_iso) h.h_iso = 0.0215, h.h_iso_given = true;
   t.t = s.t, t.h = s.h, t.chi = s.chi, t.ay = s.ay;
   return t;
 }
@@ -167,8 +168,8 @@ TEST(RunAnalysis, ExperimentThresholdIsTenPercent) {
 
 TEST(RunAnalysis, MissingMetadataNamesTheFileAndEveryKey) {
   auto t = trajectory_of(make(1.0, [](double) { return h0; }, 0.0, 0.1));
-  t.meta.erase("shaking.pgv_m_s");
-  t.meta["shaking.gamma"] = "abc";
+  t.header.pgv.reset();
+  t.header.gamma.reset();
   try {
     analyze_trajectory(t);
     FAIL() << "no error";

@@ -37,8 +37,15 @@ TEST(Unrested, RestedOrOlderRunsAreNotProblems) {
   EXPECT_FALSE(liquefy::analysis::unrested_problem(with_rest_line("")));
 }
 
-TEST(Unrested, AnotherValueIsAProblem) {
-  const auto p = liquefy::analysis::unrested_problem(with_rest_line("# rest: rested = maybe, intruder_ke_J = 1\n"));
-  ASSERT_TRUE(p.has_value());
-  EXPECT_EQ(p->message, "= 'maybe' is not true | false");
+TEST(Unrested, AnotherValueIsAProblemOfTheReader) {
+  // The header's one reader refuses it, at its line, so no consumer sees an unknown rest state.
+  try {
+    with_rest_line("# rest: rested = maybe, intruder_ke_J = 1\n");
+    FAIL() << "no error";
+  } catch (const liquefy::ConfigError& e) {
+    ASSERT_EQ(e.problems().size(), 1u) << e.what();
+    EXPECT_EQ(e.problems()[0].where, "runs/a.csv:3");
+    EXPECT_EQ(e.problems()[0].key, "rest.rested");
+    EXPECT_EQ(e.problems()[0].message, "= 'maybe' is not true | false");
+  }
 }

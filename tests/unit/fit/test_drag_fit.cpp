@@ -8,10 +8,12 @@
 #include <cmath>
 #include <iostream>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 
 #include "liquefy/core/error.hpp"
 #include "liquefy/fit/drag_fit.hpp"
+#include "liquefy/io/trajectory_reader.hpp"
 
 using namespace liquefy;
 using namespace liquefy::fit;
@@ -35,7 +37,7 @@ ReferenceRun synthetic_run(const DragModel& truth, double pgv, sinking::Model mo
                            double sd = noise_sd, int points = 201) {
   analysis::Trajectory t;
   t.source = "synthetic_pgv_" + fmt(pgv) + ".csv";
-  t.meta = {{meta_pgv, fmt(pgv, 17)}, {meta_frequency, "2"}, {meta_porosity, "0.355"}, {meta_h0, "0.0086"}};
+  t.header.pgv = pgv, t.header.frequency = 2.0, t.header.porosity = 0.355, t.header.h0 = 0.0086;
   const double t_half = physics::half_life({"pgv", truth.constant, truth.pgv_exponent, truth.pgv_reference, std::nullopt}, pgv);
   for (int i = 0; i < points; ++i) t.t.push_back(6.0 * t_half * i / (points - 1));
   auto run = make_reference_run(lab_base(), t);
@@ -223,7 +225,8 @@ TEST(Fit, ModelComparisonPrefersTheModelThatMadeTheData) {
 TEST(Fit, RunSceneNamesTheFileAndKeyOfMissingMetadata) {
   analysis::Trajectory t;
   t.source = "runs/a.csv";
-  t.meta = {{meta_pgv, "0.03"}, {meta_frequency, "2"}, {meta_h0, "0.0086"}};
+  t.header.source = t.source;
+  t.header.pgv = 0.03, t.header.frequency = 2.0, t.header.h0 = 0.0086;
   try {
     run_scene(lab_base(), t);
     FAIL() << "no error";
@@ -231,17 +234,33 @@ TEST(Fit, RunSceneNamesTheFileAndKeyOfMissingMetadata) {
     EXPECT_EQ(e.problems().at(0).where, "runs/a.csv");
     EXPECT_EQ(e.problems().at(0).key, "bed.porosity");
   }
-  t.meta[meta_porosity] = "1.2";
+  // A porosity out of range is the reader's problem (io/run_header.hpp), at its header line:
+  // the range is checked once, where the header is read.
+  {
+    std::istringstream in("# liquefy 0.1.0 dem trajectory of the intruder\n"
+                          "# shaking: frequency_Hz = 2, pgv_m_s = 0.03\n# bed: porosity = 1.2\nt_s,h_m,chi\n0,0.0086,1\n");
+    try {
+      io::parse_trajectory_csv(in, "runs/a.csv");
+      FAIL() << "no error";
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.problems().at(0).where, "runs/a.csv:3");
+      EXPECT_NE(std::string(e.what()).find("= 1.2 violates 0 < bed.porosity < 1"), std::string::npos) << e.what();
+    }
+  }
+  // h0 outside the intruder is the fit's own check: it depends on the scene's intruder.
+  t.header.porosity = 0.3;
+  t.header.h0 = 0.5;
   try {
     run_scene(lab_base(), t);
     FAIL() << "no error";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("violates 0 < bed.porosity < 1"), std::string::npos) << e.what();
+    EXPECT_EQ(e.problems().at(0).key, "intruder.h0_m");
+    EXPECT_NE(std::string(e.what()).find("violates 0 <= intruder.h0_m <= 0.04"), std::string::npos) << e.what();
   }
+  t.header.h0 = 0.0086;
   // The frequency from Gamma when the header gives no frequency: PGA = Gamma g = PGV omega.
-  t.meta[meta_porosity] = "0.3";
-  t.meta.erase(meta_frequency);
-  t.meta[meta_gamma] = fmt(0.03 * 2 * pi * 2 / standard_gravity, 17);
+  t.header.frequency.reset();
+  t.header.gamma = 0.03 * 2 * pi * 2 / standard_gravity;
   const auto s = run_scene(lab_base(), t);
   EXPECT_NEAR(s.shaking->frequency, 2.0, 1e-12);
   EXPECT_NEAR(s.shaking->pgv(), 0.03, 1e-15);
