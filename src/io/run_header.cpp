@@ -259,6 +259,8 @@ analysis::RunHeader parse_run_header(const analysis::Trajectory& t,
     if (!announced) {
       r.problem(k::scene_hash, "is missing: the header has effective-scene lines ('# | ', " + block +
                                    ") without the '# effective_scene: fnv1a64 = 0x..., lines = N' line above them");
+    } else if (!r.text(k::scene_lines)) {
+      r.problem(k::scene_lines, "is missing from the '# effective_scene:' line (the block's line count, >= 1)");
     } else if (hash && lines) {
       if (static_cast<std::size_t>(*lines) != scene_block.size() || *hash != actual)
         r.problem(k::scene_hash, "= " + hex64(*hash) + ", lines = " + std::to_string(*lines) +
