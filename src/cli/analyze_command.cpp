@@ -313,16 +313,18 @@ int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
 
   std::size_t file_w = 4;
   for (const auto& a : runs) file_w = std::max(file_w, a.source.size());
+  // Wide enough for "too_short" only when a run is (the table of runs with a regime keeps its layout).
+  const int regime_w = s.too_short ? 11 : 7;
   std::ostringstream t;
   t << std::left << std::setw(static_cast<int>(file_w) + 2) << "file" << std::setw(5) << "sat" << std::right
-    << std::setw(9) << "Gamma" << std::setw(8) << "f_Hz" << std::setw(10) << "PGV_m_s" << std::setw(7) << "regime"
+    << std::setw(9) << "Gamma" << std::setw(8) << "f_Hz" << std::setw(10) << "PGV_m_s" << std::setw(regime_w) << "regime"
     << std::setw(10) << "chi_final" << std::setw(14) << "accel_sd_m_s2" << std::setw(9) << "t_half_s"
     << std::setw(14) << "t_half*PGV_m" << std::setw(5) << "law" << std::setw(9) << "r" << "  half_life\n";
   for (const auto& a : runs) {
     const auto& c = a.conditions;
     t << std::left << std::setw(static_cast<int>(file_w) + 2) << a.source << std::setw(5) << (c.saturated ? "yes" : "dry")
       << std::right << std::setw(9) << fmt(c.gamma, 4) << std::setw(8) << fmt(c.frequency, 4) << std::setw(10)
-      << fmt(c.pgv, 4) << std::setw(7) << regime_of(a) << std::setw(10) << fmt(a.chi_final, 4) << std::setw(14)
+      << fmt(c.pgv, 4) << std::setw(regime_w) << regime_of(a) << std::setw(10) << fmt(a.chi_final, 4) << std::setw(14)
       << fmt(a.cls.accel_sd, 3) << std::setw(9) << opt(t_half(a)) << std::setw(14) << opt(a.t_half_pgv)
       << std::setw(5) << analysis::sinking_law_names.name(a.law) << std::setw(9) << opt(r_of(a), 5) << "  "
       << analysis::half_life_status_names.name(a.half_life.status) << "\n";

@@ -190,7 +190,8 @@ int write_sweep_index(const std::string& dir, const std::string& scene_source) {
     os << "# liquefy " << LIQUEFY_VERSION << " sweep index: one row per finished run in this directory\n";
     os << "# scene: " << scene_source << "\n";
     os << "# units: in the column names (gamma and chi_final dimensionless); status done | unstable | unrested (the "
-          "intruder was not at rest when shaking began: sweep --allow-unrested)\n";
+          "intruder was not at rest when shaking began: sweep --allow-unrested) | too_short (shook less than one period: "
+          "no regime, the regime column says too_short too)\n";
     os << index_columns << "\n";
     for (const auto& r : rows) os << r << "\n";
   });
