@@ -57,7 +57,9 @@ TEST(SweepCli, RunsTheGridAndIndexesEveryRun) {
   std::set<std::string> names;
   for (const auto& row : rows) {
     names.insert(row.substr(0, row.find(',')));
-    EXPECT_TRUE(has(row, ",done,")) << row;
+    // Finished, not unstable; 0.02 s is a quarter of a 12 Hz period, so no regime either
+    // (issue 13 item 8): too_short in both columns, never "rigid".
+    EXPECT_TRUE(has(row, ",too_short,too_short,")) << row;
   }
   EXPECT_EQ(names, (std::set<std::string>{"dry_g0.05_f12", "dry_g0.2_f12", "sat_g0.05_f12", "sat_g0.2_f12"}));
   // Each run is a complete trajectory: 0.02 s at one row per ms.
