@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "liquefy/core/error.hpp"
+#include "liquefy/core/hash.hpp"
 #include "liquefy/core/units.hpp"
 
 namespace liquefy::io {
@@ -126,14 +127,7 @@ class HeaderReader {
 
 }  // namespace
 
-std::uint64_t fnv1a64(std::string_view text) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;  // offset basis
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 0x100000001b3ULL;  // FNV 64 prime
-  }
-  return h;
-}
+std::uint64_t fnv1a64(std::string_view text) { return Fnv1a().text(text).digest(); }
 
 std::vector<std::string> run_header_lines(const analysis::RunHeader& h) {
   std::vector<std::string> out;

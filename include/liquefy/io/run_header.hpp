@@ -39,7 +39,7 @@ std::string effective_scene_toml(const dem::DemScene& scene, const dem::ShakeSpe
 // The block for a run header: the TOML (lines without trailing blanks) and its hash.
 analysis::EffectiveScene make_effective_scene(const std::string& toml);
 
-// FNV-1a, 64 bits, of `text`.
+// FNV-1a, 64 bits, of `text` (core/hash.hpp): the block's hash.
 std::uint64_t fnv1a64(std::string_view text);
 
 // The run's scene from its effective-scene block; nothing for a run written before the block.
