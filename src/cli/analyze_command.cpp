@@ -171,17 +171,24 @@ Summary summarize(const std::vector<RunAnalysis>& runs) {
   return s;
 }
 
+// The master curve: every H.L. run's chi against t * PGV, coloured on one scale by its PGV
+// (the runs are ordered by it: a colour bar, not a key of a dozen names).
 void plot_master_curve(const std::string& path, const std::vector<RunAnalysis>& runs,
                        const std::vector<analysis::Trajectory>& trajectories) {
   io::XYChart chart;
-  chart.title = "master curve: chi against t * PGV, H.L. runs";
+  chart.title = "master curve: chi against t * PGV, H.L. runs, coloured by PGV";
   chart.x_label = "t * PGV (m)";
   chart.y_label = "chi, normalized emerged volume (1)";
+  chart.key = io::KeyPlace::none;
+  chart.color_scale = "PGV (m/s)";
+  chart.log_color_scale = true;
   for (std::size_t i = 0; i < runs.size(); ++i)
-    if (counts_as_hl(runs[i]))
-      chart.series.push_back({std::filesystem::path(runs[i].source).stem().string() + " (PGV " +
-                                  fmt(runs[i].conditions.pgv, 3) + " m/s)",
-                              analysis::scaled_time(trajectories[i].t, runs[i].conditions.pgv), trajectories[i].chi});
+    if (counts_as_hl(runs[i])) {
+      auto s = io::make_series(std::filesystem::path(runs[i].source).stem().string() + " (PGV " + fmt(runs[i].conditions.pgv, 3) + " m/s)",
+                               analysis::scaled_time(trajectories[i].t, runs[i].conditions.pgv), trajectories[i].chi);
+      s.order = runs[i].conditions.pgv;
+      chart.series.push_back(std::move(s));
+    }
   io::plot_xy(path, chart);
 }
 
@@ -194,14 +201,14 @@ void plot_half_lives(const std::string& path, const std::vector<RunAnalysis>& ru
   chart.x_label = "PGV (m/s)";
   chart.y_label = "t_half (s)";
   chart.log_x = chart.log_y = true;
-  io::XYSeries measured{"measured (automated half-life)", {}, {}, io::SeriesStyle::points};
+  io::XYSeries measured = io::make_series("measured (automated half-life)", {}, {}, io::SeriesStyle::points);
   for (const auto& a : runs)
     if (counts_as_hl(a) && a.half_life.ok()) measured.x.push_back(a.conditions.pgv), measured.y.push_back(a.half_life.t_half);
   if (measured.x.empty()) throw ConfigError("", "--half-life-chart", "has no H.L. run with a half-life to draw");
   const auto [lo, hi] = std::minmax_element(measured.x.begin(), measured.x.end());
   const double v0 = *lo / 1.5, v1 = *hi * 1.5;
   auto law_series = [&](const std::string& title, const physics::DragLaw& d, bool dashed) {
-    io::XYSeries line{title, {}, {}, io::SeriesStyle::line};
+    io::XYSeries line = io::make_series(title, {}, {});
     line.dashed = dashed;
     for (int k = 0; k <= 40; ++k) {
       const double v = v0 * std::pow(v1 / v0, k / 40.0);

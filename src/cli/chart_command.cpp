@@ -45,7 +45,7 @@ io::XYChart log_log_chart(const std::string& title, const std::string& x_label) 
   c.title = title;
   c.x_label = x_label;
   c.y_label = "median wall time per trajectory (s)";
-  c.key = "outside right top";
+  c.key = io::KeyPlace::right;
   c.log_x = c.log_y = true;
   return c;
 }
@@ -164,8 +164,10 @@ int run_work_precision(const ChartCommandOptions& opts, std::ostream& out) {
                             " model, reference cvode-bdf rtol 1e-12";
   if (!opts.plot_png.empty()) {
     io::XYChart chart = log_log_chart(title + (cross_check.empty() ? "" : "\n" + cross_check), "max error in h (m)");
+    // Each method keeps its registry look (colour, dash, marker), in this chart and the stiffness one.
+    int look = 0;
     for (const auto& e : integrator_registry()) {
-      io::XYSeries ok{std::string(e.name), {}, {}, io::SeriesStyle::linespoints};
+      io::XYSeries ok = io::make_series(std::string(e.name), {}, {}, io::SeriesStyle::linespoints, look++);
       for (const auto& p : points)
         if (p.integrator == e.name && p.status == "ok") ok.x.push_back(std::max(p.error, 1e-16)), ok.y.push_back(p.time);
       if (!ok.x.empty()) chart.series.push_back(ok);
@@ -237,22 +239,60 @@ int run_stiffness(const ChartCommandOptions& opts, std::ostream& out) {
   const std::string title = base.source + ": stiffness, cost to max error 1e-6 of the motion (" + fmt(1e-6 * pb0.motion, 3) +
                             " m), " + std::string(model_names.name(pb0.model)) + " model, alpha scaled 1 .. 1e5";
   if (!opts.plot_png.empty()) {
-    double top = 1e-6;
-    for (const auto& r : rows)
-      if (r.pt.status == "ok") top = std::max(top, r.pt.time);
-    io::XYChart chart = log_log_chart(title, "alpha / alpha_scene (1)");
-    io::XYSeries failed{"failed, unstable or 1e-6 not reached (x)", {}, {}, io::SeriesStyle::points, 2};
+    // Two panels: the cost of each method that reached the target, and below it, per method,
+    // where it did not and why (one row per method, one marker shape per status), so every
+    // method is named and each failure is its own. A method that never reached the target
+    // stays in the cost panel's key.
+    io::Figure figure;
+    figure.title = title;
+    figure.panel_height = 470;
+    io::XYChart chart = log_log_chart("", "alpha / alpha_scene (1)");
+    io::XYChart failures;
+    failures.x_label = chart.x_label;
+    failures.log_x = true;
+    failures.key = io::KeyPlace::right;
+    failures.title = "where the target was not reached, and why";
+    failures.x_range = std::pair{0.3, 3e5};
+    chart.x_range = failures.x_range;
+    const std::vector<std::pair<std::string, int>> statuses{{"unstable", 2}, {"step_limit", 1}, {"failed", 3}, {"not_reached", 6}};
+    std::vector<io::XYSeries> failed;
+    for (const auto& [status, pt] : statuses) {
+      failed.push_back(io::make_series(status, {}, {}, io::SeriesStyle::points, 6));
+      failed.back().point_type = pt;
+    }
+    int look = 0;
+    double row = 0;  // rows downward from the top: the registry's order, as in the key
     for (const auto& e : integrator_registry()) {
-      io::XYSeries ok{std::string(e.name), {}, {}, io::SeriesStyle::linespoints};
+      io::XYSeries ok = io::make_series(std::string(e.name), {}, {}, io::SeriesStyle::linespoints, look);
+      bool ran = false;
+      --row;
       for (const auto& r : rows) {
         if (r.pt.integrator != e.name) continue;
-        if (r.pt.status == "ok") ok.x.push_back(r.scale), ok.y.push_back(r.pt.time);
-        else failed.x.push_back(r.scale), failed.y.push_back(3.0 * top);  // marked above every cost
+        ran = true;
+        if (r.pt.status == "ok") {
+          ok.x.push_back(r.scale), ok.y.push_back(r.pt.time);
+          continue;
+        }
+        for (std::size_t k = 0; k < statuses.size(); ++k)
+          if (statuses[k].first == r.pt.status || k + 1 == statuses.size()) {
+            failed[k].x.push_back(r.scale), failed[k].y.push_back(row);
+            break;
+          }
       }
-      if (!ok.x.empty()) chart.series.push_back(ok);
+      ++look;
+      if (!ran) {
+        ++row;
+        continue;
+      }
+      if (ok.x.empty()) ok.title += " (never reached)";
+      chart.series.push_back(ok);
+      failures.y_categories.push_back({row, std::string(e.name)});
     }
-    if (!failed.x.empty()) chart.series.push_back(failed);
-    io::plot_xy(opts.plot_png, chart);
+    for (auto& f : failed)
+      if (!f.x.empty()) failures.series.push_back(std::move(f));
+    figure.panels.push_back(std::move(chart));
+    if (!failures.series.empty()) figure.panels.push_back(std::move(failures));
+    io::plot_figure(opts.plot_png, figure);
   }
   if (!opts.out_csv.empty())
     io::write_atomically(opts.out_csv, [&](std::ostream& os) {

@@ -38,6 +38,8 @@ void set_drag_provenance(sinking::SinkReport& report, const io::LoadedScene& loa
 
 struct ThresholdsOptions {
   SceneArgs scene;
+  std::string plot_png;     // --plot: the regime map (needs gnuplot)
+  std::string calibration;  // --calibration: a drag.toml whose runs' PGV range the map shades
 };
 void setup_thresholds(CLI::App& app, ThresholdsOptions& opts);
 int run_thresholds(const ThresholdsOptions& opts, std::ostream& out);

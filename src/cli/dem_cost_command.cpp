@@ -298,30 +298,59 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
            << (o.status == "ok" ? (rows[i].regime_same ? "true" : "false") : "") << ',' << quoted(o.why) << '\n';
       }
     });
+  // Two panels: each run's error against its cost (a reference has no error, so it is not
+  // on the log axis: drawing it at a made-up floor made every line plunge), and every run's
+  // cost, the references marked, one row per series.
   if (!opts.plot_png.empty()) {
-    io::XYChart chart;
-    chart.title = title;
-    chart.x_label = "cost of the run: one core's time, settling and shaking (s)";
-    chart.y_label = "error against the series' most refined run (1; the reference drawn at 1e-4)";
-    chart.key = "outside right top";
-    chart.log_x = chart.log_y = true;
-    int color = 1;
-    for (const std::string series : {"dt", "grains", "width"}) {
-      io::XYSeries t{series + ": |t_50 / ref - 1|", {}, {}, io::SeriesStyle::linespoints, 7, color};
-      io::XYSeries h{series + ": |h/h_iso - ref|", {}, {}, io::SeriesStyle::linespoints, 5, color, true};
+    io::XYChart err;
+    err.title = "error against the series' most refined run (references have none: see below)";
+    err.x_label = "cost of the run: one core's time, settling and shaking (s)";
+    err.y_label = "error (1)";
+    err.log_x = err.log_y = true;
+    io::XYChart cost;
+    cost.title = "cost of every run (filled diamond: the series' reference)";
+    cost.x_label = err.x_label;
+    cost.key = io::KeyPlace::none;
+    cost.log_x = true;
+    const std::vector<std::string> series_names{"dt", "grains", "width"};
+    double c0 = INFINITY, c1 = -INFINITY;
+    for (std::size_t k = 0; k < series_names.size(); ++k) {
+      const std::string& series = series_names[k];
+      const int look = static_cast<int>(k);
+      auto t = io::make_series(series + ": |t_50 / ref - 1|", {}, {}, io::SeriesStyle::linespoints, look);
+      t.point_type = 7;
+      auto h = io::make_series(series + ": |h/h_iso - ref|", {}, {}, io::SeriesStyle::linespoints, look);
+      h.point_type = 5;
+      h.dashed = true;
+      auto runs = io::make_series(series + " runs", {}, {}, io::SeriesStyle::points, look);
+      runs.point_type = 6;
+      auto refs = io::make_series(series + " reference", {}, {}, io::SeriesStyle::points, look);
+      refs.point_type = 13;
+      const double row = static_cast<double>(series_names.size() - k);
+      cost.y_categories.push_back({row, series});
       for (std::size_t i = 0; i < variants.size(); ++i) {
         if (variants[i].series != series || outcomes[i].status != "ok") continue;
-        // The reference itself has no error; it is drawn at 1e-4 so its cost shows. A run
-        // without the measure (no settlement, no final depth) is left out, not drawn as 100 %.
-        const double floor_err = 1e-4;
-        if (std::isfinite(rows[i].t50_err)) t.x.push_back(outcomes[i].cpu_s), t.y.push_back(std::max(floor_err, rows[i].t50_err));
-        if (std::isfinite(rows[i].h_err)) h.x.push_back(outcomes[i].cpu_s), h.y.push_back(std::max(floor_err, rows[i].h_err));
+        const bool is_ref = ref.count(series) && ref.at(series) == i;
+        // A run without the measure (no settlement, no final depth) is left out, not drawn as 100 %.
+        if (!is_ref && std::isfinite(rows[i].t50_err)) t.x.push_back(outcomes[i].cpu_s), t.y.push_back(rows[i].t50_err);
+        if (!is_ref && std::isfinite(rows[i].h_err)) h.x.push_back(outcomes[i].cpu_s), h.y.push_back(rows[i].h_err);
+        (is_ref ? refs : runs).x.push_back(outcomes[i].cpu_s);
+        (is_ref ? refs : runs).y.push_back(row);
+        const auto& sc = variants[i].scene;
+        const std::string what = series == "dt" ? fmt(sc.dt(), 3) + " s" : series == "grains" ? std::to_string(sc.count) + " grains"
+                                                                                              : fmt(sc.box_width, 3) + " m, " + std::to_string(sc.count);
+        cost.labels.push_back({what, outcomes[i].cpu_s, row + 0.22});
+        c0 = std::min(c0, outcomes[i].cpu_s), c1 = std::max(c1, outcomes[i].cpu_s);
       }
-      ++color;
-      if (!t.x.empty()) chart.series.push_back(t);
-      if (!h.x.empty()) chart.series.push_back(h);
+      err.series.push_back(std::move(t));
+      err.series.push_back(std::move(h));
+      if (!runs.x.empty()) cost.series.push_back(std::move(runs));
+      if (!refs.x.empty()) cost.series.push_back(std::move(refs));
     }
-    io::plot_xy(opts.plot_png, chart);
+    if (c0 <= c1) err.x_range = cost.x_range = std::pair{c0 / 1.6, c1 * 1.6};
+    io::Figure figure{title, {err}, 1, 900, 480};
+    if (!cost.series.empty()) figure.panels.push_back(std::move(cost));
+    io::plot_figure(opts.plot_png, figure);
   }
   out << "dem-cost     " << loaded.source << " (runs in " << dir.string() << ")\n";
   for (std::size_t i = 0; i < variants.size(); ++i) {

@@ -132,12 +132,14 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
   if (!job.plot_png.empty()) {
     std::vector<double> t, box;
     for (const auto& r : rows) t.push_back(r.t), box.push_back(r.box_x);
+    // With dem.floor_moves the floor shakes with the lateral walls: the whole box moves.
+    const std::string moving = scene.floor_moves ? "box x (m): lateral walls and floor" : "box x (m): lateral walls (floor fixed)";
     io::plot_panels(job.plot_png,
                     job.scene_source + "\nGamma = " + fmt(s.gamma, 3) + ", f = " + fmt(shake.frequency, 3) +
                         " Hz: " + std::string(physics::regime_names.name(res.cls.regime)),
                     t, "t (s)",
-                    {{"chi (1)", "top right", {{"chi(t), normalized emerged volume", chi}}},
-                     {"box x (m)", "top right", {{"lateral walls' displacement", box}}}});
+                    {{"chi (1), normalized emerged volume", io::KeyPlace::none, {{"chi(t)", chi}}},
+                     {moving, io::KeyPlace::none, {{"box displacement", box}}}});
   }
   if (!res.failure && !job.checkpoint.empty()) {
     std::error_code ec;

@@ -213,21 +213,42 @@ int run_fit(const FitCommandOptions& o, std::ostream& out) {
   if (!o.no_compare) scores = fit::compare_models(runs, options);
 
   // The chart first (the output that can fail), then the calibration: all outputs or none.
+  // Small multiples: a panel per run, its data and the fitted model, one y range for all so
+  // the panels compare (26 curves in one panel were unreadable).
   if (!o.plot_png.empty()) {
-    io::XYChart chart;
-    chart.title = "liquefy fit: " + result.brief();
-    chart.x_label = "t (s)";
-    chart.y_label = "chi (1), normalized emerged volume";
-    for (std::size_t i = 0; i < result.runs.size(); ++i) {
-      const auto& r = result.runs[i];
-      const int color = static_cast<int>(i % 8) + 1;
-      const std::string name = fs::path(r.name).filename().string() + " (PGV " + fmt(r.pgv, 3) + " m/s" +
-                               (result.depth_factor_per_run ? ", h_inf/h_iso " + fmt(r.final_depth_factor, 3) : "") + ")";
-      chart.series.push_back({name, r.t, r.chi, io::SeriesStyle::line, 7, color, false});
-      chart.series.push_back({"fitted " + std::string(sinking::model_names.name(result.model)) + " model", r.t, r.chi_model,
-                              io::SeriesStyle::line, 7, color, true});
+    io::Figure figure;
+    figure.title = "liquefy fit: " + result.brief() + "\nsolid: the run's chi(t); dashed: the fitted " +
+                   std::string(sinking::model_names.name(result.model)) + " model";
+    double lo = INFINITY, hi = -INFINITY;
+    for (const auto& r : result.runs)
+      for (const auto* v : {&r.chi, &r.chi_model})
+        for (double x : *v)
+          if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
+    const double pad = 0.05 * std::max(hi - lo, 1e-3);
+    // Panels in order of PGV, the law's variable: the reader follows the fit across it.
+    std::vector<const fit::RunFit*> order;
+    for (const auto& r : result.runs) order.push_back(&r);
+    std::stable_sort(order.begin(), order.end(), [](const auto* a, const auto* b) { return a->pgv < b->pgv; });
+    for (const auto* run : order) {
+      const auto& r = *run;
+      io::XYChart c;
+      c.title = fs::path(r.name).stem().string() + ": PGV " + fmt(r.pgv, 3) + " m/s" +
+                (result.depth_factor_per_run ? ", h_inf/h_iso " + fmt(r.final_depth_factor, 3) : "");
+      c.x_label = "t (s)";
+      c.y_label = "chi (1)";
+      c.key = io::KeyPlace::none;
+      c.y_range = std::pair{lo - pad, hi + pad};
+      c.series.push_back(io::make_series("run", r.t, r.chi, io::SeriesStyle::line, 0));
+      auto model = io::make_series("fitted model", r.t, r.chi_model, io::SeriesStyle::line, 1);
+      model.dashed = true;
+      c.series.push_back(std::move(model));
+      figure.panels.push_back(std::move(c));
     }
-    io::plot_xy(o.plot_png, chart);
+    const std::size_t n = figure.panels.size();
+    figure.columns = n <= 1 ? 1 : n <= 4 ? 2 : n <= 9 ? 3 : 4;
+    figure.panel_width = 420;
+    figure.panel_height = 280;
+    io::plot_figure(o.plot_png, figure);
   }
   if (!o.out_toml.empty()) {
     try {

@@ -117,15 +117,20 @@ int run_motion(const MotionCommandOptions& opts, std::ostream& out) {
   if (!opts.plot_png.empty()) {
     std::vector<double> t(m.size());
     for (std::size_t i = 0; i < m.size(); ++i) t[i] = m.time(i);
-    io::PlotPanel a{"a (m/s^2)", "top right", {{"a (baseline-corrected)", corrected.motion.a}}};
+    io::PlotPanel a{"a (m/s^2)", io::KeyPlace::below, {{"a (baseline-corrected)", corrected.motion.a}}};
     for (const auto& l : levels)
       for (double sign : {1.0, -1.0})
         a.curves.push_back({(sign > 0 ? "+" : "-") + std::string(l.name) + " g = " + fmt(sign * l.gamma * standard_gravity, 4) + " m/s^2",
                             std::vector<double>(m.size(), sign * l.gamma * standard_gravity)});
-    io::PlotPanel v{"v (m/s)", "top right", {{"v", corrected.v}}};
-    io::PlotPanel d{"d (m)", "top right", {{"d", corrected.d}}};
-    io::plot_panels(opts.plot_png, loaded.source + ": PGA " + fmt(im.pga_g, 4) + " g, PGV " + fmt(im.pgv, 4) + " m/s", t,
-                    "t (s)", {a, v, d});
+    // One curve per panel needs no key: the axis names it.
+    io::PlotPanel v{"v (m/s)", io::KeyPlace::none, {{"v", corrected.v}}};
+    io::PlotPanel d{"d (m)", io::KeyPlace::none, {{"d", corrected.d}}};
+    auto figure = io::panels_figure(loaded.source + ": PGA " + fmt(im.pga_g, 4) + " g, PGV " + fmt(im.pgv, 4) + " m/s", t,
+                                    "t (s)", {a, v, d});
+    // A level's + and - lines share its look.
+    auto& levels_drawn = figure.panels[0].series;
+    for (std::size_t k = 1; k < levels_drawn.size(); ++k) levels_drawn[k].look = 1 + static_cast<int>((k - 1) / 2);
+    io::plot_figure(opts.plot_png, figure);
   }
   if (!opts.out_csv.empty()) io::write_motion_csv(opts.out_csv, corrected, loaded.source);
 

@@ -2,12 +2,14 @@
 // each run marked by its measured regime, against the analytic boundaries of the scene; and
 // how often the measured regime is the analytic one.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <sstream>
 
 #include "commands.hpp"
 #include "liquefy/analysis/run_analysis.hpp"
+#include "liquefy/io/chart_style.hpp"
 #include "liquefy/io/output.hpp"
 #include "liquefy/io/trajectory_reader.hpp"
 #include "liquefy/physics/thresholds.hpp"
@@ -60,35 +62,64 @@ physics::Thresholds thresholds_for(const io::LoadedScene& scene, const analysis:
 
 std::string name(Regime r) { return std::string(physics::regime_names.name(r)); }
 
+// The (f, Gamma) diagram: the analytic regimes shaded, each run marked by its measured
+// regime (so a marker off its band is a mismatch). Dry runs, whose bed has its own single
+// boundary, get a panel of their own beside the saturated one rather than overprinting it.
 void plot_phase(const std::string& path, const std::vector<PhasePoint>& points, const physics::Thresholds& lines,
                 const std::string& scene) {
-  io::XYChart chart;
-  chart.title = "phase diagram: measured regime of each run\nanalytic boundaries of " + scene;
-  chart.x_label = "f (Hz)";
-  chart.y_label = "Gamma = PGA / g (1)";
-  chart.log_y = true;
-  chart.key = "below left Left reverse";  // under the plot: the diagram keeps the full width
-  // Filled markers for saturated runs, open ones for dry runs (a dry bed has no H.L. band).
+  const PhasePoint* dry = nullptr;
+  for (const auto& p : points)
+    if (!p.conditions.saturated && !dry) dry = &p;
   struct Kind {
-    bool saturated;
     Regime regime;
-    int pt;
+    int look, pt;
     const char* title;
   };
-  const Kind kinds[] = {{true, Regime::rigid, 5, "rigid"},      {true, Regime::hl, 7, "H.L."},
-                        {true, Regime::gel, 9, "G.E.L."},       {false, Regime::rigid, 4, "dry, rigid"},
-                        {false, Regime::hl, 6, "dry, H.L."},    {false, Regime::gel, 8, "dry, G.E.L."}};
-  for (const auto& k : kinds) {
-    io::XYSeries s{k.title, {}, {}, io::SeriesStyle::points, k.pt};
-    for (const auto& p : points)
-      if (p.conditions.saturated == k.saturated && p.measured.regime == k.regime)
-        s.x.push_back(p.conditions.frequency), s.y.push_back(p.conditions.gamma);
-    if (!s.x.empty()) chart.series.push_back(std::move(s));
-  }
-  chart.hlines = {{"Gamma_HL = " + fmt(lines.gamma_hl, 4) + " (rigid | H.L.)", lines.gamma_hl},
-                  {"Gamma_GEL_im = " + fmt(lines.gamma_gel_immersed, 4) + " (H.L. | G.E.L., immersed)", lines.gamma_gel_immersed},
-                  {"Gamma_GEL = " + fmt(lines.gamma_gel, 4) + " (emerged; dry: rigid | G.E.L.)", lines.gamma_gel}};
-  io::plot_xy(path, chart);
+  // Dark markers that stay visible on every band: blue squares, black dots, wine triangles.
+  const Kind kinds[] = {{Regime::rigid, 0, 5, "measured rigid"}, {Regime::hl, 6, 7, "measured H.L."}, {Regime::gel, 8, 9, "measured G.E.L."}};
+  double y0 = std::min(lines.gamma_hl, lines.gamma_gel_immersed), y1 = lines.gamma_gel;
+  for (const auto& p : points) y0 = std::min(y0, p.conditions.gamma), y1 = std::max(y1, p.conditions.gamma);
+  const std::pair<double, double> y_range{y0 / 1.6, y1 * 1.6};
+  auto panel = [&](bool saturated, const physics::Thresholds& th) {
+    io::XYChart c;
+    c.title = saturated ? "saturated runs" : "dry runs (no H.L. band: one boundary, mu)";
+    c.x_label = "f (Hz)";
+    c.y_label = "Gamma = PGA / g (1)";
+    c.log_y = true;
+    c.y_range = y_range;
+    c.key = io::KeyPlace::below;
+    for (const auto& k : kinds) {
+      io::XYSeries s = io::make_series(k.title, {}, {}, io::SeriesStyle::points, k.look);
+      s.point_type = k.pt;
+      for (const auto& p : points)
+        if (p.conditions.saturated == saturated && p.measured.regime == k.regime)
+          s.x.push_back(p.conditions.frequency), s.y.push_back(p.conditions.gamma);
+      if (!s.x.empty()) c.series.push_back(std::move(s));
+    }
+    if (saturated) {
+      const double gel = std::max(th.gamma_hl, th.gamma_gel_immersed);
+      c.hbands = {{"rigid", -INFINITY, th.gamma_hl, io::chart_style::rigid_fill},
+                  {"H.L.", th.gamma_hl, gel, io::chart_style::hl_fill},
+                  {"G.E.L.", gel, INFINITY, io::chart_style::gel_fill}};
+      c.hlines = {{"Gamma_HL = " + fmt(th.gamma_hl, 4) + " (rigid | H.L.)", th.gamma_hl},
+                  {"Gamma_GEL_im = " + fmt(th.gamma_gel_immersed, 4) + " (H.L. | G.E.L., immersed at rest)", th.gamma_gel_immersed},
+                  {"Gamma_GEL = " + fmt(th.gamma_gel, 4) + " (emerged intruder)", th.gamma_gel}};
+    } else {
+      c.hbands = {{"rigid", -INFINITY, th.gamma_gel, io::chart_style::rigid_fill},
+                  {"G.E.L.", th.gamma_gel, INFINITY, io::chart_style::gel_fill}};
+      c.hlines = {{"mu = " + fmt(th.gamma_gel, 4) + " (dry: rigid | G.E.L.)", th.gamma_gel}};
+    }
+    return c;
+  };
+  io::Figure f;
+  f.title = "phase diagram: measured regime of each run, analytic regimes shaded (boundaries of " + scene + ")";
+  f.panel_width = dry ? 640 : 900;
+  f.panel_height = 600;
+  const bool any_saturated = std::any_of(points.begin(), points.end(), [](const PhasePoint& p) { return p.conditions.saturated; });
+  if (any_saturated) f.panels.push_back(panel(true, lines));
+  if (dry) f.panels.push_back(panel(false, dry->thresholds));
+  f.columns = static_cast<int>(f.panels.size());
+  io::plot_figure(path, f);
 }
 
 }  // namespace
