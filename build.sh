@@ -12,7 +12,7 @@ set -euo pipefail
 cd "$(dirname "$0")"
 
 packages=(g++ cmake make libsundials-dev libgsl-dev libeigen3-dev libnlopt-cxx-dev
-          libtomlplusplus-dev libcli11-dev libgtest-dev libbenchmark-dev gnuplot-nox
+          libtomlplusplus-dev libcli11-dev libgtest-dev libbenchmark-dev gnuplot-nox zlib1g-dev
           pybind11-dev python3-pybind11 python3-dev python3-pytest python3-numpy)
 # libFuzzer comes with clang's runtime; OpenMP under clang needs LLVM's.
 [ "${1:-run}" = fuzz ] && packages+=(clang libclang-rt-14-dev libomp-dev)

@@ -21,6 +21,9 @@ liquefy_test_suite(unit_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 liquefy_test_suite(physics_tests physics ${CMAKE_CURRENT_SOURCE_DIR}/physics/*.cpp)
 liquefy_test_suite(cli_tests cli ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_dependencies(cli_tests liquefy)
+# The chart tests decode the PNGs they check (zlib: a dependency of gnuplot's own PNG writer).
+find_package(ZLIB REQUIRED)
+target_link_libraries(cli_tests PRIVATE ZLIB::ZLIB)
 # Long DEM checks on the paper's scene: not in the default run (`ctest -L slow`).
 liquefy_test_suite(slow_tests slow ${CMAKE_CURRENT_SOURCE_DIR}/slow/*.cpp)
 add_dependencies(slow_tests liquefy)  # the kill tests run the binary

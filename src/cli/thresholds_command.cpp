@@ -204,7 +204,7 @@ void plot_regime_map(const std::string& path, const io::LoadedScene& loaded, con
   f.title = "regime map of " + loaded.source + (s.medium.saturated ? ": rigid | H.L. | G.E.L." : ": dry, rigid | G.E.L.") +
             " (rho_w = " + fmt(s.medium.fluid_density, 4) + " kg/m^3, mu = " + fmt(s.medium.friction, 3) + ")";
   f.panel_width = 620;
-  f.panel_height = 560;
+  f.panel_height = 620;  // the key below holds the boundaries' formulas
   auto by_rho = map_panel(s, t, m.rho_ratio, m.gamma_gel_im_rho, m.scene_ratio, "rho_B / rho_w, intruder density over the fluid's (1)",
                           true, y_range);
   by_rho.title = "against the intruder's density (immersed fraction " + fmt(m.scene_fraction, 3) + " as the scene's)";

@@ -230,7 +230,8 @@ std::string rows_of(const XYSeries& s, bool log_x, bool log_y, long& points) {
 
 void key_line(std::ostringstream& g, KeyPlace k) {
   switch (k) {
-    case KeyPlace::right: g << "set key outside right top vertical Left reverse samplen 2.5 spacing 1.1 font ',9'\n"; break;
+    // Just right of the frame, in the right margin kept for it (right_margin).
+    case KeyPlace::right: g << "set key at graph 1.025, graph 1 left top vertical Left reverse samplen 2.5 spacing 1.1 font ',9'\n"; break;
     case KeyPlace::below: g << "set key outside below center horizontal Left reverse samplen 2.5 spacing 1.1 font ',9'\n"; break;
     case KeyPlace::none: g << "unset key\n"; break;
   }
@@ -304,8 +305,10 @@ void panel_script(std::ostringstream& g, const XYChart& c, std::size_t p, const 
     if (!(lo < hi)) continue;
     g << "set object " << object++ << " rect from graph 0, first " << num(lo) << " to graph 1, first " << num(hi)
       << " behind fillcolor " << rgb(b.rgb) << " fillstyle solid 1.0 noborder\n";
-    const double mid = c.log_y ? std::sqrt(lo * hi) : 0.5 * (lo + hi);
-    if (!b.label.empty()) g << "set label " << gp_string(b.label) << " at graph 0.015, first " << num(mid) << " left front font ',9' tc rgb '#404040'\n";
+    // At the right, a third of the way up: clear of the lines at the band's edges and, in
+    // diagrams whose markers start at the left, of those.
+    const double at = c.log_y ? lo * std::pow(hi / lo, 1.0 / 3.0) : lo + (hi - lo) / 3.0;
+    if (!b.label.empty()) g << "set label " << gp_string(b.label) << " at graph 0.985, first " << num(at) << " right front font ',9' tc rgb '#404040'\n";
   }
   for (const auto& l : c.labels)
     g << "set label " << gp_string(l.text) << " at first " << num(l.x) << ", first " << num(l.y) << (l.centred ? " center" : l.right_aligned ? " right" : " left")

@@ -2,8 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <set>
 #include <string>
 
+#include "chart_check.hpp"
 #include "run_binary.hpp"
 
 using liquefy::test::run_liquefy;
@@ -20,8 +22,30 @@ std::string tmp(const std::string& name) {
 TEST(ChartCli, WorkPrecisionAndStiffnessWriteCsvAndPngWithoutNan) {
   for (const std::string kind : {"work-precision", "stiffness"}) {
     const std::string csv = tmp(kind + ".csv"), png = tmp(kind + ".png");
-    const auto r = run_liquefy("chart " + kind + " models/lab_experiment.toml --repeats 1 --out '" + csv + "' --plot '" + png + "'");
+    const auto r = liquefy::test::run_prefixed("LIQUEFY_PLOT_SCRIPT=1", "chart " + kind + " models/lab_experiment.toml --repeats 1 --out '" + csv + "' --plot '" + png + "'");
     ASSERT_EQ(r.code, 0) << r.err;
+    // Every integrator is named, once, and no two of the nine share a colour and dash (9
+    // series over gnuplot's 8 colours made cvode-bdf and rk4 one colour).
+    const auto st = liquefy::test::png_stats(png);
+    EXPECT_EQ(st.error, "");
+    EXPECT_GT(st.ink, 0.01) << kind;
+    const std::string script = slurp(png + ".gp");
+    EXPECT_EQ(liquefy::test::most_repeated_title(script), 1) << kind;
+    for (const char* method : {"cvode-bdf", "cvode-adams", "arkode-erk", "arkode-dirk", "gsl-rk8pd", "gsl-rkf45", "gsl-msbdf", "euler", "rk4"})
+      EXPECT_TRUE(liquefy::test::names_series(script, method, true)) << kind << ": " << method;
+    std::set<std::string> looks;
+    std::size_t drawn = 0;
+    for (std::size_t at = script.find("with linespoints"); at != std::string::npos; at = script.find("with linespoints", at + 1), ++drawn) {
+      const std::string item = script.substr(at, script.find(" title ", at) - at);
+      looks.insert(item.substr(item.find(" dt ")));
+    }
+    EXPECT_EQ(looks.size(), drawn) << kind << ": two methods drawn alike";
+    if (kind == "stiffness") {
+      // The failures panel: one row per method, one marker per status.
+      EXPECT_EQ(liquefy::test::panel_titles(script).size(), 2u);
+      EXPECT_TRUE(liquefy::test::names_series(script, "unstable"));
+      EXPECT_NE(script.find("set ytics (\"cvode-bdf\""), std::string::npos);
+    }
     const std::string text = slurp(csv);
     EXPECT_NE(text.find("integrator,"), std::string::npos);
     EXPECT_NE(text.find("max_error_m"), std::string::npos);
@@ -59,8 +83,18 @@ TEST(ChartCli, DemCostRunsResumesAndRefuses) {
   const std::string args = "chart dem-cost models/paper_dem.toml --set dem.count=60 --set dem.box_width=0.05 --duration 0.05 "
                            "--dt 5e-7,1e-6,4e-6 --grains 30,60 --width 0.05 --no-progress --runs '" + dir / "runs" +
                            "' --bed-cache '" + dir / "beds" + "' --out '" + dir / "cost.csv" + "' --plot '" + dir / "cost.png" + "'";
-  auto r = run_liquefy(args);
+  auto r = liquefy::test::run_prefixed("LIQUEFY_PLOT_SCRIPT=1", args);
   ASSERT_EQ(r.code, 0) << r.err;
+  {
+    // No made-up error for the references (they were drawn at 1e-4): their costs are in a
+    // panel of their own, each series' reference marked.
+    const std::string script = slurp(dir / "cost.png.gp");
+    EXPECT_EQ(script.find(" 0.0001\n"), std::string::npos) << script;
+    EXPECT_TRUE(liquefy::test::names_series(script, "dt reference"));
+    EXPECT_EQ(liquefy::test::panel_titles(script).size(), 2u);
+    EXPECT_EQ(liquefy::test::most_repeated_title(script), 1);
+    EXPECT_GT(liquefy::test::png_stats(dir / "cost.png").ink, 0.01);
+  }
   const std::string csv = slurp(dir / "cost.csv");
   EXPECT_NE(csv.find("dt,dt4e-06_n60_w0.05,4e-06,60,0.05,refused"), std::string::npos) << csv;
   EXPECT_NE(csv.find("stability limit"), std::string::npos) << csv;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "chart_check.hpp"
 #include "run_binary.hpp"
 
 namespace {
@@ -34,8 +35,15 @@ TEST(DemCli, SmallRunWritesTheTrajectoryAndReportsTheKeys) {
   Dir d("run");
   const std::string args = "dem " + small + " --duration 0.05 --bed-cache '" + d / "cache" + "' --out '" + d / "t.csv" +
                            "' --plot '" + d / "t.png" + "' --json";
-  const auto r = run_liquefy(args);
+  const auto r = liquefy::test::run_prefixed("LIQUEFY_PLOT_SCRIPT=1", args);
   ASSERT_EQ(r.code, 0) << r.err;
+  {
+    // The box panel says what moves: with dem.floor_moves (the default) the floor too.
+    const std::string script = slurp(d / "t.png" + ".gp");
+    EXPECT_TRUE(has(script, "set ylabel \"box x (m): lateral walls and floor\"")) << script.substr(0, 2000);
+    EXPECT_TRUE(has(script, "unset key")) << "one curve per panel: no key over it";
+    EXPECT_GT(liquefy::test::png_stats(d / "t.png").ink, 0.01);
+  }
   for (const char* key : {"regime", "chi_final", "h_final_over_iso", "accel_sd", "porosity", "water_level", "h0", "dt",
                           "particle_steps", "wall_s"})
     EXPECT_TRUE(has(r.out, std::string("\"") + key + "\":")) << key << " in " << r.out;

@@ -16,6 +16,7 @@
 #include "liquefy/io/calibration.hpp"
 #include "liquefy/io/scene_reader.hpp"
 #include "liquefy/physics/isostasy.hpp"
+#include "chart_check.hpp"
 #include "run_binary.hpp"
 
 namespace {
@@ -100,8 +101,20 @@ TEST(FitCli, FitsTheHlRunsOfADirectoryAndWritesTheCalibrationAndChart) {
   write_run((runs / "c.csv").string(), 0.07, 0.027, 3);
   write_run((runs / "rigid.csv").string(), 0.01, 0.027, 4, true);
   { std::ofstream((runs / "index.csv").string()) << "not,a,run\n"; }  // skipped by name
-  const auto r = run_liquefy("fit '" + runs.string() + "' --out '" + d.file("drag.toml") + "' --plot '" + d.file("fit.png") + "'");
+  const auto r = liquefy::test::run_prefixed("LIQUEFY_PLOT_SCRIPT=1", "fit '" + runs.string() + "' --out '" + d.file("drag.toml") + "' --plot '" + d.file("fit.png") + "'");
   ASSERT_EQ(r.code, 0) << r.out << r.err;
+  {
+    // Small multiples: a panel per fitted run, its data and its model, each named once.
+    const std::string script = liquefy::test::slurp(d.file("fit.png") + ".gp");
+    const auto panels = liquefy::test::panel_titles(script);
+    ASSERT_EQ(panels.size(), 3u);
+    for (const auto& p : panels) EXPECT_EQ(p.size(), 2u);
+    EXPECT_EQ(liquefy::test::most_repeated_title(script), 1);
+    const auto st = liquefy::test::png_stats(d.file("fit.png"));
+    EXPECT_EQ(st.error, "");
+    EXPECT_GT(st.ink, 0.01);
+    fs::remove(d.file("fit.png") + ".gp");  // the script was asked for: not one of fit's own outputs
+  }
   EXPECT_NE(r.out.find("skipped      " + (runs / "rigid.csv").string() + ": rigid"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("leave-one-out"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("models       model"), std::string::npos) << r.out;
