@@ -40,6 +40,7 @@ struct ThresholdsOptions {
   SceneArgs scene;
   std::string plot_png;     // --plot: the regime map (needs gnuplot)
   std::string calibration;  // --calibration: a drag.toml whose runs' PGV range the map shades
+  bool map = false;         // --map: the map's curves in --json (also with --plot), without drawing
 };
 void setup_thresholds(CLI::App& app, ThresholdsOptions& opts);
 int run_thresholds(const ThresholdsOptions& opts, std::ostream& out);

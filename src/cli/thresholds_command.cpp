@@ -21,6 +21,7 @@ void setup_thresholds(CLI::App& app, ThresholdsOptions& opts) {
   cmd->add_option("--plot", opts.plot_png, "write the scene's regime map PNG (needs gnuplot)");
   cmd->add_option("--calibration", opts.calibration,
                   "a calibration file (liquefy fit --out): the map shades the PGV range of its runs");
+  cmd->add_flag("--map", opts.map, "with --json: the regime map's curves (map_* keys), drawn or not");
 }
 
 namespace {
@@ -248,12 +249,15 @@ int run_thresholds(const ThresholdsOptions& opts, std::ostream& out) {
     }
     // The regime map's boundary curves (what --plot draws), so others can redraw them:
     // Gamma_GEL_im against rho_B / rho_w at the scene's h0, and against the immersed
-    // fraction at the scene's density; Gamma_HL and Gamma_GEL are constant on both.
-    j.add("map_rho_ratio", optional_list(curves.rho_ratio))
-        .add("map_gamma_gel_immersed_by_rho_ratio", optional_list(curves.gamma_gel_im_rho))
-        .add("map_immersed_fraction", optional_list(curves.immersed_fraction))
-        .add("map_gamma_gel_immersed_by_fraction", optional_list(curves.gamma_gel_im_frac))
-        .add("map_scene_rho_ratio", curves.scene_ratio).add("map_scene_immersed_fraction", curves.scene_fraction);
+    // fraction at the scene's density; Gamma_HL and Gamma_GEL are constant on both. Only
+    // when asked: the plain object keeps the keys the Python module's thresholds() mirrors.
+    if (opts.map || !opts.plot_png.empty()) {
+      j.add("map_rho_ratio", optional_list(curves.rho_ratio))
+          .add("map_gamma_gel_immersed_by_rho_ratio", optional_list(curves.gamma_gel_im_rho))
+          .add("map_immersed_fraction", optional_list(curves.immersed_fraction))
+          .add("map_gamma_gel_immersed_by_fraction", optional_list(curves.gamma_gel_im_frac))
+          .add("map_scene_rho_ratio", curves.scene_ratio).add("map_scene_immersed_fraction", curves.scene_fraction);
+    }
     if (!opts.plot_png.empty()) j.add("plot", opts.plot_png);
     out << j.str() << "\n";
     return 0;

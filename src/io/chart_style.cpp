@@ -76,9 +76,20 @@ std::string tics(double lo, double hi, bool log) {
     const double raw = (hi - lo) / 6.0;
     const double p = std::pow(10.0, std::floor(std::log10(raw)));
     const double step = raw / p < 1.5 ? p : raw / p < 3.5 ? 2 * p : raw / p < 7.5 ? 5 * p : 10 * p;
-    for (long k = static_cast<long>(std::ceil(lo / step - 1e-9)); k * step <= hi + 1e-9 * step; ++k) {
-      const double v = std::abs(k * step) < 1e-9 * step ? 0.0 : k * step;
-      out.push_back(tic(eng(v), v, 0));
+    std::vector<double> values;
+    for (long k = static_cast<long>(std::ceil(lo / step - 1e-9)); k * step <= hi + 1e-9 * step; ++k)
+      values.push_back(std::abs(k * step) < 1e-9 * step ? 0.0 : k * step);
+    // One notation along the axis: plain when its largest tic reads plainly (0, 0.005, 0.01),
+    // else every tic in the engineering exponent of the largest (0, 5e-6, 10e-6, 15e-6).
+    double top = 0.0;
+    for (double v : values) top = std::max(top, std::abs(v));
+    const bool plain = top == 0.0 || (top >= 0.01 && top < 1e4);
+    const int e3 = plain ? 0 : 3 * static_cast<int>(std::floor(std::log10(top) / 3.0 + 1e-9));
+    for (double v : values) {
+      char buf[40];
+      if (plain || v == 0.0) std::snprintf(buf, sizeof buf, "%.4g", v);
+      else std::snprintf(buf, sizeof buf, "%.3ge%d", v / std::pow(10.0, e3), e3);
+      out.push_back(tic(buf, v, 0));
     }
   }
   std::string s = "(";

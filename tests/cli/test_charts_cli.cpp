@@ -111,7 +111,10 @@ TEST(ChartsCli, ThresholdsPlotDrawsTheRegimeMapOfEveryBundledSceneDryIncluded) {
 TEST(ChartsCli, ThresholdsJsonCurvesArePhysicsAtEveryPoint) {
   for (const auto& scene : bundled_scenes()) {
     SCOPED_TRACE(scene);
-    const auto r = test::run_liquefy("thresholds " + scene + " --json");
+    const auto plain = test::run_liquefy("thresholds " + scene + " --json");
+    ASSERT_EQ(plain.code, 0) << plain.err;
+    EXPECT_FALSE(has(plain.out, "map_")) << "the curves only when asked (--map or --plot)";
+    const auto r = test::run_liquefy("thresholds " + scene + " --json --map");
     ASSERT_EQ(r.code, 0) << r.err;
     const auto s = io::load_scene(std::string(LIQUEFY_SOURCE_DIR) + "/" + scene).scene;
     const auto ratio = json_array(r.out, "map_rho_ratio"), by_ratio = json_array(r.out, "map_gamma_gel_immersed_by_rho_ratio");

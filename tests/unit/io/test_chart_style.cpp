@@ -38,6 +38,12 @@ TEST(ChartStyle, LogTicsLabelDecadesAndLinearTicsNiceSteps) {
   const std::string lin = cs::tics(-0.004, 0.041, false);
   for (const char* label : {"\"0\" 0", "\"0.01\" 0.01", "\"0.04\" 0.04"}) EXPECT_NE(lin.find(label), std::string::npos) << label << " in " << lin;
   EXPECT_EQ(lin.find("0.05"), std::string::npos) << "no tic beyond the axis";
+  // One notation along an axis: 0.005 beside 0.01 stays plain; small values share an exponent.
+  const std::string mixed = cs::tics(-0.012, 0.018, false);
+  EXPECT_NE(mixed.find("\"0.005\" 0.005"), std::string::npos) << mixed;
+  const std::string tiny = cs::tics(0.0, 2e-5, false);
+  for (const char* label : {"\"0\" 0", "\"4e-6\" 4e-06", "\"10e-6\" 1e-05", "\"20e-6\" 2e-05"})
+    EXPECT_NE(tiny.find(label), std::string::npos) << label << " in " << tiny;
 }
 
 TEST(ChartStyle, TitlesWrapAtSpacesAndNeverCutAPath) {
