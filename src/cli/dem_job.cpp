@@ -133,12 +133,14 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
     // The title names the scene as the run had it (after --set), not the file it started from.
     io::LoadedScene described;
     described.dem = scene;
+    // With dem.floor_moves the floor shakes with the lateral walls: the whole box moves.
+    const std::string moving = scene.floor_moves ? "box x (m): lateral walls and floor" : "box x (m): lateral walls (floor fixed)";
     io::plot_panels(job.plot_png,
                     io::describe_scene(described) + "\nGamma = " + fmt(s.gamma, 3) + ", f = " + fmt(shake.frequency, 3) +
                         " Hz: " + res.cls.label(),
                     t, "t (s)",
-                    {{"chi (1)", "top right", {{"chi(t), normalized emerged volume", record.chi}}},
-                     {"box x (m)", "top right", {{"lateral walls' displacement", box}}}});
+                    {{"chi (1), normalized emerged volume", io::KeyPlace::none, {{"chi(t)", record.chi}}},
+                     {moving, io::KeyPlace::none, {{"box displacement", box}}}});
   }
   if (!res.failure && !job.checkpoint.empty()) {
     std::error_code ec;
