@@ -10,6 +10,7 @@
 #include "liquefy/io/output.hpp"
 #include "liquefy/analysis/run_analysis.hpp"
 #include "liquefy/io/run_header.hpp"
+#include "interrupt.hpp"
 
 namespace liquefy::cli {
 namespace fs = std::filesystem;
@@ -19,6 +20,8 @@ dem::Bed cached_or_packed_bed(const dem::DemScene& scene, const std::string& cac
   const std::string cache = io::bed_cache_path(cache_dir.empty() ? io::default_cache_dir() : cache_dir, scene);
   if (auto bed = io::load_cached_bed(cache)) return std::move(*bed);
   dem::Bed bed = dem::pack_bed(scene, threads, [&](const std::string& stage, double t, double frac) {
+    if (const int sig = interrupt_signal())
+      throw Interrupted(sig, "interrupted (" + signal_name(sig) + ") while packing the bed: nothing to save; it is packed anew next time");
     if (progress) progress(stage, t, 0, frac);
   });
   io::save_cached_bed(cache, bed);
@@ -31,6 +34,9 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
   const dem::DemScene& scene = *job.scene;
   const auto& shake = job.shake;
   auto stage_progress = [&](const std::string& stage, double t, double frac) {
+    if (const int sig = interrupt_signal())
+      throw Interrupted(sig, "interrupted (" + signal_name(sig) + ") while the intruder settled: nothing to save yet; "
+                             "the run starts again from its packed bed");
     if (progress) progress(stage, t, 0, frac);
   };
 
@@ -61,7 +67,7 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
   const double wall_height = 2.0 * run->summary().water_level;
   const double shake_wall0 = elapsed();
   const long shake_step0 = run->engine().step_count();
-  while (!run->done() && !res.failure) {
+  while (!run->done() && !res.failure && !interrupt_signal()) {
     if (!job.vtk_dir.empty() && run->shake_time() >= next_frame - 1e-12) {
       io::write_vtk_frame(job.vtk_dir, frame++, run->engine(), wall_height);
       next_frame += job.vtk_every;
@@ -75,7 +81,9 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
       last_ckpt = elapsed();
     }
   }
-  if (!job.vtk_dir.empty() && !res.failure) io::write_vtk_frame(job.vtk_dir, frame, run->engine(), wall_height);
+  const int interrupted = run->done() || res.failure ? 0 : interrupt_signal();
+  if (interrupted && !job.checkpoint.empty()) io::save_checkpoint(job.checkpoint, *run);
+  if (!job.vtk_dir.empty() && !res.failure && !interrupted) io::write_vtk_frame(job.vtk_dir, frame, run->engine(), wall_height);
 
   res.summary = run->summary();
   const auto& s = res.summary;
@@ -109,6 +117,11 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
   h.accel = analysis::RunAccel{s.accel.sd, s.accel.sample_interval, s.accel.window, s.accel.accelerations,
                                s.accel.windows, s.accel.sds};
   if (res.failure) h.stopped_early = res.failure->str();
+  const std::string resume = job.checkpoint.empty() ? "it has no checkpoint (--checkpoint FILE keeps one): rerun to redo it"
+                                                    : "rerun the same command to resume from " + job.checkpoint;
+  if (interrupted)
+    h.stopped_early = "interrupted (" + signal_name(interrupted) + ") at t = " + fmt(run->shake_time(), 4) + " s of " +
+                      fmt(shake.duration, 4) + " s; " + resume;
   h.effective_scene = io::make_effective_scene(io::effective_scene_toml(scene, shake, s.porosity));
   for (const auto& r : rows) {
     record.t.push_back(r.t);
@@ -126,8 +139,9 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
   res.header = io::run_header_lines(h);
   if (job.extra_header)
     for (auto& line : job.extra_header(res)) res.header.push_back(std::move(line));
-  if (!job.out_csv.empty()) io::write_dem_csv(job.out_csv, rows, res.header);
-  if (!job.plot_png.empty()) {
+  const bool write_files = !interrupted || job.partial_on_interrupt;
+  if (write_files && !job.out_csv.empty()) io::write_dem_csv(job.out_csv, rows, res.header);
+  if (write_files && !job.plot_png.empty()) {
     std::vector<double> t, box;
     for (const auto& r : rows) t.push_back(r.t), box.push_back(r.box_x);
     // The title names the scene as the run had it (after --set), not the file it started from.
@@ -142,6 +156,11 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
                     {{"chi (1), normalized emerged volume", io::KeyPlace::none, {{"chi(t)", record.chi}}},
                      {moving, io::KeyPlace::none, {{"box displacement", box}}}});
   }
+  if (interrupted)
+    throw Interrupted(interrupted, "interrupted (" + signal_name(interrupted) + ") at t = " + fmt(run->shake_time(), 4) + " s of " +
+                                       fmt(shake.duration, 4) + " s of shaking" +
+                                       (job.partial_on_interrupt && !job.out_csv.empty() ? ": the trajectory so far is in " + job.out_csv : std::string()) +
+                                       "; " + resume);
   if (!res.failure && !job.checkpoint.empty()) {
     std::error_code ec;
     fs::remove(job.checkpoint, ec);

@@ -26,6 +26,9 @@ struct DemJob {
   // Shake even when the intruder did not come to rest within dem.settle_time (the CSV then
   // says rest: rested = false); otherwise that is a NumericalError before shaking.
   bool allow_unrested = false;
+  // On SIGINT/SIGTERM (cli/interrupt.hpp): write the trajectory so far, marked "stopped
+  // early: interrupted" (dem), or only the checkpoint (sweep, where a CSV means finished).
+  bool partial_on_interrupt = true;
 };
 
 struct DemJobResult {

@@ -6,12 +6,14 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "liquefy/core/error.hpp"
 #include "liquefy_build_info.hpp"
 
 int main(int argc, char** argv) {
   using namespace liquefy;
   gsl_set_error_handler_off();  // GSL return codes are checked; never abort()
+  cli::install_interrupt_handlers();
 
   CLI::App app{"liquefy " LIQUEFY_VERSION ": sinking of buildings in liquefied soil (SI units)"};
   // "liquefy 0.1.0 (commit 93d3d36a1b2c, Release)": the commit and build type from configure time.
@@ -57,6 +59,9 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("phase")) return cli::run_phase(phase, std::cout);
     if (app.got_subcommand("chart")) return cli::run_chart(chart, std::cout);
     if (app.got_subcommand("motion")) return cli::run_motion(motion, std::cout);
+  } catch (const cli::Interrupted& e) {
+    std::cerr << "liquefy: " << e.what() << "\n";
+    return 128 + e.signal();
   } catch (const ConfigError& e) {
     for (const auto& p : e.problems()) std::cerr << "liquefy: error: " << p.str() << "\n";
     return 2;

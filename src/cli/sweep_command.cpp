@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #include "dem_job.hpp"
+#include "interrupt.hpp"
 #include "liquefy/core/error.hpp"
 #include "liquefy/io/output.hpp"
 #include "liquefy/io/sweep.hpp"
@@ -250,6 +251,7 @@ int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
     DemJob job{loaded.source, &scene, p.shake, threads, (dir / (p.name + ".csv")).string(), "", "",
                (dir / "checkpoints" / (p.name + ".ckpt")).string(), 0.05, o.checkpoint_every, {}};
     job.allow_unrested = o.allow_unrested;
+    job.partial_on_interrupt = false;  // a run's CSV means finished: an interrupted one keeps its checkpoint only
     job.extra_header = [&](const DemJobResult& r) {
       io::IndexRow row;
       row.run = p.name;
@@ -290,9 +292,15 @@ int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
     bar.line("sweep " + std::to_string(finished) + "/" + std::to_string(todo.size()) + names + "  wall " + fmt(wall, 3) +
              " s" + (frac > 0.01 ? "  ETA " + fmt(wall * (1 - frac) / frac, 3) + " s" : ""));
   };
-  // The index lists what finished, also when a run failed.
+  // The index lists what finished, also when a run failed or the sweep was interrupted.
   try {
     run_pool(todo.size(), workers, work, tick);
+  } catch (const Interrupted& e) {
+    bar.done();
+    const int indexed = io::write_sweep_index(dir.string(), loaded.source);
+    throw Interrupted(e.signal(), "sweep interrupted (" + signal_name(e.signal()) + "): " + std::to_string(indexed) +
+                                      " finished runs indexed in " + (dir / "index.csv").string() +
+                                      ", the runs in progress kept their checkpoints; rerun the same command to resume");
   } catch (...) {
     bar.done();
     io::write_sweep_index(dir.string(), loaded.source);
