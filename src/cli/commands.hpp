@@ -21,11 +21,13 @@ struct SceneArgs {
   bool json = false;                   // one JSON object on stdout instead of the report
 };
 void add_scene_args(CLI::App& cmd, SceneArgs& args);
-// Loads the scene and prints its warnings to stderr.
-io::LoadedScene load(const SceneArgs& args);
+// --motion FILE on a scene command (thresholds, sink): the record replaces the scene's [shaking].
+void add_motion_arg(CLI::App& cmd, std::string& motion);
+// Loads the scene (with --motion's record when `motion` is not empty) and prints its warnings to stderr.
+io::LoadedScene load(const SceneArgs& args, const std::string& motion = "");
 // The same, throwing `problems` (found in the flags already) together with the scene's own,
 // the scene's first, so one run reports everything wrong at once.
-io::LoadedScene load_reporting(const SceneArgs& args, std::vector<ConfigProblem> problems);
+io::LoadedScene load_reporting(const SceneArgs& args, std::vector<ConfigProblem> problems, const std::string& motion = "");
 // --tolerance over [solver] tolerance, checked where every option is (SinkOptions::problems())
 // and reported against the flag.
 void apply_tolerance_flag(sinking::SinkOptions& solver, const std::optional<double>& tolerance);
@@ -47,6 +49,7 @@ void set_drag_provenance(sinking::SinkReport& report, const io::LoadedScene& loa
 
 struct ThresholdsOptions {
   SceneArgs scene;
+  std::string motion;  // --motion FILE: a record replacing [shaking]
 };
 void setup_thresholds(CLI::App& app, ThresholdsOptions& opts);
 int run_thresholds(const ThresholdsOptions& opts, std::ostream& out);
@@ -65,6 +68,8 @@ struct SinkCommandOptions {
   bool no_progress = false;
   std::optional<double> tolerance;  // --tolerance: overrides [solver] tolerance (auto's accuracy)
   bool explain = false;             // --explain: print every rung auto weighed
+  std::string motion;               // --motion FILE: a record replacing [shaking]
+  std::string record_law;           // --record-law: how a record drives the drag (motion/record_law.hpp); empty: the default
 };
 void setup_sink(CLI::App& app, SinkCommandOptions& opts);
 int run_sink_command(const SinkCommandOptions& opts, std::ostream& out);

@@ -98,9 +98,18 @@ void add_scene_args(CLI::App& cmd, SceneArgs& args) {
   cmd.add_flag("--json", args.json, "print one JSON object instead of the report");
 }
 
-io::LoadedScene load(const SceneArgs& args) {
+void add_motion_arg(CLI::App& cmd, std::string& motion) {
+  cmd.add_option("--motion", motion,
+                 "a ground-motion record (AT2, CSV, two-column) replacing the scene's [shaking]; scale or cut it with "
+                 "--set shaking.target_pga=G, shaking.scale, shaking.start, shaking.end, shaking.window=d5-95");
+}
+
+io::LoadedScene load(const SceneArgs& args, const std::string& motion) {
   if (args.scene.empty()) throw ConfigError("", "scene", "is missing: give a scene file, e.g. models/lab_experiment.toml");
-  auto loaded = io::load_scene(args.scene, args.overrides);
+  io::SceneSources sources;
+  sources.overrides = args.overrides;
+  sources.motion = motion;
+  auto loaded = io::load_scene(args.scene, sources);
   for (const auto& w : loaded.warnings) std::cerr << "liquefy: warning: " << w << "\n";
   return loaded;
 }
@@ -112,10 +121,10 @@ void apply_tolerance_flag(sinking::SinkOptions& solver, const std::optional<doub
     if (m.rfind("tolerance ", 0) == 0) throw ConfigError("", "--tolerance", m.substr(m.find(' ') + 1));
 }
 
-io::LoadedScene load_reporting(const SceneArgs& args, std::vector<ConfigProblem> problems) {
+io::LoadedScene load_reporting(const SceneArgs& args, std::vector<ConfigProblem> problems, const std::string& motion) {
   io::LoadedScene loaded;
   try {
-    loaded = load(args);
+    loaded = load(args, motion);
   } catch (const ConfigError& e) {
     problems.insert(problems.begin(), e.problems().begin(), e.problems().end());
     throw ConfigError(std::move(problems));

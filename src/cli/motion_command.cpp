@@ -61,11 +61,7 @@ std::vector<ConfigProblem> flag_problems(const MotionCommandOptions& o) {
   return p;
 }
 
-struct Level {
-  const char* name;
-  double gamma;
-  motion::Exceedance e;
-};
+using Level = motion::LevelExposure;
 
 }  // namespace
 
@@ -83,23 +79,10 @@ int run_motion(const MotionCommandOptions& opts, std::ostream& out) {
   std::optional<io::LoadedScene> scene;
   if (!opts.scene.empty()) scene = load(SceneArgs{opts.scene, {}, false});
 
-  // Window first, then scale: a target PGA is the PGA of the record that is kept.
-  motion::GroundMotion m = loaded.motion;
-  if (opts.window == "d5-95") {
-    const auto d = motion::significant_duration(m);
-    m = motion::window(m, d.t_start, d.t_end);
-  } else if (opts.start || opts.end) {
-    m = motion::window(m, opts.start.value_or(m.time(0)), opts.end.value_or(m.time(m.size() - 1)));
-  }
-  double factor = 1.0;
-  if (opts.scale) {
-    m = motion::scaled(m, *opts.scale);
-    factor = *opts.scale;
-  } else if (opts.target_pga) {
-    const double before = motion::intensity_measures(m).pga;
-    m = motion::scaled_to_pga(m, *opts.target_pga);
-    factor = *opts.target_pga * standard_gravity / before;
-  }
+  // Window first, then scale (motion::prepare, shared with the scene's record keys).
+  const auto prepared = motion::prepare(loaded.motion, {opts.start, opts.end, opts.window == "d5-95", opts.scale, opts.target_pga});
+  const motion::GroundMotion& m = prepared.motion;
+  const double factor = prepared.factor;
   const auto corrected = motion::baseline_correct(m);
   const auto im = motion::intensity_measures(m, corrected);
 
@@ -108,10 +91,9 @@ int run_motion(const MotionCommandOptions& opts, std::ostream& out) {
   if (scene) {
     const auto& s = scene->scene;
     th = physics::compute_thresholds(s.medium, s.intruder.shape, s.intruder.density, s.intruder.initial_depth);
-    levels.push_back({"Gamma_HL", th->gamma_hl, motion::exceedance(m, th->gamma_hl * standard_gravity)});
-    levels.push_back({"Gamma_GEL_im", th->gamma_gel_immersed, motion::exceedance(m, th->gamma_gel_immersed * standard_gravity)});
+    levels = motion::threshold_exposure(m, *th);
   }
-  const std::string windowed = opts.window == "d5-95" ? "d5-95" : (opts.start || opts.end) ? "start-end" : "none";
+  const std::string& windowed = prepared.window;
 
   // The chart first: when gnuplot fails, no CSV is left behind either (as in sink).
   if (!opts.plot_png.empty()) {

@@ -8,6 +8,7 @@
 #include "liquefy/core/error.hpp"
 #include "liquefy/io/calibration.hpp"
 #include "liquefy/io/output.hpp"
+#include "liquefy/motion/record_law.hpp"
 
 namespace liquefy::cli {
 
@@ -28,7 +29,30 @@ void setup_sink(CLI::App& app, SinkCommandOptions& opts) {
   cmd->add_option("--id-column", opts.id_column,
                   "--batch: a column of the sites that must be there, copied to each result row (as every column that names no scene table is)");
   cmd->add_flag("--no-progress", opts.no_progress, "no progress bar for --batch");
+  add_motion_arg(*cmd, opts.motion);
+  cmd->add_option("--record-law", opts.record_law,
+                  "how a record drives the drag: " + motion::record_law_choices() + " (default " +
+                      std::string(motion::default_record_law) + "; equations: motion/record_law.hpp, README)");
 }
+
+namespace {
+
+// The record law a run under a record uses: --record-law, checked against the registry.
+std::vector<ConfigProblem> record_law_problems(const SinkCommandOptions& opts) {
+  if (opts.record_law.empty() || motion::find_record_law(opts.record_law)) return {};
+  return {{"", "--record-law", "= '" + opts.record_law + "' is not a record law: one of " + motion::record_law_choices()}};
+}
+
+physics::Mobility scene_mobility(const io::LoadedScene& loaded, const std::string& law_flag) {
+  const auto& s = loaded.scene;
+  const auto th = physics::compute_thresholds(s.medium, s.intruder.shape, s.intruder.density, s.intruder.initial_depth);
+  const std::string law = law_flag.empty() ? std::string(motion::default_record_law) : law_flag;
+  auto mob = motion::record_mobility(law, loaded.record->prepared.motion, {th.gamma_hl, s.drag});
+  mob.source = loaded.record->path;
+  return mob;
+}
+
+}  // namespace
 
 namespace {
 
@@ -59,6 +83,10 @@ std::string json_report(const sinking::SinkReport& r, const std::string& scene) 
       .add("tolerance", r.choice.tolerance).add("error_bound", r.choice.bound)
       .add("no_error_bound", r.choice.no_bound).add("fixed_step", r.choice.fixed_step)
       .add("rung", std::string(r.choice.rung ? sinking::rung_names.name(*r.choice.rung) : "none"));
+  if (r.record)
+    j.add("record", r.record->source).add("record_law", r.record->law).add("record_duration", r.record->duration)
+        .add("record_dt", r.record->dt).add("fluid_time", r.record->fluid_time).add("segments", r.record->segments)
+        .add("mobility_min", r.record->mobility_min).add("mobility_max", r.record->mobility_max);
   return j.str();
 }
 
@@ -84,10 +112,11 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
                                                 sinking::integrator_choices()});
   if (!opts.id_column.empty())
     problems.push_back({"", "--id-column", "applies to --batch only: it names a column of the sites CSV"});
+  for (auto& p : record_law_problems(opts)) problems.push_back(std::move(p));
   // An output that is an input, or both outputs one file: refused before anything is written.
   const auto clashes = output_clashes(opts.scene.scene, {{"--out", opts.out_csv}, {"--plot", opts.plot_png}});
   problems.insert(problems.end(), clashes.begin(), clashes.end());
-  io::LoadedScene loaded = load_reporting(opts.scene, std::move(problems));
+  io::LoadedScene loaded = load_reporting(opts.scene, std::move(problems), opts.motion);
   auto& solver = loaded.solver;
   if (!opts.model.empty()) solver.model = opts.model, solver.model_origin = {"", "--model"};
   if (!opts.integrator.empty()) solver.integrator = opts.integrator, solver.integrator_origin = {"", "--integrator"};
@@ -107,9 +136,12 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
   }
   for (const auto* path : {&opts.out_csv, &opts.plot_png})
     if (!path->empty()) io::check_writable(*path);
+  if (!opts.record_law.empty() && !loaded.record)
+    throw ConfigError("", "--record-law", "applies to a run under a record only (shaking.record or --motion FILE)");
   sinking::SinkReport report;
   try {
-    report = sinking::run_sink(loaded.scene, solver);
+    report = loaded.record ? sinking::run_sink(loaded.scene, solver, scene_mobility(loaded, opts.record_law))
+                           : sinking::run_sink(loaded.scene, solver);
   } catch (const ConfigError& e) {
     // The solver knows the scene, not its file: a problem of the scene without a place of
     // its own (no flag, no line) is the file's.
@@ -119,6 +151,9 @@ int run_sink_command(const SinkCommandOptions& opts, std::ostream& out) {
     throw ConfigError(std::move(ps));
   }
   if (!calibration_note.empty()) report.notes.insert(report.notes.begin(), calibration_note);
+  if (!loaded.implied_sine_note.empty()) report.notes.insert(report.notes.begin(), loaded.implied_sine_note);
+  if (loaded.record && loaded.record->prepared.motion.t0 != 0.0)
+    report.notes.push_back("t = 0 is the record's t = " + fmt(loaded.record->prepared.motion.t0) + " s (its window's first sample)");
   set_drag_provenance(report, loaded);
   if (calibration)
     if (auto note = io::calibration_range_note(*calibration, report.pgv)) report.notes.push_back(*note);

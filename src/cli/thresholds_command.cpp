@@ -3,17 +3,50 @@
 
 #include "commands.hpp"
 #include "liquefy/io/output.hpp"
+#include "liquefy/motion/intensity.hpp"
 #include "liquefy/physics/thresholds.hpp"
 
 namespace liquefy::cli {
+namespace {
+
+// Where the shaking came from when it is not a sine: a record (its peak, and how long and
+// how often it exceeds each boundary: motion::threshold_exposure, as `motion --scene`
+// reports it), or an engineer's PGA and PGV (the sine they imply).
+void print_shaking_source(std::ostream& out, const io::LoadedScene& loaded, const physics::Thresholds& t) {
+  if (!loaded.implied_sine_note.empty()) out << "implied       " << loaded.implied_sine_note << "\n";
+  if (!loaded.record) return;
+  const auto& r = *loaded.record;
+  const auto& m = r.prepared.motion;
+  out << "record        " << r.path << ": PGA " << fmt(r.pga / standard_gravity, 4) << " g, PGV " << fmt(r.pgv, 4)
+      << " m/s, " << fmt(m.duration(), 4) << " s (window " << r.prepared.window << ", scale x " << fmt(r.prepared.factor, 4)
+      << "); the regime is the peak's\n";
+  for (const auto& l : motion::threshold_exposure(m, t))
+    out << "  " << l.name << std::string(14 - std::string(l.name).size(), ' ') << fmt(l.gamma, 4) << " g: |a| above it for "
+        << fmt(l.e.time_above, 4) << " s, " << l.e.exceedances << " exceedances (" << fmt(l.e.cycles) << " cycles)\n";
+}
+
+void add_shaking_source_json(io::JsonObject& j, const io::LoadedScene& loaded, const physics::Thresholds& t) {
+  if (!loaded.implied_sine_note.empty())
+    j.add("implied_amplitude", loaded.scene.shaking->amplitude).add("implied_frequency", loaded.scene.shaking->frequency);
+  if (!loaded.record) return;
+  const auto& r = *loaded.record;
+  j.add("record", r.path).add("pgv", r.pgv).add("record_duration", r.prepared.motion.duration()).add("scale", r.prepared.factor);
+  const auto levels = motion::threshold_exposure(r.prepared.motion, t);
+  for (const auto& [key, l] : {std::pair{"hl", levels[0]}, std::pair{"gel", levels[1]}})
+    j.add(std::string("time_above_") + key, l.e.time_above).add(std::string("exceedances_") + key, l.e.exceedances)
+        .add(std::string("cycles_") + key, l.e.cycles);
+}
+
+}  // namespace
 
 void setup_thresholds(CLI::App& app, ThresholdsOptions& opts) {
   auto* cmd = app.add_subcommand("thresholds", "rho_eff and the rigid / H.L. / G.E.L. boundaries of a scene");
   add_scene_args(*cmd, opts.scene);
+  add_motion_arg(*cmd, opts.motion);
 }
 
 int run_thresholds(const ThresholdsOptions& opts, std::ostream& out) {
-  const auto loaded = load(opts.scene);
+  const auto loaded = load(opts.scene, opts.motion);
   const auto& s = loaded.scene;
   const auto t = physics::compute_thresholds(s.medium, s.intruder.shape, s.intruder.density, s.intruder.initial_depth);
   const double g = standard_gravity;
@@ -28,6 +61,7 @@ int run_thresholds(const ThresholdsOptions& opts, std::ostream& out) {
       j.add("gamma", s.shaking->gamma()).add("pga", s.shaking->pga())
           .add("regime", std::string(physics::regime_names.name(m.regime)))
           .add("nearest_boundary", std::string(m.nearest)).add("margin", m.margin);
+      add_shaking_source_json(j, loaded, t);
     }
     out << j.str() << "\n";
     return 0;
@@ -61,6 +95,7 @@ int run_thresholds(const ThresholdsOptions& opts, std::ostream& out) {
     out << "shaking       Gamma = " << fmt(gamma, 4) << " (PGA " << fmt(s.shaking->pga(), 4) << " m/s^2)\n";
     out << "regime        " << physics::regime_names.name(m.regime) << ", " << fmt(std::abs(m.margin), 3)
         << (m.margin >= 0 ? " above " : " below ") << m.nearest << " = " << fmt(m.boundary, 4) << "\n";
+    print_shaking_source(out, loaded, t);
   } else {
     out << "shaking       none in the scene: add [shaking] amplitude and frequency for a regime\n";
   }

@@ -29,13 +29,32 @@ constexpr std::array<NumberKey, 19> keys{{
     {"drag", "pgv_reference", "m/s", limit(scene_limits::pgv_reference)},
 }};
 
+// [shaking] keys that are not the sine's: not batch columns (shaking.record and
+// shaking.target_pga_g are the batch's own, batch.cpp).
+constexpr std::array<NumberKey, 7> shaking_keys{{
+    // An engineer's two numbers instead of amplitude and frequency (their implied sine is then
+    // checked against the amplitude and frequency ranges, and Gamma = PGA <= gamma_max).
+    {"shaking", "pga", "g", Range{0.0, scene_limits::gamma_max, true, false}},
+    {"shaking", "pgv", "m/s", Range{1e-9, 1e3, false, false}},
+    // A record's scaling and window (shaking.record).
+    {"shaking", "scale", "1", Range{0.0, 1e6, true, false}},
+    {"shaking", "target_pga", "g", Range{0.0, scene_limits::gamma_max, true, false}},
+    {"shaking", "start", "s", Range{}},
+    {"shaking", "end", "s", Range{}},
+    {"shaking", "record_dt", "s", Range{0.0, 1e3, true, false}},
+}};
+
 }  // namespace
 
 std::span<const NumberKey> scene_number_keys() { return keys; }
 
+std::span<const NumberKey> shaking_record_keys() { return shaking_keys; }
+
 const NumberKey* find_number_key(std::string_view table, std::string_view key) {
-  const auto it = std::find_if(keys.begin(), keys.end(), [&](const NumberKey& k) { return k.table == table && k.key == key; });
-  return it == keys.end() ? nullptr : &*it;
+  const auto same = [&](const NumberKey& k) { return k.table == table && k.key == key; };
+  if (const auto it = std::find_if(keys.begin(), keys.end(), same); it != keys.end()) return &*it;
+  const auto it = std::find_if(shaking_keys.begin(), shaking_keys.end(), same);
+  return it == shaking_keys.end() ? nullptr : &*it;
 }
 
 std::optional<KeyProblem> gamma_problem(double amplitude, double frequency) {

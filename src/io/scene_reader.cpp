@@ -1,5 +1,6 @@
 #include "liquefy/io/scene_reader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -12,7 +13,9 @@
 #include "liquefy/core/error.hpp"
 #include "liquefy/core/suggest.hpp"
 #include "liquefy/io/scene_keys.hpp"
+#include "liquefy/motion/baseline.hpp"
 #include "liquefy/physics/isostasy.hpp"
+#include "liquefy/physics/mobility.hpp"
 
 namespace liquefy::io {
 namespace {
@@ -198,6 +201,122 @@ std::map<std::string, std::string> apply_overrides(toml::table& root, const std:
   return where;
 }
 
+// The implied sine of a PGA and a PGV within the sine's own limits (scene_keys.hpp), or the
+// problem, keyed `key`.
+std::optional<std::string> implied_sine_problem(const physics::Shaking& s) {
+  const Range amp = limit(scene_limits::amplitude), freq = limit(scene_limits::frequency);
+  if (!amp.contains(s.amplitude))
+    return "gives the implied sine's A = PGV^2 / PGA = " + fmt(s.amplitude) + " m, violates " + amp.text("amplitude");
+  if (!freq.contains(s.frequency))
+    return "gives the implied sine's f = PGA / (2 pi PGV) = " + fmt(s.frequency) + " Hz, violates " + freq.text("frequency");
+  return std::nullopt;
+}
+
+void read_pga_pgv(Reader& r, const toml::table& sh, LoadedScene& out) {
+  for (const char* k : {"amplitude", "frequency"})
+    if (r.node(&sh, k))
+      r.problem(r.node(&sh, k), std::string("shaking.") + k, "and shaking.pga/pgv both given: give a sine (amplitude, frequency) or pga and pgv");
+  for (const char* k : record_only_keys)
+    if (r.node(&sh, k)) r.problem(r.node(&sh, k), std::string("shaking.") + k, "applies to a record only (shaking.record = \"path\")");
+  auto pga = r.number(&sh, "shaking", "pga", true);
+  auto pgv = r.number(&sh, "shaking", "pgv", true);
+  auto duration = r.number(&sh, "shaking", "duration", false);
+  if (!pga || !pgv) return;
+  physics::Shaking s = physics::implied_sine(*pga * standard_gravity, *pgv);
+  s.duration = duration;
+  if (auto p = implied_sine_problem(s)) return r.problem(r.node(&sh, "pgv"), "shaking.pgv", "= " + fmt(*pgv) + " m/s with pga = " + fmt(*pga) + " g " + *p);
+  out.scene.shaking = s;
+  out.implied_sine_note = "PGA " + fmt(*pga, 4) + " g and PGV " + fmt(*pgv, 4) + " m/s imply the sine A = PGV^2 / PGA = " +
+                          fmt(s.amplitude, 4) + " m, f = PGA / (2 pi PGV) = " + fmt(s.frequency, 4) + " Hz (omega = " +
+                          fmt(s.omega(), 4) + " rad/s)";
+  if (s.gamma() > 1.0)
+    out.warnings.push_back(r.where(r.node(&sh, "pga"), "shaking.pga") + ": Gamma = PGA / g = " + fmt(s.gamma(), 4) +
+                           " > 1: grains leave contact (ballistic jumps); allowed, but beyond the paper's model");
+}
+
+// [shaking] record = "path": read, windowed and scaled here, so that a bad record is reported
+// with the scene's other problems (the record's own lines for its defects). A path from the
+// file is relative to the scene's directory; one from a flag (--motion, --set) to the working
+// directory.
+void read_record(Reader& r, const toml::table& sh, const std::string& source, LoadedScene& out) {
+  const toml::node* rec = r.node(&sh, "record");
+  for (const char* k : {"amplitude", "frequency", "pga", "pgv", "duration"})
+    if (r.node(&sh, k))
+      r.problem(r.node(&sh, k), std::string("shaking.") + k,
+                "and shaking.record both given: a record gives its own peak and length (scale it with scale or target_pga, "
+                "cut it with start, end or window)");
+  const auto path = r.string(&sh, "shaking", "record", true, "a path to an AT2, CSV or two-column file");
+  MotionReadOptions read;
+  if (auto f = r.string(&sh, "shaking", "record_format", false, motion_format_names.choices())) {
+    read.format = motion_format_names.parse(*f);
+    if (!read.format)
+      r.problem(r.node(&sh, "record_format"), "shaking.record_format", "= '" + *f + "' is not one of " + motion_format_names.choices());
+  }
+  if (auto u = r.string(&sh, "shaking", "record_units", false, acceleration_unit_choices)) {
+    if (!acceleration_unit(*u))
+      r.problem(r.node(&sh, "record_units"), "shaking.record_units", "= '" + *u + "' is not one of " + acceleration_unit_choices);
+    else read.units = *u;
+  }
+  read.dt = r.number(&sh, "shaking", "record_dt", false);
+  motion::MotionCut cut;
+  cut.scale = r.number(&sh, "shaking", "scale", false);
+  cut.target_pga = r.number(&sh, "shaking", "target_pga", false);
+  cut.start = r.number(&sh, "shaking", "start", false);
+  cut.end = r.number(&sh, "shaking", "end", false);
+  if (cut.scale && cut.target_pga)
+    r.problem(r.node(&sh, "target_pga"), "shaking.target_pga", "and shaking.scale both scale the record: give one");
+  if (auto w = r.string(&sh, "shaking", "window", false, "d5-95")) {
+    if (*w != "d5-95") r.problem(r.node(&sh, "window"), "shaking.window", "= '" + *w + "' is not one of d5-95");
+    else if (cut.start || cut.end)
+      r.problem(r.node(&sh, "window"), "shaking.window", "and shaking.start/end both cut the record: give one");
+    else cut.d5_95 = true;
+  }
+  if (cut.start && cut.end && !(*cut.start < *cut.end))
+    r.problem(r.node(&sh, "end"), "shaking.end", "= " + fmt(*cut.end) + " violates end > start = " + fmt(*cut.start) + " (s)");
+  if (!path || !r.problems.empty()) return;
+  SceneRecord sr;
+  sr.where = r.where(rec, "shaking.record");
+  namespace fs = std::filesystem;
+  const bool from_flag = sr.where.rfind("--", 0) == 0;
+  const fs::path given(*path);
+  sr.path = given.is_absolute() || from_flag ? *path : (fs::path(source).parent_path() / given).lexically_normal().string();
+  try {
+    sr.loaded = read_motion(sr.path, read);
+  } catch (const IoError& e) {
+    throw IoError(sr.path, "cannot be read (no such file, or no permission): shaking.record at " + sr.where +
+                               (from_flag ? "" : ", relative to the scene's directory"));
+  } catch (const ConfigError& e) {
+    for (const auto& p : e.problems()) r.problems.push_back({p.where.empty() ? sr.where : p.where, p.key.empty() ? "shaking.record" : p.key, p.message});
+    return;
+  }
+  try {
+    sr.prepared = motion::prepare(sr.loaded.motion, cut);
+  } catch (const ConfigError& e) {
+    // The window or the scale does not fit this record: the key's own line.
+    for (const auto& p : e.problems()) {
+      const std::string key = p.key == "window" ? (cut.d5_95 ? "window" : cut.end ? "end" : "start") : p.key;
+      r.problem(r.node(&sh, key), "shaking." + key, (p.key == "window" ? "cuts the record to nothing: " : "") + p.message + " (record " + sr.path + ")");
+    }
+    return;
+  }
+  const auto& m = sr.prepared.motion;
+  for (double x : m.a) sr.pga = std::max(sr.pga, std::abs(x));
+  for (double v : motion::baseline_correct(m).v) sr.pgv = std::max(sr.pgv, std::abs(v));
+  if (!(sr.pga > 0.0 && sr.pgv > 0.0))
+    return r.problem(rec, "shaking.record", "= '" + sr.path + "' has no motion (PGA = " + fmt(sr.pga) + " m/s^2, PGV = " + fmt(sr.pgv) +
+                                                " m/s): nothing shakes");
+  physics::Shaking s = physics::implied_sine(sr.pga, sr.pgv);
+  s.duration = m.duration();
+  if (s.gamma() > scene_limits::gamma_max)
+    return r.problem(rec, "shaking.record", "= '" + sr.path + "' has PGA/g = " + fmt(s.gamma(), 4) + ", violates Gamma <= " + fmt(scene_limits::gamma_max));
+  if (auto p = implied_sine_problem(s)) return r.problem(rec, "shaking.record", "= '" + sr.path + "' " + *p);
+  if (s.gamma() > 1.0)
+    out.warnings.push_back(sr.where + ": the record's PGA/g = " + fmt(s.gamma(), 4) +
+                           " > 1: grains leave contact (ballistic jumps); allowed, but beyond the paper's model");
+  out.scene.shaking = s;
+  out.record = std::move(sr);
+}
+
 LoadedScene read(const toml::table& root, const std::string& source, std::map<std::string, std::string> overridden,
                  std::vector<ConfigProblem> problems) {
   using physics::ShapeKind;
@@ -283,21 +402,30 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
       if (p.key == "intruder.initial_depth") r.problem(depth_node ? depth_node : frac_node, p.key, p.message);
   }
 
-  // [shaking], optional: without it only thresholds are available.
+  // [shaking], optional: without it only thresholds are available. One of three forms: a
+  // sine (amplitude, frequency), an engineer's two numbers (pga, pgv: their implied sine), or
+  // a record (record = "path", with its format, units, scale and window).
   if (const auto* sh = r.table("shaking")) {
-    r.allow_only(sh, "shaking", {"amplitude", "frequency", "duration"});
-    physics::Shaking s;
-    auto a = r.number(sh, "shaking", "amplitude", true);
-    auto f = r.number(sh, "shaking", "frequency", true);
-    s.duration = r.number(sh, "shaking", "duration", false);
-    if (a && f) {
-      s.amplitude = *a;
-      s.frequency = *f;
-      if (const auto p = gamma_problem(s.amplitude, s.frequency)) r.problem(r.node(sh, "amplitude"), p->key, p->message);
-      else out.scene.shaking = s;
-      if (s.gamma() > 1.0 && !gamma_problem(s.amplitude, s.frequency))
-        out.warnings.push_back(r.where(r.node(sh, "amplitude"), "shaking.amplitude") + ": Gamma = A (2 pi f)^2 / g = " +
-                               fmt(s.gamma(), 4) + " > 1: grains leave contact (ballistic jumps); allowed, but beyond the paper's model");
+    r.allow_only(sh, "shaking", {"amplitude", "frequency", "duration", "pga", "pgv", "record", "record_format",
+                                 "record_units", "record_dt", "scale", "target_pga", "start", "end", "window"});
+    if (r.node(sh, "record")) read_record(r, *sh, source, out);
+    else if (r.node(sh, "pga") || r.node(sh, "pgv")) read_pga_pgv(r, *sh, out);
+    else {
+      for (const char* k : record_only_keys)
+        if (r.node(sh, k)) r.problem(r.node(sh, k), std::string("shaking.") + k, "applies to a record only (shaking.record = \"path\")");
+      physics::Shaking s;
+      auto a = r.number(sh, "shaking", "amplitude", true);
+      auto f = r.number(sh, "shaking", "frequency", true);
+      s.duration = r.number(sh, "shaking", "duration", false);
+      if (a && f) {
+        s.amplitude = *a;
+        s.frequency = *f;
+        if (const auto p = gamma_problem(s.amplitude, s.frequency)) r.problem(r.node(sh, "amplitude"), p->key, p->message);
+        else out.scene.shaking = s;
+        if (s.gamma() > 1.0 && !gamma_problem(s.amplitude, s.frequency))
+          out.warnings.push_back(r.where(r.node(sh, "amplitude"), "shaking.amplitude") + ": Gamma = A (2 pi f)^2 / g = " +
+                                 fmt(s.gamma(), 4) + " > 1: grains leave contact (ballistic jumps); allowed, but beyond the paper's model");
+      }
     }
   }
 
@@ -418,6 +546,13 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
 }  // namespace
 
 LoadedScene parse_scene(std::string_view text, const std::string& source, const std::vector<std::string>& overrides) {
+  SceneSources sources;
+  sources.overrides = overrides;
+  return parse_scene(text, source, sources);
+}
+
+LoadedScene parse_scene(std::string_view text, const std::string& source, const SceneSources& sources) {
+  const auto& overrides = sources.overrides;
   toml::table root;
   try {
     root = toml::parse(text, source);
@@ -427,7 +562,13 @@ LoadedScene parse_scene(std::string_view text, const std::string& source, const 
                       "malformed TOML: " + std::string(e.description()));
   }
   std::vector<ConfigProblem> problems;
+  // --motion replaces the scene's whole [shaking] (before --set, which may then scale it).
+  if (!sources.motion.empty()) root.insert_or_assign("shaking", toml::table{{"record", sources.motion}});
   auto where = apply_overrides(root, overrides, problems);
+  if (!sources.motion.empty()) {
+    where.emplace("shaking.record", sources.motion_flag + " " + sources.motion);
+    where.emplace("shaking", sources.motion_flag + " " + sources.motion);
+  }
   LoadedScene loaded = read(root, source, std::move(where), std::move(problems));
   // A key set twice keeps the last value, as a TOML reader would refuse to: say so, since the
   // first was likely meant too (a script's default and a user's value, say).
@@ -442,6 +583,12 @@ LoadedScene parse_scene(std::string_view text, const std::string& source, const 
 }
 
 LoadedScene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  SceneSources sources;
+  sources.overrides = overrides;
+  return load_scene(path, sources);
+}
+
+LoadedScene load_scene(const std::string& path, const SceneSources& sources) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw ConfigError(path, "", "is a directory, not a scene file");
   std::ifstream in(path, std::ios::binary);
@@ -451,7 +598,7 @@ LoadedScene load_scene(const std::string& path, const std::vector<std::string>& 
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw IoError(path, "cannot be read");
-  return parse_scene(text.str(), path, overrides);
+  return parse_scene(text.str(), path, sources);
 }
 
 }  // namespace liquefy::io

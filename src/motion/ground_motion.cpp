@@ -7,6 +7,7 @@
 
 #include "liquefy/core/error.hpp"
 #include "liquefy/core/units.hpp"
+#include "liquefy/motion/intensity.hpp"
 
 namespace liquefy::motion {
 
@@ -76,6 +77,29 @@ GroundMotion scaled_to_pga(const GroundMotion& m, double target_pga_g) {
   for (double x : m.a) pga = std::max(pga, std::abs(x));
   if (pga == 0.0) throw ConfigError("", "target_pga", "cannot scale a record whose every sample is 0");
   return scaled(m, target_pga_g * standard_gravity / pga);
+}
+
+PreparedMotion prepare(const GroundMotion& m, const MotionCut& cut) {
+  PreparedMotion out;
+  out.motion = m;
+  if (cut.d5_95) {
+    const auto d = significant_duration(m);
+    out.motion = window(m, d.t_start, d.t_end);
+    out.window = "d5-95";
+  } else if (cut.start || cut.end) {
+    out.motion = window(m, cut.start.value_or(m.time(0)), cut.end.value_or(m.time(m.size() - 1)));
+    out.window = "start-end";
+  }
+  if (cut.scale) {
+    out.motion = scaled(out.motion, *cut.scale);
+    out.factor = *cut.scale;
+  } else if (cut.target_pga) {
+    double before = 0.0;
+    for (double x : out.motion.a) before = std::max(before, std::abs(x));
+    out.motion = scaled_to_pga(out.motion, *cut.target_pga);
+    out.factor = *cut.target_pga * standard_gravity / before;
+  }
+  return out;
 }
 
 }  // namespace liquefy::motion

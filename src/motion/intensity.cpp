@@ -181,4 +181,9 @@ Exceedance exceedance(const GroundMotion& m, double level) {
   return e;
 }
 
+std::vector<LevelExposure> threshold_exposure(const GroundMotion& m, const physics::Thresholds& th) {
+  return {{"Gamma_HL", th.gamma_hl, exceedance(m, th.gamma_hl * standard_gravity)},
+          {"Gamma_GEL_im", th.gamma_gel_immersed, exceedance(m, th.gamma_gel_immersed * standard_gravity)}};
+}
+
 }  // namespace liquefy::motion

@@ -298,7 +298,86 @@ void find_h_max(const IntegrationResult& res, double& h_max, double& t_max) {
   }
 }
 
-SinkReport run_sink_once(const physics::Scene& scene, const SinkOptions& options) {
+// The chosen model under a record's mobility, stretch by stretch (see run_sink in sink.hpp).
+void integrate_record(Integrator& integrator, const SinkingProblem& problem, const Schedule& s,
+                      const physics::Mobility& mob, RecordRun& info, IntegrationResult& out) {
+  out.clear();
+  const std::size_t n = mob.factor.size();
+  const bool inertial = problem.model == Model::inertial;
+  double h = s.h0, v = s.v0;
+  out.t = {0.0};
+  out.h = {h};
+  out.v = {0.0};
+  if (!inertial && mob.factor[0] > 0.0) {
+    SinkingProblem first = problem;
+    first.p.alpha = problem.p.alpha / mob.factor[0];
+    first.p.tau = first.p.alpha / (first.p.beta * first.p.g * first.p.rho_eff);
+    const double y[2] = {h, 0.0};
+    double dy[2] = {0.0, 0.0};
+    rhs(first, y, dy);
+    out.v[0] = dy[0];
+  }
+  if (s.h0 >= physics::shape_height(problem.p.shape)) out.t_full_immersion = 0.0;
+  out.status = IntegrationStatus::reached_end;
+  IntegrationResult seg;
+  info.mobility_min = *std::min_element(mob.factor.begin(), mob.factor.end());
+  info.mobility_max = *std::max_element(mob.factor.begin(), mob.factor.end());
+  for (std::size_t k0 = 0; k0 < n;) {
+    const double m = mob.factor[k0];
+    std::size_t k1 = k0 + 1;
+    while (k1 < n && (m == 0.0 ? mob.factor[k1] == 0.0 : std::abs(mob.factor[k1] - m) <= 1e-9 * m)) ++k1;
+    ++info.segments;
+    const double ta = static_cast<double>(k0) * mob.dt, tb = static_cast<double>(k1) * mob.dt;
+    if (m == 0.0) {
+      // Rigid: the grains' friction holds the intruder.
+      v = 0.0;
+      for (std::size_t k = k0 + 1; k <= k1; ++k) {
+        out.t.push_back(static_cast<double>(k) * mob.dt);
+        out.h.push_back(h);
+        out.v.push_back(0.0);
+      }
+      out.t_reached = tb;
+      k0 = k1;
+      continue;
+    }
+    SinkingProblem sp = problem;
+    sp.p.alpha = problem.p.alpha / m;
+    sp.p.tau = sp.p.alpha / (sp.p.beta * sp.p.g * sp.p.rho_eff);
+    Schedule ss = s;
+    ss.h0 = h;
+    ss.v0 = inertial ? v : 0.0;
+    ss.t_end = tb - ta;
+    ss.t_end_is_cap = false;
+    ss.output_interval = mob.dt;
+    ss.settle_tolerance.reset();
+    ss.stop_at_full_immersion = false;
+    integrator.integrate(sp, ss, seg);
+    for (std::size_t i = 1; i < seg.t.size(); ++i) {
+      out.t.push_back(ta + seg.t[i]);
+      out.h.push_back(seg.h[i]);
+      out.v.push_back(seg.v[i]);
+    }
+    out.stats.steps += seg.stats.steps;
+    out.stats.rhs_evals += seg.stats.rhs_evals;
+    out.stats.jac_evals += seg.stats.jac_evals;
+    out.stats.error_test_failures += seg.stats.error_test_failures;
+    out.stats.nonlinear_failures += seg.stats.nonlinear_failures;
+    if (seg.t_full_immersion && !out.t_full_immersion) out.t_full_immersion = ta + *seg.t_full_immersion;
+    out.t_reached = ta + seg.t_reached;
+    if (seg.status != IntegrationStatus::reached_end) {
+      out.status = seg.status;
+      out.message = seg.message;
+      if (seg.t_bottom) out.t_bottom = ta + *seg.t_bottom;
+      return;
+    }
+    h = seg.h.back();
+    v = seg.v.back();
+    k0 = k1;
+  }
+}
+
+SinkReport run_sink_once(const physics::Scene& scene, const SinkOptions& options,
+                         const physics::Mobility* mobility = nullptr) {
   if (!scene.shaking)
     throw ConfigError("", "shaking", "is required by sink: add a [shaking] table with amplitude (m) and frequency (Hz)");
   if (auto problems = options.problems(); !problems.empty()) {
@@ -333,9 +412,40 @@ SinkReport run_sink_once(const physics::Scene& scene, const SinkOptions& options
 
   // The schedule first: whether the closed form can answer depends on it (a layer bottom on
   // the way to h_eq, a box starting past its top).
-  const Schedule s = make_schedule(scene, p, options);
+  Schedule s = make_schedule(scene, p, options);
+  if (mobility) {
+    if (mobility->factor.empty() || !(mobility->dt > 0.0))
+      throw ConfigError("", "record", "has no samples to drive the sinking (a mobility needs at least one interval)");
+    if (!scene.shaking->duration || std::abs(*scene.shaking->duration - mobility->duration()) > 1e-9 * mobility->duration())
+      throw ConfigError("", "record", "the scene's shaking must last the record (" + fmt(mobility->duration()) + " s)");
+    for (double m : mobility->factor)
+      if (!(std::isfinite(m) && m >= 0.0)) throw ConfigError("", "record", "mobility factor " + fmt(m) + " violates 0 <= m < inf");
+    // The record's own grid: a point at every sample.
+    s.output_interval = mobility->dt;
+    r.record = RecordRun{mobility->source, mobility->law, mobility->duration(), mobility->dt, mobility->fluid_time(), 0, 0, 0};
+  }
 
-  r.choice = choose_model(scene, r.regime, p, s, options);
+  if (mobility) {
+    // The ladder at the least damping of the run, where the inertial lag is largest.
+    const double m_max = *std::max_element(mobility->factor.begin(), mobility->factor.end());
+    SinkingParameters worst = p;
+    if (m_max > 0.0) {
+      worst.alpha = p.alpha / m_max;
+      worst.tau = worst.alpha / (worst.beta * worst.g * worst.rho_eff);
+    }
+    r.choice = choose_model(scene, r.regime, worst, s, options);
+    if (r.choice.model == Model::inertial && r.choice.integrator == "closed-form") {
+      if (options.integrator != "auto")
+        throw ConfigError(options.integrator_origin.where, options.integrator_origin.key,
+                          "= 'closed-form' cannot take a record with the inertial model: its damped oscillator starts "
+                          "from rest, and a record restarts the motion with a velocity at each change of drag "
+                          "(use cvode-bdf, or --model overdamped)");
+      r.choice.integrator = "cvode-bdf";
+      r.choice.reason += "; under a record the inertial box restarts with a velocity, which the closed form does not take: cvode-bdf";
+    }
+  } else {
+    r.choice = choose_model(scene, r.regime, p, s, options);
+  }
   if (r.choice.model && (r.choice.integrator == "euler" || r.choice.integrator == "rk4")) {
     // Equal steps no longer than the requested one, landing on each output time (step_integrator.cpp).
     const double requested = requested_fixed_step(r.choice.integrator_options, s);
@@ -383,6 +493,10 @@ SinkReport run_sink_once(const physics::Scene& scene, const SinkOptions& options
     r.h_final = r.h0;
     r.t_end = t_end;
     r.stop_reason = "no integration: " + r.choice.reason;
+    if (r.record) {
+      r.record->mobility_min = *std::min_element(mobility->factor.begin(), mobility->factor.end());
+      r.record->mobility_max = *std::max_element(mobility->factor.begin(), mobility->factor.end());
+    }
     return r;
   }
   if (r.sinks_through)
@@ -413,7 +527,8 @@ SinkReport run_sink_once(const physics::Scene& scene, const SinkOptions& options
                       "= '" + options.model + "' cannot be solved for this scene (integrator " + r.choice.integrator +
                           "): " + why);
   }
-  integrator->integrate(problem, s, r.result);
+  if (mobility) integrate_record(*integrator, problem, s, *mobility, *r.record, r.result);
+  else integrator->integrate(problem, s, r.result);
   r.integrated = true;
 
   r.chi.reserve(r.result.h.size());
@@ -423,6 +538,8 @@ SinkReport run_sink_once(const physics::Scene& scene, const SinkOptions& options
   find_h_max(r.result, r.h_max, r.t_h_max);
   r.t_end = r.result.t_reached;
   r.stop_reason = stop_reason(r, scene, options);
+  if (mobility && r.result.status == IntegrationStatus::reached_end)
+    r.stop_reason = "the record ended at t = " + fmt(r.t_end) + " s";
   if (r.result.t_full_immersion && r.sinks_through)
     r.notes.push_back("fully immersed at t = " + fmt(*r.result.t_full_immersion) + " s");
   if (r.result.status == IntegrationStatus::time_cap) {
@@ -445,8 +562,10 @@ physics::Scene drag_interval_scene(const physics::Scene& scene, double sign) {
   return other;
 }
 
-SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) {
-  SinkReport r = run_sink_once(scene, options);
+namespace {
+
+SinkReport run_sink_with(const physics::Scene& scene, const SinkOptions& options, const physics::Mobility* mobility) {
+  SinkReport r = run_sink_once(scene, options, mobility);
   const auto& se = scene.drag.constant_se;
   if (!se || !is_success(r.result.status)) return r;
   if (!r.choice.model || *se == 0.0) {
@@ -460,7 +579,7 @@ SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) {
     const physics::Scene other = drag_interval_scene(scene, sign);
     SinkReport o;
     try {
-      o = run_sink_once(other, options);
+      o = run_sink_once(other, options, mobility);
     } catch (const ConfigError&) {
       o.result.status = IntegrationStatus::failed;
     }
@@ -479,6 +598,14 @@ SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) {
                       " m is not a drag constant: the interval's low end of C is taken at " +
                       fmt(min_interval_drag_constant) + " m");
   return r;
+}
+
+}  // namespace
+
+SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) { return run_sink_with(scene, options, nullptr); }
+
+SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options, const physics::Mobility& mobility) {
+  return run_sink_with(scene, options, &mobility);
 }
 
 std::string SinkReport::brief() const {
@@ -506,6 +633,11 @@ std::string SinkReport::summary() const {
      << fmt(thresholds.gamma_gel_immersed, 4) << ")\n";
   os << "shaking      PGA = " << fmt(pga, 4) << " m/s^2 (" << fmt(gamma, 4) << " g), PGV = " << fmt(pgv, 4)
      << " m/s\n";
+  if (record)
+    os << "record       " << record->source << ": law " << record->law << ", " << fmt(record->duration, 4) << " s at dt = "
+       << fmt(record->dt) << " s; fluid (mobility > 0) for " << fmt(record->fluid_time, 4) << " s; mobility "
+       << fmt(record->mobility_min, 3) << " .. " << fmt(record->mobility_max, 3) << " (alpha = alpha_0 / m), "
+       << (integrated ? std::to_string(record->segments) + " stretches of constant drag" : std::string("not integrated")) << "\n";
   os << "h0           " << fmt(h0) << " m\n";
   os << "h_eq         " << opt(h_eq, "m") << h_eq_note << "\n";
   os << "t_half       " << opt(t_half, "s") << (t_half ? "  (linearized, asymptotic half-life: " + law + ")" : "")

@@ -88,9 +88,12 @@ struct NumberKey {
   Range range;                  // intruder.initial_depth: see initial_depth_range()
 };
 
-// Every numeric key of [medium], [intruder], [shaking] and [drag].
+// Every numeric key of [medium], [intruder], [shaking] and [drag] a batch column may set.
 std::span<const NumberKey> scene_number_keys();
-// The entry for table.key; nullptr if there is none.
+// The [shaking] keys of an engineer's PGA and PGV (pga in g, pgv in m/s) and of a record's
+// scaling and window (scale, target_pga in g, start, end, record_dt in s).
+std::span<const NumberKey> shaking_record_keys();
+// The entry for table.key in either; nullptr if there is none.
 const NumberKey* find_number_key(std::string_view table, std::string_view key);
 
 // Checks between keys that each are in range: grains heavier than the pore fluid (when

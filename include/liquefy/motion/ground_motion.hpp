@@ -4,6 +4,8 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "liquefy/physics/medium.hpp"
@@ -43,5 +45,22 @@ GroundMotion scaled(const GroundMotion& m, double factor);
 // Scaled so that its PGA (max |a|) is target_pga_g g (g = 9.81 m/s^2). Throws ConfigError when
 // the record is all zeros or the target is not > 0.
 GroundMotion scaled_to_pga(const GroundMotion& m, double target_pga_g);
+
+// The window and scaling a user asks of a record (`liquefy motion` flags, a scene's
+// [shaking] record keys): one implementation for both. Window first (start/end in the
+// record's own times, or D5-95), then the scale or the target PGA, so a target is the PGA of
+// the record that is kept.
+struct MotionCut {
+  std::optional<double> start, end;  // s
+  bool d5_95 = false;                // keep the significant duration (intensity.hpp)
+  std::optional<double> scale;       // 1, a factor
+  std::optional<double> target_pga;  // g
+};
+struct PreparedMotion {
+  GroundMotion motion;
+  double factor = 1.0;               // the scale applied (target_pga: target / PGA of the window)
+  std::string window = "none";       // none | start-end | d5-95
+};
+PreparedMotion prepare(const GroundMotion& m, const MotionCut& cut);
 
 }  // namespace liquefy::motion

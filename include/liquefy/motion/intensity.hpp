@@ -8,6 +8,7 @@
 
 #include "liquefy/motion/baseline.hpp"
 #include "liquefy/motion/ground_motion.hpp"
+#include "liquefy/physics/thresholds.hpp"
 
 namespace liquefy::motion {
 
@@ -77,5 +78,15 @@ struct Exceedance {
   double cycles = 0.0;      // exceedances / 2
 };
 Exceedance exceedance(const GroundMotion& m, double level);
+
+// The record against a scene's two accelerations, Gamma_HL g and Gamma_GEL_im g: how long and
+// how often |a| exceeds each (`motion --scene` and `thresholds` with a record: one
+// implementation). In that order.
+struct LevelExposure {
+  const char* name = "";  // "Gamma_HL", "Gamma_GEL_im"
+  double gamma = 0.0;     // 1, the boundary (the level is gamma g)
+  Exceedance e;
+};
+std::vector<LevelExposure> threshold_exposure(const GroundMotion& m, const physics::Thresholds& th);
 
 }  // namespace liquefy::motion

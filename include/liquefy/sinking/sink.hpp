@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "liquefy/physics/mobility.hpp"
 #include "liquefy/physics/scene.hpp"
 #include "liquefy/physics/thresholds.hpp"
 #include "liquefy/sinking/integrator.hpp"
@@ -134,6 +135,15 @@ struct ModelChoice {
 ModelChoice choose_model(const physics::Scene& scene, physics::Regime regime, const SinkingParameters& p,
                          const Schedule& schedule, const SinkOptions& options);
 
+// A run under a recorded motion (run_sink with a mobility): what drove it.
+struct RecordRun {
+  std::string source, law;           // the record, the record law's name
+  double duration = 0, dt = 0;       // s, the record's length and sample interval (the output grid)
+  double fluid_time = 0;             // s, with mobility > 0
+  long segments = 0;                 // stretches of constant drag integrated one after another
+  double mobility_min = 0, mobility_max = 0;  // 1, the factor's range (alpha = alpha_0 / m)
+};
+
 struct SinkReport {
   physics::Thresholds thresholds;
   physics::Regime regime = physics::Regime::rigid;
@@ -170,6 +180,7 @@ struct SinkReport {
   double t_end = 0;                    // s, when the sinking stopped
   std::string stop_reason;
   std::vector<std::string> notes;      // warnings and context for the user
+  std::optional<RecordRun> record;     // a run under a record; absent for a sine
 
   [[nodiscard]] std::string brief() const;    // one line
   [[nodiscard]] std::string summary() const;  // the full human-readable report
@@ -180,5 +191,18 @@ struct SinkReport {
 // Throws ConfigError for a scene without shaking, bad options, or an explicit model or
 // integrator that cannot solve the scene (named by its OptionOrigin).
 SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options);
+
+// Under a recorded motion: `scene.shaking` is the record's equivalent sine (A = PGV^2 / PGA,
+// w = PGA / PGV, lasting the record: io's scene reader makes it) and `mobility` the record
+// law's factor on the record's grid (physics/mobility.hpp, motion/record_law.hpp). The
+// regime is the peak's (Gamma = PGA / g); the model and integrator are chosen as for the
+// sine, the ladder's bounds weighed at the least damping of the run (alpha_0 / max m). The
+// chosen model is integrated stretch by stretch of constant mobility (consecutive factors
+// within a relative 1e-9 are one stretch: h moves by under 1e-9 of D for it), each from the
+// state the last one ended in, with a point at every sample of the record; a mobility of 0
+// holds the intruder (h constant, v = 0). Mobility 1 everywhere is run_sink's sine run.
+// An integrator that cannot restart from a velocity (closed-form's inertial box starts from
+// rest) is refused when named, and replaced by cvode-bdf under auto.
+SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options, const physics::Mobility& mobility);
 
 }  // namespace liquefy::sinking
