@@ -188,6 +188,11 @@ struct MotionCommandOptions {
   std::string scene;                 // --scene: thresholds to measure the record against
   std::string out_csv, plot_png;     // --out: t_s,a_m_s2,v_m_s,d_m; --plot: a, v, d against t
   bool json = false;
+  // `motion synth`: a synthetic record (motion/synthetic.hpp) written to synth_out (AT2).
+  bool synth = false;
+  std::optional<double> synth_pga, synth_duration, synth_f0, synth_zeta, synth_dt;
+  std::optional<long> synth_seed;
+  std::string synth_out;
 };
 void setup_motion(CLI::App& app, MotionCommandOptions& opts);
 int run_motion(const MotionCommandOptions& opts, std::ostream& out);

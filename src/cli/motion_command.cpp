@@ -12,14 +12,14 @@
 #include "liquefy/io/motion_writer.hpp"
 #include "liquefy/io/output.hpp"
 #include "liquefy/motion/intensity.hpp"
+#include "liquefy/motion/synthetic.hpp"
 #include "liquefy/physics/thresholds.hpp"
 
 namespace liquefy::cli {
 
 void setup_motion(CLI::App& app, MotionCommandOptions& opts) {
   auto* cmd = app.add_subcommand("motion", "intensity measures of a ground-motion record (AT2, CSV, two-column)");
-  cmd->add_option("file", opts.file, "the record: PEER .AT2, CSV (t_s + a_m_s2 | a_g | a_cm_s2) or two columns 't a'")
-      ->required();
+  cmd->add_option("file", opts.file, "the record: PEER .AT2, CSV (t_s + a_m_s2 | a_g | a_cm_s2) or two columns 't a'");
   cmd->add_option("--format", opts.format, "at2 | csv | two-column (default: detected from the content)");
   cmd->add_option("--dt", opts.dt, "s, the sample interval of a two-column file (else its '# dt =' line)");
   cmd->add_option("--units", opts.units, "g | m/s^2 | cm/s^2 | gal: a two-column file's units (default m/s^2)");
@@ -33,7 +33,43 @@ void setup_motion(CLI::App& app, MotionCommandOptions& opts) {
   cmd->add_option("--out", opts.out_csv, "CSV of t_s,a_m_s2,v_m_s,d_m (baseline-corrected)");
   cmd->add_option("--plot", opts.plot_png, "PNG of a, v and d against t (needs gnuplot)");
   cmd->add_flag("--json", opts.json, "print one JSON object instead of the report");
+  auto* synth = cmd->add_subcommand(
+      "synth", "write a synthetic record: Kanai-Tajimi filtered white noise under a Saragoni-Hart envelope (AT2)");
+  synth->add_option("--pga", opts.synth_pga, "g, the PGA it is scaled to")->required();
+  synth->add_option("--duration", opts.synth_duration, "s, its length (the envelope's T_w)")->required();
+  synth->add_option("--seed", opts.synth_seed, "the noise generator's seed (the same seed, the same record)")->required();
+  synth->add_option("--f0", opts.synth_f0, "Hz, the Kanai-Tajimi ground frequency (default 2.5)");
+  synth->add_option("--zeta", opts.synth_zeta, "the Kanai-Tajimi ground damping (default 0.6)");
+  synth->add_option("--dt", opts.synth_dt, "s, the sample interval (default 0.005)");
+  synth->add_option("--out", opts.synth_out, "the AT2 file to write")->required();
+  synth->callback([&opts] { opts.synth = true; });
 }
+
+namespace {
+
+int run_motion_synth(const MotionCommandOptions& opts, std::ostream& out) {
+  motion::SynthOptions s;
+  s.pga_g = *opts.synth_pga;
+  s.duration = *opts.synth_duration;
+  if (*opts.synth_seed < 0) throw ConfigError("", "--seed", "= " + std::to_string(*opts.synth_seed) + " violates seed >= 0");
+  s.seed = static_cast<std::uint64_t>(*opts.synth_seed);
+  if (opts.synth_f0) s.f0 = *opts.synth_f0;
+  if (opts.synth_zeta) s.zeta = *opts.synth_zeta;
+  if (opts.synth_dt) s.dt = *opts.synth_dt;
+  io::check_writable(opts.synth_out);
+  const auto made = motion::synthesize(s);
+  io::write_at2(opts.synth_out, made.motion, made.header);
+  const auto im = motion::intensity_measures(made.motion);
+  out << "wrote         " << opts.synth_out << "  (" << made.motion.size() << " samples, dt = " << fmt(s.dt) << " s)\n"
+      << "method        " << made.header[0] << "\n"
+      << "parameters    " << made.header[1] << "\n"
+      << "PGA           " << fmt(im.pga_g, 4) << " g, PGV " << fmt(im.pgv, 4) << " m/s, D5-95 " << fmt(im.d5_95.duration, 4)
+      << " s, f_p " << fmt(im.predominant_frequency, 4) << " Hz (Kanai-Tajimi peak r_p f0 = "
+      << fmt(motion::kanai_tajimi_peak(s.zeta) * s.f0, 4) << " Hz)\n";
+  return 0;
+}
+
+}  // namespace
 
 namespace {
 
@@ -66,6 +102,8 @@ using Level = motion::LevelExposure;
 }  // namespace
 
 int run_motion(const MotionCommandOptions& opts, std::ostream& out) {
+  if (opts.synth) return run_motion_synth(opts, out);
+  if (opts.file.empty()) throw ConfigError("", "file", "is missing: give a record (AT2, CSV, two-column), or use `motion synth`");
   if (auto problems = flag_problems(opts); !problems.empty()) throw ConfigError(std::move(problems));
   if (!opts.out_csv.empty()) io::check_writable(opts.out_csv);
   if (!opts.plot_png.empty()) io::check_writable(opts.plot_png);

@@ -163,3 +163,23 @@ TEST(RecordCli, ModelAutoAndTheStiffChoiceKeepWorkingUnderARecord) {
   EXPECT_TRUE(has(r.out, "ladder ")) << r.out;
   EXPECT_TRUE(has(r.out, "record       " + pulse + ": law pgv-envelope")) << r.out;
 }
+
+TEST(RecordCli, MotionSynthWritesAnAt2ThatReadsBackWithItsPgaAndIsTheSameForASeed) {
+  Dir d("synth");
+  const std::string args = "motion synth --pga 0.25 --duration 6 --seed 7 --f0 4 --zeta 0.35 --out ";
+  auto r = run_liquefy(args + (d / "a.AT2"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(has(r.out, "Kanai-Tajimi")) << r.out;
+  ASSERT_EQ(run_liquefy(args + (d / "b.AT2")).code, 0);
+  EXPECT_EQ(liquefy::test::slurp(d / "a.AT2"), liquefy::test::slurp(d / "b.AT2")) << "deterministic for a seed";
+  EXPECT_TRUE(has(liquefy::test::slurp(d / "a.AT2"), "seed = 7, f0 = 4 Hz, zeta = 0.35")) << "the header says how it was made";
+  const auto m = run_liquefy("motion " + (d / "a.AT2") + " --json");
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_NEAR(json_number(m.out, "pga_g"), 0.25, 1e-9);
+  EXPECT_NEAR(json_number(m.out, "t_end"), 6.0, 1e-9);
+  r = run_liquefy("motion synth --pga 20 --duration 0.5 --seed 1 --out " + (d / "c.AT2"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(has(r.err, "--pga = 20 violates 0 < pga <= 10 (g)")) << r.err;
+  EXPECT_TRUE(has(r.err, "--duration = 0.5 violates 1 <= duration <= 600 (s)")) << r.err;
+  EXPECT_FALSE(fs::exists(d / "c.AT2"));
+}
