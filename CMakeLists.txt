@@ -141,6 +141,14 @@ file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cp
 add_executable(liquefy ${cli_sources})
 target_link_libraries(liquefy PRIVATE liquefy_io CLI11::CLI11 GSL::gsl)
 target_include_directories(liquefy PRIVATE ${CMAKE_BINARY_DIR}/generated)
+# `liquefy lesson`'s page template (src/cli/lesson_page.html) as a string constant in a generated
+# header, regenerated when the page changes.
+set(lesson_page_hpp ${CMAKE_BINARY_DIR}/generated/lesson_page.hpp)
+add_custom_command(OUTPUT ${lesson_page_hpp}
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/src/cli/lesson_page.html -DOUT=${lesson_page_hpp}
+          -DNAME=lesson_page_template -P ${CMAKE_CURRENT_SOURCE_DIR}/src/cmake/embed_text.cmake
+  DEPENDS src/cli/lesson_page.html src/cmake/embed_text.cmake VERBATIM)
+target_sources(liquefy PRIVATE ${lesson_page_hpp})
 set_target_properties(liquefy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # `cmake --install build [--prefix P]`: the program, the static module libraries, the

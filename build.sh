@@ -8,11 +8,13 @@
 #                        default test suite there (CI runs it after `test`)
 #   ./build.sh fuzz    build the libFuzzer targets with clang into build-fuzz/ and run each
 #                      for LIQUEFY_FUZZ_SECONDS (default 60) from the committed seeds
+#   ./build.sh browser build, install chromium, then run the `browser` tests (the lesson page
+#                      in a headless browser; `test` skips them where chromium is missing)
 set -euo pipefail
 cd "$(dirname "$0")"
 case "${1:-run}" in
-  run | test | bench | sanitize | fuzz) ;;
-  *) echo "usage: ./build.sh [run|test|bench|sanitize|fuzz]" >&2; exit 2 ;;
+  run | test | bench | sanitize | fuzz | browser) ;;
+  *) echo "usage: ./build.sh [run|test|bench|sanitize|fuzz|browser]" >&2; exit 2 ;;
 esac
 
 packages=(g++ cmake make libsundials-dev libgsl-dev libeigen3-dev libnlopt-cxx-dev
@@ -23,6 +25,8 @@ packages=(g++ cmake make libsundials-dev libgsl-dev libeigen3-dev libnlopt-cxx-d
 # The SciPy comparison runs with the distribution's interpreter, the one that sees python3-scipy
 # (a pyenv, conda or venv `python3` on PATH may not).
 [ "${1:-run}" = bench ] && packages+=(python3-scipy)
+# The lesson page's tests drive a real headless browser.
+[ "${1:-run}" = browser ] && packages+=(chromium)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -64,11 +68,13 @@ case "${1:-run}" in
     build/liquefy sink models/lab_experiment.toml --out build/lab.csv --plot build/lab.png ;;
   test)
     ctest --test-dir build -LE slow --output-on-failure -j "$jobs" ;;
+  browser)
+    ctest --test-dir build -L browser --output-on-failure ;;
   bench)
     build/liquefy_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
     build/liquefy_dem_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
     # liquefy against SciPy's solve_ivp at equal accuracy (skipped, exit 77, without SciPy).
     /usr/bin/python3 tests/compare_scipy.py --build build || [ $? -eq 77 ] ;;
   *)
-    echo "usage: ./build.sh [run|test|bench|sanitize|fuzz]" >&2; exit 2 ;;
+    echo "usage: ./build.sh [run|test|bench|sanitize|fuzz|browser]" >&2; exit 2 ;;
 esac

@@ -105,3 +105,15 @@ else()
 endif()
 set_tests_properties(python_module PROPERTIES LABELS python SKIP_RETURN_CODE 77 TIMEOUT 600
   ENVIRONMENT "LIQUEFY_BINARY=$<TARGET_FILE:liquefy>;LIQUEFY_SOURCE_DIR=${PROJECT_SOURCE_DIR};LIQUEFY_PYTHON_BUILT=$<BOOL:${LIQUEFY_PYTHON}>")
+
+# `liquefy lesson`'s page in a real headless browser (tests/browser/test_lesson.py): its
+# JavaScript port of the physics held to `thresholds` and `sink --model linear` on 240 random
+# scenes, a slider moved, a screenshot checked. Label `browser`; skipped (exit 77) without
+# chromium, which `./build.sh browser` installs before running this label (CI runs it).
+if(Python3_Interpreter_FOUND)
+  add_test(NAME lesson_browser COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/test_lesson.py
+           $<TARGET_FILE:liquefy> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/lesson-browser)
+else()
+  add_test(NAME lesson_browser COMMAND sh -c "echo 'skipped: no Python 3 interpreter found'; exit 77")
+endif()
+set_tests_properties(lesson_browser PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 600)

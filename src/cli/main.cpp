@@ -36,6 +36,8 @@ int main(int argc, char** argv) {
   cli::setup_chart(app, chart);
   cli::MotionCommandOptions motion;
   cli::setup_motion(app, motion);
+  cli::LessonOptions lesson;
+  cli::setup_lesson(app, lesson);
 
   try {
     app.parse(argc, argv);
@@ -57,6 +59,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("phase")) return cli::run_phase(phase, std::cout);
     if (app.got_subcommand("chart")) return cli::run_chart(chart, std::cout);
     if (app.got_subcommand("motion")) return cli::run_motion(motion, std::cout);
+    if (app.got_subcommand("lesson")) return cli::run_lesson(lesson, std::cout);
   } catch (const ConfigError& e) {
     for (const auto& p : e.problems()) std::cerr << "liquefy: error: " << p.str() << "\n";
     return 2;
