@@ -6,6 +6,7 @@
 #include <ostream>
 
 #include "commands.hpp"
+#include "liquefy/motion/record_law.hpp"
 #include "liquefy/core/error.hpp"
 #include "liquefy/io/batch.hpp"
 #include "liquefy/io/calibration.hpp"
@@ -32,7 +33,10 @@ int run_sink_batch(const SinkCommandOptions& opts, std::ostream& out) {
       p.message = "= '" + opts.out_csv + "' is an input of the batch: writing it would destroy it";
     problems.push_back(p);
   }
-  io::LoadedScene loaded = load_reporting(opts.scene, std::move(problems));
+  if (!opts.record_law.empty() && !motion::find_record_law(opts.record_law))
+    problems.push_back({"", "--record-law", "= '" + opts.record_law + "' is not a record law: one of " + motion::record_law_choices()});
+  io::LoadedScene loaded = load_reporting(opts.scene, std::move(problems), opts.motion);
+  loaded.record_law = opts.record_law;  // rows under a record (the scene's, --motion's or a shaking.record column)
   if (!opts.calibration.empty()) io::apply_calibration(loaded, io::read_calibration(opts.calibration));
   apply_tolerance_flag(loaded.solver, opts.tolerance);
   io::check_writable(opts.out_csv);

@@ -8,24 +8,53 @@
 #include <limits>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 
 #include "liquefy/core/error.hpp"
 #include "liquefy/core/suggest.hpp"
+#include "liquefy/io/motion_reader.hpp"
 #include "liquefy/io/output.hpp"
+#include "liquefy/motion/baseline.hpp"
+#include "liquefy/motion/record_law.hpp"
+#include "liquefy/physics/mobility.hpp"
 #include "liquefy/io/scene_keys.hpp"
 #include "liquefy/physics/drag.hpp"
 #include "liquefy/physics/isostasy.hpp"
 #include "liquefy/sinking/estimate.hpp"
 
 namespace liquefy::io {
+
+struct BatchEngine::RecordCache {
+  std::mutex mutex;
+  std::map<std::string, std::shared_ptr<const LoadedMotion>> by_path;
+  std::string directory;  // the batch file's: record paths are relative to it
+  // The record at `path` (read once), or the problem reading it.
+  std::shared_ptr<const LoadedMotion> get(const std::string& path, std::string& problem) {
+    std::lock_guard lock(mutex);
+    if (auto it = by_path.find(path); it != by_path.end()) return it->second;
+    try {
+      auto m = std::make_shared<const LoadedMotion>(read_motion(path));
+      by_path.emplace(path, m);
+      return m;
+    } catch (const Error& e) {
+      problem = e.what();
+      return nullptr;
+    }
+  }
+};
+
 namespace {
 
 // Fields a column can set: the shared numeric keys (by their index in scene_number_keys())
 // and medium.saturated.
 constexpr int saturated_field = 1000;
 constexpr int passthrough_field = 1001;  // not a scene key: copied to the output
+constexpr int record_field = 1002;       // shaking.record: a record's path, relative to the batch file's directory
+constexpr int target_pga_field = 1003;   // shaking.target_pga_g: the record scaled to this PGA (g)
 constexpr std::size_t max_reported_problems = 20;
 constexpr std::size_t rows_per_block = 1024;  // a thread's unit of work; output kept per block
 
@@ -256,6 +285,8 @@ std::vector<std::string> batch_column_names(const physics::Scene& scene) {
   for (const auto& k : scene_number_keys())
     if (fits_shape(k, scene.intruder.shape)) out.push_back(column_name(k));
   out.insert(out.begin() + 5, "medium.saturated");  // after the other [medium] keys
+  out.push_back("shaking.record");
+  out.push_back("shaking.target_pga_g");
   return out;
 }
 
@@ -265,13 +296,15 @@ BatchEngine::BatchEngine(const LoadedScene& base, std::string file, std::string_
   const std::string where = file_ + ":" + std::to_string(header_line);
   std::vector<ConfigProblem> problems;
   const auto keys = scene_number_keys();
-  bool amplitude = false, frequency = false, fraction = false;
+  bool amplitude = false, frequency = false, fraction = false, record_column = false, target_column = false;
   std::size_t start = 0;
   for (;;) {
     const std::size_t comma = header.find(',', start);
     const std::string name(trim(header.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
     int field = -1;
     if (name == "medium.saturated") field = saturated_field;
+    if (name == "shaking.record") field = record_field;
+    if (name == "shaking.target_pga_g") field = target_pga_field;
     for (std::size_t i = 0; i < keys.size() && field < 0; ++i)
       if (column_name(keys[i]) == name) field = static_cast<int>(i);
     // A column that names no scene table (a site id, a comment) is copied to the output as it
@@ -289,7 +322,7 @@ BatchEngine::BatchEngine(const LoadedScene& base, std::string file, std::string_
     } else if (field == passthrough_field) {
       columns_.push_back({name, field});
       passthrough_.push_back(columns_.size() - 1);
-    } else if (field >= 0 && field != saturated_field && !fits_shape(keys[field], base.scene.intruder.shape)) {
+    } else if (field >= 0 && field < static_cast<int>(keys.size()) && !fits_shape(keys[field], base.scene.intruder.shape)) {
       problems.push_back({where, name, "does not apply to the scene's intruder (" +
                                            std::string(physics::shape_names.name(base.scene.intruder.shape.kind)) +
                                            "); allowed columns: " + allowed_columns(base.scene)});
@@ -301,7 +334,9 @@ BatchEngine::BatchEngine(const LoadedScene& base, std::string file, std::string_
       problems.push_back({where, name, "is given twice"});
     } else {
       columns_.push_back({name, field});
-      if (field != saturated_field) {
+      record_column |= field == record_field;
+      target_column |= field == target_pga_field;
+      if (field < static_cast<int>(keys.size())) {
         const auto key = keys[field].key;
         amplitude |= key == "amplitude";
         frequency |= key == "frequency";
@@ -323,11 +358,18 @@ BatchEngine::BatchEngine(const LoadedScene& base, std::string file, std::string_
                                                   std::string(trim(header))});
   if (fraction && sets_depth_)
     problems.push_back({where, "intruder.initial_depth_m", "and intruder.immersed_fraction both given: give one"});
-  if (!base.scene.shaking && !(amplitude && frequency))
+  if (target_column && !record_column && !base.record)
+    problems.push_back({where, "shaking.target_pga_g", "scales a record: give a shaking.record column, or a scene with shaking.record"});
+  if (record_column && (amplitude || frequency))
+    problems.push_back({where, amplitude ? "shaking.amplitude_m" : "shaking.frequency_Hz",
+                        "and shaking.record both given: a record gives its own peak and length"});
+  if (!base.scene.shaking && !(amplitude && frequency) && !record_column)
     problems.push_back({where, "shaking.amplitude_m",
                         "the scene has no [shaking]: the batch needs both shaking.amplitude_m and shaking.frequency_Hz columns"});
   if (!problems.empty()) throw ConfigError(std::move(problems));
   if (!base_.scene.shaking) base_.scene.shaking = physics::Shaking{};
+  records_ = std::make_shared<RecordCache>();
+  records_->directory = std::filesystem::path(file_).parent_path().string();
   const auto& s = base.scene.intruder.shape;
   base_fraction_ = physics::immersed_volume(s, base.scene.intruder.initial_depth) / physics::volume(s);
   base_source_ = base.drag_from_calibration ? "calibration" : base.drag_origin.empty() ? "default" : "scene";
@@ -368,7 +410,8 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
   };
   const auto keys = scene_number_keys();
   physics::Scene sc = base_.scene;
-  std::optional<double> fraction, depth;
+  std::optional<double> fraction, depth, target_pga;
+  std::string record_path;
   // The copied columns' fields, in header order (at most max_copied_columns).
   std::string_view copied[max_copied_columns];
   std::size_t copied_n = 0;
@@ -381,6 +424,15 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
       const auto& col = columns_[n];
       if (col.field == passthrough_field) {
         copied[copied_n++] = field;
+      } else if (col.field == record_field) {
+        if (field.empty()) problem(col.name, "is empty: give a record's path (relative to the batch file)"), bad = true;
+        else record_path = std::string(field);
+      } else if (col.field == target_pga_field) {
+        const NumberKey* k = find_number_key("shaking", "target_pga");
+        const auto x = parse_number(field);
+        if (!x || !k->range.contains(*x))
+          problem(col.name, "= '" + std::string(field) + "' violates " + k->range.text("target_pga") + " (g)"), bad = true;
+        else target_pga = *x;
       } else if (col.field == saturated_field) {
         if (field == "true" || field == "1") sc.medium.saturated = true;
         else if (field == "false" || field == "0") sc.medium.saturated = false;
@@ -423,11 +475,55 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
     if (const auto p = gamma_problem(sc.shaking->amplitude, sc.shaking->frequency)) bad = true, problem("shaking.amplitude_m", p->message);
   if (bad) return;
 
+  // A record (the row's, or the scene's): its equivalent sine is the shaking, its mobility
+  // drives run_sink (as `sink` under a record does).
+  std::optional<physics::Mobility> mobility;
+  if (!record_path.empty() || (base_.record && target_pga)) {
+    motion::GroundMotion m;
+    std::string source;
+    if (!record_path.empty()) {
+      const std::filesystem::path given(record_path);
+      source = given.is_absolute() || records_->directory.empty() ? record_path : (std::filesystem::path(records_->directory) / given).string();
+      std::string why;
+      const auto loaded = records_->get(source, why);
+      if (!loaded) return problem("shaking.record", "= '" + record_path + "': " + why);
+      m = loaded->motion;
+    } else {
+      source = base_.record->path;
+      m = base_.record->prepared.motion;
+    }
+    if (target_pga) {
+      try {
+        m = motion::scaled_to_pga(m, *target_pga);
+      } catch (const ConfigError& err) {
+        return problem("shaking.target_pga_g", err.problems().front().message);
+      }
+    }
+    double pga = 0.0, pgv = 0.0;
+    for (double x : m.a) pga = std::max(pga, std::abs(x));
+    for (double v : motion::baseline_correct(m).v) pgv = std::max(pgv, std::abs(v));
+    if (!(pga > 0.0 && pgv > 0.0)) return problem("shaking.record", "= '" + record_path + "' has no motion: nothing shakes");
+    sc.shaking = physics::implied_sine(pga, pgv);
+    sc.shaking->duration = m.duration();
+    if (const auto p = gamma_problem(sc.shaking->amplitude, sc.shaking->frequency)) return problem("shaking.record", p->message);
+    const auto th = physics::compute_thresholds(sc.medium, in.shape, in.density, in.initial_depth);
+    const std::string law = base_.record_law.empty() ? std::string(motion::default_record_law) : base_.record_law;
+    mobility = motion::record_mobility(law, m, {th.gamma_hl, sc.drag});
+    mobility->source = source;
+  } else if (base_.record) {
+    const auto th = physics::compute_thresholds(sc.medium, in.shape, in.density, in.initial_depth);
+    const std::string law = base_.record_law.empty() ? std::string(motion::default_record_law) : base_.record_law;
+    mobility = motion::record_mobility(law, base_.record->prepared.motion, {th.gamma_hl, sc.drag});
+    mobility->source = base_.record->path;
+  }
+
   RowResult res;
   res.drag_constant = sc.drag.constant;
   // Both sides string_view: "column" : a std::string would make a temporary string to view.
   res.drag_source = sets_constant_ ? std::string_view("column") : std::string_view(base_source_);
-  const auto e = sinking::estimate_sink(sc, base_.solver);
+  auto e = sinking::estimate_sink(sc, base_.solver);
+  // Under a record the closed forms of a sine do not apply: every row integrates.
+  if (mobility) e.path = sinking::EstimatePath::needs_integration;
   res.regime = e.regime;
   res.gamma = e.gamma;
   res.pgv = e.pgv;
@@ -436,7 +532,7 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
   if (e.path == sinking::EstimatePath::needs_integration) {
     sinking::SinkReport r;
     try {
-      r = sinking::run_sink(sc, base_.solver);
+      r = mobility ? sinking::run_sink(sc, base_.solver, *mobility) : sinking::run_sink(sc, base_.solver);
     } catch (const ConfigError& err) {
       for (const auto& p : err.problems()) problem(p.key, p.message);
       return;

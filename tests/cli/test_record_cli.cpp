@@ -183,3 +183,34 @@ TEST(RecordCli, MotionSynthWritesAnAt2ThatReadsBackWithItsPgaAndIsTheSameForASee
   EXPECT_TRUE(has(r.err, "--duration = 0.5 violates 1 <= duration <= 600 (s)")) << r.err;
   EXPECT_FALSE(fs::exists(d / "c.AT2"));
 }
+
+TEST(RecordCli, BatchTakesARecordColumnAndATargetPgaColumn) {
+  Dir d("batch");
+  fs::copy_file(fs::path(LIQUEFY_SOURCE_DIR) / "models/motions/kt_f3_15s.AT2", d.path / "kt.AT2");
+  // Paths relative to the batch file; one record at three scalings (rigid, H.L., G.E.L. for
+  // the footing: Gamma_HL = 0.374, Gamma_GEL_im = 0.44).
+  const auto sites = d.write("sites.csv", "site,shaking.record,shaking.target_pga_g\na,kt.AT2,0.3\nb,kt.AT2,0.4\nc,kt.AT2,0.5\n");
+  auto r = run_liquefy("sink models/footing_on_sand.toml --batch " + sites + " --out " + (d / "r.csv") + " --no-progress");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string out = liquefy::test::slurp(d / "r.csv");
+  EXPECT_TRUE(has(out, "\n2,rigid,0.3,")) << out;
+  EXPECT_TRUE(has(out, "\n3,hl,0.3999")) << out;
+  EXPECT_TRUE(has(out, "\n4,gel,0.5")) << out;
+  // The H.L. row is what sink gives for the same record at the same scaling.
+  const auto one = run_liquefy("sink models/footing_on_sand.toml --motion " + (d / "kt.AT2") + " --set shaking.target_pga=0.4 --json");
+  ASSERT_EQ(one.code, 0) << one.err;
+  const double h_final = json_number(one.out, "h_final");
+  const auto row = out.substr(out.find("\n3,hl,"));
+  EXPECT_TRUE(has(row, std::to_string(h_final).substr(0, 6))) << row << " vs " << h_final;
+  // Bad rows: each named by file:line and column; no results file.
+  const auto bad = d.write("bad.csv", "shaking.record,shaking.target_pga_g\nkt.AT2,-1\nnosuch.AT2,0.3\n");
+  r = run_liquefy("sink models/footing_on_sand.toml --batch " + bad + " --out " + (d / "b.csv") + " --no-progress");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_TRUE(has(r.err, "bad.csv:2: shaking.target_pga_g = '-1' violates 0 < target_pga <= 1000 (g)")) << r.err;
+  EXPECT_TRUE(has(r.err, "bad.csv:3: shaking.record = 'nosuch.AT2': ")) << r.err;
+  EXPECT_FALSE(fs::exists(d / "b.csv"));
+  const auto orphan = d.write("orphan.csv", "shaking.target_pga_g\n0.3\n");
+  r = run_liquefy("sink models/footing_on_sand.toml --batch " + orphan + " --out " + (d / "o.csv") + " --no-progress");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(has(r.err, "shaking.target_pga_g scales a record")) << r.err;
+}

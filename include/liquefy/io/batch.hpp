@@ -14,6 +14,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -69,6 +70,9 @@ class BatchEngine {
   bool sets_depth_ = false;
   bool sets_constant_ = false;  // a drag.constant_m column
   std::vector<std::size_t> passthrough_;  // indices into columns_ of the copied columns
+  // Records named by a shaking.record column, read once each (rows run in threads).
+  struct RecordCache;
+  std::shared_ptr<RecordCache> records_;
   std::string base_source_;     // default | scene | calibration: where the scene's C came from
   struct Block {
     std::string out;

@@ -48,6 +48,9 @@ struct LoadedScene {
   std::optional<SceneRecord> record;  // [shaking] record = "path", or --motion
   // [shaking] pga and pgv: the sine they imply, reported (empty otherwise).
   std::string implied_sine_note;
+  // The record law a run under a record uses (sink --record-law; motion/record_law.hpp); empty:
+  // the default. Carried here so that `sink --batch` rows with a record use it too.
+  std::string record_law;
 };
 
 // Where the load's inputs come from besides the file: overrides (--set) and a record that
