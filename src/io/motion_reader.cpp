@@ -387,6 +387,9 @@ LoadedMotion read_motion(const std::string& path, const MotionReadOptions& optio
   // As for a scene: a directory is bad input (exit 2), a file that cannot be opened an I/O
   // failure (exit 4).
   if (fs::is_directory(path, ec)) throw ConfigError(path, "", "is a directory, not a ground-motion record");
+  // A device or a pipe (/dev/zero, a FIFO) could be read forever: only regular files are records.
+  if (fs::exists(path, ec) && !fs::is_regular_file(path, ec))
+    throw ConfigError(path, "", "is not a regular file (a device or a pipe?), not a ground-motion record");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path, "cannot be read (no such file, or no permission)");
   return parse_motion(in, path, options);

@@ -442,6 +442,8 @@ SinkReport run_sink_once(const physics::Scene& scene, const SinkOptions& options
                           "(use cvode-bdf, or --model overdamped)");
       r.choice.integrator = "cvode-bdf";
       r.choice.reason += "; under a record the inertial box restarts with a velocity, which the closed form does not take: cvode-bdf";
+      // The rung's bound was the closed form's (0): CVODE's is its integration share.
+      if (r.choice.rung) r.choice.bound = ode_error_bound(worst, s.h0, r.choice.integrator_options.rtol);
     }
   } else {
     r.choice = choose_model(scene, r.regime, p, s, options);

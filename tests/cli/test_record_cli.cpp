@@ -139,6 +139,10 @@ TEST(RecordCli, BadFlagsAreRefusedWithTheFlagAndTheChoices) {
   EXPECT_EQ(r.code, 4);
   EXPECT_TRUE(has(r.err, "nosuch.AT2: cannot be read")) << r.err;
   EXPECT_TRUE(has(r.err, "shaking.record at --motion nosuch.AT2")) << r.err;
+  // A device is not a record (it could be read forever).
+  r = run_liquefy("thresholds " + lab + " --motion /dev/zero");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(has(r.err, "/dev/zero: shaking.record is not a regular file")) << r.err;
   // The footing's inertial closed form starts from rest: it cannot take a record.
   r = run_liquefy("sink models/footing_on_sand.toml --motion " + pulse +
                   " --set shaking.target_pga=0.4 --model inertial --integrator closed-form");
