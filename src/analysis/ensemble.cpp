@@ -22,7 +22,8 @@ double quantile(std::vector<double> v, double q) {
 // platform (std::uniform_int_distribution is not specified bit for bit).
 __extension__ using u128 = unsigned __int128;
 
-Interval bootstrap_median_interval(const std::vector<double>& values, double level, int resamples, std::uint64_t rng_seed) {
+Interval bootstrap_median_interval(const std::vector<double>& values, double level, int resamples,
+                                   std::uint64_t rng_seed) {
   if (values.empty() || resamples < 1) return {NAN, NAN};
   std::mt19937_64 rng(rng_seed);
   const auto n = static_cast<u128>(values.size());
@@ -59,9 +60,9 @@ std::string ensemble_key(const Trajectory& t) {
   }
   // Older runs: the scene file's path and the header's figures.
   std::string key;
-  for (const char* k : {"scene", "shaking.amplitude_m", "shaking.frequency_Hz", "shaking.duration_s", "bed.count",
-                        "bed.saturated", "intruder.radius_m", "intruder.density_kg_m3", "floor_moves", "dt_s",
-                        "output_interval_s"}) {
+  for (const char* k :
+       {"scene", "shaking.amplitude_m", "shaking.frequency_Hz", "shaking.duration_s", "bed.count", "bed.saturated",
+        "intruder.radius_m", "intruder.density_kg_m3", "floor_moves", "dt_s", "output_interval_s"}) {
     const auto it = t.meta.find(k);
     key += std::string(k) + "=" + (it == t.meta.end() ? std::string("?") : it->second) + ";";
   }

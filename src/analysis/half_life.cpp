@@ -66,7 +66,8 @@ std::size_t positive_prefix(std::span<const double> h, double h0, double h_inf) 
 // too deep: ln H levels off at ln(eps)) because the straight start dominates r.
 bool halves_agree(const LogH& lh, std::size_t end, const HalfLifeOptions& o) {
   const double mid_t = 0.5 * (lh.t[0] + lh.t[end - 1]);
-  const auto mid = static_cast<std::size_t>(std::lower_bound(lh.t.begin(), lh.t.begin() + static_cast<std::ptrdiff_t>(end), mid_t) - lh.t.begin());
+  const auto mid = static_cast<std::size_t>(
+      std::lower_bound(lh.t.begin(), lh.t.begin() + static_cast<std::ptrdiff_t>(end), mid_t) - lh.t.begin());
   if (mid < 3 || end - mid < 3) return false;
   const auto a = fit_line(std::span(lh.t).first(mid), std::span(lh.ln_h).first(mid), false);
   const auto b = fit_line(std::span(lh.t).subspan(mid, end - mid), std::span(lh.ln_h).subspan(mid, end - mid), false);
@@ -80,7 +81,7 @@ std::size_t longest_straight_window(std::span<const double> t, std::span<const d
   const std::size_t m = positive_prefix(h, h0, h_inf);
   if (m < 3) return 0;
   const auto lh = log_h(t, h, h0, h_inf, m);  // all m samples: H > 0 on the prefix
-  std::size_t first = 2;  // end index (exclusive) of the shortest window allowed
+  std::size_t first = 2;                      // end index (exclusive) of the shortest window allowed
   while (first < m && t[first] - t[0] < o.min_window) ++first;
   if (t[first < m ? first : m - 1] - t[0] < o.min_window) return 0;
   const std::size_t shortest = first + 1;
@@ -117,8 +118,7 @@ std::optional<Candidate> best_h_inf(std::span<const double> t, std::span<const d
     if (lh.t.size() < 3 || lh.t.back() - lh.t.front() < o.min_window) continue;
     const auto f = fit_line(lh.t, lh.ln_h);
     if (!f.ok || !(f.c1 < 0)) continue;
-    if (!best || std::abs(f.r) > std::abs(best->fit.r))
-      best = Candidate{h_inf, f, static_cast<long>(lh.t.size())};
+    if (!best || std::abs(f.r) > std::abs(best->fit.r)) best = Candidate{h_inf, f, static_cast<long>(lh.t.size())};
   }
   return best;
 }
@@ -134,15 +134,20 @@ HalfLifeResult failed(HalfLifeStatus s, std::string why) {
 
 Problems HalfLifeOptions::problems() const {
   Problems out;
-  if (!(min_window > 0 && std::isfinite(min_window))) out.push_back({"", "min_window", "= " + fmt(min_window) + " violates min_window > 0 s"});
+  if (!(min_window > 0 && std::isfinite(min_window)))
+    out.push_back({"", "min_window", "= " + fmt(min_window) + " violates min_window > 0 s"});
   if (h_inf_count < 1 || h_inf_count > 1000)
     out.push_back({"", "h_inf_count", "= " + std::to_string(h_inf_count) + " violates 1 <= h_inf_count <= 1000"});
-  if (!(h_inf_spread >= 0 && h_inf_spread < 1)) out.push_back({"", "h_inf_spread", "= " + fmt(h_inf_spread) + " violates 0 <= h_inf_spread < 1"});
-  if (!(min_abs_r > 0 && min_abs_r <= 1)) out.push_back({"", "min_abs_r", "= " + fmt(min_abs_r) + " violates 0 < min_abs_r <= 1"});
+  if (!(h_inf_spread >= 0 && h_inf_spread < 1))
+    out.push_back({"", "h_inf_spread", "= " + fmt(h_inf_spread) + " violates 0 <= h_inf_spread < 1"});
+  if (!(min_abs_r > 0 && min_abs_r <= 1))
+    out.push_back({"", "min_abs_r", "= " + fmt(min_abs_r) + " violates 0 < min_abs_r <= 1"});
   if (!(max_slope_change >= 0 && std::isfinite(max_slope_change)))
     out.push_back({"", "max_slope_change", "= " + fmt(max_slope_change) + " violates 0 <= max_slope_change < inf"});
-  if (!(min_sinking > 0 && min_sinking < 1)) out.push_back({"", "min_sinking", "= " + fmt(min_sinking) + " violates 0 < min_sinking < 1"});
-  if (candidate_ends < 1) out.push_back({"", "candidate_ends", "= " + std::to_string(candidate_ends) + " violates candidate_ends >= 1"});
+  if (!(min_sinking > 0 && min_sinking < 1))
+    out.push_back({"", "min_sinking", "= " + fmt(min_sinking) + " violates 0 < min_sinking < 1"});
+  if (candidate_ends < 1)
+    out.push_back({"", "candidate_ends", "= " + std::to_string(candidate_ends) + " violates candidate_ends >= 1"});
   return out;
 }
 
@@ -173,11 +178,12 @@ HalfLifeResult fit_half_life(std::span<const double> t, std::span<const double> 
 
   std::size_t end = longest_straight_window(t, h, h0, h_iso, o);
   if (end == 0)  // not straight with h_inf = h_iso: the longest window any h_inf of the grid allows
-    for (int k = 0; k < o.h_inf_count; ++k) end = std::max(end, longest_straight_window(t, h, h0, grid_h_inf(h_iso, o, k), o));
+    for (int k = 0; k < o.h_inf_count; ++k)
+      end = std::max(end, longest_straight_window(t, h, h0, grid_h_inf(h_iso, o, k), o));
   if (end == 0)
-    return failed(HalfLifeStatus::not_straight, "ln H is not straight (|r| >= " + fmt(o.min_abs_r, 4) + ") over any window of >= " +
-                                                    fmt(o.min_window, 3) + " s for h_inf within " +
-                                                    fmt(100 * o.h_inf_spread, 3) + " % of h_iso");
+    return failed(HalfLifeStatus::not_straight,
+                  "ln H is not straight (|r| >= " + fmt(o.min_abs_r, 4) + ") over any window of >= " +
+                      fmt(o.min_window, 3) + " s for h_inf within " + fmt(100 * o.h_inf_spread, 3) + " % of h_iso");
   std::optional<Candidate> best = best_h_inf(t, h, h0, h_iso, end, o);
   for (int round = 1; best && round < 4; ++round) {
     const std::size_t next = longest_straight_window(t, h, h0, best->h_inf, o);
@@ -208,8 +214,8 @@ HalfLifeResult fit_half_life(std::span<const double> t, std::span<const double> 
 
 std::string LawComparison::summary() const {
   if (!fitted) return "laws not fitted (fewer than 4 samples or h constant)";
-  return std::string(law_names.name(better)) + " fits better: R^2 exp " + fmt(r2_exp, 5) + " (lambda = " +
-         fmt(lambda, 4) + " 1/s), log " + fmt(r2_log, 5) + " (t0 = " + fmt(t0, 4) + " s)";
+  return std::string(law_names.name(better)) + " fits better: R^2 exp " + fmt(r2_exp, 5) +
+         " (lambda = " + fmt(lambda, 4) + " 1/s), log " + fmt(r2_log, 5) + " (t0 = " + fmt(t0, 4) + " s)";
 }
 
 LawComparison compare_laws(std::span<const double> t, std::span<const double> h, int grid) {
@@ -232,8 +238,10 @@ LawComparison compare_laws(std::span<const double> t, std::span<const double> h,
     }
     return best;
   };
-  c.rss_exp = best_over(0.01 / length, 1000.0 / length, [](double s, double lambda) { return std::exp(-lambda * s); }, c.lambda);
-  c.rss_log = best_over(1e-4 * length, 100.0 * length, [](double s, double t0) { return std::log(s + t0); }, c.t0);
+  c.rss_exp = best_over(
+      0.01 / length, 1000.0 / length, [](double s, double lambda) { return std::exp(-lambda * s); }, c.lambda);
+  c.rss_log = best_over(
+      1e-4 * length, 100.0 * length, [](double s, double t0) { return std::log(s + t0); }, c.t0);
   if (!std::isfinite(c.rss_exp) || !std::isfinite(c.rss_log)) return c;
   c.r2_exp = 1.0 - c.rss_exp / tss;
   c.r2_log = 1.0 - c.rss_log / tss;

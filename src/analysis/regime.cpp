@@ -12,8 +12,10 @@ RunClass classify_run_sd(std::span<const double> chi, double accel_sd, const Reg
   RunClass r;
   r.chi_drop = chi.empty() ? 0.0 : 1.0 - chi.back();
   r.accel_sd = accel_sd;
-  if (r.chi_drop < c.chi_drop) r.regime = physics::Regime::rigid;
-  else r.regime = r.accel_sd > c.accel_sd ? physics::Regime::gel : physics::Regime::hl;
+  if (r.chi_drop < c.chi_drop)
+    r.regime = physics::Regime::rigid;
+  else
+    r.regime = r.accel_sd > c.accel_sd ? physics::Regime::gel : physics::Regime::hl;
   return r;
 }
 

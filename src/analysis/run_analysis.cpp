@@ -41,7 +41,8 @@ std::optional<ConfigProblem> unrested_problem(const Trajectory& t, const std::st
                            " J, threshold " + value(r->intruder_threshold) + " J; grains " + value(r->grains_ke) +
                            " J, threshold " + value(r->grains_threshold) +
                            " J), so its h0 and sinking are not a rested run's: rerun it with a longer "
-                           "dem.settle_time, or pass " + allow_flag + " to use it anyway"};
+                           "dem.settle_time, or pass " +
+                           allow_flag + " to use it anyway"};
 }
 
 RunClass classify_trajectory(const Trajectory& t, const RegimeCriteria& c) {
@@ -90,14 +91,16 @@ RunAnalysis analyze_trajectory(const Trajectory& t, const AnalysisOptions& o) {
   a.chi_final = t.chi.empty() ? 0.0 : t.chi.back();
   const bool sank = !a.cls.too_short && a.cls.regime != physics::Regime::rigid;
   if (sank && !c.h_iso_given)
-    throw ConfigError(t.source, "intruder.h_iso_m",
-                      "is missing from the header: the half-life of a sinking run needs the isostatic depth (m, or none)");
+    throw ConfigError(
+        t.source, "intruder.h_iso_m",
+        "is missing from the header: the half-life of a sinking run needs the isostatic depth (m, or none)");
   if (a.cls.too_short) {
     a.half_life.status = HalfLifeStatus::too_short;
     a.half_life.why = "too short: shorter than one shaking period (" + fmt(1.0 / c.frequency, 4) + " s), no regime";
   } else if (!sank) {
     a.half_life.status = HalfLifeStatus::not_sinking;
-    a.half_life.why = "rigid: chi dropped " + fmt(100 * a.cls.chi_drop, 3) + " % (< " + fmt(100 * o.criteria.chi_drop, 3) + " %)";
+    a.half_life.why =
+        "rigid: chi dropped " + fmt(100 * a.cls.chi_drop, 3) + " % (< " + fmt(100 * o.criteria.chi_drop, 3) + " %)";
   } else if (!c.h_iso) {
     a.half_life.status = HalfLifeStatus::no_isostasy;
     a.half_life.why = "intruder.h_iso_m = none: no isostatic depth to sink towards";
@@ -107,8 +110,10 @@ RunAnalysis analyze_trajectory(const Trajectory& t, const AnalysisOptions& o) {
   if (a.half_life.ok() && c.pgv > 0) a.t_half_pgv = a.half_life.t_half * c.pgv;
   a.laws = compare_laws(t.t, t.h);
   if (a.laws.fitted) {
-    if (a.laws.better == Law::exponential) a.law = SinkingLaw::exp;
-    else a.law = sank ? SinkingLaw::slow : SinkingLaw::log;
+    if (a.laws.better == Law::exponential)
+      a.law = SinkingLaw::exp;
+    else
+      a.law = sank ? SinkingLaw::slow : SinkingLaw::log;
   }
   return a;
 }
@@ -119,8 +124,10 @@ RunsSummary summarize_runs(const std::vector<RunAnalysis>& runs) {
   RunsSummary s;
   std::vector<double> products;
   for (const auto& a : runs) {
-    if (a.cls.too_short) ++s.too_short;
-    else (a.cls.regime == physics::Regime::rigid ? s.rigid : a.cls.regime == physics::Regime::hl ? s.hl : s.gel)++;
+    if (a.cls.too_short)
+      ++s.too_short;
+    else
+      (a.cls.regime == physics::Regime::rigid ? s.rigid : a.cls.regime == physics::Regime::hl ? s.hl : s.gel)++;
     if (!a.conditions.saturated) ++s.dry;
     if (counts_as_hl(a) && a.t_half_pgv) products.push_back(*a.t_half_pgv);
   }

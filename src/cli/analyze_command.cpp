@@ -77,8 +77,8 @@ struct Ensemble {
 
 // Per run, its ensemble (none when it is alone or all its runs have one seed).
 std::vector<std::optional<std::size_t>> group_ensembles(const std::vector<RunAnalysis>& runs,
-                                                         const std::vector<analysis::Trajectory>& traj,
-                                                         std::vector<Ensemble>& out) {
+                                                        const std::vector<analysis::Trajectory>& traj,
+                                                        std::vector<Ensemble>& out) {
   std::vector<std::optional<std::size_t>> of(runs.size());
   std::map<std::string, std::size_t> by_key;
   std::vector<Ensemble> all;
@@ -104,7 +104,8 @@ std::vector<std::optional<std::size_t>> group_ensembles(const std::vector<RunAna
       thp.push_back(a.t_half_pgv.value_or(NAN));
       t50.push_back(analysis::half_settlement_time(traj[i]));
       hiso.push_back(a.conditions.h_iso && !traj[i].h.empty() ? traj[i].h.back() / *a.conditions.h_iso : NAN);
-      if (!a.cls.too_short) (a.cls.regime == physics::Regime::rigid ? rigid : a.cls.regime == physics::Regime::hl ? hl : gel)++;
+      if (!a.cls.too_short)
+        (a.cls.regime == physics::Regime::rigid ? rigid : a.cls.regime == physics::Regime::hl ? hl : gel)++;
     }
     e.seeds = static_cast<long>(seeds.size());
     if (e.seeds < 2) continue;
@@ -140,8 +141,8 @@ void write_csv_row(std::ostream& os, const RunAnalysis& a, const analysis::Traje
   const auto seed = t.meta.find("seed");
   os << (seed == t.meta.end() ? std::string() : seed->second) << ',';
   if (e)
-    os << e->seeds << ',' << csv_stat(e->t_half_pgv) << ',' << csv_stat(e->t_50) << ',' << csv_stat(e->h_over_iso) << ','
-       << fmt(e->share_rigid, 6) << ',' << fmt(e->share_hl, 6) << ',' << fmt(e->share_gel, 6) << '\n';
+    os << e->seeds << ',' << csv_stat(e->t_half_pgv) << ',' << csv_stat(e->t_50) << ',' << csv_stat(e->h_over_iso)
+       << ',' << fmt(e->share_rigid, 6) << ',' << fmt(e->share_hl, 6) << ',' << fmt(e->share_gel, 6) << '\n';
   else
     os << ",,,,,,,,,,,,\n";
 }
@@ -151,15 +152,25 @@ io::JsonObject json_of(const RunAnalysis& a) {
   const bool fit = has_fit(a);
   const auto when = [&](bool b, double x) { return b ? std::optional(x) : std::nullopt; };
   io::JsonObject j;
-  j.add("file", a.source).add("saturated", c.saturated).add("gamma", c.gamma).add("f_Hz", c.frequency)
-      .add("pgv_m_s", c.pgv).add("regime", regime_of(a)).add("chi_final", a.chi_final).add("chi_drop", a.cls.chi_drop)
+  j.add("file", a.source)
+      .add("saturated", c.saturated)
+      .add("gamma", c.gamma)
+      .add("f_Hz", c.frequency)
+      .add("pgv_m_s", c.pgv)
+      .add("regime", regime_of(a))
+      .add("chi_final", a.chi_final)
+      .add("chi_drop", a.cls.chi_drop)
       .add("accel_sd_m_s2", a.cls.accel_sd)
       .add("accel_sd_from", std::string(a.cls.accel_from_run ? "run" : "csv_rows"))
-      .add("t_half_s", t_half(a)).add("t_half_pgv_m", a.t_half_pgv)
-      .add("h_inf_m", when(fit, a.half_life.h_inf)).add("r", r_of(a))
-      .add("window_start_s", when(fit, a.half_life.window_start)).add("window_end_s", when(fit, a.half_life.window_end))
+      .add("t_half_s", t_half(a))
+      .add("t_half_pgv_m", a.t_half_pgv)
+      .add("h_inf_m", when(fit, a.half_life.h_inf))
+      .add("r", r_of(a))
+      .add("window_start_s", when(fit, a.half_life.window_start))
+      .add("window_end_s", when(fit, a.half_life.window_end))
       .add("law", std::string(analysis::sinking_law_names.name(a.law)))
-      .add("r2_exp", when(a.laws.fitted, a.laws.r2_exp)).add("r2_log", when(a.laws.fitted, a.laws.r2_log))
+      .add("r2_exp", when(a.laws.fitted, a.laws.r2_exp))
+      .add("r2_log", when(a.laws.fitted, a.laws.r2_log))
       .add("half_life_status", std::string(analysis::half_life_status_names.name(a.half_life.status)))
       .add("half_life_why", a.half_life.why);
   return j;
@@ -178,8 +189,9 @@ void plot_master_curve(const std::string& path, const std::vector<RunAnalysis>& 
   chart.log_color_scale = true;
   for (std::size_t i = 0; i < runs.size(); ++i)
     if (counts_as_hl(runs[i])) {
-      auto s = io::make_series(std::filesystem::path(runs[i].source).stem().string() + " (PGV " + fmt(runs[i].conditions.pgv, 3) + " m/s)",
-                               analysis::scaled_time(trajectories[i].t, runs[i].conditions.pgv), trajectories[i].chi);
+      auto s = io::make_series(
+          std::filesystem::path(runs[i].source).stem().string() + " (PGV " + fmt(runs[i].conditions.pgv, 3) + " m/s)",
+          analysis::scaled_time(trajectories[i].t, runs[i].conditions.pgv), trajectories[i].chi);
       s.order = runs[i].conditions.pgv;
       chart.series.push_back(std::move(s));
     }
@@ -197,7 +209,8 @@ void plot_half_lives(const std::string& path, const std::vector<RunAnalysis>& ru
   chart.log_x = chart.log_y = true;
   io::XYSeries measured = io::make_series("measured (automated half-life)", {}, {}, io::SeriesStyle::points);
   for (const auto& a : runs)
-    if (counts_as_hl(a) && a.half_life.ok()) measured.x.push_back(a.conditions.pgv), measured.y.push_back(a.half_life.t_half);
+    if (counts_as_hl(a) && a.half_life.ok())
+      measured.x.push_back(a.conditions.pgv), measured.y.push_back(a.half_life.t_half);
   if (measured.x.empty()) throw ConfigError("", "--half-life-chart", "has no H.L. run with a half-life to draw");
   const auto [lo, hi] = std::minmax_element(measured.x.begin(), measured.x.end());
   const double v0 = *lo / 1.5, v1 = *hi * 1.5;
@@ -214,9 +227,9 @@ void plot_half_lives(const std::string& path, const std::vector<RunAnalysis>& ru
   chart.series.push_back(measured);
   chart.series.push_back(law_series("paper: t_half = 0.02 m / PGV", physics::DragLaw{}, true));
   if (calibration)
-    chart.series.push_back(law_series("fitted: C = " + fmt(calibration->drag.constant, 3) + " m, n = " +
-                                          fmt(calibration->drag.pgv_exponent, 3),
-                                      calibration->drag, false));
+    chart.series.push_back(law_series(
+        "fitted: C = " + fmt(calibration->drag.constant, 3) + " m, n = " + fmt(calibration->drag.pgv_exponent, 3),
+        calibration->drag, false));
   io::plot_xy(path, chart);
 }
 
@@ -232,9 +245,11 @@ void setup_analyze(CLI::App& app, AnalyzeOptions& o) {
   cmd->add_option("--out", o.out_csv, "write the table as CSV");
   cmd->add_option("--master-curve", o.master_png, "write a PNG of chi against t * PGV for the H.L. runs");
   cmd->add_option("--half-life-chart", o.half_life_png, "write a PNG of t_half against PGV for the H.L. runs");
-  cmd->add_option("--calibration", o.calibration, "a calibration (liquefy fit --out) whose law the half-life chart draws");
-  cmd->add_flag("--allow-unrested", o.allow_unrested,
-                "analyse runs whose intruder was not at rest when shaking began (rest: rested = false); refused otherwise");
+  cmd->add_option("--calibration", o.calibration,
+                  "a calibration (liquefy fit --out) whose law the half-life chart draws");
+  cmd->add_flag(
+      "--allow-unrested", o.allow_unrested,
+      "analyse runs whose intruder was not at rest when shaking began (rest: rested = false); refused otherwise");
 }
 
 int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
@@ -259,7 +274,8 @@ int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
   std::vector<Ensemble> ensembles;
   const auto ensemble_of = group_ensembles(runs, trajectories, ensembles);
   if (!o.master_png.empty() && std::none_of(runs.begin(), runs.end(), counts_as_hl))
-    throw ConfigError("", "--master-curve", "has no H.L. run to draw among the " + std::to_string(runs.size()) + " runs");
+    throw ConfigError("", "--master-curve",
+                      "has no H.L. run to draw among the " + std::to_string(runs.size()) + " runs");
 
   if (!o.out_csv.empty())
     io::write_atomically(o.out_csv, [&](std::ostream& os) {
@@ -285,16 +301,25 @@ int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
     std::string array = "[";
     for (std::size_t i = 0; i < runs.size(); ++i) {
       auto run = json_of(runs[i]);
-      if (const auto& m = trajectories[i].header.motion) run.add("motion_file", m->file).add("motion_factor", m->factor);
+      if (const auto& m = trajectories[i].header.motion)
+        run.add("motion_file", m->file).add("motion_factor", m->factor);
       array += (i ? ", " : "") + run.str();
     }
     const auto when = [&](double x) { return sp.count ? std::optional(x) : std::nullopt; };
     io::JsonObject j;
-    j.add("runs", static_cast<long>(runs.size())).add("rigid", s.rigid).add("hl", s.hl).add("gel", s.gel)
-        .add("dry", s.dry).add("too_short", s.too_short).add("chi_drop_threshold", options.criteria.chi_drop)
-        .add("t_half_pgv_count", sp.count).add("t_half_pgv_median_m", when(sp.median))
-        .add("t_half_pgv_q1_m", when(sp.q1)).add("t_half_pgv_q3_m", when(sp.q3))
-        .add("t_half_pgv_min_m", when(sp.min)).add("t_half_pgv_max_m", when(sp.max));
+    j.add("runs", static_cast<long>(runs.size()))
+        .add("rigid", s.rigid)
+        .add("hl", s.hl)
+        .add("gel", s.gel)
+        .add("dry", s.dry)
+        .add("too_short", s.too_short)
+        .add("chi_drop_threshold", options.criteria.chi_drop)
+        .add("t_half_pgv_count", sp.count)
+        .add("t_half_pgv_median_m", when(sp.median))
+        .add("t_half_pgv_q1_m", when(sp.q1))
+        .add("t_half_pgv_q3_m", when(sp.q3))
+        .add("t_half_pgv_min_m", when(sp.min))
+        .add("t_half_pgv_max_m", when(sp.max));
     out << "{\"runs\": " << array << "], \"summary\": " << j.str() << "}\n";
     return 0;
   }
@@ -305,17 +330,18 @@ int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
   const int regime_w = s.too_short ? 11 : 7;
   std::ostringstream t;
   t << std::left << std::setw(static_cast<int>(file_w) + 2) << "file" << std::setw(5) << "sat" << std::right
-    << std::setw(9) << "Gamma" << std::setw(8) << "f_Hz" << std::setw(10) << "PGV_m_s" << std::setw(regime_w) << "regime"
-    << std::setw(10) << "chi_final" << std::setw(14) << "accel_sd_m_s2" << std::setw(9) << "t_half_s"
-    << std::setw(14) << "t_half*PGV_m" << std::setw(5) << "law" << std::setw(9) << "r" << "  half_life\n";
+    << std::setw(9) << "Gamma" << std::setw(8) << "f_Hz" << std::setw(10) << "PGV_m_s" << std::setw(regime_w)
+    << "regime" << std::setw(10) << "chi_final" << std::setw(14) << "accel_sd_m_s2" << std::setw(9) << "t_half_s"
+    << std::setw(14) << "t_half*PGV_m" << std::setw(5) << "law" << std::setw(9) << "r"
+    << "  half_life\n";
   for (const auto& a : runs) {
     const auto& c = a.conditions;
-    t << std::left << std::setw(static_cast<int>(file_w) + 2) << a.source << std::setw(5) << (c.saturated ? "yes" : "dry")
-      << std::right << std::setw(9) << fmt(c.gamma, 4) << std::setw(8) << fmt(c.frequency, 4) << std::setw(10)
-      << fmt(c.pgv, 4) << std::setw(regime_w) << regime_of(a) << std::setw(10) << fmt(a.chi_final, 4) << std::setw(14)
-      << fmt(a.cls.accel_sd, 3) << std::setw(9) << opt(t_half(a)) << std::setw(14) << opt(a.t_half_pgv)
-      << std::setw(5) << analysis::sinking_law_names.name(a.law) << std::setw(9) << opt(r_of(a), 5) << "  "
-      << analysis::half_life_status_names.name(a.half_life.status) << "\n";
+    t << std::left << std::setw(static_cast<int>(file_w) + 2) << a.source << std::setw(5)
+      << (c.saturated ? "yes" : "dry") << std::right << std::setw(9) << fmt(c.gamma, 4) << std::setw(8)
+      << fmt(c.frequency, 4) << std::setw(10) << fmt(c.pgv, 4) << std::setw(regime_w) << regime_of(a) << std::setw(10)
+      << fmt(a.chi_final, 4) << std::setw(14) << fmt(a.cls.accel_sd, 3) << std::setw(9) << opt(t_half(a))
+      << std::setw(14) << opt(a.t_half_pgv) << std::setw(5) << analysis::sinking_law_names.name(a.law) << std::setw(9)
+      << opt(r_of(a), 5) << "  " << analysis::half_life_status_names.name(a.half_life.status) << "\n";
   }
   out << t.str() << "\n"
       << "runs         " << runs.size() << ": rigid " << s.rigid << ", hl " << s.hl << ", gel " << s.gel
@@ -327,7 +353,8 @@ int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
       out << "record       " << runs[i].source << ": the walls followed " << m->file << " (x " << fmt(m->factor, 4)
           << ", window " << m->window << "; Arias " << fmt(m->arias, 4) << " m/s, D5-95 " << fmt(m->d5_95, 4)
           << " s): Gamma and PGV above are the peaks the walls reached, f_Hz its equivalent sine's\n";
-  if (const auto old = std::count_if(runs.begin(), runs.end(), [](const RunAnalysis& a) { return !a.cls.accel_from_run; }))
+  if (const auto old =
+          std::count_if(runs.begin(), runs.end(), [](const RunAnalysis& a) { return !a.cls.accel_from_run; }))
     out << "accel_sd     " << old << " of " << runs.size()
         << " run(s) have no '# accel:' header line (written before the in-run statistic): their s.d. is estimated "
            "from the CSV rows' ay, from accel_window_s on, and depends on the output interval\n";
@@ -344,11 +371,11 @@ int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
                             std::to_string(st.count) + ")"
                       : std::string("-");
     };
-    out << "ensemble     " << (c.saturated ? "sat" : "dry") << " Gamma " << fmt(c.gamma, 4) << " f " << fmt(c.frequency, 4)
-        << " Hz, " << e.seeds << " seeds: median [95 % CI] (seeds with it) t_half*PGV " << stat(e.t_half_pgv, 4)
-        << " m, t_50 " << stat(e.t_50, 4) << " s, h_final/h_iso " << stat(e.h_over_iso, 4) << "; rigid "
-        << fmt(100 * e.share_rigid, 3) << " %, hl " << fmt(100 * e.share_hl, 3) << " %, gel " << fmt(100 * e.share_gel, 3)
-        << " %\n";
+    out << "ensemble     " << (c.saturated ? "sat" : "dry") << " Gamma " << fmt(c.gamma, 4) << " f "
+        << fmt(c.frequency, 4) << " Hz, " << e.seeds << " seeds: median [95 % CI] (seeds with it) t_half*PGV "
+        << stat(e.t_half_pgv, 4) << " m, t_50 " << stat(e.t_50, 4) << " s, h_final/h_iso " << stat(e.h_over_iso, 4)
+        << "; rigid " << fmt(100 * e.share_rigid, 3) << " %, hl " << fmt(100 * e.share_hl, 3) << " %, gel "
+        << fmt(100 * e.share_gel, 3) << " %\n";
     for (const auto& d : e.duplicates) out << "note         duplicate seed, counted once: " << d << "\n";
   }
   if (!o.out_csv.empty()) out << "wrote        " << o.out_csv << "\n";

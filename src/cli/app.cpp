@@ -10,11 +10,10 @@
 namespace liquefy::cli {
 
 int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-
   CLI::App app{"liquefy " LIQUEFY_VERSION ": sinking of buildings in liquefied soil (SI units)"};
   // "liquefy 0.1.0 (commit 93d3d36a1b2c, Release)": the commit and build type from configure time.
-  app.set_version_flag("--version", std::string("liquefy " LIQUEFY_VERSION " (commit " LIQUEFY_GIT_COMMIT
-                                                ", " LIQUEFY_BUILD_TYPE ")"));
+  app.set_version_flag(
+      "--version", std::string("liquefy " LIQUEFY_VERSION " (commit " LIQUEFY_GIT_COMMIT ", " LIQUEFY_BUILD_TYPE ")"));
   app.name("liquefy");  // parsed from a vector, CLI11 has no argv[0] to name it by
   app.require_subcommand(1);
   ThresholdsOptions thresholds;

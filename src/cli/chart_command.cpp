@@ -11,20 +11,23 @@
 #include "commands.hpp"
 #include "liquefy/core/error.hpp"
 #include "liquefy/io/output.hpp"
-#include "liquefy/sinking/sundials_integrator.hpp"
 #include "liquefy/sinking/exact_overdamped.hpp"
 #include "liquefy/sinking/sink.hpp"
+#include "liquefy/sinking/sundials_integrator.hpp"
 
 namespace liquefy::cli {
 
 void setup_chart(CLI::App& app, ChartCommandOptions& opts) {
-  auto* cmd = app.add_subcommand("chart", "charts (CSV + PNG): work-precision, stiffness (integrators), dem-cost (DEM accuracy against cost)");
+  auto* cmd = app.add_subcommand(
+      "chart", "charts (CSV + PNG): work-precision, stiffness (integrators), dem-cost (DEM accuracy against cost)");
   cmd->add_option("kind", opts.kind, "work-precision | stiffness | dem-cost")->required();
   add_scene_args(*cmd, opts.scene);
   cmd->add_option("--out", opts.out_csv, "write the chart's CSV");
   cmd->add_option("--plot", opts.plot_png, "write the chart's PNG (needs gnuplot)");
   cmd->add_option("--repeats", opts.repeats, "timed solves per point, the median is reported (1..100, default 3)");
-  auto dem_only = [&](const char* flag, auto& value, const char* help) { cmd->add_option(flag, value, std::string("dem-cost: ") + help); };
+  auto dem_only = [&](const char* flag, auto& value, const char* help) {
+    cmd->add_option(flag, value, std::string("dem-cost: ") + help);
+  };
   dem_only("--dt", opts.dt, "time steps (s): 5e-7,1e-6 | lo:hi:logN (default: 0.5, 1, 1.5 x the scene's)");
   dem_only("--grains", opts.grains, "grain counts at the scene's width (default: 1/4, 1/2, 1 x the scene's)");
   dem_only("--width", opts.width, "box widths (m), grains scaled to keep the bed depth (default: 1/2, 1 x)");
@@ -33,7 +36,8 @@ void setup_chart(CLI::App& app, ChartCommandOptions& opts) {
   dem_only("--duration", opts.duration, "shaking duration (s, default [shaking] duration)");
   dem_only("--runs", opts.runs_dir, "directory that keeps the runs (required; reused: finished runs are not rerun)");
   dem_only("--jobs", opts.jobs, "runs side by side, one thread each (default: the machine's cores)");
-  dem_only("--bed-cache", opts.bed_cache, "directory of cached packed beds (default $LIQUEFY_CACHE or ~/.cache/liquefy)");
+  dem_only("--bed-cache", opts.bed_cache,
+           "directory of cached packed beds (default $LIQUEFY_CACHE or ~/.cache/liquefy)");
   cmd->add_flag("--no-progress", opts.no_progress, "dem-cost: no progress bar even on a terminal");
 }
 
@@ -49,7 +53,6 @@ io::XYChart log_log_chart(const std::string& title, const std::string& x_label) 
   c.log_x = c.log_y = true;
   return c;
 }
-
 
 using namespace sinking;
 
@@ -130,7 +133,8 @@ struct Problem {
 Problem problem_of(const io::LoadedScene& loaded) {
   Problem pb{loaded, make_parameters(loaded.scene), Model::inertial, {}, 1.0};
   const auto report = run_sink(loaded.scene, loaded.solver);
-  if (!report.choice.model) throw ConfigError(loaded.source, "shaking", "gives no sinking to integrate: " + report.choice.reason);
+  if (!report.choice.model)
+    throw ConfigError(loaded.source, "shaking", "gives no sinking to integrate: " + report.choice.reason);
   pb.model = *report.choice.model;
   pb.s = make_schedule(loaded.scene, pb.p, loaded.solver);
   pb.motion = pb.p.h_eq ? std::abs(*pb.p.h_eq - pb.s.h0) : physics::shape_height(pb.p.shape);
@@ -139,7 +143,8 @@ Problem problem_of(const io::LoadedScene& loaded) {
 
 IntegrationResult reference(const SinkingProblem& pr, const Schedule& s) {
   auto r = SundialsIntegrator({1e-12, 0.0, 10000000}).integrate(pr, s);
-  if (!is_success(r.status)) throw NumericalError("cvode-bdf", "reference", std::string(status_names.name(r.status)), r.t_reached, r.message);
+  if (!is_success(r.status))
+    throw NumericalError("cvode-bdf", "reference", std::string(status_names.name(r.status)), r.t_reached, r.message);
   return r;
 }
 
@@ -150,12 +155,14 @@ int run_work_precision(const ChartCommandOptions& opts, std::ostream& out) {
   std::string cross_check;
   if (pb.model == Model::overdamped && ExactOverdampedIntegrator({}).supports(pr, pb.s, nullptr)) {
     const auto ex = ExactOverdampedIntegrator({}).integrate(pr, pb.s);
-    cross_check = "reference cross-check: max |cvode-bdf(1e-12) - exact-overdamped| = " + fmt(max_error(ex, ref), 3) + " m";
+    cross_check =
+        "reference cross-check: max |cvode-bdf(1e-12) - exact-overdamped| = " + fmt(max_error(ex, ref), 3) + " m";
   }
   std::vector<Point> points;
   for (const auto& e : integrator_registry()) {
     if (!e.make({})->supports(pr, pb.s, nullptr)) continue;
-    for (const auto& o : settings(e, pb.loaded.solver, pb.s)) points.push_back(solve(e, o, pr, pb.s, ref, opts.repeats));
+    for (const auto& o : settings(e, pb.loaded.solver, pb.s))
+      points.push_back(solve(e, o, pr, pb.s, ref, opts.repeats));
   }
   const std::string title = pb.loaded.source + ": work-precision, " + std::string(model_names.name(pb.model)) +
                             " model, reference cvode-bdf rtol 1e-12";
@@ -166,7 +173,8 @@ int run_work_precision(const ChartCommandOptions& opts, std::ostream& out) {
     for (const auto& e : integrator_registry()) {
       io::XYSeries ok = io::make_series(std::string(e.name), {}, {}, io::SeriesStyle::linespoints, look++);
       for (const auto& p : points)
-        if (p.integrator == e.name && p.status == "ok") ok.x.push_back(std::max(p.error, 1e-16)), ok.y.push_back(p.time);
+        if (p.integrator == e.name && p.status == "ok")
+          ok.x.push_back(std::max(p.error, 1e-16)), ok.y.push_back(p.time);
       if (!ok.x.empty()) chart.series.push_back(ok);
     }
     io::plot_xy(opts.plot_png, chart);
@@ -176,7 +184,8 @@ int run_work_precision(const ChartCommandOptions& opts, std::ostream& out) {
       os << "# liquefy " << LIQUEFY_VERSION << " chart work-precision\n# " << title << "\n";
       if (!cross_check.empty()) os << "# " << cross_check << "\n";
       os << "# units: rtol (1), fixed_step_s (s), max_error_m max |h - h_ref| on the shared output grid (m), "
-            "time_s median wall time per trajectory over " << opts.repeats << " solves (s); empty where status is not ok\n";
+            "time_s median wall time per trajectory over "
+         << opts.repeats << " solves (s); empty where status is not ok\n";
       os << "integrator,setting,rtol,fixed_step_s,max_error_m,time_s,steps,rhs_evals,status\n";
       for (const auto& p : points)
         os << p.integrator << ',' << setting_text(p) << ',' << csv_number(p.fixed_step > 0 ? NAN : p.rtol) << ','
@@ -189,7 +198,8 @@ int run_work_precision(const ChartCommandOptions& opts, std::ostream& out) {
   for (const auto& e : integrator_registry()) {
     const Point* best = nullptr;
     for (const auto& p : points)
-      if (p.integrator == e.name && p.status == "ok" && p.error <= 1e-6 * pb.motion && (!best || p.time < best->time)) best = &p;
+      if (p.integrator == e.name && p.status == "ok" && p.error <= 1e-6 * pb.motion && (!best || p.time < best->time))
+        best = &p;
     if (best)
       out << "1e-6         " << e.name << ": " << fmt(best->time * 1e6, 4) << " us at " << setting_text(*best)
           << " (error " << fmt(best->error, 3) << " m, " << best->steps << " steps)\n";
@@ -233,8 +243,9 @@ int run_stiffness(const ChartCommandOptions& opts, std::ostream& out) {
       rows.push_back({best, scale, p.alpha, ratio});
     }
   }
-  const std::string title = base.source + ": stiffness, cost to max error 1e-6 of the motion (" + fmt(1e-6 * pb0.motion, 3) +
-                            " m), " + std::string(model_names.name(pb0.model)) + " model, alpha scaled 1 .. 1e5";
+  const std::string title = base.source + ": stiffness, cost to max error 1e-6 of the motion (" +
+                            fmt(1e-6 * pb0.motion, 3) + " m), " + std::string(model_names.name(pb0.model)) +
+                            " model, alpha scaled 1 .. 1e5";
   if (!opts.plot_png.empty()) {
     // Two panels: the cost of each method that reached the target, and below it, per method,
     // where it did not and why (one row per method, one marker shape per status), so every
@@ -251,7 +262,8 @@ int run_stiffness(const ChartCommandOptions& opts, std::ostream& out) {
     failures.title = "where the target was not reached, and why";
     failures.x_range = std::pair{0.3, 3e5};
     chart.x_range = failures.x_range;
-    const std::vector<std::pair<std::string, int>> statuses{{"unstable", 2}, {"step_limit", 1}, {"failed", 3}, {"not_reached", 6}};
+    const std::vector<std::pair<std::string, int>> statuses{
+        {"unstable", 2}, {"step_limit", 1}, {"failed", 3}, {"not_reached", 6}};
     std::vector<io::XYSeries> failed;
     for (const auto& [status, pt] : statuses) {
       failed.push_back(io::make_series(status, {}, {}, io::SeriesStyle::points, 6));
@@ -300,9 +312,10 @@ int run_stiffness(const ChartCommandOptions& opts, std::ostream& out) {
       for (const auto& r : rows) {
         const auto& p = r.pt;
         os << p.integrator << ',' << fmt(r.scale, 3) << ',' << fmt(r.alpha, 10) << ',' << fmt(r.ratio, 6) << ','
-           << (p.status == "ok" ? setting_text(p) : "") << ',' << csv_number(p.status == "ok" && !(p.fixed_step > 0) ? p.rtol : NAN)
-           << ',' << csv_number(p.status == "ok" && p.fixed_step > 0 ? p.fixed_step : NAN) << ','
-           << csv_number(p.error) << ',' << csv_number(p.time) << ',' << p.steps << ',' << p.rhs << ',' << p.status << '\n';
+           << (p.status == "ok" ? setting_text(p) : "") << ','
+           << csv_number(p.status == "ok" && !(p.fixed_step > 0) ? p.rtol : NAN) << ','
+           << csv_number(p.status == "ok" && p.fixed_step > 0 ? p.fixed_step : NAN) << ',' << csv_number(p.error) << ','
+           << csv_number(p.time) << ',' << p.steps << ',' << p.rhs << ',' << p.status << '\n';
       }
     });
   out << "scene        " << base.source << "\nmodel        " << model_names.name(pb0.model) << "\n";
@@ -319,10 +332,14 @@ int run_stiffness(const ChartCommandOptions& opts, std::ostream& out) {
 int run_chart(const ChartCommandOptions& opts, std::ostream& out) {
   std::vector<ConfigProblem> problems;
   if (opts.kind != "work-precision" && opts.kind != "stiffness" && opts.kind != "dem-cost")
-    problems.push_back({"", "kind", "= '" + opts.kind + "' is not a chart: one of work-precision | stiffness | dem-cost"});
+    problems.push_back(
+        {"", "kind", "= '" + opts.kind + "' is not a chart: one of work-precision | stiffness | dem-cost"});
   if (opts.kind != "dem-cost")
-    for (const auto& [flag, given] : {std::pair{"--dt", !opts.dt.empty()}, {"--grains", !opts.grains.empty()}, {"--width", !opts.width.empty()},
-                                      {"--runs", !opts.runs_dir.empty()}, {"--frequency", opts.frequency.has_value()},
+    for (const auto& [flag, given] : {std::pair{"--dt", !opts.dt.empty()},
+                                      {"--grains", !opts.grains.empty()},
+                                      {"--width", !opts.width.empty()},
+                                      {"--runs", !opts.runs_dir.empty()},
+                                      {"--frequency", opts.frequency.has_value()},
                                       {"--duration", opts.duration.has_value()}})
       if (given) problems.push_back({"", flag, "is a dem-cost option: not used by the " + opts.kind + " chart"});
   if (opts.repeats < 1 || opts.repeats > 100)

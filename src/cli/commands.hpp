@@ -28,7 +28,8 @@ void add_motion_arg(CLI::App& cmd, std::string& motion);
 io::LoadedScene load(const SceneArgs& args, const std::string& motion = "");
 // The same, throwing `problems` (found in the flags already) together with the scene's own,
 // the scene's first, so one run reports everything wrong at once.
-io::LoadedScene load_reporting(const SceneArgs& args, std::vector<ConfigProblem> problems, const std::string& motion = "");
+io::LoadedScene load_reporting(const SceneArgs& args, std::vector<ConfigProblem> problems,
+                               const std::string& motion = "");
 // --tolerance over [solver] tolerance, checked where every option is (SinkOptions::problems())
 // and reported against the flag.
 void apply_tolerance_flag(sinking::SinkOptions& solver, const std::optional<double>& tolerance);
@@ -60,9 +61,9 @@ int run_thresholds(const ThresholdsOptions& opts, std::ostream& out);
 
 struct SinkCommandOptions {
   SceneArgs scene;
-  std::string out_csv;   // --out: trajectory CSV
-  std::string plot_png;  // --plot: chi(t), h(t) chart
-  std::string model;     // --model: overrides [solver] model
+  std::string out_csv;     // --out: trajectory CSV
+  std::string plot_png;    // --plot: chi(t), h(t) chart
+  std::string model;       // --model: overrides [solver] model
   std::string integrator;  // --integrator: overrides [solver] integrator
   bool list_integrators = false;
   std::string calibration;  // --calibration: a drag.toml whose [drag] replaces the scene's
@@ -73,7 +74,7 @@ struct SinkCommandOptions {
   std::optional<double> tolerance;  // --tolerance: overrides [solver] tolerance (auto's accuracy)
   bool explain = false;             // --explain: print every rung auto weighed
   std::string motion;               // --motion FILE: a record replacing [shaking]
-  std::string record_law;           // --record-law: how a record drives the drag (motion/record_law.hpp); empty: the default
+  std::string record_law;  // --record-law: how a record drives the drag (motion/record_law.hpp); empty: the default
 };
 void setup_sink(CLI::App& app, SinkCommandOptions& opts);
 int run_sink_command(const SinkCommandOptions& opts, std::ostream& out);
@@ -86,10 +87,10 @@ struct FitCommandOptions {
   std::string plot_png;            // --plot: each run's chi(t) over the model's
   std::string model = "inertial";  // --model
   std::string algorithm = "LN_BOBYQA";
-  std::string optimizer = "lm";    // --optimizer: lm | nlopt (the --algorithm)
-  std::string initial;             // --initial: a calibration file giving the start values
+  std::string optimizer = "lm";  // --optimizer: lm | nlopt (the --algorithm)
+  std::string initial;           // --initial: a calibration file giving the start values
   bool fit_exponent = false, fit_depth_factor = false, depth_factor_per_run = false;
-  std::optional<double> constant, exponent, factor;  // start values (m, 1, 1)
+  std::optional<double> constant, exponent, factor;                  // start values (m, 1, 1)
   std::vector<double> constant_range, exponent_range, factor_range;  // LO HI each
   int max_evaluations = 5000;  // fit::default_fit_optimizer()'s: enough for a factor per run of ~15 runs
   double x_rel_tol = 1e-8, f_rel_tol = 1e-12;
@@ -97,9 +98,9 @@ struct FitCommandOptions {
   bool no_leave_one_out = false, no_compare = false;
   bool compare_from_start = false;  // the comparison's NLopt fits from the start values too
   bool json = false;
-  bool no_progress = false;        // no progress line on a terminal
-  bool allow_unrested = false;     // fit runs whose header says rest: rested = false
-  int bootstrap = 0;               // --bootstrap N: refits over resampled seeds (0: none)
+  bool no_progress = false;     // no progress line on a terminal
+  bool allow_unrested = false;  // fit runs whose header says rest: rested = false
+  int bootstrap = 0;            // --bootstrap N: refits over resampled seeds (0: none)
 };
 void setup_fit(CLI::App& app, FitCommandOptions& opts);
 int run_fit(const FitCommandOptions& opts, std::ostream& out);
@@ -112,8 +113,8 @@ struct DemCommandOptions {
   double checkpoint_every = 60.0;  // s of wall time
   int threads = 0;                 // 0: automatic
   bool no_progress = false;
-  bool allow_unrested = false;     // shake an intruder that did not come to rest (marked in the CSV)
-  std::string motion;              // --motion FILE: a record drives the walls instead of [shaking]
+  bool allow_unrested = false;  // shake an intruder that did not come to rest (marked in the CSV)
+  std::string motion;           // --motion FILE: a record drives the walls instead of [shaking]
 };
 void setup_dem(CLI::App& app, DemCommandOptions& opts);
 int run_dem(const DemCommandOptions& opts, std::ostream& out);
@@ -124,14 +125,15 @@ struct SweepCommandOptions {
   std::optional<double> duration;           // s; default [shaking] duration
   std::string medium = "saturated";         // saturated | dry | both
   std::string out_dir, bed_cache, shard;
-  std::optional<std::string> seeds;         // --seeds N: realizations per point (io::parse_seeds); empty: one, the scene's seed
-  double checkpoint_every = 60.0;           // s of wall time
-  int jobs = 0;                             // runs side by side; 0: the machine's cores
+  std::optional<std::string>
+      seeds;                       // --seeds N: realizations per point (io::parse_seeds); empty: one, the scene's seed
+  double checkpoint_every = 60.0;  // s of wall time
+  int jobs = 0;                    // runs side by side; 0: the machine's cores
   bool list = false, no_progress = false;
-  bool allow_unrested = false;              // as dem's: shake runs that did not come to rest
-  std::optional<int> sbatch;                // --sbatch N: print the Slurm job-array script, run nothing
-  std::vector<std::string> motions;         // --motion FILE (repeatable): records instead of a sine grid
-  std::string target_pga, scale;            // grids over each record's scaling (g | factor), io::parse_grid
+  bool allow_unrested = false;       // as dem's: shake runs that did not come to rest
+  std::optional<int> sbatch;         // --sbatch N: print the Slurm job-array script, run nothing
+  std::vector<std::string> motions;  // --motion FILE (repeatable): records instead of a sine grid
+  std::string target_pga, scale;     // grids over each record's scaling (g | factor), io::parse_grid
 };
 void setup_sweep(CLI::App& app, SweepCommandOptions& opts);
 int run_sweep(const SweepCommandOptions& opts, std::ostream& out);
@@ -163,7 +165,7 @@ struct PhaseOptions {
   std::string out_csv;             // --out: the points with measured and predicted regime
   bool json = false;
   bool experiment = false;
-  bool allow_unrested = false;     // place runs whose header says rest: rested = false
+  bool allow_unrested = false;  // place runs whose header says rest: rested = false
 };
 void setup_phase(CLI::App& app, PhaseOptions& opts);
 int run_phase(const PhaseOptions& opts, std::ostream& out);
@@ -175,9 +177,9 @@ struct ChartCommandOptions {
   // dem-cost only: the axes (io::parse_grid specs; empty: around the scene's own values),
   // the shaking, where the runs are kept, and how many run side by side.
   std::string dt, grains, width, runs_dir, bed_cache;
-  double gamma = 0.15;  // 1, in the H.L. band of the bundled scenes
+  double gamma = 0.15;                        // 1, in the H.L. band of the bundled scenes
   std::optional<double> frequency, duration;  // Hz, s; default [shaking]
-  int jobs = 0;         // 0: the machine's cores
+  int jobs = 0;                               // 0: the machine's cores
   bool no_progress = false;
 };
 void setup_chart(CLI::App& app, ChartCommandOptions& opts);

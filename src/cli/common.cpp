@@ -22,7 +22,8 @@ std::vector<ConfigProblem> output_clashes(const std::string& scene,
       out.push_back({"", flag, "= '" + path + "' is the scene file: writing it would destroy the scene"});
     for (std::size_t j = 0; j < i; ++j)
       if (!outputs[j].second.empty() && same_file(path, outputs[j].second))
-        out.push_back({"", flag, "= '" + path + "' is also the " + outputs[j].first + " file: give two different paths"});
+        out.push_back(
+            {"", flag, "= '" + path + "' is also the " + outputs[j].first + " file: give two different paths"});
   }
   return out;
 }
@@ -55,7 +56,8 @@ void add_motion_arg(CLI::App& cmd, std::string& motion) {
 }
 
 io::LoadedScene load(const SceneArgs& args, const std::string& motion) {
-  if (args.scene.empty()) throw ConfigError("", "scene", "is missing: give a scene file, e.g. models/lab_experiment.toml");
+  if (args.scene.empty())
+    throw ConfigError("", "scene", "is missing: give a scene file, e.g. models/lab_experiment.toml");
   io::SceneSources sources;
   sources.overrides = args.overrides;
   sources.motion = motion;

@@ -4,13 +4,13 @@
 #include <cmath>
 #include <filesystem>
 
+#include "interrupt.hpp"
+#include "liquefy/analysis/run_analysis.hpp"
 #include "liquefy/core/error.hpp"
 #include "liquefy/core/units.hpp"
 #include "liquefy/io/dem_output.hpp"
 #include "liquefy/io/output.hpp"
-#include "liquefy/analysis/run_analysis.hpp"
 #include "liquefy/io/run_header.hpp"
-#include "interrupt.hpp"
 
 namespace liquefy::cli {
 namespace fs = std::filesystem;
@@ -21,7 +21,8 @@ dem::Bed cached_or_packed_bed(const dem::DemScene& scene, const std::string& cac
   if (auto bed = io::load_cached_bed(cache)) return std::move(*bed);
   dem::Bed bed = dem::pack_bed(scene, threads, [&](const std::string& stage, double t, double frac) {
     if (const int sig = interrupt_signal())
-      throw Interrupted(sig, "interrupted (" + signal_name(sig) + ") while packing the bed: nothing to save; it is packed anew next time");
+      throw Interrupted(sig, "interrupted (" + signal_name(sig) +
+                                 ") while packing the bed: nothing to save; it is packed anew next time");
     if (progress) progress(stage, t, 0, frac);
   });
   io::save_cached_bed(cache, bed);
@@ -35,8 +36,9 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
   const auto& shake = job.shake;
   auto stage_progress = [&](const std::string& stage, double t, double frac) {
     if (const int sig = interrupt_signal())
-      throw Interrupted(sig, "interrupted (" + signal_name(sig) + ") while the intruder settled: nothing to save yet; "
-                             "the run starts again from its packed bed");
+      throw Interrupted(sig, "interrupted (" + signal_name(sig) +
+                                 ") while the intruder settled: nothing to save yet; "
+                                 "the run starts again from its packed bed");
     if (progress) progress(stage, t, 0, frac);
   };
 
@@ -54,8 +56,9 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
   // the shaking asked for (its h0 is a moving intruder's), unless the user says otherwise.
   if (const auto& rest = run->rest(); !rest.rested && !job.allow_unrested)
     throw NumericalError("dem", "settle intruder", "not at rest", run->engine().time(),
-                         rest.str() + ", with dem.settle_time = " + fmt(scene.settle_time) + " s and dem.rest_energy = " +
-                             fmt(scene.rest_energy) + ": give it longer with --set dem.settle_time=SECONDS, or pass "
+                         rest.str() + ", with dem.settle_time = " + fmt(scene.settle_time) +
+                             " s and dem.rest_energy = " + fmt(scene.rest_energy) +
+                             ": give it longer with --set dem.settle_time=SECONDS, or pass "
                              "--allow-unrested to shake it anyway, marked rest: rested = false in its CSV");
   // Settled and about to shake: the first point a killed run can resume from.
   if (!res.resumed && !job.checkpoint.empty()) io::save_checkpoint(job.checkpoint, *run);
@@ -83,7 +86,8 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
   }
   const int interrupted = run->done() || res.failure ? 0 : interrupt_signal();
   if (interrupted && !job.checkpoint.empty()) io::save_checkpoint(job.checkpoint, *run);
-  if (!job.vtk_dir.empty() && !res.failure && !interrupted) io::write_vtk_frame(job.vtk_dir, frame, run->engine(), wall_height);
+  if (!job.vtk_dir.empty() && !res.failure && !interrupted)
+    io::write_vtk_frame(job.vtk_dir, frame, run->engine(), wall_height);
 
   res.summary = run->summary();
   const auto& s = res.summary;
@@ -107,19 +111,25 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
   h.count = scene.count, h.porosity = s.porosity, h.water_level = s.water_level, h.saturated = scene.saturated;
   h.radius = scene.intruder_radius, h.density = scene.intruder_density;
   h.h0 = s.h0, h.h0_level = s.h0_level, h.h_iso = s.h_iso, h.h_iso_given = true;
-  h.rest = analysis::RunRest{s.rest.rested, s.rest.intruder_ke, s.rest.intruder_threshold, s.rest.grains_ke,
-                             s.rest.grains_threshold, s.rest.settle_time,
-                             s.rest.packing_unrested_rows < 0 ? std::nullopt : std::optional(s.rest.packing_unrested_rows)};
+  h.rest =
+      analysis::RunRest{s.rest.rested,
+                        s.rest.intruder_ke,
+                        s.rest.intruder_threshold,
+                        s.rest.grains_ke,
+                        s.rest.grains_threshold,
+                        s.rest.settle_time,
+                        s.rest.packing_unrested_rows < 0 ? std::nullopt : std::optional(s.rest.packing_unrested_rows)};
   h.floor_moves = scene.floor_moves;
   // The CSV's ay column is the velocity differenced over the window on the rows.
   h.dt = s.dt, h.output_interval = scene.output_interval;
   h.accel_window = std::max(scene.accel_window, scene.output_interval);
-  h.accel = analysis::RunAccel{s.accel.sd, s.accel.sample_interval, s.accel.window, s.accel.accelerations,
-                               s.accel.windows, s.accel.sds};
+  h.accel = analysis::RunAccel{
+      s.accel.sd, s.accel.sample_interval, s.accel.window, s.accel.accelerations, s.accel.windows, s.accel.sds};
   h.motion = job.motion;
   if (res.failure) h.stopped_early = res.failure->str();
-  const std::string resume = job.checkpoint.empty() ? "it has no checkpoint (--checkpoint FILE keeps one): rerun to redo it"
-                                                    : "rerun the same command to resume from " + job.checkpoint;
+  const std::string resume = job.checkpoint.empty()
+                                 ? "it has no checkpoint (--checkpoint FILE keeps one): rerun to redo it"
+                                 : "rerun the same command to resume from " + job.checkpoint;
   if (interrupted)
     h.stopped_early = "interrupted (" + signal_name(interrupted) + ") at t = " + fmt(run->shake_time(), 4) + " s of " +
                       fmt(shake.duration, 4) + " s; " + resume;
@@ -149,18 +159,21 @@ DemJobResult run_dem_job(const DemJob& job, const std::function<dem::Bed()>& bed
     io::LoadedScene described;
     described.dem = scene;
     // With dem.floor_moves the floor shakes with the lateral walls: the whole box moves.
-    const std::string moving = scene.floor_moves ? "box x (m): lateral walls and floor" : "box x (m): lateral walls (floor fixed)";
+    const std::string moving =
+        scene.floor_moves ? "box x (m): lateral walls and floor" : "box x (m): lateral walls (floor fixed)";
     io::plot_panels(job.plot_png,
-                    io::describe_scene(described) + "\nGamma = " + fmt(s.gamma, 3) + ", f = " + fmt(shake.frequency, 3) +
-                        " Hz: " + res.cls.label(),
+                    io::describe_scene(described) + "\nGamma = " + fmt(s.gamma, 3) +
+                        ", f = " + fmt(shake.frequency, 3) + " Hz: " + res.cls.label(),
                     t, "t (s)",
                     {{"chi (1), normalized emerged volume", io::KeyPlace::none, {{"chi(t)", record.chi}}},
                      {moving, io::KeyPlace::none, {{"box displacement", box}}}});
   }
   if (interrupted)
-    throw Interrupted(interrupted, "interrupted (" + signal_name(interrupted) + ") at t = " + fmt(run->shake_time(), 4) + " s of " +
-                                       fmt(shake.duration, 4) + " s of shaking" +
-                                       (job.partial_on_interrupt && !job.out_csv.empty() ? ": the trajectory so far is in " + job.out_csv : std::string()) +
+    throw Interrupted(interrupted, "interrupted (" + signal_name(interrupted) + ") at t = " +
+                                       fmt(run->shake_time(), 4) + " s of " + fmt(shake.duration, 4) + " s of shaking" +
+                                       (job.partial_on_interrupt && !job.out_csv.empty()
+                                            ? ": the trajectory so far is in " + job.out_csv
+                                            : std::string()) +
                                        "; " + resume);
   if (!res.failure && !job.checkpoint.empty()) {
     std::error_code ec;

@@ -15,13 +15,13 @@
 namespace liquefy::cli {
 
 struct DemJob {
-  std::string scene_source;          // the scene file, for headers
+  std::string scene_source;  // the scene file, for headers
   const dem::DemScene* scene = nullptr;
   dem::ShakeSpec shake;
   int threads = 1;
   std::string out_csv, plot_png, vtk_dir, checkpoint;  // empty: not written
-  double vtk_every = 0.05;           // s of simulated time
-  double checkpoint_every = 60.0;    // s of wall time
+  double vtk_every = 0.05;                             // s of simulated time
+  double checkpoint_every = 60.0;                      // s of wall time
   // More '# ' lines for the CSV, from the run's result (the sweep's index row).
   std::function<std::vector<std::string>(const struct DemJobResult&)> extra_header;
   // Shake even when the intruder did not come to rest within dem.settle_time (the CSV then
@@ -41,7 +41,7 @@ struct DemJobResult {
   double wall_s = 0, shake_wall_s = 0;      // s
   double shake_rate = 0;                    // particle-steps per wall second, shaking stage only
   bool resumed = false;
-  std::vector<std::string> header;          // the CSV's metadata lines
+  std::vector<std::string> header;  // the CSV's metadata lines
 };
 
 // Stage name, simulated time, total (<= 0 unknown), fraction done.

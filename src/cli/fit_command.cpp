@@ -8,7 +8,6 @@
 #include <ostream>
 
 #include "commands.hpp"
-#include "progress.hpp"
 #include "liquefy/analysis/run_analysis.hpp"
 #include "liquefy/core/error.hpp"
 #include "liquefy/fit/bootstrap.hpp"
@@ -16,9 +15,10 @@
 #include "liquefy/io/calibration.hpp"
 #include "liquefy/io/output.hpp"
 #include "liquefy/io/reference_runs.hpp"
-#include "liquefy/io/run_paths.hpp"
 #include "liquefy/io/run_header.hpp"
+#include "liquefy/io/run_paths.hpp"
 #include "liquefy/io/trajectory_reader.hpp"
+#include "progress.hpp"
 
 namespace liquefy::cli {
 namespace fs = std::filesystem;
@@ -30,13 +30,16 @@ void setup_fit(CLI::App& app, FitCommandOptions& o) {
   cmd->add_option("--out", o.out_toml, "write the calibration (TOML), e.g. fits/dem/drag.toml");
   cmd->add_option("--plot", o.plot_png, "write a PNG of each run's chi(t) over the fitted model's (needs gnuplot)");
   cmd->add_option("--model", o.model, "sinking model fitted: inertial | overdamped | linear (default inertial)");
-  cmd->add_option("--optimizer", o.optimizer, "lm (default: Levenberg-Marquardt on exact sensitivities, GSL) | nlopt "
-                                              "(the --algorithm on the misfit alone)");
-  cmd->add_option("--algorithm", o.algorithm, "NLopt algorithm of --optimizer nlopt and of the comparison (default "
-                                              "LN_BOBYQA; global ones, e.g. GN_DIRECT_L, are polished by LN_BOBYQA): " +
-                                                  fit::algorithm_choices());
+  cmd->add_option("--optimizer", o.optimizer,
+                  "lm (default: Levenberg-Marquardt on exact sensitivities, GSL) | nlopt "
+                  "(the --algorithm on the misfit alone)");
+  cmd->add_option("--algorithm", o.algorithm,
+                  "NLopt algorithm of --optimizer nlopt and of the comparison (default "
+                  "LN_BOBYQA; global ones, e.g. GN_DIRECT_L, are polished by LN_BOBYQA): " +
+                      fit::algorithm_choices());
   cmd->add_flag("--fit-exponent", o.fit_exponent, "also fit the PGV exponent n (needs runs at two PGVs or more)");
-  cmd->add_flag("--fit-depth-factor", o.fit_depth_factor, "also fit the final-depth factor h_inf / h_iso, one for all runs");
+  cmd->add_flag("--fit-depth-factor", o.fit_depth_factor,
+                "also fit the final-depth factor h_inf / h_iso, one for all runs");
   cmd->add_flag("--depth-factor-per-run", o.depth_factor_per_run,
                 "fit one h_inf / h_iso per run (jointly with C; --factor and --factor-range apply to each), so that "
                 "C measures only the time scale; exclusive with --fit-depth-factor");
@@ -47,15 +50,18 @@ void setup_fit(CLI::App& app, FitCommandOptions& o) {
   cmd->add_option("--constant-range", o.constant_range, "bounds of C: LO HI (m, default 1e-4 10)")->expected(2);
   cmd->add_option("--exponent-range", o.exponent_range, "bounds of n: LO HI (default 0.1 5)")->expected(2);
   cmd->add_option("--factor-range", o.factor_range, "bounds of h_inf / h_iso: LO HI (default 0.5 1.5)")->expected(2);
-  cmd->add_option("--max-evaluations", o.max_evaluations, "objective evaluations per fit (default 5000: a factor per run of ~15 runs needs ~2300)");
+  cmd->add_option("--max-evaluations", o.max_evaluations,
+                  "objective evaluations per fit (default 5000: a factor per run of ~15 runs needs ~2300)");
   cmd->add_option("--xtol", o.x_rel_tol, "relative parameter tolerance (default 1e-8)");
   cmd->add_option("--ftol", o.f_rel_tol, "relative objective tolerance (default 1e-12)");
-  cmd->add_option("--half-life", o.half_lives, "FILE=SECONDS: a run's measured half-life for the C cross-check "
-                                               "(default: the automated analysis')");
+  cmd->add_option("--half-life", o.half_lives,
+                  "FILE=SECONDS: a run's measured half-life for the C cross-check "
+                  "(default: the automated analysis')");
   cmd->add_flag("--no-leave-one-out", o.no_leave_one_out, "skip the leave-one-run-out refits");
   cmd->add_flag("--no-compare", o.no_compare, "skip the comparison of the three sinking models");
-  cmd->add_flag("--compare-from-start", o.compare_from_start,
-                "the comparison's NLopt fits start from the start values, not the lm optimum (an independent search, slower)");
+  cmd->add_flag(
+      "--compare-from-start", o.compare_from_start,
+      "the comparison's NLopt fits start from the start values, not the lm optimum (an independent search, slower)");
   cmd->add_flag("--json", o.json, "print one JSON object instead of the report");
   cmd->add_flag("--no-progress", o.no_progress, "no progress line on stderr (shown only on a terminal)");
   cmd->add_flag("--allow-unrested", o.allow_unrested,
@@ -74,10 +80,15 @@ void set_range(fit::ParameterRange& r, const std::vector<double>& v) {
 // The options struct of the fit from the flags (and --initial), validated by FitOptions::problems.
 fit::FitOptions fit_options(const FitCommandOptions& o, std::vector<ConfigProblem>& problems) {
   fit::FitOptions f;
-  if (auto m = sinking::model_names.parse(o.model)) f.model = *m;
-  else problems.push_back({"", "--model", "= '" + o.model + "' is not a model: one of " + sinking::model_names.choices()});
-  if (auto m = fit::fit_method_names.parse(o.optimizer)) f.method = *m;
-  else problems.push_back({"", "--optimizer", "= '" + o.optimizer + "' is not an optimizer: one of " + fit::fit_method_names.choices()});
+  if (auto m = sinking::model_names.parse(o.model))
+    f.model = *m;
+  else
+    problems.push_back({"", "--model", "= '" + o.model + "' is not a model: one of " + sinking::model_names.choices()});
+  if (auto m = fit::fit_method_names.parse(o.optimizer))
+    f.method = *m;
+  else
+    problems.push_back(
+        {"", "--optimizer", "= '" + o.optimizer + "' is not an optimizer: one of " + fit::fit_method_names.choices()});
   f.fit_exponent = o.fit_exponent;
   f.fit_depth_factor = o.fit_depth_factor;
   f.depth_factor_per_run = o.depth_factor_per_run;
@@ -110,7 +121,8 @@ fit::FitOptions fit_options(const FitCommandOptions& o, std::vector<ConfigProble
   return f;
 }
 
-std::map<std::string, double> half_life_flags(const std::vector<std::string>& flags, std::vector<ConfigProblem>& problems) {
+std::map<std::string, double> half_life_flags(const std::vector<std::string>& flags,
+                                              std::vector<ConfigProblem>& problems) {
   std::map<std::string, double> out;
   for (const auto& f : flags) {
     const auto eq = f.rfind('=');
@@ -139,7 +151,8 @@ int run_fit(const FitCommandOptions& o, std::ostream& out) {
   std::vector<std::pair<std::string, std::string>> outputs{{"--out", o.out_toml}, {"--plot", o.plot_png}};
   for (const auto& f : files) {
     for (const auto& c : output_clashes(f, outputs))
-      problems.push_back({c.where, c.key, c.message.substr(0, c.message.find(" is the scene file")) + " is a run file"});
+      problems.push_back(
+          {c.where, c.key, c.message.substr(0, c.message.find(" is the scene file")) + " is a run file"});
   }
   for (const auto& c : output_clashes("", outputs)) problems.push_back(c);
   if (!problems.empty()) throw ConfigError(std::move(problems));
@@ -229,15 +242,22 @@ int run_fit(const FitCommandOptions& o, std::ostream& out) {
 
   if (o.json) {
     io::JsonObject j;
-    auto se = [&](fit::Parameter p) { const auto* e = result.estimate(p); return e ? e->se : std::nullopt; };
+    auto se = [&](fit::Parameter p) {
+      const auto* e = result.estimate(p);
+      return e ? e->se : std::nullopt;
+    };
     j.add("model", std::string(sinking::model_names.name(result.model)))
         .add("optimizer", std::string(fit::fit_method_names.name(result.method)))
         .add("algorithm", result.optimizer.algorithm)
         .add("status", std::string(fit::optimize_status_names.name(result.optimizer.status)))
-        .add("quality", std::string(result.quality())).add("weak_reasons", result.weak_reasons)
-        .add("code", result.optimizer.code).add("evaluations", static_cast<long>(result.optimizer.evaluations))
-        .add("constant", result.drag.constant).add("constant_se", se(fit::Parameter::constant))
-        .add("pgv_exponent", result.drag.pgv_exponent).add("pgv_exponent_se", se(fit::Parameter::pgv_exponent))
+        .add("quality", std::string(result.quality()))
+        .add("weak_reasons", result.weak_reasons)
+        .add("code", result.optimizer.code)
+        .add("evaluations", static_cast<long>(result.optimizer.evaluations))
+        .add("constant", result.drag.constant)
+        .add("constant_se", se(fit::Parameter::constant))
+        .add("pgv_exponent", result.drag.pgv_exponent)
+        .add("pgv_exponent_se", se(fit::Parameter::pgv_exponent))
         .add("pgv_reference", result.drag.pgv_reference)
         .add("final_depth_factor", result.drag.final_depth_factor)
         .add("final_depth_factor_se", se(fit::Parameter::final_depth_factor))
@@ -251,22 +271,31 @@ int run_fit(const FitCommandOptions& o, std::ostream& out) {
     std::vector<std::optional<double>> run_rms;
     for (const auto& r : result.runs) run_rms.emplace_back(r.rms_misfit);
     j.add("run_rms_misfit", run_rms)
-        .add("rms_misfit", result.rms_misfit).add("rss", result.rss).add("points", result.points)
-        .add("aic", result.aic).add("median_thalf_pgv", result.median_thalf_pgv)
+        .add("rms_misfit", result.rms_misfit)
+        .add("rss", result.rss)
+        .add("points", result.points)
+        .add("aic", result.aic)
+        .add("median_thalf_pgv", result.median_thalf_pgv)
         .add("thalf_pgv_count", static_cast<long>(result.thalf_pgv_count))
-        .add("runs", hl_files).add("skipped", skipped);
+        .add("runs", hl_files)
+        .add("skipped", skipped);
     if (boot)
-      j.add("bootstrap_resamples", static_cast<long>(boot->resamples)).add("bootstrap_points_with_seeds", boot->points_with_seeds)
-          .add("constant_bootstrap_median", boot->median).add("constant_bootstrap_lo", boot->interval.lo)
+      j.add("bootstrap_resamples", static_cast<long>(boot->resamples))
+          .add("bootstrap_points_with_seeds", boot->points_with_seeds)
+          .add("constant_bootstrap_median", boot->median)
+          .add("constant_bootstrap_lo", boot->interval.lo)
           .add("constant_bootstrap_hi", boot->interval.hi);
     for (const auto& s : scores) {
       const std::string m(sinking::model_names.name(s.model));
       // The Levenberg–Marquardt fit under the plain names, the NLopt one with a suffix.
       const std::string k = m + (s.method == fit::FitMethod::lm ? "" : "_nlopt");
       if (s.error.empty())
-        j.add("aic_" + k, s.aic).add("rms_misfit_" + k, s.rms_misfit).add("constant_" + k, s.constant)
+        j.add("aic_" + k, s.aic)
+            .add("rms_misfit_" + k, s.rms_misfit)
+            .add("constant_" + k, s.constant)
             .add("evaluations_" + k, static_cast<long>(s.evaluations));
-      else j.add("aic_" + k, std::optional<double>{});
+      else
+        j.add("aic_" + k, std::optional<double>{});
     }
     j.add("notes", result.notes);
     out << j.str() << "\n";

@@ -1,8 +1,8 @@
 #include "interrupt.hpp"
 
+#include <signal.h>
 #include <atomic>
 #include <csignal>
-#include <signal.h>
 
 namespace liquefy::cli {
 namespace {

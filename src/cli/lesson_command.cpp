@@ -39,28 +39,38 @@ std::string scene_json(const io::LoadedScene& loaded) {
   const auto& shape = s.intruder.shape;
   const auto& shaking = s.shaking;
   io::JsonObject j;
-  j.add("source", loaded.source).add("version", LIQUEFY_VERSION)
-      .add("saturated", s.medium.saturated).add("porosity", s.medium.porosity)
-      .add("grain_density", s.medium.grain_density).add("fluid_density", s.medium.fluid_density)
-      .add("friction", s.medium.friction).add("layer_thickness", s.medium.layer_thickness)
+  j.add("source", loaded.source)
+      .add("version", LIQUEFY_VERSION)
+      .add("saturated", s.medium.saturated)
+      .add("porosity", s.medium.porosity)
+      .add("grain_density", s.medium.grain_density)
+      .add("fluid_density", s.medium.fluid_density)
+      .add("friction", s.medium.friction)
+      .add("layer_thickness", s.medium.layer_thickness)
       .add("shape", std::string(physics::shape_names.name(shape.kind)))
-      .add("radius", shape.radius).add("width", shape.width).add("length", shape.length).add("height", shape.height)
+      .add("radius", shape.radius)
+      .add("width", shape.width)
+      .add("length", shape.length)
+      .add("height", shape.height)
       .add("density", s.intruder.density)
       .add("immersed_fraction", physics::immersed_volume(shape, s.intruder.initial_depth) / physics::volume(shape))
       .add("has_shaking", shaking.has_value())
       .add("gamma", shaking ? std::optional(shaking->gamma()) : std::nullopt)
       .add("frequency", shaking ? std::optional(shaking->frequency) : std::nullopt)
       .add("duration", shaking ? shaking->duration : std::nullopt)
-      .add("drag_constant", s.drag.constant).add("pgv_exponent", s.drag.pgv_exponent)
+      .add("drag_constant", s.drag.constant)
+      .add("pgv_exponent", s.drag.pgv_exponent)
       .add("pgv_reference", s.drag.pgv_reference)
-      .add("settle_tolerance", loaded.solver.settle_tolerance).add("max_time_factor", loaded.solver.max_time_factor);
+      .add("settle_tolerance", loaded.solver.settle_tolerance)
+      .add("max_time_factor", loaded.solver.max_time_factor);
   return j.str();
 }
 
 // JSON inside <script> ends at the first "</": a scene path could hold one. "<\/" is the same
 // JSON string.
 std::string script_safe(std::string text) {
-  for (std::size_t at = text.find("</"); at != std::string::npos; at = text.find("</", at + 3)) text.insert(at + 1, "\\");
+  for (std::size_t at = text.find("</"); at != std::string::npos; at = text.find("</", at + 3))
+    text.insert(at + 1, "\\");
   return text;
 }
 
@@ -76,9 +86,13 @@ std::string dem_json(const analysis::Trajectory& run, const std::string& path) {
     return it == run.meta.end() ? std::string() : it->second;
   };
   io::JsonObject j;
-  j.add("source", path).add("rows", static_cast<long>(n)).add("gamma", meta("shaking.gamma"))
-      .add("frequency", meta("shaking.frequency_Hz")).add("saturated", meta("bed.saturated"))
-      .add("t", t).add("chi", chi);
+  j.add("source", path)
+      .add("rows", static_cast<long>(n))
+      .add("gamma", meta("shaking.gamma"))
+      .add("frequency", meta("shaking.frequency_Hz"))
+      .add("saturated", meta("bed.saturated"))
+      .add("t", t)
+      .add("chi", chi);
   return j.str();
 }
 
@@ -102,7 +116,8 @@ void setup_lesson(CLI::App& app, LessonOptions& opts) {
       "lesson", "write a self-contained HTML lesson page (sliders, regime map, h(t) and chi(t)) for a scene");
   add_scene_args(*cmd, opts.scene);
   cmd->add_option("--out", opts.out_html, "the page to write (HTML, one file, opens offline)")->required();
-  cmd->add_option("--dem", opts.dem_csv, "a DEM run's trajectory CSV (liquefy dem --out): its chi(t) drawn beside the model's");
+  cmd->add_option("--dem", opts.dem_csv,
+                  "a DEM run's trajectory CSV (liquefy dem --out): its chi(t) drawn beside the model's");
 }
 
 int run_lesson(const LessonOptions& opts, std::ostream& out) {

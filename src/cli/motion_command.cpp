@@ -37,7 +37,8 @@ void setup_motion(CLI::App& app, MotionCommandOptions& opts) {
       "synth", "write a synthetic record: Kanai-Tajimi filtered white noise under a Saragoni-Hart envelope (AT2)");
   synth->add_option("--pga", opts.synth_pga, "g, the PGA it is scaled to")->required();
   synth->add_option("--duration", opts.synth_duration, "s, its length (the envelope's T_w)")->required();
-  synth->add_option("--seed", opts.synth_seed, "the noise generator's seed (the same seed, the same record)")->required();
+  synth->add_option("--seed", opts.synth_seed, "the noise generator's seed (the same seed, the same record)")
+      ->required();
   synth->add_option("--f0", opts.synth_f0, "Hz, the Kanai-Tajimi ground frequency (default 2.5)");
   synth->add_option("--zeta", opts.synth_zeta, "the Kanai-Tajimi ground damping (default 0.6)");
   synth->add_option("--dt", opts.synth_dt, "s, the sample interval (default 0.005)");
@@ -51,7 +52,8 @@ int run_motion_synth(const MotionCommandOptions& opts, std::ostream& out) {
   motion::SynthOptions s;
   s.pga_g = *opts.synth_pga;
   s.duration = *opts.synth_duration;
-  if (*opts.synth_seed < 0) throw ConfigError("", "--seed", "= " + std::to_string(*opts.synth_seed) + " violates seed >= 0");
+  if (*opts.synth_seed < 0)
+    throw ConfigError("", "--seed", "= " + std::to_string(*opts.synth_seed) + " violates seed >= 0");
   s.seed = static_cast<std::uint64_t>(*opts.synth_seed);
   if (opts.synth_f0) s.f0 = *opts.synth_f0;
   if (opts.synth_zeta) s.zeta = *opts.synth_zeta;
@@ -63,9 +65,9 @@ int run_motion_synth(const MotionCommandOptions& opts, std::ostream& out) {
   out << "wrote         " << opts.synth_out << "  (" << made.motion.size() << " samples, dt = " << fmt(s.dt) << " s)\n"
       << "method        " << made.header[0] << "\n"
       << "parameters    " << made.header[1] << "\n"
-      << "PGA           " << fmt(im.pga_g, 4) << " g, PGV " << fmt(im.pgv, 4) << " m/s, D5-95 " << fmt(im.d5_95.duration, 4)
-      << " s, f_p " << fmt(im.predominant_frequency, 4) << " Hz (Kanai-Tajimi peak r_p f0 = "
-      << fmt(motion::kanai_tajimi_peak(s.zeta) * s.f0, 4) << " Hz)\n";
+      << "PGA           " << fmt(im.pga_g, 4) << " g, PGV " << fmt(im.pgv, 4) << " m/s, D5-95 "
+      << fmt(im.d5_95.duration, 4) << " s, f_p " << fmt(im.predominant_frequency, 4)
+      << " Hz (Kanai-Tajimi peak r_p f0 = " << fmt(motion::kanai_tajimi_peak(s.zeta) * s.f0, 4) << " Hz)\n";
   return 0;
 }
 
@@ -84,13 +86,15 @@ std::vector<ConfigProblem> flag_problems(const MotionCommandOptions& o) {
   std::vector<ConfigProblem> p;
   if (!o.format.empty() && !io::motion_format_names.parse(o.format))
     p.push_back({"", "--format", "= '" + o.format + "' is not one of " + io::motion_format_names.choices()});
-  if (!o.window.empty() && o.window != "d5-95") p.push_back({"", "--window", "= '" + o.window + "' is not one of d5-95"});
+  if (!o.window.empty() && o.window != "d5-95")
+    p.push_back({"", "--window", "= '" + o.window + "' is not one of d5-95"});
   if (!o.window.empty() && (o.start || o.end))
     p.push_back({"", "--window", "and --start/--end both cut the record: give one of them"});
   if (o.scale && o.target_pga) p.push_back({"", "--scale", "and --target-pga both scale the record: give one of them"});
   for (const auto& [flag, path] : {std::pair{"--out", o.out_csv}, std::pair{"--plot", o.plot_png}}) {
     if (same_path(path, o.file)) p.push_back({"", flag, "= '" + path + "' is the record: writing it would destroy it"});
-    if (same_path(path, o.scene)) p.push_back({"", flag, "= '" + path + "' is the scene file: writing it would destroy it"});
+    if (same_path(path, o.scene))
+      p.push_back({"", flag, "= '" + path + "' is the scene file: writing it would destroy it"});
   }
   const auto clashes = output_clashes("", {{"--out", o.out_csv}, {"--plot", o.plot_png}});
   p.insert(p.end(), clashes.begin(), clashes.end());
@@ -103,7 +107,8 @@ using Level = motion::LevelExposure;
 
 int run_motion(const MotionCommandOptions& opts, std::ostream& out) {
   if (opts.synth) return run_motion_synth(opts, out);
-  if (opts.file.empty()) throw ConfigError("", "file", "is missing: give a record (AT2, CSV, two-column), or use `motion synth`");
+  if (opts.file.empty())
+    throw ConfigError("", "file", "is missing: give a record (AT2, CSV, two-column), or use `motion synth`");
   if (auto problems = flag_problems(opts); !problems.empty()) throw ConfigError(std::move(problems));
   if (!opts.out_csv.empty()) io::check_writable(opts.out_csv);
   if (!opts.plot_png.empty()) io::check_writable(opts.plot_png);
@@ -118,7 +123,8 @@ int run_motion(const MotionCommandOptions& opts, std::ostream& out) {
   if (!opts.scene.empty()) scene = load(SceneArgs{opts.scene, {}, false});
 
   // Window first, then scale (motion::prepare, shared with the scene's record keys).
-  const auto prepared = motion::prepare(loaded.motion, {opts.start, opts.end, opts.window == "d5-95", opts.scale, opts.target_pga});
+  const auto prepared =
+      motion::prepare(loaded.motion, {opts.start, opts.end, opts.window == "d5-95", opts.scale, opts.target_pga});
   const motion::GroundMotion& m = prepared.motion;
   const double factor = prepared.factor;
   const auto corrected = motion::baseline_correct(m);
@@ -140,13 +146,14 @@ int run_motion(const MotionCommandOptions& opts, std::ostream& out) {
     io::PlotPanel a{"a (m/s^2)", io::KeyPlace::below, {{"a (baseline-corrected)", corrected.motion.a}}};
     for (const auto& l : levels)
       for (double sign : {1.0, -1.0})
-        a.curves.push_back({(sign > 0 ? "+" : "-") + std::string(l.name) + " g = " + fmt(sign * l.gamma * standard_gravity, 4) + " m/s^2",
+        a.curves.push_back({(sign > 0 ? "+" : "-") + std::string(l.name) +
+                                " g = " + fmt(sign * l.gamma * standard_gravity, 4) + " m/s^2",
                             std::vector<double>(m.size(), sign * l.gamma * standard_gravity)});
     // One curve per panel needs no key: the axis names it.
     io::PlotPanel v{"v (m/s)", io::KeyPlace::none, {{"v", corrected.v}}};
     io::PlotPanel d{"d (m)", io::KeyPlace::none, {{"d", corrected.d}}};
-    auto figure = io::panels_figure(loaded.source + ": PGA " + fmt(im.pga_g, 4) + " g, PGV " + fmt(im.pgv, 4) + " m/s", t,
-                                    "t (s)", {a, v, d});
+    auto figure = io::panels_figure(loaded.source + ": PGA " + fmt(im.pga_g, 4) + " g, PGV " + fmt(im.pgv, 4) + " m/s",
+                                    t, "t (s)", {a, v, d});
     // A level's + and - lines share its look.
     auto& levels_drawn = figure.panels[0].series;
     for (std::size_t k = 1; k < levels_drawn.size(); ++k) levels_drawn[k].look = 1 + static_cast<int>((k - 1) / 2);
@@ -156,23 +163,44 @@ int run_motion(const MotionCommandOptions& opts, std::ostream& out) {
 
   if (opts.json) {
     io::JsonObject j;
-    j.add("source", loaded.source).add("format", std::string(io::motion_format_names.name(loaded.format)))
-        .add("units", loaded.units).add("samples", static_cast<long>(m.size())).add("dt", m.dt)
-        .add("t_start", m.time(0)).add("t_end", m.time(m.size() - 1)).add("window", windowed).add("scale", factor)
+    j.add("source", loaded.source)
+        .add("format", std::string(io::motion_format_names.name(loaded.format)))
+        .add("units", loaded.units)
+        .add("samples", static_cast<long>(m.size()))
+        .add("dt", m.dt)
+        .add("t_start", m.time(0))
+        .add("t_end", m.time(m.size() - 1))
+        .add("window", windowed)
+        .add("scale", factor)
         .add("resampled", loaded.resampled.value_or(""))
-        .add("pga", im.pga).add("pga_g", im.pga_g).add("t_pga", im.t_pga).add("pgv", im.pgv).add("t_pgv", im.t_pgv)
-        .add("pgd", im.pgd).add("t_pgd", im.t_pgd).add("baseline", "linear-velocity")
-        .add("acceleration_offset", im.acceleration_offset).add("initial_velocity", im.initial_velocity)
-        .add("arias", im.arias).add("t5", im.d5_95.t_start).add("t95", im.d5_95.t_end).add("d5_95", im.d5_95.duration)
-        .add("cav", im.cav).add("mean_period", im.mean_period).add("predominant_frequency", im.predominant_frequency);
+        .add("pga", im.pga)
+        .add("pga_g", im.pga_g)
+        .add("t_pga", im.t_pga)
+        .add("pgv", im.pgv)
+        .add("t_pgv", im.t_pgv)
+        .add("pgd", im.pgd)
+        .add("t_pgd", im.t_pgd)
+        .add("baseline", "linear-velocity")
+        .add("acceleration_offset", im.acceleration_offset)
+        .add("initial_velocity", im.initial_velocity)
+        .add("arias", im.arias)
+        .add("t5", im.d5_95.t_start)
+        .add("t95", im.d5_95.t_end)
+        .add("d5_95", im.d5_95.duration)
+        .add("cav", im.cav)
+        .add("mean_period", im.mean_period)
+        .add("predominant_frequency", im.predominant_frequency);
     if (scene) {
       const auto margin = physics::regime_margin(im.pga_g, *th);
       j.add("scene", scene->source).add("gamma_hl", th->gamma_hl).add("gamma_gel_immersed", th->gamma_gel_immersed);
       for (const auto& [key, l] : {std::pair{"hl", levels[0]}, std::pair{"gel", levels[1]}})
-        j.add(std::string("time_above_") + key, l.e.time_above).add(std::string("exceedances_") + key, l.e.exceedances)
+        j.add(std::string("time_above_") + key, l.e.time_above)
+            .add(std::string("exceedances_") + key, l.e.exceedances)
             .add(std::string("cycles_") + key, l.e.cycles);
-      j.add("gamma", im.pga_g).add("regime", std::string(physics::regime_names.name(margin.regime)))
-          .add("nearest_boundary", std::string(margin.nearest)).add("margin", margin.margin);
+      j.add("gamma", im.pga_g)
+          .add("regime", std::string(physics::regime_names.name(margin.regime)))
+          .add("nearest_boundary", std::string(margin.nearest))
+          .add("margin", margin.margin);
     }
     out << j.str() << "\n";
     return 0;
@@ -182,14 +210,18 @@ int run_motion(const MotionCommandOptions& opts, std::ostream& out) {
       << loaded.units << "; " << m.size() << " samples, dt = " << fmt(m.dt) << " s, " << fmt(m.time(0)) << " to "
       << fmt(m.time(m.size() - 1)) << " s)\n";
   if (loaded.resampled) out << "resampled     " << *loaded.resampled << "\n";
-  if (windowed == "d5-95") out << "window        d5-95 of the record as read\n";
-  else if (windowed == "start-end") out << "window        " << fmt(m.time(0)) << " to " << fmt(m.time(m.size() - 1)) << " s\n";
-  if (factor != 1.0) out << "scale         x " << fmt(factor) << (opts.target_pga ? " (to the target PGA)" : "") << "\n";
-  out << "PGA           " << fmt(im.pga_g, 4) << " g = " << fmt(im.pga, 4) << " m/s^2  at t = " << fmt(im.t_pga, 4) << " s\n";
+  if (windowed == "d5-95")
+    out << "window        d5-95 of the record as read\n";
+  else if (windowed == "start-end")
+    out << "window        " << fmt(m.time(0)) << " to " << fmt(m.time(m.size() - 1)) << " s\n";
+  if (factor != 1.0)
+    out << "scale         x " << fmt(factor) << (opts.target_pga ? " (to the target PGA)" : "") << "\n";
+  out << "PGA           " << fmt(im.pga_g, 4) << " g = " << fmt(im.pga, 4) << " m/s^2  at t = " << fmt(im.t_pga, 4)
+      << " s\n";
   out << "PGV           " << fmt(im.pgv, 4) << " m/s  at t = " << fmt(im.t_pgv, 4) << " s  (baseline-corrected)\n";
   out << "PGD           " << fmt(im.pgd, 4) << " m  at t = " << fmt(im.t_pgd, 4) << " s  (baseline-corrected)\n";
-  out << "baseline      linear in velocity (least-squares line of v removed): a offset " << fmt(im.acceleration_offset, 3)
-      << " m/s^2, v(t0) = " << fmt(im.initial_velocity, 3) << " m/s\n";
+  out << "baseline      linear in velocity (least-squares line of v removed): a offset "
+      << fmt(im.acceleration_offset, 3) << " m/s^2, v(t0) = " << fmt(im.initial_velocity, 3) << " m/s\n";
   out << "Arias         " << fmt(im.arias, 4) << " m/s  (pi / 2g int a^2 dt)\n";
   out << "D5-95         " << fmt(im.d5_95.duration, 4) << " s  (" << fmt(im.d5_95.t_start, 4) << " to "
       << fmt(im.d5_95.t_end, 4) << " s)\n";
@@ -203,11 +235,12 @@ int run_motion(const MotionCommandOptions& opts, std::ostream& out) {
     const auto margin = physics::regime_margin(im.pga_g, *th);
     out << "scene         " << scene->source << "\n";
     for (const auto& l : levels)
-      out << "  " << l.name << std::string(14 - std::string(l.name).size(), ' ') << fmt(l.gamma, 4) << " g: |a| above it for "
-          << fmt(l.e.time_above, 4) << " s, " << l.e.exceedances << " exceedances (" << fmt(l.e.cycles) << " cycles)\n";
-    out << "regime        " << physics::regime_names.name(margin.regime) << " at the peak (Gamma = PGA/g = " << fmt(im.pga_g, 4)
-        << "), " << fmt(std::abs(margin.margin), 3) << (margin.margin >= 0 ? " above " : " below ") << margin.nearest << " = "
-        << fmt(margin.boundary, 4) << "\n";
+      out << "  " << l.name << std::string(14 - std::string(l.name).size(), ' ') << fmt(l.gamma, 4)
+          << " g: |a| above it for " << fmt(l.e.time_above, 4) << " s, " << l.e.exceedances << " exceedances ("
+          << fmt(l.e.cycles) << " cycles)\n";
+    out << "regime        " << physics::regime_names.name(margin.regime)
+        << " at the peak (Gamma = PGA/g = " << fmt(im.pga_g, 4) << "), " << fmt(std::abs(margin.margin), 3)
+        << (margin.margin >= 0 ? " above " : " below ") << margin.nearest << " = " << fmt(margin.boundary, 4) << "\n";
   }
   return 0;
 }

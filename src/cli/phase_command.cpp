@@ -85,7 +85,9 @@ void plot_phase(const std::string& path, const std::vector<PhasePoint>& points, 
     const char* title;
   };
   // Dark markers that stay visible on every band: blue squares, black dots, wine triangles.
-  const Kind kinds[] = {{Regime::rigid, 0, 5, "measured rigid"}, {Regime::hl, 6, 7, "measured H.L."}, {Regime::gel, 8, 9, "measured G.E.L."}};
+  const Kind kinds[] = {{Regime::rigid, 0, 5, "measured rigid"},
+                        {Regime::hl, 6, 7, "measured H.L."},
+                        {Regime::gel, 8, 9, "measured G.E.L."}};
   double y0 = std::min(lines.gamma_hl, lines.gamma_gel_immersed), y1 = lines.gamma_gel;
   for (const auto& p : points) y0 = std::min(y0, p.conditions.gamma), y1 = std::max(y1, p.conditions.gamma);
   const std::pair<double, double> y_range{y0 / 1.6, y1 * 1.6};
@@ -106,7 +108,8 @@ void plot_phase(const std::string& path, const std::vector<PhasePoint>& points, 
       if (!s.x.empty()) c.series.push_back(std::move(s));
     }
     double f_lo = INFINITY, f_hi = -INFINITY;
-    for (const auto& p : points) f_lo = std::min(f_lo, p.conditions.frequency), f_hi = std::max(f_hi, p.conditions.frequency);
+    for (const auto& p : points)
+      f_lo = std::min(f_lo, p.conditions.frequency), f_hi = std::max(f_hi, p.conditions.frequency);
     // Hz: the label just beside its marker, on the side towards the middle (inside the frame,
     // clear of the bands' names at the right edge).
     const double nudge = 0.015 * std::max(f_hi - f_lo, 1.0), middle = 0.5 * (f_lo + f_hi);
@@ -122,7 +125,8 @@ void plot_phase(const std::string& path, const std::vector<PhasePoint>& points, 
                   {"H.L.", th.gamma_hl, gel, io::chart_style::hl_fill},
                   {"G.E.L.", gel, INFINITY, io::chart_style::gel_fill}};
       c.hlines = {{"Gamma_HL = " + fmt(th.gamma_hl, 4) + " (rigid | H.L.)", th.gamma_hl},
-                  {"Gamma_GEL_im = " + fmt(th.gamma_gel_immersed, 4) + " (H.L. | G.E.L., immersed at rest)", th.gamma_gel_immersed},
+                  {"Gamma_GEL_im = " + fmt(th.gamma_gel_immersed, 4) + " (H.L. | G.E.L., immersed at rest)",
+                   th.gamma_gel_immersed},
                   {"Gamma_GEL = " + fmt(th.gamma_gel, 4) + " (emerged intruder)", th.gamma_gel}};
     } else {
       c.hbands = {{"rigid", -INFINITY, th.gamma_gel, io::chart_style::rigid_fill},
@@ -135,7 +139,8 @@ void plot_phase(const std::string& path, const std::vector<PhasePoint>& points, 
   f.title = "phase diagram: measured regime of each run, analytic regimes shaded (boundaries of " + scene + ")";
   f.panel_width = dry ? 640 : 900;
   f.panel_height = 600;
-  const bool any_saturated = std::any_of(points.begin(), points.end(), [](const PhasePoint& p) { return p.conditions.saturated; });
+  const bool any_saturated =
+      std::any_of(points.begin(), points.end(), [](const PhasePoint& p) { return p.conditions.saturated; });
   if (any_saturated) f.panels.push_back(panel(true, lines));
   if (dry) f.panels.push_back(panel(false, dry->thresholds));
   f.columns = static_cast<int>(f.panels.size());
@@ -145,15 +150,17 @@ void plot_phase(const std::string& path, const std::vector<PhasePoint>& points, 
 }  // namespace
 
 void setup_phase(CLI::App& app, PhaseOptions& o) {
-  auto* cmd = app.add_subcommand("phase", "phase diagram of measured runs in (f, Gamma) against the analytic boundaries");
+  auto* cmd =
+      app.add_subcommand("phase", "phase diagram of measured runs in (f, Gamma) against the analytic boundaries");
   cmd->add_option("paths", o.paths, "trajectory CSVs, or directories: every *.csv in them but index.csv")->required();
   cmd->add_option("--plot", o.plot_png, "write the phase diagram PNG (log Gamma axis)");
   cmd->add_option("--scene", o.scene, "scene for the analytic boundaries (default: each run's '# scene:')");
   cmd->add_option("--out", o.out_csv, "write the points with measured and predicted regime as CSV");
   cmd->add_flag("--json", o.json, "print one JSON object instead of the report");
   cmd->add_flag("--experiment", o.experiment, "experiments: rigid below a 10 % drop of chi (simulations: 5 %)");
-  cmd->add_flag("--allow-unrested", o.allow_unrested,
-                "place runs whose intruder was not at rest when shaking began (rest: rested = false); refused otherwise");
+  cmd->add_flag(
+      "--allow-unrested", o.allow_unrested,
+      "place runs whose intruder was not at rest when shaking began (rest: rested = false); refused otherwise");
 }
 
 int run_phase(const PhaseOptions& o, std::ostream& out) {
@@ -161,12 +168,14 @@ int run_phase(const PhaseOptions& o, std::ostream& out) {
   {
     auto problems = outputs_among_inputs(paths, {{"--out", o.out_csv}, {"--plot", o.plot_png}});
     if (!o.scene.empty())
-      for (const auto& p : output_clashes(o.scene, {{"--out", o.out_csv}, {"--plot", o.plot_png}})) problems.push_back(p);
+      for (const auto& p : output_clashes(o.scene, {{"--out", o.out_csv}, {"--plot", o.plot_png}}))
+        problems.push_back(p);
     if (!problems.empty()) throw ConfigError(std::move(problems));
   }
   for (const auto* p : {&o.out_csv, &o.plot_png})
     if (!p->empty()) io::check_writable(*p);
-  const auto criteria = analysis::regime_criteria(o.experiment ? analysis::DataKind::experiment : analysis::DataKind::simulation);
+  const auto criteria =
+      analysis::regime_criteria(o.experiment ? analysis::DataKind::experiment : analysis::DataKind::simulation);
 
   std::map<std::string, io::LoadedScene> scenes;  // each scene loaded once
   const auto scene_at = [&](const std::string& path) -> const io::LoadedScene& {
@@ -230,11 +239,12 @@ int run_phase(const PhaseOptions& o, std::ostream& out) {
   long matches = 0;
   std::vector<std::string> mismatches;
   for (const auto& p : points) {
-    if (p.match()) ++matches;
+    if (p.match())
+      ++matches;
     else
-      mismatches.push_back(p.file + ": Gamma = " + fmt(p.conditions.gamma, 4) + ", f = " + fmt(p.conditions.frequency, 4) +
-                           " Hz" + (p.conditions.saturated ? "" : " (dry)") + ": measured " + p.measured.label() +
-                           ", predicted " + name(p.predicted));
+      mismatches.push_back(p.file + ": Gamma = " + fmt(p.conditions.gamma, 4) + ", f = " +
+                           fmt(p.conditions.frequency, 4) + " Hz" + (p.conditions.saturated ? "" : " (dry)") +
+                           ": measured " + p.measured.label() + ", predicted " + name(p.predicted));
   }
   const double share = static_cast<double>(matches) / static_cast<double>(points.size());
 
@@ -271,8 +281,8 @@ int run_phase(const PhaseOptions& o, std::ostream& out) {
     const auto& p = points[g.members.front()];
     const std::string n = std::to_string(g.members.size());
     return std::string(p.conditions.saturated ? "sat" : "dry") + " Gamma " + fmt(p.conditions.gamma, 4) + " f " +
-           fmt(p.conditions.frequency, 4) + " Hz, " + n + " seeds: rigid " + std::to_string(g.rigid) + "/" + n + ", hl " +
-           std::to_string(g.hl) + "/" + n + ", gel " + std::to_string(g.gel) + "/" + n +
+           fmt(p.conditions.frequency, 4) + " Hz, " + n + " seeds: rigid " + std::to_string(g.rigid) + "/" + n +
+           ", hl " + std::to_string(g.hl) + "/" + n + ", gel " + std::to_string(g.gel) + "/" + n +
            (g.too_short ? ", too_short " + std::to_string(g.too_short) + "/" + n : std::string()) + "; predicted " +
            name(p.predicted);
   };
@@ -297,7 +307,8 @@ int run_phase(const PhaseOptions& o, std::ostream& out) {
         if (share_of[i]) {
           const auto& g = shares[*share_of[i]];
           const double n = static_cast<double>(g.members.size());
-          os << ',' << g.members.size() << ',' << fmt(g.rigid / n, 6) << ',' << fmt(g.hl / n, 6) << ',' << fmt(g.gel / n, 6);
+          os << ',' << g.members.size() << ',' << fmt(g.rigid / n, 6) << ',' << fmt(g.hl / n, 6) << ','
+             << fmt(g.gel / n, 6);
         } else {
           os << ",,,,";
         }
@@ -308,7 +319,8 @@ int run_phase(const PhaseOptions& o, std::ostream& out) {
     std::vector<std::pair<const PhasePoint*, std::string>> labels;
     for (const auto& g : shares) {
       const long n = static_cast<long>(g.members.size());
-      std::vector<std::pair<long, std::string>> counts{{g.hl, "H.L."}, {g.rigid, "rigid"}, {g.gel, "G.E.L."}, {g.too_short, "too short"}};
+      std::vector<std::pair<long, std::string>> counts{
+          {g.hl, "H.L."}, {g.rigid, "rigid"}, {g.gel, "G.E.L."}, {g.too_short, "too short"}};
       std::stable_sort(counts.begin(), counts.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
       std::string text = std::to_string(n) + " seeds:";
       for (const auto& [k, what] : counts)
@@ -321,9 +333,15 @@ int run_phase(const PhaseOptions& o, std::ostream& out) {
   const auto& th = ref->thresholds;
   if (o.json) {
     io::JsonObject j;
-    j.add("runs", static_cast<long>(points.size())).add("matches", matches).add("share", share)
-        .add("scene", ref->scene).add("gamma_hl", th.gamma_hl).add("gamma_gel_immersed", th.gamma_gel_immersed)
-        .add("gamma_gel", th.gamma_gel).add("several_boundaries", several).add("mismatches", mismatches);
+    j.add("runs", static_cast<long>(points.size()))
+        .add("matches", matches)
+        .add("share", share)
+        .add("scene", ref->scene)
+        .add("gamma_hl", th.gamma_hl)
+        .add("gamma_gel_immersed", th.gamma_gel_immersed)
+        .add("gamma_gel", th.gamma_gel)
+        .add("several_boundaries", several)
+        .add("mismatches", mismatches);
     std::vector<std::string> lines;
     for (const auto& g : shares) lines.push_back(share_line(g));
     j.add("seed_shares", lines);
@@ -331,7 +349,8 @@ int run_phase(const PhaseOptions& o, std::ostream& out) {
     return 0;
   }
   out << "runs         " << points.size() << " (boundaries from " << ref->scene
-      << (ref->conditions.porosity ? ", porosity " + fmt(*ref->conditions.porosity, 4) + " from the run" : std::string())
+      << (ref->conditions.porosity ? ", porosity " + fmt(*ref->conditions.porosity, 4) + " from the run"
+                                   : std::string())
       << ")\n"
       << "boundaries   Gamma_HL = " << fmt(th.gamma_hl, 4) << ", Gamma_GEL_im = " << fmt(th.gamma_gel_immersed, 4)
       << ", Gamma_GEL = " << fmt(th.gamma_gel, 4)
@@ -339,7 +358,8 @@ int run_phase(const PhaseOptions& o, std::ostream& out) {
                         " over their h0; each run is judged by its own)"
                   : std::string())
       << "\n"
-      << "h0           " << fmt(ref->conditions.h0, 4) << " m, each run's own immersed depth at rest (Gamma_GEL_im from it)\n"
+      << "h0           " << fmt(ref->conditions.h0, 4)
+      << " m, each run's own immersed depth at rest (Gamma_GEL_im from it)\n"
       << "agreement    " << matches << " of " << points.size() << " runs (" << fmt(100 * share, 3)
       << " %): measured regime = analytic prediction\n";
   for (const auto& m : mismatches) out << "mismatch     " << m << "\n";

@@ -35,12 +35,16 @@ void setup_sweep(CLI::App& app, SweepCommandOptions& o) {
   cmd->add_option("--medium", o.medium, "saturated | dry | both (default saturated)");
   cmd->add_option("--out", o.out_dir, "directory of the runs' CSVs and index.csv (required)");
   cmd->add_option("--jobs", o.jobs, "runs side by side (default: the machine's cores)");
-  cmd->add_option("--seeds", o.seeds,
-                  "N (1..1000): N realizations per grid point, packed with seeds S, S+1, ..., S+N-1 where S is [dem] seed; "
-                  "run names get _s<seed>");
-  cmd->add_option("--shard", o.shard, "I/N: only every N-th run (with --seeds: (point, seed) pair), starting with the I-th (1 <= I <= N)");
-  cmd->add_option("--checkpoint-every", o.checkpoint_every, "wall-clock seconds between a run's checkpoints, default 60");
-  cmd->add_option("--bed-cache", o.bed_cache, "directory of cached packed beds (default $LIQUEFY_CACHE or ~/.cache/liquefy)");
+  cmd->add_option(
+      "--seeds", o.seeds,
+      "N (1..1000): N realizations per grid point, packed with seeds S, S+1, ..., S+N-1 where S is [dem] seed; "
+      "run names get _s<seed>");
+  cmd->add_option("--shard", o.shard,
+                  "I/N: only every N-th run (with --seeds: (point, seed) pair), starting with the I-th (1 <= I <= N)");
+  cmd->add_option("--checkpoint-every", o.checkpoint_every,
+                  "wall-clock seconds between a run's checkpoints, default 60");
+  cmd->add_option("--bed-cache", o.bed_cache,
+                  "directory of cached packed beds (default $LIQUEFY_CACHE or ~/.cache/liquefy)");
   cmd->add_flag("--list", o.list, "print the runs this command would do (after --shard) and stop");
   cmd->add_flag("--no-progress", o.no_progress, "no progress bar even on a terminal");
   cmd->add_flag("--allow-unrested", o.allow_unrested,
@@ -49,10 +53,12 @@ void setup_sweep(CLI::App& app, SweepCommandOptions& o) {
   cmd->add_option("--motion", o.motions,
                   "a ground-motion record driving the walls instead of a sine (repeatable: one grid per record); "
                   "its duration is the default; scale it with --target-pga or --scale");
-  cmd->add_option("--target-pga", o.target_pga, "with --motion: PGA values (g) each record is scaled to, same forms as --gamma");
+  cmd->add_option("--target-pga", o.target_pga,
+                  "with --motion: PGA values (g) each record is scaled to, same forms as --gamma");
   cmd->add_option("--scale", o.scale, "with --motion: factors each record is multiplied by, instead of --target-pga");
-  cmd->add_option("--sbatch", o.sbatch,
-                  "N: print a Slurm job-array script (sbatch) of N tasks running this sweep, --shard I/N each, and stop");
+  cmd->add_option(
+      "--sbatch", o.sbatch,
+      "N: print a Slurm job-array script (sbatch) of N tasks running this sweep, --shard I/N each, and stop");
 }
 
 namespace {
@@ -87,7 +93,8 @@ std::vector<io::SweepPoint> record_points(const SweepCommandOptions& o, const st
         continue;
       }
       std::vector<ConfigProblem> mine;
-      const dem::ShakeSpec shake = io::dem_shaking(at, {std::nullopt, std::nullopt, std::nullopt, o.duration}, "--", mine);
+      const dem::ShakeSpec shake =
+          io::dem_shaking(at, {std::nullopt, std::nullopt, std::nullopt, o.duration}, "--", mine);
       if (!mine.empty()) {
         problems.insert(problems.end(), mine.begin(), mine.end());
         continue;
@@ -118,40 +125,56 @@ SweepPlan plan_from(const SweepCommandOptions& o, const io::LoadedScene& loaded)
   };
   const bool records = !o.motions.empty();
   if (!records)
-    for (const auto& [flag, given] : {std::pair<const char*, bool>{"--target-pga", !o.target_pga.empty()}, {"--scale", !o.scale.empty()}})
+    for (const auto& [flag, given] :
+         {std::pair<const char*, bool>{"--target-pga", !o.target_pga.empty()}, {"--scale", !o.scale.empty()}})
       if (given) problems.push_back({"", flag, "applies to --motion runs only: give --motion FILE"});
   if (records)
-    for (const auto& [flag, given] : {std::pair<const char*, bool>{"--gamma", !o.gamma.empty()}, {"--amplitude", !o.amplitude.empty()},
+    for (const auto& [flag, given] : {std::pair<const char*, bool>{"--gamma", !o.gamma.empty()},
+                                      {"--amplitude", !o.amplitude.empty()},
                                       {"--frequency", !o.frequency.empty()}})
-      if (given) problems.push_back({"", flag, "does not apply to --motion runs (the records drive the walls): scale them with --target-pga or --scale"});
+      if (given)
+        problems.push_back(
+            {"", flag,
+             "does not apply to --motion runs (the records drive the walls): scale them with --target-pga or --scale"});
   const auto& sh = loaded.scene.shaking;
   const bool by_gamma = !o.gamma.empty();
-  if (!records && o.gamma.empty() == o.amplitude.empty()) problems.push_back({"", "--gamma", "or --amplitude: give exactly one grid"});
+  if (!records && o.gamma.empty() == o.amplitude.empty())
+    problems.push_back({"", "--gamma", "or --amplitude: give exactly one grid"});
   if (records && !o.target_pga.empty() && !o.scale.empty())
     problems.push_back({"", "--target-pga", "and --scale both scale the records: give one"});
   // Gamma up to 20 and A up to 1 m: far past any liquefaction study, short of absurd.
   std::vector<double> values;
-  if (records) values = !o.target_pga.empty() ? grid("--target-pga", o.target_pga, 1e-4, 20.0)
-                        : !o.scale.empty()    ? grid("--scale", o.scale, 1e-6, 1e6)
-                                              : std::vector<double>{};
-  else values = by_gamma ? grid("--gamma", o.gamma, 0.0, 20.0) : grid("--amplitude", o.amplitude, 0.0, 1.0);
+  if (records)
+    values = !o.target_pga.empty() ? grid("--target-pga", o.target_pga, 1e-4, 20.0)
+             : !o.scale.empty()    ? grid("--scale", o.scale, 1e-6, 1e6)
+                                   : std::vector<double>{};
+  else
+    values = by_gamma ? grid("--gamma", o.gamma, 0.0, 20.0) : grid("--amplitude", o.amplitude, 0.0, 1.0);
   std::vector<double> freqs;
   if (!records) {  // records bring their own frequency content
-    if (!o.frequency.empty()) freqs = grid("--frequency", o.frequency, 1e-3, 1e4);
-    else if (sh) freqs = {sh->frequency};
-    else problems.push_back({"", "--frequency", "is required (Hz, 1e-3 .. 1e4): give it or [shaking] frequency"});
+    if (!o.frequency.empty())
+      freqs = grid("--frequency", o.frequency, 1e-3, 1e4);
+    else if (sh)
+      freqs = {sh->frequency};
+    else
+      problems.push_back({"", "--frequency", "is required (Hz, 1e-3 .. 1e4): give it or [shaking] frequency"});
   }
   SweepPlan plan;
   plan.duration = o.duration.value_or(sh ? sh->duration.value_or(0.0) : 0.0);
   if (!records && !(plan.duration > 0 && plan.duration <= 1e7))
     problems.push_back({"", "--duration", "is required (s, 0 < duration <= 1e7): give it or [shaking] duration"});
   std::vector<bool> media;
-  if (o.medium == "saturated") media = {true};
-  else if (o.medium == "dry") media = {false};
-  else if (o.medium == "both") media = {true, false};
-  else problems.push_back({"", "--medium", "= '" + o.medium + "' is not one of saturated, dry, both"});
+  if (o.medium == "saturated")
+    media = {true};
+  else if (o.medium == "dry")
+    media = {false};
+  else if (o.medium == "both")
+    media = {true, false};
+  else
+    problems.push_back({"", "--medium", "= '" + o.medium + "' is not one of saturated, dry, both"});
   if (o.out_dir.empty()) problems.push_back({"", "--out", "is required: the directory of the runs"});
-  if (o.jobs < 0 || o.jobs > 256) problems.push_back({"", "--jobs", "= " + std::to_string(o.jobs) + " violates 0 <= jobs <= 256"});
+  if (o.jobs < 0 || o.jobs > 256)
+    problems.push_back({"", "--jobs", "= " + std::to_string(o.jobs) + " violates 0 <= jobs <= 256"});
   if (!(o.checkpoint_every > 0))
     problems.push_back({"", "--checkpoint-every", "= " + fmt(o.checkpoint_every) + " violates checkpoint_every > 0"});
   int seeds = 0;  // 0: no --seeds, the scene's seed and today's names
@@ -198,10 +221,12 @@ struct Running {
 int print_sbatch(const SweepCommandOptions& o, std::size_t total, std::ostream& out) {
   std::vector<ConfigProblem> problems;
   if (!o.shard.empty()) problems.push_back({"", "--sbatch", "and --shard: the script gives each array task its shard"});
-  if (o.list) problems.push_back({"", "--sbatch", "and --list: give one (the script takes --list: bash SCRIPT --list)"});
+  if (o.list)
+    problems.push_back({"", "--sbatch", "and --list: give one (the script takes --list: bash SCRIPT --list)"});
   if (*o.sbatch < 1 || static_cast<std::size_t>(*o.sbatch) > total)
-    problems.push_back({"", "--sbatch", "= " + std::to_string(*o.sbatch) + " violates 1 <= tasks <= " +
-                                            std::to_string(total) + " (the sweep's runs)"});
+    problems.push_back({"", "--sbatch",
+                        "= " + std::to_string(*o.sbatch) + " violates 1 <= tasks <= " + std::to_string(total) +
+                            " (the sweep's runs)"});
   if (!problems.empty()) throw ConfigError(std::move(problems));
   std::error_code ec;
   const auto self = fs::read_symlink("/proc/self/exe", ec);
@@ -266,12 +291,14 @@ int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
   }
   if (!foreign.empty()) throw ConfigError(std::move(foreign));
 
-  const int workers = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(plan.jobs), std::max<std::size_t>(1, todo.size())));
+  const int workers = static_cast<int>(
+      std::min<std::size_t>(static_cast<std::size_t>(plan.jobs), std::max<std::size_t>(1, todo.size())));
   // Below 1000 grains a step is too short to share: one thread, as `liquefy dem` decides
   // (two threads spinning at a barrier on a loaded machine can be many times slower).
   const int threads = base.count < 1000 ? 1 : std::max(1, plan.jobs / workers);
-  std::cerr << "liquefy: sweep of " << plan.runs.size() << " runs" << (plan.runs.size() < plan.total ? " (this shard of " + std::to_string(plan.total) + ")" : "")
-            << ": " << plan.runs.size() - todo.size() << " already done, " << todo.size() << " to run, " << workers
+  std::cerr << "liquefy: sweep of " << plan.runs.size() << " runs"
+            << (plan.runs.size() < plan.total ? " (this shard of " + std::to_string(plan.total) + ")" : "") << ": "
+            << plan.runs.size() - todo.size() << " already done, " << todo.size() << " to run, " << workers
             << " side by side, " << threads << " thread(s) each, dt = " << fmt(base.dt(), 4) << " s\n";
   // Named, so that a requeued scheduler task's log shows what it continued rather than redid.
   std::string resuming;
@@ -314,8 +341,17 @@ int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
       std::lock_guard lock(running.m);
       running.slots[slot] = {p.name, 0.0};
     }
-    DemJob job{loaded.source, &scene, p.shake, threads, (dir / (p.name + ".csv")).string(), "", "",
-               (dir / "checkpoints" / (p.name + ".ckpt")).string(), 0.05, o.checkpoint_every, {}};
+    DemJob job{loaded.source,
+               &scene,
+               p.shake,
+               threads,
+               (dir / (p.name + ".csv")).string(),
+               "",
+               "",
+               (dir / "checkpoints" / (p.name + ".ckpt")).string(),
+               0.05,
+               o.checkpoint_every,
+               {}};
     job.allow_unrested = o.allow_unrested;
     job.motion = p.motion;
     job.partial_on_interrupt = false;  // a run's CSV means finished: an interrupted one keeps its checkpoint only
@@ -341,10 +377,12 @@ int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
       row.motion = p.motion;
       return std::vector<std::string>{"sweep: key = " + key_hex(key), "index: " + row.csv()};
     };
-    run_dem_job(job, [&] { return bed_of(scene.seed); }, [&](const std::string&, double, double, double f) {
-      std::lock_guard lock(running.m);
-      running.slots[slot].second = f;
-    });
+    run_dem_job(
+        job, [&] { return bed_of(scene.seed); },
+        [&](const std::string&, double, double, double f) {
+          std::lock_guard lock(running.m);
+          running.slots[slot].second = f;
+        });
     std::lock_guard lock(running.m);
     running.slots[slot] = {"", 0.0};
   };
@@ -357,8 +395,8 @@ int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
         if (!name.empty()) done += f, names += "  " + name + " " + fmt(100 * f, 2) + " %";
     }
     const double frac = done / static_cast<double>(todo.size()), wall = bar.elapsed();
-    bar.line("sweep " + std::to_string(finished) + "/" + std::to_string(todo.size()) + names + "  wall " + fmt(wall, 3) +
-             " s" + (frac > 0.01 ? "  ETA " + fmt(wall * (1 - frac) / frac, 3) + " s" : ""));
+    bar.line("sweep " + std::to_string(finished) + "/" + std::to_string(todo.size()) + names + "  wall " +
+             fmt(wall, 3) + " s" + (frac > 0.01 ? "  ETA " + fmt(wall * (1 - frac) / frac, 3) + " s" : ""));
   };
   // The index lists what finished, also when a run failed or the sweep was interrupted.
   try {
@@ -366,9 +404,10 @@ int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
   } catch (const Interrupted& e) {
     bar.done();
     const int indexed = io::write_sweep_index(dir.string(), loaded.source);
-    throw Interrupted(e.signal(), "sweep interrupted (" + signal_name(e.signal()) + "): " + std::to_string(indexed) +
-                                      " finished runs indexed in " + (dir / "index.csv").string() +
-                                      ", the runs in progress kept their checkpoints; rerun the same command to resume");
+    throw Interrupted(e.signal(),
+                      "sweep interrupted (" + signal_name(e.signal()) + "): " + std::to_string(indexed) +
+                          " finished runs indexed in " + (dir / "index.csv").string() +
+                          ", the runs in progress kept their checkpoints; rerun the same command to resume");
   } catch (...) {
     bar.done();
     io::write_sweep_index(dir.string(), loaded.source);
@@ -388,20 +427,28 @@ int run_sweep(const SweepCommandOptions& o, std::ostream& out) {
   }
   if (o.scene.json) {
     io::JsonObject j;
-    j.add("scene", loaded.source).add("runs", static_cast<long>(plan.runs.size())).add("ran_now", static_cast<long>(todo.size()))
-        .add("finished", static_cast<long>(done)).add("unstable", static_cast<long>(unstable))
+    j.add("scene", loaded.source)
+        .add("runs", static_cast<long>(plan.runs.size()))
+        .add("ran_now", static_cast<long>(todo.size()))
+        .add("finished", static_cast<long>(done))
+        .add("unstable", static_cast<long>(unstable))
         .add("unrested", static_cast<long>(unrested))
-        .add("index_rows", static_cast<long>(indexed)).add("index", (dir / "index.csv").string()).add("wall_s", bar.elapsed());
+        .add("index_rows", static_cast<long>(indexed))
+        .add("index", (dir / "index.csv").string())
+        .add("wall_s", bar.elapsed());
     out << j.str() << "\n";
   } else {
     out << "sweep        " << loaded.source << ": " << done << " of " << plan.runs.size() << " runs finished ("
         << todo.size() << " now, " << fmt(bar.elapsed(), 3) << " s wall), " << unstable << " unstable"
-        << (unrested ? ", " + std::to_string(unrested) + " not at rest before shaking (status unrested)" : std::string()) << "\n"
+        << (unrested ? ", " + std::to_string(unrested) + " not at rest before shaking (status unrested)"
+                     : std::string())
+        << "\n"
         << "index        " << (dir / "index.csv").string() << " (" << indexed << " runs in the directory)\n";
   }
   if (unstable > 0)
-    throw NumericalError("dem", "sweep", "unstable", std::to_string(unstable) + " run(s) became unstable: see the status column of " +
-                                                         (dir / "index.csv").string());
+    throw NumericalError(
+        "dem", "sweep", "unstable",
+        std::to_string(unstable) + " run(s) became unstable: see the status column of " + (dir / "index.csv").string());
   return 0;
 }
 

@@ -26,22 +26,28 @@ void print_shaking_source(std::ostream& out, const io::LoadedScene& loaded, cons
   const auto& r = *loaded.record;
   const auto& m = r.prepared.motion;
   out << "record        " << r.path << ": PGA " << fmt(r.pga / standard_gravity, 4) << " g, PGV " << fmt(r.pgv, 4)
-      << " m/s, " << fmt(m.duration(), 4) << " s (window " << r.prepared.window << ", scale x " << fmt(r.prepared.factor, 4)
-      << "); the regime is the peak's\n";
+      << " m/s, " << fmt(m.duration(), 4) << " s (window " << r.prepared.window << ", scale x "
+      << fmt(r.prepared.factor, 4) << "); the regime is the peak's\n";
   for (const auto& l : motion::threshold_exposure(m, t))
-    out << "  " << l.name << std::string(14 - std::string(l.name).size(), ' ') << fmt(l.gamma, 4) << " g: |a| above it for "
-        << fmt(l.e.time_above, 4) << " s, " << l.e.exceedances << " exceedances (" << fmt(l.e.cycles) << " cycles)\n";
+    out << "  " << l.name << std::string(14 - std::string(l.name).size(), ' ') << fmt(l.gamma, 4)
+        << " g: |a| above it for " << fmt(l.e.time_above, 4) << " s, " << l.e.exceedances << " exceedances ("
+        << fmt(l.e.cycles) << " cycles)\n";
 }
 
 void add_shaking_source_json(io::JsonObject& j, const io::LoadedScene& loaded, const physics::Thresholds& t) {
   if (!loaded.implied_sine_note.empty())
-    j.add("implied_amplitude", loaded.scene.shaking->amplitude).add("implied_frequency", loaded.scene.shaking->frequency);
+    j.add("implied_amplitude", loaded.scene.shaking->amplitude)
+        .add("implied_frequency", loaded.scene.shaking->frequency);
   if (!loaded.record) return;
   const auto& r = *loaded.record;
-  j.add("record", r.path).add("pgv", r.pgv).add("record_duration", r.prepared.motion.duration()).add("scale", r.prepared.factor);
+  j.add("record", r.path)
+      .add("pgv", r.pgv)
+      .add("record_duration", r.prepared.motion.duration())
+      .add("scale", r.prepared.factor);
   const auto levels = motion::threshold_exposure(r.prepared.motion, t);
   for (const auto& [key, l] : {std::pair{"hl", levels[0]}, std::pair{"gel", levels[1]}})
-    j.add(std::string("time_above_") + key, l.e.time_above).add(std::string("exceedances_") + key, l.e.exceedances)
+    j.add(std::string("time_above_") + key, l.e.time_above)
+        .add(std::string("exceedances_") + key, l.e.exceedances)
         .add(std::string("cycles_") + key, l.e.cycles);
 }
 
@@ -64,7 +70,7 @@ namespace {
 // fraction at the scene's density; each point is physics::compute_thresholds of that
 // intruder, so the map is the thresholds command's own formulas, not a copy of them.
 struct MapCurves {
-  std::vector<double> rho_ratio, gamma_gel_im_rho;            // 1, rho_B / rho_w; 1
+  std::vector<double> rho_ratio, gamma_gel_im_rho;           // 1, rho_B / rho_w; 1
   std::vector<double> immersed_fraction, gamma_gel_im_frac;  // 1, V_im(h0) / V; 1
   double scene_ratio = 0.0, scene_fraction = 0.0;            // 1
 };
@@ -80,7 +86,8 @@ MapCurves map_curves(const physics::Scene& s) {
   for (int k = 0; k <= 120; ++k) {
     const double r = r0 * std::pow(r1 / r0, k / 120.0);
     c.rho_ratio.push_back(r);
-    c.gamma_gel_im_rho.push_back(physics::compute_thresholds(s.medium, in.shape, r * rho_w, in.initial_depth).gamma_gel_immersed);
+    c.gamma_gel_im_rho.push_back(
+        physics::compute_thresholds(s.medium, in.shape, r * rho_w, in.initial_depth).gamma_gel_immersed);
   }
   for (int k = 0; k <= 100; ++k) {
     const double f = k / 100.0;
@@ -134,29 +141,36 @@ io::XYChart map_panel(const physics::Scene& s, const physics::Thresholds& t, con
   if (s.medium.saturated) c.series.push_back(hl);
   c.series.push_back(gel);
   if (s.medium.saturated) {
-    curve.title = "Gamma_GEL_im = mu (1 - V_im(h0) rho_w / (V rho_B)): H.L. | G.E.L. (" + fmt(t.gamma_gel_immersed, 4) + " for the scene)";
+    curve.title = "Gamma_GEL_im = mu (1 - V_im(h0) rho_w / (V rho_B)): H.L. | G.E.L. (" + fmt(t.gamma_gel_immersed, 4) +
+                  " for the scene)";
     curve.look = 1;
     c.series.push_back(curve);
     c.hlines = {{"Gamma_HL = mu (rho_s - rho_w) / rho_s = " + fmt(t.gamma_hl, 4) + ": rigid | H.L.", t.gamma_hl},
                 {"Gamma_GEL = mu = " + fmt(t.gamma_gel, 4) + ": H.L. | G.E.L. for an emerged intruder", t.gamma_gel}};
     // Named where the blank is wide enough to hold the words (a fifth of the axis).
-    const auto pos = [&](double v) { return log_x ? std::log(v / x.front()) / std::log(x.back() / x.front()) : (v - x.front()) / (x.back() - x.front()); };
+    const auto pos = [&](double v) {
+      return log_x ? std::log(v / x.front()) / std::log(x.back() / x.front())
+                   : (v - x.front()) / (x.back() - x.front());
+    };
     if (blank_lo <= blank_hi && pos(blank_hi) - pos(blank_lo) > 0.2) {
-      c.labels.push_back({"cannot rest at h0", log_x ? std::sqrt(blank_lo * blank_hi) : 0.5 * (blank_lo + blank_hi), std::sqrt(bottom * top)});
+      c.labels.push_back({"cannot rest at h0", log_x ? std::sqrt(blank_lo * blank_hi) : 0.5 * (blank_lo + blank_hi),
+                          std::sqrt(bottom * top)});
       c.labels.back().centred = true;
     }
   } else {
-    c.hlines = {{"dry: Gamma_GEL = mu = " + fmt(t.gamma_gel, 4) + ": rigid | G.E.L. (no H.L. band, no buoyancy)", t.gamma_gel}};
+    c.hlines = {
+        {"dry: Gamma_GEL = mu = " + fmt(t.gamma_gel, 4) + ": rigid | G.E.L. (no H.L. band, no buoyancy)", t.gamma_gel}};
   }
   // The scene's own point (with shaking), else its abscissa as a vertical line.
   if (s.shaking) {
     const double gamma = s.shaking->gamma();
-    auto p = io::make_series("this scene: Gamma " + fmt(gamma, 3) + ", " + regime_text(physics::classify(gamma, t)), {scene_x}, {gamma},
-                             io::SeriesStyle::points, 6);
+    auto p = io::make_series("this scene: Gamma " + fmt(gamma, 3) + ", " + regime_text(physics::classify(gamma, t)),
+                             {scene_x}, {gamma}, io::SeriesStyle::points, 6);
     p.point_type = 7;
     c.series.push_back(p);
   } else {
-    auto v = io::make_series("this scene (no shaking: no Gamma)", {scene_x, scene_x}, {bottom, top}, io::SeriesStyle::line, 6);
+    auto v = io::make_series("this scene (no shaking: no Gamma)", {scene_x, scene_x}, {bottom, top},
+                             io::SeriesStyle::line, 6);
     v.dashed = true;
     c.series.push_back(v);
   }
@@ -190,7 +204,8 @@ io::XYChart shaking_panel(const physics::Scene& s, const physics::Thresholds& t,
   if (cal && !cal->runs.empty()) {
     double v0 = INFINITY, v1 = -INFINITY;
     for (const auto& r : cal->runs) v0 = std::min(v0, r.pgv_m_s), v1 = std::max(v1, r.pgv_m_s);
-    auto band = io::make_series("calibrated PGV range of C: " + fmt(v0, 3) + " .. " + fmt(v1, 3) + " m/s", {}, {}, io::SeriesStyle::band);
+    auto band = io::make_series("calibrated PGV range of C: " + fmt(v0, 3) + " .. " + fmt(v1, 3) + " m/s", {}, {},
+                                io::SeriesStyle::band);
     band.rgb = "#7fbf7f";
     for (double f : fs) band.x.push_back(f), band.y.push_back(gamma_at(v0, f)), band.y_high.push_back(gamma_at(v1, f));
     c.series.push_back(band);
@@ -199,19 +214,23 @@ io::XYChart shaking_panel(const physics::Scene& s, const physics::Thresholds& t,
   bool first = true;
   for (int d = -5; d <= 2; ++d) {
     const double pgv = std::pow(10.0, d);
-    auto line = io::make_series(first ? "constant PGV = Gamma g / (2 pi f), labelled" : "", {}, {}, io::SeriesStyle::line, 6);
+    auto line =
+        io::make_series(first ? "constant PGV = Gamma g / (2 pi f), labelled" : "", {}, {}, io::SeriesStyle::line, 6);
     line.rgb = "#6b6b6b";
     line.dash = 3;
     for (double f : fs) line.x.push_back(f), line.y.push_back(gamma_at(pgv, f));
     const double g_end = gamma_at(pgv, f1);
     const double f_top = y_range.second * standard_gravity / (2.0 * pi * pgv);  // f where Gamma = top
-    if (g_end < y_range.first || f_top < f0) continue;  // the line misses the plot
-    if (f_top < f1) c.labels.push_back({"PGV " + io::chart_style::eng(pgv) + " m/s", f_top / 1.15, y_range.second / 1.3, true});
-    else c.labels.push_back({"PGV " + io::chart_style::eng(pgv) + " m/s", f1 / 1.05, g_end * 1.15, true});
+    if (g_end < y_range.first || f_top < f0) continue;                          // the line misses the plot
+    if (f_top < f1)
+      c.labels.push_back({"PGV " + io::chart_style::eng(pgv) + " m/s", f_top / 1.15, y_range.second / 1.3, true});
+    else
+      c.labels.push_back({"PGV " + io::chart_style::eng(pgv) + " m/s", f1 / 1.05, g_end * 1.15, true});
     c.series.push_back(line);
     first = false;
   }
-  auto p = io::make_series("this scene: f " + fmt(sh.frequency, 3) + " Hz, Gamma " + fmt(sh.gamma(), 3) + ", PGV " + fmt(sh.pgv(), 3) + " m/s",
+  auto p = io::make_series("this scene: f " + fmt(sh.frequency, 3) + " Hz, Gamma " + fmt(sh.gamma(), 3) + ", PGV " +
+                               fmt(sh.pgv(), 3) + " m/s",
                            {sh.frequency}, {sh.gamma()}, io::SeriesStyle::points, 6);
   p.point_type = 7;
   c.series.push_back(p);
@@ -228,19 +247,20 @@ io::XYChart shaking_panel(const physics::Scene& s, const physics::Thresholds& t,
   return c;
 }
 
-void plot_regime_map(const std::string& path, const io::LoadedScene& loaded, const physics::Thresholds& t, const MapCurves& m,
-                     const io::Calibration* cal) {
+void plot_regime_map(const std::string& path, const io::LoadedScene& loaded, const physics::Thresholds& t,
+                     const MapCurves& m, const io::Calibration* cal) {
   const auto& s = loaded.scene;
   double lo = std::min(t.gamma_hl, t.gamma_gel_immersed > 0 ? t.gamma_gel_immersed : t.gamma_hl), hi = t.gamma_gel;
   if (s.shaking) lo = std::min(lo, s.shaking->gamma()), hi = std::max(hi, s.shaking->gamma());
   const std::pair<double, double> y_range{std::max(1e-6, lo / 5.0), std::min(1e4, hi * 5.0)};
   io::Figure f;
-  f.title = "regime map of " + loaded.source + (s.medium.saturated ? ": rigid | H.L. | G.E.L." : ": dry, rigid | G.E.L.") +
+  f.title = "regime map of " + loaded.source +
+            (s.medium.saturated ? ": rigid | H.L. | G.E.L." : ": dry, rigid | G.E.L.") +
             " (rho_w = " + fmt(s.medium.fluid_density, 4) + " kg/m^3, mu = " + fmt(s.medium.friction, 3) + ")";
   f.panel_width = 620;
   f.panel_height = 620;  // the key below holds the boundaries' formulas
-  auto by_rho = map_panel(s, t, m.rho_ratio, m.gamma_gel_im_rho, m.scene_ratio, "rho_B / rho_w, intruder density over the fluid's (1)",
-                          true, y_range);
+  auto by_rho = map_panel(s, t, m.rho_ratio, m.gamma_gel_im_rho, m.scene_ratio,
+                          "rho_B / rho_w, intruder density over the fluid's (1)", true, y_range);
   by_rho.title = "against the intruder's density (immersed fraction " + fmt(m.scene_fraction, 3) + " as the scene's)";
   auto by_frac = map_panel(s, t, m.immersed_fraction, m.gamma_gel_im_frac, m.scene_fraction,
                            "V_im(h0) / V, initial immersed fraction (1)", false, y_range);
@@ -271,14 +291,22 @@ int run_thresholds(const ThresholdsOptions& opts, std::ostream& out) {
 
   if (opts.scene.json) {
     io::JsonObject j;
-    j.add("scene", loaded.source).add("saturated", s.medium.saturated).add("rho_eff", t.rho_eff)
-        .add("gamma_hl", t.gamma_hl).add("gamma_gel", t.gamma_gel).add("gamma_gel_immersed", t.gamma_gel_immersed)
-        .add("pga_hl", t.gamma_hl * g).add("pga_gel", t.gamma_gel * g).add("pga_gel_immersed", t.gamma_gel_immersed * g);
+    j.add("scene", loaded.source)
+        .add("saturated", s.medium.saturated)
+        .add("rho_eff", t.rho_eff)
+        .add("gamma_hl", t.gamma_hl)
+        .add("gamma_gel", t.gamma_gel)
+        .add("gamma_gel_immersed", t.gamma_gel_immersed)
+        .add("pga_hl", t.gamma_hl * g)
+        .add("pga_gel", t.gamma_gel * g)
+        .add("pga_gel_immersed", t.gamma_gel_immersed * g);
     if (s.shaking) {
       const auto m = physics::regime_margin(s.shaking->gamma(), t);
-      j.add("gamma", s.shaking->gamma()).add("pga", s.shaking->pga())
+      j.add("gamma", s.shaking->gamma())
+          .add("pga", s.shaking->pga())
           .add("regime", std::string(physics::regime_names.name(m.regime)))
-          .add("nearest_boundary", std::string(m.nearest)).add("margin", m.margin);
+          .add("nearest_boundary", std::string(m.nearest))
+          .add("margin", m.margin);
       add_shaking_source_json(j, loaded, t);
     }
     // The regime map's boundary curves (what --plot draws), so others can redraw them:
@@ -290,7 +318,8 @@ int run_thresholds(const ThresholdsOptions& opts, std::ostream& out) {
           .add("map_gamma_gel_immersed_by_rho_ratio", optional_list(curves.gamma_gel_im_rho))
           .add("map_immersed_fraction", optional_list(curves.immersed_fraction))
           .add("map_gamma_gel_immersed_by_fraction", optional_list(curves.gamma_gel_im_frac))
-          .add("map_scene_rho_ratio", curves.scene_ratio).add("map_scene_immersed_fraction", curves.scene_fraction);
+          .add("map_scene_rho_ratio", curves.scene_ratio)
+          .add("map_scene_immersed_fraction", curves.scene_fraction);
     }
     if (!opts.plot_png.empty()) j.add("plot", opts.plot_png);
     out << j.str() << "\n";
@@ -303,15 +332,15 @@ int run_thresholds(const ThresholdsOptions& opts, std::ostream& out) {
         << " m/s^2 = " << fmt(gamma, 4) << " g   " << what << "\n";
   };
   out << "scene         " << loaded.source << "\n";
-  out << "medium        " << (s.medium.saturated ? "saturated" : "dry") << ", rho_eff = " << fmt(t.rho_eff)
-      << " kg/m^3" << (s.medium.saturated ? "  (phi rho_w + (1 - phi) rho_s)" : "  (bulk: (1 - phi) rho_s)") << "\n";
+  out << "medium        " << (s.medium.saturated ? "saturated" : "dry") << ", rho_eff = " << fmt(t.rho_eff) << " kg/m^3"
+      << (s.medium.saturated ? "  (phi rho_w + (1 - phi) rho_s)" : "  (bulk: (1 - phi) rho_s)") << "\n";
   out << "boundaries (Gamma = PGA / g):\n";
   if (s.medium.saturated) {
     row("Gamma_HL", t.gamma_hl, "rigid | H.L.: mu (rho_s - rho_w) / rho_s");
     row("Gamma_GEL", t.gamma_gel, "H.L. | G.E.L., emerged intruder: mu");
-    row("Gamma_GEL_im", t.gamma_gel_immersed, "H.L. | G.E.L., as immersed at rest: mu (1 - V_im(h0) rho_w / (V rho_B))");
-    if (t.gamma_gel_immersed <= t.gamma_hl)
-      out << "  no H.L. band: the medium goes from rigid straight to G.E.L.\n";
+    row("Gamma_GEL_im", t.gamma_gel_immersed,
+        "H.L. | G.E.L., as immersed at rest: mu (1 - V_im(h0) rho_w / (V rho_B))");
+    if (t.gamma_gel_immersed <= t.gamma_hl) out << "  no H.L. band: the medium goes from rigid straight to G.E.L.\n";
   } else {
     // eq. thresholddry: no water buoys grains or intruder, so all three boundaries are mu.
     row("Gamma_HL", t.gamma_hl, "rigid | G.E.L. (dry): mu");

@@ -19,11 +19,13 @@ namespace liquefy::cli {
 // worker, 0..workers-1, for per-worker progress). The first exception stops further tasks;
 // the tasks already running finish, then it is rethrown here. tick(finished) runs on the
 // calling thread about every `period` while tasks remain, never concurrently with itself.
-inline void run_pool(std::size_t tasks, int workers, const std::function<void(std::size_t task, std::size_t slot)>& work,
+inline void run_pool(std::size_t tasks, int workers,
+                     const std::function<void(std::size_t task, std::size_t slot)>& work,
                      const std::function<void(std::size_t finished)>& tick,
                      std::chrono::milliseconds period = std::chrono::milliseconds(500)) {
   if (tasks == 0) return;
-  const auto n = static_cast<std::size_t>(std::max(1, workers)) < tasks ? static_cast<std::size_t>(std::max(1, workers)) : tasks;
+  const auto n =
+      static_cast<std::size_t>(std::max(1, workers)) < tasks ? static_cast<std::size_t>(std::max(1, workers)) : tasks;
   std::mutex m;
   std::condition_variable cv;
   std::size_t finished = 0;  // under m

@@ -34,14 +34,13 @@ Problems prefixed(Problems problems, const std::string& prefix, const std::strin
   return problems;
 }
 
-ConfigError::ConfigError(std::vector<ConfigProblem> problems)
-    : Error(join(problems)), problems_(std::move(problems)) {}
+ConfigError::ConfigError(std::vector<ConfigProblem> problems) : Error(join(problems)), problems_(std::move(problems)) {}
 
 ConfigError::ConfigError(std::string where, std::string key, std::string message)
     : ConfigError(std::vector<ConfigProblem>{{std::move(where), std::move(key), std::move(message)}}) {}
 
-static std::string numerical_message(const std::string& solver, const std::string& call,
-                                     const std::string& flag, const double* t, const std::string& detail) {
+static std::string numerical_message(const std::string& solver, const std::string& call, const std::string& flag,
+                                     const double* t, const std::string& detail) {
   std::string m = solver + ": " + call + " returned " + flag;
   if (t) {
     char buf[64];
@@ -52,8 +51,8 @@ static std::string numerical_message(const std::string& solver, const std::strin
   return m;
 }
 
-NumericalError::NumericalError(std::string solver, std::string call, std::string flag,
-                               double t_reached, const std::string& detail)
+NumericalError::NumericalError(std::string solver, std::string call, std::string flag, double t_reached,
+                               const std::string& detail)
     : Error(numerical_message(solver, call, flag, &t_reached, detail)), t_reached_(t_reached) {}
 
 NumericalError::NumericalError(const std::string& solver, const std::string& call, const std::string& flag,
@@ -61,7 +60,6 @@ NumericalError::NumericalError(const std::string& solver, const std::string& cal
     : Error(numerical_message(solver, call, flag, nullptr, detail)),
       t_reached_(std::numeric_limits<double>::quiet_NaN()) {}
 
-IoError::IoError(const std::string& path, const std::string& message)
-    : Error(path + ": " + message) {}
+IoError::IoError(const std::string& path, const std::string& message) : Error(path + ": " + message) {}
 
 }  // namespace liquefy

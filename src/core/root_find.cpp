@@ -35,8 +35,7 @@ double trampoline(double x, void* p) noexcept {
 
 }  // namespace
 
-double find_root(const std::function<double(double)>& f, double lo, double hi, double xtol_abs,
-                 double xtol_rel) {
+double find_root(const std::function<double(double)>& f, double lo, double hi, double xtol_abs, double xtol_rel) {
   const double f_lo = f(lo);
   const double f_hi = f(hi);
   if (f_lo == 0.0) return lo;
@@ -66,11 +65,9 @@ double find_root(const std::function<double(double)>& f, double lo, double hi, d
       throw NumericalError("gsl brent", "gsl_root_fsolver_iterate", gsl_strerror(status), std::string());
     const double a = gsl_root_fsolver_x_lower(solver.get());
     const double b = gsl_root_fsolver_x_upper(solver.get());
-    if (gsl_root_test_interval(a, b, xtol_abs, xtol_rel) == GSL_SUCCESS)
-      return gsl_root_fsolver_root(solver.get());
+    if (gsl_root_test_interval(a, b, xtol_abs, xtol_rel) == GSL_SUCCESS) return gsl_root_fsolver_root(solver.get());
   }
-  throw NumericalError("gsl brent", "gsl_root_test_interval", "GSL_CONTINUE",
-                       "no convergence in 300 iterations");
+  throw NumericalError("gsl brent", "gsl_root_test_interval", "GSL_CONTINUE", "no convergence in 300 iterations");
 }
 
 }  // namespace liquefy

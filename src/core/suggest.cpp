@@ -30,8 +30,10 @@ std::optional<std::string> nearest(std::string_view word, const std::vector<std:
   for (const auto& c : candidates) {
     if (c == word) return c;
     const std::size_t d = edit_distance(word, c);
-    if (d < best_d) best_d = d, best = c, tie = false;
-    else if (d == best_d && best && *best != c) tie = true;
+    if (d < best_d)
+      best_d = d, best = c, tie = false;
+    else if (d == best_d && best && *best != c)
+      tie = true;
   }
   if (best_d > allowed || tie) return std::nullopt;
   return best;

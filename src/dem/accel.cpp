@@ -11,7 +11,8 @@ namespace liquefy::dem {
 double RunningStats::sd() const { return std::sqrt(variance()); }
 
 AccelSampler::AccelSampler(double interval, const std::vector<double>& windows) : interval_(interval) {
-  if (!(interval > 0.0) || windows.empty()) throw std::invalid_argument("AccelSampler: interval > 0 and a window needed");
+  if (!(interval > 0.0) || windows.empty())
+    throw std::invalid_argument("AccelSampler: interval > 0 and a window needed");
   std::int64_t longest = 1;
   for (double w : windows) {
     lags_.push_back(std::max<std::int64_t>(1, std::llround(w / interval)));
@@ -68,7 +69,8 @@ void AccelSampler::load(std::istream& in) {
   }
   std::uint64_t m = 0;
   get(m);
-  if (m != static_cast<std::uint64_t>(longest + 1)) throw std::runtime_error("corrupt checkpoint (acceleration samples)");
+  if (m != static_cast<std::uint64_t>(longest + 1))
+    throw std::runtime_error("corrupt checkpoint (acceleration samples)");
   ring_.resize(m);
   for (double& v : ring_) get(v);
   get(count_);

@@ -23,16 +23,25 @@ double DemScene::default_time_step() const {
 
 Problems DemScene::problems() const {
   Problems out;
-  if (!(radius_sd < 1.0 / 3.0)) out.push_back({"", "radius_sd", "= " + fmt(radius_sd) + " violates 0 <= radius_sd < 1/3 (radii are clipped at 3 s.d.)"});
-  if (box_width < 4.0 * grain_radius) out.push_back({"", "box_width", "= " + fmt(box_width) + " violates box_width >= 4 grain_radius"});
+  if (!(radius_sd < 1.0 / 3.0))
+    out.push_back(
+        {"", "radius_sd", "= " + fmt(radius_sd) + " violates 0 <= radius_sd < 1/3 (radii are clipped at 3 s.d.)"});
+  if (box_width < 4.0 * grain_radius)
+    out.push_back({"", "box_width", "= " + fmt(box_width) + " violates box_width >= 4 grain_radius"});
   if (2.0 * intruder_radius >= box_width)
-    out.push_back({"", "box_width", "= " + fmt(box_width) + " violates box_width > 2 x intruder radius = " + fmt(2.0 * intruder_radius)});
+    out.push_back(
+        {"", "box_width",
+         "= " + fmt(box_width) + " violates box_width > 2 x intruder radius = " + fmt(2.0 * intruder_radius)});
   if (time_step && *time_step > stability())
-    out.push_back({"", "time_step", "= " + fmt(*time_step) + " s exceeds the stability limit " + fmt(stability(), 3) +
-                  " s (a lightest grain squeezed between two contacts: (k/m_eff) dt^2 + (nu/m_eff) dt < 2)"});
+    out.push_back({"", "time_step",
+                   "= " + fmt(*time_step) + " s exceeds the stability limit " + fmt(stability(), 3) +
+                       " s (a lightest grain squeezed between two contacts: (k/m_eff) dt^2 + (nu/m_eff) dt < 2)"});
   if (packing_time_step && *packing_time_step > stability())
-    out.push_back({"", "packing_time_step", "= " + fmt(*packing_time_step) + " s exceeds the stability limit " + fmt(stability(), 3) + " s"});
-  if (output_interval < dt()) out.push_back({"", "output_interval", "= " + fmt(output_interval) + " violates output_interval >= time_step = " + fmt(dt())});
+    out.push_back({"", "packing_time_step",
+                   "= " + fmt(*packing_time_step) + " s exceeds the stability limit " + fmt(stability(), 3) + " s"});
+  if (output_interval < dt())
+    out.push_back(
+        {"", "output_interval", "= " + fmt(output_interval) + " violates output_interval >= time_step = " + fmt(dt())});
   return out;
 }
 
@@ -41,14 +50,14 @@ std::uint64_t DemScene::bed_key() const {
   // with its last digit lost when the key was first written: kept, since changing it would
   // make every stored bed and checkpoint foreign (the hash is as good from any start).
   constexpr std::uint64_t dem_key_start = 1469598103934665603ULL;
-  const double fields[] = {grain_radius, radius_sd, box_width, l(), stiffness, damping, packing_dt(), grain_density, friction,
-                           packing_rest_energy};
+  const double fields[] = {grain_radius, radius_sd,    box_width,     l(),      stiffness,
+                           damping,      packing_dt(), grain_density, friction, packing_rest_energy};
   return Fnv1a(dem_key_start).value(fields).value(count).value(seed).value(contact_scheme_version).digest();
 }
 
 std::uint64_t DemScene::run_key() const {
-  const double fields[] = {intruder_radius, intruder_density, fluid_density, output_interval, accel_window,
-                           rest_energy, floor_moves ? 1.0 : 0.0, dt()};
+  const double fields[] = {intruder_radius, intruder_density, fluid_density,           output_interval,
+                           accel_window,    rest_energy,      floor_moves ? 1.0 : 0.0, dt()};
   Fnv1a h(bed_key());
   h.value(fields);
   // Mixed only when not the default, so runs made before the key existed keep their key.
@@ -60,7 +69,8 @@ double top_layer_height(const Particles& g, double box_width, double r_mean) {
   const auto ncol = static_cast<std::size_t>(std::max(1.0, std::floor(box_width / (2.0 * r_mean))));
   std::vector<double> top(ncol, -INFINITY);
   for (std::size_t i = 0; i < g.size(); ++i) {
-    const auto c = std::min(ncol - 1, static_cast<std::size_t>(std::max(0.0, g.x[i] / box_width * static_cast<double>(ncol))));
+    const auto c =
+        std::min(ncol - 1, static_cast<std::size_t>(std::max(0.0, g.x[i] / box_width * static_cast<double>(ncol))));
     top[c] = std::max(top[c], g.y[i]);
   }
   double sum = 0.0;
@@ -147,7 +157,8 @@ Bed pack_bed(const DemScene& s, int threads, const Progress& progress) {
     for (int c = 0; c < 100 * n_max && static_cast<int>(grains.size() + row.size()) < s.count; ++c) {
       const double r = std::clamp(radius(rng), r_lo, r_hi);
       const double x = std::uniform_real_distribution<double>(r, s.box_width - r)(rng);
-      const bool free = std::none_of(row.begin(), row.end(), [&](const auto& o) { return std::abs(o.first - x) < o.second + r; });
+      const bool free =
+          std::none_of(row.begin(), row.end(), [&](const auto& o) { return std::abs(o.first - x) < o.second + r; });
       if (free) row.emplace_back(x, r);
     }
     Particles next = engine ? engine->particles() : grains;
@@ -181,7 +192,8 @@ constexpr std::uint64_t bed_magic = 0x316465622d71696cull;  // "liq-bed1"
 
 void save_bed(std::ostream& out, const Bed& bed) {
   out.write(reinterpret_cast<const char*>(&bed_magic), sizeof bed_magic);
-  for (double v : {bed.water_level, bed.porosity, bed.packing_time}) out.write(reinterpret_cast<const char*>(&v), sizeof v);
+  for (double v : {bed.water_level, bed.porosity, bed.packing_time})
+    out.write(reinterpret_cast<const char*>(&v), sizeof v);
   out.write(reinterpret_cast<const char*>(&bed.particle_steps), sizeof bed.particle_steps);
   const std::uint64_t n = bed.grains.size();
   out.write(reinterpret_cast<const char*>(&n), sizeof n);
@@ -211,8 +223,10 @@ Bed load_bed(std::istream& in) {
   for (auto* v : {&g.x, &g.y, &g.vx, &g.vy, &g.w, &g.r, &g.m, &g.inv_m, &g.inv_i, &g.density})
     if (!in.read(reinterpret_cast<char*>(v->data()), static_cast<std::streamsize>(n * sizeof(double))))
       throw std::runtime_error("truncated bed file");
-  if (!in.read(reinterpret_cast<char*>(&bed.unrested_rows), sizeof bed.unrested_rows)) bed.unrested_rows = -1;
-  else if (bed.unrested_rows < 0) throw std::runtime_error("corrupt bed file");
+  if (!in.read(reinterpret_cast<char*>(&bed.unrested_rows), sizeof bed.unrested_rows))
+    bed.unrested_rows = -1;
+  else if (bed.unrested_rows < 0)
+    throw std::runtime_error("corrupt bed file");
   if (bed.unrested_rows > 0)
     bed.notes.push_back(std::to_string(bed.unrested_rows) + " packing row(s) did not come to rest within 2 s");
   return bed;

@@ -5,12 +5,12 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
-#include <thread>
 #include <cmath>
 #include <cstring>
 #include <istream>
 #include <ostream>
 #include <stdexcept>
+#include <thread>
 
 #include "liquefy/core/error.hpp"
 #include "liquefy/core/units.hpp"
@@ -59,7 +59,8 @@ double stability_limit(const ContactLaw& law, double m_min) {
   // Lightest reduced masses: normal grain-grain m/2, grain-wall m; tangential a third of
   // those (the contact point of a disc, I = m r^2 / 2, responds as if of mass m/3).
   double limit = INFINITY;
-  for (double m_eff : {m_min / 2.0, m_min, m_min / 6.0, m_min / 3.0}) limit = std::min(limit, contact_stability_limit(law, m_eff));
+  for (double m_eff : {m_min / 2.0, m_min, m_min / 6.0, m_min / 3.0})
+    limit = std::min(limit, contact_stability_limit(law, m_eff));
   return limit;
 }
 
@@ -251,7 +252,8 @@ void Engine::set_trapezoids() {
   pair_trap_.resize(pair_i_.size());
   for (std::size_t k = 0; k < pair_i_.size(); ++k) {
     const std::uint32_t i = pair_i_[k], j = pair_j_[k];
-    pair_trap_[k] = {trapezoid_factor(law, dt, p_.inv_m[i] + p_.inv_m[j]), trapezoid_factor(law, dt, inv_t(i) + inv_t(j))};
+    pair_trap_[k] = {trapezoid_factor(law, dt, p_.inv_m[i] + p_.inv_m[j]),
+                     trapezoid_factor(law, dt, inv_t(i) + inv_t(j))};
   }
 }
 
@@ -301,8 +303,10 @@ class SpinBarrier {
       return;
     }
     for (long spins = 0; generation_.load(std::memory_order_acquire) == gen; ++spins) {
-      if (spins > 20000) std::this_thread::yield();
-      else __builtin_ia32_pause();
+      if (spins > 20000)
+        std::this_thread::yield();
+      else
+        __builtin_ia32_pause();
     }
   }
 
@@ -335,8 +339,10 @@ void Engine::body_forces(std::size_t first, std::size_t last, double t, double* 
     fyi -= mass[i] * g;
     if (wet) {
       const double depth = level - (yi - r);
-      if (depth >= 2.0 * r) fyi += rho_w_g_l * pi * r * r;
-      else if (depth > 0.0) fyi += rho_w_g_l * physics::immersed_volume(physics::Shape::disc(r), depth);
+      if (depth >= 2.0 * r)
+        fyi += rho_w_g_l * pi * r * r;
+      else if (depth > 0.0)
+        fyi += rho_w_g_l * physics::immersed_volume(physics::Shape::disc(r), depth);
     }
     double* hist = &wall_xi_[3 * i];
     std::uint8_t touch = 0;
@@ -352,7 +358,9 @@ void Engine::body_forces(std::size_t first, std::size_t last, double t, double* 
       touch = static_cast<std::uint8_t>(touch | (1u << which));
       if (delta > cfg_.max_overlap * r && bad.particle < 0) [[unlikely]]
         bad = {static_cast<long>(i), delta / r, cfg_.max_overlap,
-               which == 2 ? "overlap with the floor" : which == 0 ? "overlap with the left wall" : "overlap with the right wall"};
+               which == 2   ? "overlap with the floor"
+               : which == 0 ? "overlap with the left wall"
+                            : "overlap with the right wall"};
       const ContactForce f = contact_force(law, nx, ny, delta, vrx, vry, spin, dt, trap, h);
       fxi += f.fx;
       fyi += f.fy;
@@ -497,7 +505,8 @@ std::optional<Instability> Engine::end_step(double max_disp2, const Overlap& bad
                        step_, t_, bad.particle};
   if (!std::isfinite(max_disp2)) {
     for (std::size_t i = 0; i < p_.size(); ++i)
-      if (!std::isfinite(p_.x[i]) || !std::isfinite(p_.y[i])) return Instability{"non-finite position", step_, t_, static_cast<long>(i)};
+      if (!std::isfinite(p_.x[i]) || !std::isfinite(p_.y[i]))
+        return Instability{"non-finite position", step_, t_, static_cast<long>(i)};
   }
   if (needs_rebuild(max_disp2)) rebuild_neighbours();
   return std::nullopt;
@@ -601,9 +610,9 @@ double Engine::potential_energy() const {
     e += p_.m[i] * cfg_.gravity * p_.y[i];
     const double r = p_.r[i];
     const double off = wall_offset();
-    for (double delta : {cfg_.box.lateral_walls ? r - (p_.x[i] - off) : 0.0,
-                         cfg_.box.lateral_walls ? r - (cfg_.box.width + off - p_.x[i]) : 0.0,
-                         cfg_.box.floor ? r - p_.y[i] : 0.0})
+    for (double delta :
+         {cfg_.box.lateral_walls ? r - (p_.x[i] - off) : 0.0,
+          cfg_.box.lateral_walls ? r - (cfg_.box.width + off - p_.x[i]) : 0.0, cfg_.box.floor ? r - p_.y[i] : 0.0})
       if (delta > 0.0) e += 0.5 * k * delta * delta;
   }
   for (std::size_t q = 0; q < pair_i_.size(); ++q) {
@@ -621,8 +630,10 @@ std::optional<double> Engine::tangential_spring(std::size_t i, std::size_t j) co
   std::size_t lo = 0, hi = pair_i_.size();
   while (lo < hi) {
     const std::size_t mid = (lo + hi) / 2;
-    if (pair_i_[mid] < i || (pair_i_[mid] == i && pair_j_[mid] < j)) lo = mid + 1;
-    else hi = mid;
+    if (pair_i_[mid] < i || (pair_i_[mid] == i && pair_j_[mid] < j))
+      lo = mid + 1;
+    else
+      hi = mid;
   }
   if (lo < pair_i_.size() && pair_i_[lo] == i && pair_j_[lo] == j) return pair_xi_[lo];
   return std::nullopt;
@@ -711,7 +722,8 @@ void Engine::load(std::istream& in) {
   get(in, wet);
   get(in, level);
   cfg_.water_level = wet ? std::optional<double>(level) : std::nullopt;
-  for (auto* v : {&p_.x, &p_.y, &p_.vx, &p_.vy, &p_.w, &p_.r, &p_.m, &p_.inv_m, &p_.inv_i, &p_.density}) get_vec(in, *v);
+  for (auto* v : {&p_.x, &p_.y, &p_.vx, &p_.vy, &p_.w, &p_.r, &p_.m, &p_.inv_m, &p_.inv_i, &p_.density})
+    get_vec(in, *v);
   get_vec(in, pair_i_);
   get_vec(in, pair_j_);
   get_vec(in, pair_xi_);
@@ -721,7 +733,8 @@ void Engine::load(std::istream& in) {
   get_vec(in, ref_x_);
   get_vec(in, ref_y_);
   const std::size_t n = p_.size();
-  if (wall_xi_.size() != 3 * n || wall_touch_.size() != n || ref_x_.size() != n) throw std::runtime_error("inconsistent engine state");
+  if (wall_xi_.size() != 3 * n || wall_touch_.size() != n || ref_x_.size() != n)
+    throw std::runtime_error("inconsistent engine state");
   fbuf_.assign(static_cast<std::size_t>(cfg_.threads), std::vector<double>(3 * n, 0.0));
   set_trapezoids();
   split_work();

@@ -59,7 +59,8 @@ std::pair<double, double> wall_peaks(const ShakeSpec& shake) {
   }
   // Over the samples the run reaches (a run cut short of its record saw only those).
   const auto& r = *shake.record;
-  const std::size_t n = std::min(r.a.size(), static_cast<std::size_t>(std::floor(shake.duration / r.dt * (1.0 + 1e-12))) + 1);
+  const std::size_t n =
+      std::min(r.a.size(), static_cast<std::size_t>(std::floor(shake.duration / r.dt * (1.0 + 1e-12))) + 1);
   double pga = 0.0, pgv = 0.0;
   for (std::size_t k = 0; k < n; ++k) pga = std::max(pga, std::abs(r.a[k])), pgv = std::max(pgv, std::abs(r.v[k]));
   return {pga, pgv};
@@ -92,8 +93,8 @@ DemRun::DemRun(const DemScene& scene, const Bed& bed, const ShakeSpec& shake, in
   if (progress) progress("settling the intruder", 0.0, 0.0);
   std::optional<Instability> failure;
   SettleEnergies e;
-  rest_.rested = settle(engine_, scene, scene.settle_time, settle_particle_steps_, failure, engine_.particles().size() - 1,
-                        scene.rest_energy, &e);
+  rest_.rested = settle(engine_, scene, scene.settle_time, settle_particle_steps_, failure,
+                        engine_.particles().size() - 1, scene.rest_energy, &e);
   if (failure) throw NumericalError("dem", "settle intruder", "unstable", failure->t, failure->str());
   rest_.intruder_ke = e.watched;
   rest_.intruder_threshold = e.watched_threshold;
@@ -139,7 +140,8 @@ std::pair<double, double> DemRun::depths() const {
   const std::size_t b = p.size() - 1;  // the intruder is the last particle
   const double bottom = p.y[b] - p.r[b];
   const double left = engine_.wall_offset();  // the box moves with the shaking
-  const double surface = surface_beside(p, b, scene_.grain_radius, left, left + scene_.box_width).value_or(water_level_);
+  const double surface =
+      surface_beside(p, b, scene_.grain_radius, left, left + scene_.box_width).value_or(water_level_);
   return {surface - bottom, water_level_ - bottom};
 }
 
@@ -237,7 +239,9 @@ void DemRun::save(std::ostream& out) const {
   put(settle_particle_steps_);
   // Field by field: the struct's padding is not state.
   put(static_cast<std::uint8_t>(rest_.rested));
-  for (double v : {rest_.intruder_ke, rest_.intruder_threshold, rest_.grains_ke, rest_.grains_threshold, rest_.settle_time}) put(v);
+  for (double v :
+       {rest_.intruder_ke, rest_.intruder_threshold, rest_.grains_ke, rest_.grains_threshold, rest_.settle_time})
+    put(v);
   put(rest_.packing_unrested_rows);
   const std::uint64_t n = rows_.size();
   put(n);

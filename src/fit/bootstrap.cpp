@@ -10,17 +10,19 @@ namespace liquefy::fit {
 Problems SeedBootstrapOptions::problems() const {
   Problems out;
   if (resamples < 20 || resamples > 100000)
-    out.push_back({"", "resamples", "= " + std::to_string(resamples) + " violates 20 <= resamples <= 100000 (fewer cannot place a 95 % interval's ends)"});
+    out.push_back({"", "resamples",
+                   "= " + std::to_string(resamples) +
+                       " violates 20 <= resamples <= 100000 (fewer cannot place a 95 % interval's ends)"});
   if (!(level > 0.5 && level < 1.0)) out.push_back({"", "level", "= " + fmt(level) + " violates 0.5 < level < 1"});
   return out;
 }
 
 std::string SeedBootstrap::summary() const {
-  return "C over seeds: median " + fmt(median) + " m, " + fmt(100.0 * level, 3) + " % interval [" + fmt(interval.lo) + ", " +
-         fmt(interval.hi) + "] m (" + std::to_string(resamples) + " refits on resamples of the seeds within each of " +
-         std::to_string(points_with_seeds) + " of " + std::to_string(points) + " grid points with >= 2 runs; RNG seed " +
-         std::to_string(rng_seed) + (not_converged ? "; " + std::to_string(not_converged) + " refits did not converge, left out" : "") +
-         ")";
+  return "C over seeds: median " + fmt(median) + " m, " + fmt(100.0 * level, 3) + " % interval [" + fmt(interval.lo) +
+         ", " + fmt(interval.hi) + "] m (" + std::to_string(resamples) +
+         " refits on resamples of the seeds within each of " + std::to_string(points_with_seeds) + " of " +
+         std::to_string(points) + " grid points with >= 2 runs; RNG seed " + std::to_string(rng_seed) +
+         (not_converged ? "; " + std::to_string(not_converged) + " refits did not converge, left out" : "") + ")";
 }
 
 std::vector<std::vector<std::size_t>> seed_groups(const std::vector<ReferenceRun>& runs) {
@@ -59,8 +61,9 @@ SeedBootstrap bootstrap_over_seeds(const std::vector<ReferenceRun>& runs, FitOpt
   out.points = static_cast<long>(groups.size());
   for (const auto& g : groups) out.points_with_seeds += g.size() >= 2;
   if (out.points_with_seeds == 0)
-    throw ConfigError("", "--bootstrap", "needs a grid point with two seeds or more: these " + std::to_string(runs.size()) +
-                                              " runs are single realizations (make them with sweep --seeds N)");
+    throw ConfigError("", "--bootstrap",
+                      "needs a grid point with two seeds or more: these " + std::to_string(runs.size()) +
+                          " runs are single realizations (make them with sweep --seeds N)");
   fit.leave_one_out = false;
   fit.progress = nullptr;
   fit.constant.initial = start.drag.constant;
@@ -75,8 +78,10 @@ SeedBootstrap bootstrap_over_seeds(const std::vector<ReferenceRun>& runs, FitOpt
     for (const auto& g : groups)
       for (std::size_t k = 0; k < g.size(); ++k) sample.push_back(runs[g[g.size() >= 2 ? draw(rng, g.size()) : 0]]);
     const auto r = fit_drag(sample, fit);
-    if (r.converged()) constants.push_back(r.drag.constant);
-    else ++out.not_converged;
+    if (r.converged())
+      constants.push_back(r.drag.constant);
+    else
+      ++out.not_converged;
     if (options.progress) options.progress(b + 1, options.resamples);
   }
   out.resamples = static_cast<int>(constants.size());

@@ -23,10 +23,12 @@ namespace {
 
 void check_range(Problems& out, const std::string& name, const ParameterRange& r, double lo, double hi) {
   if (!(r.lower >= lo && r.upper <= hi && r.lower < r.upper))
-    out.push_back({"", name, "bounds [" + fmt(r.lower) + ", " + fmt(r.upper) + "] violate " + fmt(lo) + " <= lower < upper <= " +
-                                 fmt(hi)});
+    out.push_back(
+        {"", name,
+         "bounds [" + fmt(r.lower) + ", " + fmt(r.upper) + "] violate " + fmt(lo) + " <= lower < upper <= " + fmt(hi)});
   else if (!(r.initial >= r.lower && r.initial <= r.upper))
-    out.push_back({"", name, "initial = " + fmt(r.initial) + " violates " + fmt(r.lower) + " <= initial <= " + fmt(r.upper)});
+    out.push_back(
+        {"", name, "initial = " + fmt(r.initial) + " violates " + fmt(r.lower) + " <= initial <= " + fmt(r.upper)});
 }
 
 // Cubic Hermite interpolation of h(t) from the recorded (t, h, v) at increasing times `tq`:
@@ -78,8 +80,7 @@ class Evaluator {
       const auto& t = run->trajectory.t;
       s.schedule.h0 = run->scene.intruder.initial_depth;
       s.schedule.t_end = t.empty() ? 0.0 : t.back();
-      if (!(s.schedule.t_end > 0.0))
-        throw ConfigError(run->name, "t_s", "has no point after t = 0 s: nothing to fit");
+      if (!(s.schedule.t_end > 0.0)) throw ConfigError(run->name, "t_s", "has no point after t = 0 s: nothing to fit");
       const long positive = static_cast<long>(std::count_if(t.begin(), t.end(), [](double x) { return x > 0.0; }));
       s.schedule.output_interval = s.schedule.t_end / static_cast<double>(std::min(positive, max_model_points));
       const auto p = parameters_for(*run, initial);
@@ -213,7 +214,9 @@ struct Layout {
     return m;
   }
   static unsigned derivative_of(Parameter p) {
-    return p == Parameter::constant ? detail::d_constant : p == Parameter::pgv_exponent ? detail::d_exponent : detail::d_factor;
+    return p == Parameter::constant       ? detail::d_constant
+           : p == Parameter::pgv_exponent ? detail::d_exponent
+                                          : detail::d_factor;
   }
   // Run i's d chi / d x_j at its point q, from its Response (0 where x_j is another run's factor).
   [[nodiscard]] double column(const detail::Response& r, std::size_t j, std::size_t i, std::size_t q) const {
@@ -279,7 +282,8 @@ double objective(Models& ev, const Layout& layout, std::span<const double> x) {
 
 // The same objective as least squares: r = (chi_model - chi) / sqrt(N_r), so sum r^2 is it, and
 // the exact Jacobian of r from each run's derivatives.
-void residuals(Models& ev, const Layout& layout, std::span<const double> x, std::span<double> r, std::span<double> jac) {
+void residuals(Models& ev, const Layout& layout, std::span<const double> x, std::span<double> r,
+               std::span<double> jac) {
   const std::size_t k = layout.size();
   const unsigned mask = jac.empty() ? 0u : layout.derivatives();
   std::size_t row = 0;
@@ -312,9 +316,9 @@ OptimizeResult optimize(Models& ev, const Layout& layout, const FitOptions& o, c
   if (o.method == FitMethod::lm) {
     auto solve = [&](const Layout& l, const std::vector<double>& start, const std::vector<double>& l_lo,
                      const std::vector<double>& l_hi) {
-      return least_squares([&](std::span<const double> x, std::span<double> r,
-                               std::span<double> jac) { residuals(ev, l, x, r, jac); },
-                           static_cast<std::size_t>(ev.points()), start, l_lo, l_hi, o.least_squares, report);
+      return least_squares(
+          [&](std::span<const double> x, std::span<double> r, std::span<double> jac) { residuals(ev, l, x, r, jac); },
+          static_cast<std::size_t>(ev.points()), start, l_lo, l_hi, o.least_squares, report);
     };
     if (!cold_start || !layout.per_run || layout.free.empty()) return solve(layout, x0, lo, hi);
     // A factor per run from a cold start: first each run's factor with C (and n) held, then all
@@ -358,12 +362,15 @@ void check_runs(const std::vector<ReferenceRun>& runs) {
   for (const auto& r : runs) {
     const auto& t = r.trajectory;
     if (t.chi.size() != t.t.size() || t.t.empty())
-      throw ConfigError(r.name, "chi", "needs one value per time (" + std::to_string(t.t.size()) + " times, " +
-                                           std::to_string(t.chi.size()) + " values)");
+      throw ConfigError(r.name, "chi",
+                        "needs one value per time (" + std::to_string(t.t.size()) + " times, " +
+                            std::to_string(t.chi.size()) + " values)");
     if (!r.scene.shaking) throw ConfigError(r.name, "shaking", "is missing: the run's scene needs its shaking");
     for (std::size_t i = 0; i < t.t.size(); ++i)
       if (!std::isfinite(t.t[i]) || !std::isfinite(t.chi[i]) || (i && !(t.t[i] > t.t[i - 1])))
-        throw ConfigError(r.name, "t_s", "row " + std::to_string(i + 1) + ": times must be finite and strictly increasing, chi finite");
+        throw ConfigError(
+            r.name, "t_s",
+            "row " + std::to_string(i + 1) + ": times must be finite and strictly increasing, chi finite");
   }
 }
 
@@ -373,8 +380,9 @@ std::optional<ConfigProblem> record_driven_problem(const analysis::RunHeader& h)
   namespace k = analysis::header_key;
   if (!h.motion) return std::nullopt;
   return ConfigProblem{h.where(k::motion_file), k::motion_file,
-                       "= " + h.motion->file + ": this run was driven by a record, and fit calibrates the sine drag "
-                       "on sine-driven runs only (record-driven runs are not fitted yet): leave it out"};
+                       "= " + h.motion->file +
+                           ": this run was driven by a record, and fit calibrates the sine drag "
+                           "on sine-driven runs only (record-driven runs are not fitted yet): leave it out"};
 }
 
 physics::Scene run_scene(const physics::Scene& base, const analysis::Trajectory& t) {
@@ -385,27 +393,35 @@ physics::Scene run_scene(const physics::Scene& base, const analysis::Trajectory&
   const std::string need = "needed to rebuild the run's scene";
   if (auto bad = record_driven_problem(h)) throw ConfigError({*bad});
   std::vector<ConfigProblem> problems;
-  if (!h.pgv) problems.push_back(h.missing(k::pgv, "PGV > 0 m/s, " + need));
-  else if (!(*h.pgv > 0.0)) problems.push_back({h.where(k::pgv), k::pgv, "= " + fmt(*h.pgv) + " violates 0 < " + k::pgv + ": a run without shaking cannot calibrate a drag"});
+  if (!h.pgv)
+    problems.push_back(h.missing(k::pgv, "PGV > 0 m/s, " + need));
+  else if (!(*h.pgv > 0.0))
+    problems.push_back(
+        {h.where(k::pgv), k::pgv,
+         "= " + fmt(*h.pgv) + " violates 0 < " + k::pgv + ": a run without shaking cannot calibrate a drag"});
   if (!h.frequency && !h.gamma)
-    problems.push_back({t.source, k::frequency, "is missing, and so is shaking.gamma: one gives the shaking's frequency"});
+    problems.push_back(
+        {t.source, k::frequency, "is missing, and so is shaking.gamma: one gives the shaking's frequency"});
   if (!h.porosity) problems.push_back(h.missing(k::porosity, "0 < porosity < 1, " + need));
   if (!h.h0) problems.push_back(h.missing(k::h0, "m, " + need));
   const double height = physics::shape_height(base.intruder.shape);
   if (h.h0 && !(*h.h0 > -1e-12 && *h.h0 < height * (1.0 + 1e-12)))
-    problems.push_back({h.where(k::h0), k::h0, "= " + fmt(*h.h0) + " violates 0 <= " + k::h0 + " <= " + fmt(height) +
-                                                   " (the intruder's height): it is not immersed in this scene's bed"});
+    problems.push_back({h.where(k::h0), k::h0,
+                        "= " + fmt(*h.h0) + " violates 0 <= " + k::h0 + " <= " + fmt(height) +
+                            " (the intruder's height): it is not immersed in this scene's bed"});
   if (!problems.empty()) throw ConfigError(std::move(problems));
   physics::Scene s = base;
   const double pgv = *h.pgv;
-  const double f = h.frequency ? *h.frequency : *h.gamma * standard_gravity / (2.0 * pi * pgv);  // PGA = Gamma g = PGV omega
+  const double f =
+      h.frequency ? *h.frequency : *h.gamma * standard_gravity / (2.0 * pi * pgv);  // PGA = Gamma g = PGV omega
   s.medium.porosity = *h.porosity;
   s.shaking = physics::Shaking{pgv / (2.0 * pi * f), f, std::nullopt};
   s.intruder.initial_depth = std::clamp(*h.h0, 0.0, height);
   return s;
 }
 
-ReferenceRun make_reference_run(const physics::Scene& base, analysis::Trajectory trajectory, std::optional<double> t_half) {
+ReferenceRun make_reference_run(const physics::Scene& base, analysis::Trajectory trajectory,
+                                std::optional<double> t_half) {
   ReferenceRun r;
   r.name = trajectory.source;
   r.scene = run_scene(base, trajectory);
@@ -439,11 +455,13 @@ Problems FitOptions::problems() const {
   if (!initial_run_factors.empty() && !depth_factor_per_run)
     out.push_back({"", "initial_run_factors", "= [...] violates: only with depth_factor_per_run"});
   if (!(initial_step_fraction > 0.0 && initial_step_fraction <= 1.0))
-    out.push_back({"", "initial_step_fraction", "= " + fmt(initial_step_fraction) + " violates 0 < initial_step_fraction <= 1"});
+    out.push_back(
+        {"", "initial_step_fraction", "= " + fmt(initial_step_fraction) + " violates 0 < initial_step_fraction <= 1"});
   if (!(pgv_reference > 0.0 && std::isfinite(pgv_reference)))
     out.push_back({"", "pgv_reference", "= " + fmt(pgv_reference) + " violates pgv_reference > 0"});
   if (depth_factor_per_run && fit_depth_factor)
-    out.push_back({"", "depth_factor_per_run", "= true violates: exclusive with fit_depth_factor (one shared factor or one per run)"});
+    out.push_back({"", "depth_factor_per_run",
+                   "= true violates: exclusive with fit_depth_factor (one shared factor or one per run)"});
   for (auto& p : prefixed(least_squares.problems(), "least_squares.")) out.push_back(std::move(p));
   return out;
 }
@@ -485,7 +503,8 @@ std::vector<std::string> weak_reasons(const std::vector<ReferenceRun>& runs, con
   };
   if (static_cast<double>(short_runs.size()) >= weak_short_fraction * n)
     out.push_back("runs too short: " + std::to_string(short_runs.size()) + " of " + std::to_string(runs.size()) +
-                  " last less than " + fmt(weak_min_half_lives, 2) + " half-lives of the fitted law (" + list(short_runs) + ")");
+                  " last less than " + fmt(weak_min_half_lives, 2) + " half-lives of the fitted law (" +
+                  list(short_runs) + ")");
   if (static_cast<double>(flat_runs.size()) >= weak_short_fraction * n)
     out.push_back("chi drop small: " + std::to_string(flat_runs.size()) + " of " + std::to_string(runs.size()) +
                   " run(s) end with chi above " + fmt(1.0 - weak_chi_drop, 3) + " (" + list(flat_runs) + ")");
@@ -495,7 +514,8 @@ std::vector<std::string> weak_reasons(const std::vector<ReferenceRun>& runs, con
     for (const auto& l : res.leave_one_out) lo = std::min(lo, l.constant), hi = std::max(hi, l.constant);
     const double spread = (hi - lo) / res.drag.constant;
     if (spread > weak_loo_spread)
-      out.push_back("leave-one-out spread of C " + fmt(100.0 * spread, 3) + " % > " + fmt(100.0 * weak_loo_spread, 3) + " %");
+      out.push_back("leave-one-out spread of C " + fmt(100.0 * spread, 3) + " % > " + fmt(100.0 * weak_loo_spread, 3) +
+                    " %");
   }
   std::vector<std::string> unidentified;
   for (const auto& e : res.parameters)
@@ -618,17 +638,20 @@ FitResult fit_drag(const std::vector<ReferenceRun>& runs, const FitOptions& o) {
   for (std::size_t i = 0; i < layout.per_run; ++i) {
     const std::size_t j = layout.free.size() + i;
     auto& rf = res.runs[i];
-    if (u && u->identifiable[j]) rf.final_depth_factor_se = u->se[j];
+    if (u && u->identifiable[j])
+      rf.final_depth_factor_se = u->se[j];
     else if (u)
-      res.notes.push_back("run " + rf.name + ": its final_depth_factor is not identifiable (J^T J is singular along it)");
+      res.notes.push_back("run " + rf.name +
+                          ": its final_depth_factor is not identifiable (J^T J is singular along it)");
     if (at_bound(o.final_depth_factor, rf.final_depth_factor))
-      res.notes.push_back("run " + rf.name + ": final_depth_factor = " + fmt(rf.final_depth_factor) + " is at a bound of [" +
-                          fmt(o.final_depth_factor.lower) + ", " + fmt(o.final_depth_factor.upper) +
-                          "]: widen --factor-range, the optimum may lie beyond");
+      res.notes.push_back("run " + rf.name + ": final_depth_factor = " + fmt(rf.final_depth_factor) +
+                          " is at a bound of [" + fmt(o.final_depth_factor.lower) + ", " +
+                          fmt(o.final_depth_factor.upper) + "]: widen --factor-range, the optimum may lie beyond");
   }
   if (!res.converged())
     res.notes.push_back("the optimizer did not converge (" + res.optimizer.code + " after " +
-                        std::to_string(res.optimizer.evaluations) + " evaluations): the values are its best point so far");
+                        std::to_string(res.optimizer.evaluations) +
+                        " evaluations): the values are its best point so far");
 
   // Leave-one-run-out: refit without each run, from the full fit's optimum.
   if (o.leave_one_out && runs.size() >= 2) {
@@ -700,31 +723,38 @@ std::string FitResult::summary() const {
     // Dimensionless parameters print without the unit "1".
     const std::string unit = e.parameter == Parameter::constant ? " m" : "";
     s << name << std::string(name.size() < 20 ? 20 - name.size() : 1, ' ') << fmt(e.value) << unit;
-    if (e.parameter == Parameter::final_depth_factor && depth_factor_per_run) s << "  (median of the runs' own, fitted per run)";
-    else if (!e.fitted) s << "  (held)";
-    else if (!e.identifiable) s << "  (not identifiable)";
-    else if (e.se) s << "  +- " << fmt(*e.se, 3) << unit << " (1 s.e., Gauss-Newton)";
+    if (e.parameter == Parameter::final_depth_factor && depth_factor_per_run)
+      s << "  (median of the runs' own, fitted per run)";
+    else if (!e.fitted)
+      s << "  (held)";
+    else if (!e.identifiable)
+      s << "  (not identifiable)";
+    else if (e.se)
+      s << "  +- " << fmt(*e.se, 3) << unit << " (1 s.e., Gauss-Newton)";
     s << "\n";
   }
   s << "law          t_half = (C / PGV) (PGV / " << fmt(drag.pgv_reference) << " m/s)^(1 - n)\n";
-  s << "misfit       rms " << fmt(rms_misfit, 4) << " (objective: sum over runs of the mean squared misfit = "
-    << fmt(objective, 4) << "), RSS " << fmt(rss, 4) << ", AIC " << fmt(aic, 6) << " (n = " << points
-    << ", k = " << free_parameters << ")\n";
-  s << "runs         PGV (m/s)    points  rms misfit" << (depth_factor_per_run ? "  h_inf/h_iso (+- 1 s.e.)" : "") << "\n";
+  s << "misfit       rms " << fmt(rms_misfit, 4)
+    << " (objective: sum over runs of the mean squared misfit = " << fmt(objective, 4) << "), RSS " << fmt(rss, 4)
+    << ", AIC " << fmt(aic, 6) << " (n = " << points << ", k = " << free_parameters << ")\n";
+  s << "runs         PGV (m/s)    points  rms misfit" << (depth_factor_per_run ? "  h_inf/h_iso (+- 1 s.e.)" : "")
+    << "\n";
   for (const auto& r : runs) {
     s << "  " << fmt(r.pgv, 4) << "  " << r.points << "  " << fmt(r.rms_misfit, 3);
     if (depth_factor_per_run)
-      s << "  " << fmt(r.final_depth_factor, 4) << (r.final_depth_factor_se ? " +- " + fmt(*r.final_depth_factor_se, 2) : "");
+      s << "  " << fmt(r.final_depth_factor, 4)
+        << (r.final_depth_factor_se ? " +- " + fmt(*r.final_depth_factor_se, 2) : "");
     s << "  " << r.name << "\n";
   }
   if (!leave_one_out.empty()) {
     double lo = leave_one_out.front().constant, hi = lo;
     for (const auto& l : leave_one_out) lo = std::min(lo, l.constant), hi = std::max(hi, l.constant);
-    s << "leave-one-out C from " << fmt(lo) << " to " << fmt(hi) << " m (spread " << fmt(100.0 * (hi - lo) / drag.constant, 3)
-      << " % of C)" << (depth_factor_per_run ? "; the held-out run's own factor fitted with C, n held" : "") << "\n";
+    s << "leave-one-out C from " << fmt(lo) << " to " << fmt(hi) << " m (spread "
+      << fmt(100.0 * (hi - lo) / drag.constant, 3) << " % of C)"
+      << (depth_factor_per_run ? "; the held-out run's own factor fitted with C, n held" : "") << "\n";
     for (const auto& l : leave_one_out)
-      s << "  without " << l.held_out << ": C = " << fmt(l.constant) << " m, held-out rms misfit " << fmt(l.held_out_rms, 3)
-        << (l.held_out_factor ? " (its factor " + fmt(*l.held_out_factor, 4) + ")" : "")
+      s << "  without " << l.held_out << ": C = " << fmt(l.constant) << " m, held-out rms misfit "
+        << fmt(l.held_out_rms, 3) << (l.held_out_factor ? " (its factor " + fmt(*l.held_out_factor, 4) + ")" : "")
         << (l.status == OptimizeStatus::converged ? "" : " (" + std::string(optimize_status_names.name(l.status)) + ")")
         << "\n";
   }
@@ -800,7 +830,9 @@ std::string comparison_table(const std::vector<ModelScore>& scores) {
     if (sc.error.empty() && (!best || sc.aic < best->aic)) best = &sc;
   s << "models       model       optimizer  C (m)       rms misfit  AIC          delta AIC  evaluations  CPU (s)\n";
   for (const auto& sc : scores) {
-    auto col = [&](const std::string& v, std::size_t w) { s << v << std::string(v.size() < w ? w - v.size() : 1, ' '); };
+    auto col = [&](const std::string& v, std::size_t w) {
+      s << v << std::string(v.size() < w ? w - v.size() : 1, ' ');
+    };
     s << "  ";
     col(std::string(sinking::model_names.name(sc.model)), 12);
     col(std::string(fit_method_names.name(sc.method)) + (sc.from_optimum ? "*" : ""), 11);

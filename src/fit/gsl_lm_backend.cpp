@@ -24,9 +24,12 @@ namespace liquefy::fit {
 
 Problems LeastSquaresOptions::problems() const {
   Problems out;
-  if (max_iterations < 1) out.push_back({"", "max_iterations", "= " + std::to_string(max_iterations) + " violates >= 1"});
-  if (max_evaluations < 1) out.push_back({"", "max_evaluations", "= " + std::to_string(max_evaluations) + " violates >= 1"});
-  if (!(x_rel_tol > 0.0 && x_rel_tol < 1.0)) out.push_back({"", "x_rel_tol", "= " + fmt(x_rel_tol) + " violates 0 < x_rel_tol < 1"});
+  if (max_iterations < 1)
+    out.push_back({"", "max_iterations", "= " + std::to_string(max_iterations) + " violates >= 1"});
+  if (max_evaluations < 1)
+    out.push_back({"", "max_evaluations", "= " + std::to_string(max_evaluations) + " violates >= 1"});
+  if (!(x_rel_tol > 0.0 && x_rel_tol < 1.0))
+    out.push_back({"", "x_rel_tol", "= " + fmt(x_rel_tol) + " violates 0 < x_rel_tol < 1"});
   if (!(g_tol > 0.0 && g_tol < 1.0)) out.push_back({"", "g_tol", "= " + fmt(g_tol) + " violates 0 < g_tol < 1"});
   return out;
 }
@@ -40,8 +43,8 @@ struct Context {
   const Residuals* f = nullptr;
   std::size_t m = 0, n = 0;
   std::vector<double> lower, upper;
-  std::vector<double> x, r, jac;   // the last evaluation (x-space), its residuals and Jacobian
-  std::vector<double> u_last;      // the u it was at
+  std::vector<double> x, r, jac;  // the last evaluation (x-space), its residuals and Jacobian
+  std::vector<double> u_last;     // the u it was at
   bool has_last = false;
   std::vector<double> best_x;
   double best_f = std::numeric_limits<double>::infinity();
@@ -136,8 +139,8 @@ OptimizeResult least_squares(const Residuals& f, std::size_t residuals, std::vec
   if (n == 0 || lower.size() != n || upper.size() != n)
     throw ConfigError("", "fit.parameters", "need as many bounds as parameters (at least one)");
   if (residuals < n)
-    throw ConfigError("", "fit.points", "= " + std::to_string(residuals) + " violates points >= parameters (" +
-                                            std::to_string(n) + ")");
+    throw ConfigError("", "fit.points",
+                      "= " + std::to_string(residuals) + " violates points >= parameters (" + std::to_string(n) + ")");
   Context c;
   c.f = &f;
   c.m = residuals;
@@ -150,7 +153,8 @@ OptimizeResult least_squares(const Residuals& f, std::size_t residuals, std::vec
   std::unique_ptr<gsl_vector, VectorDeleter> u(gsl_vector_alloc(n));
   for (std::size_t j = 0; j < n; ++j) {
     if (!(lower[j] < upper[j]) || !std::isfinite(lower[j]) || !std::isfinite(upper[j]))
-      throw ConfigError("", "fit.bounds", "[" + fmt(lower[j]) + ", " + fmt(upper[j]) + "] violates finite lower < upper");
+      throw ConfigError("", "fit.bounds",
+                        "[" + fmt(lower[j]) + ", " + fmt(upper[j]) + "] violates finite lower < upper");
     // Strictly inside: the map reaches a bound only at u = +-inf.
     const double s = std::clamp((x0[j] - lower[j]) / (upper[j] - lower[j]), 1e-9, 1.0 - 1e-9);
     gsl_vector_set(u.get(), j, std::log(s / (1.0 - s)));

@@ -48,9 +48,12 @@ Problems OptimizerOptions::problems() const {
     out.push_back({"", "algorithm", "= '" + algorithm + "' is not an NLopt algorithm: e.g. " + algorithm_choices()});
   if (!polish.empty() && (!algorithm_exists(polish) || algorithm_is_global(polish)))
     out.push_back({"", "polish", "= '" + polish + "' is not a local NLopt algorithm (L*_): e.g. LN_BOBYQA"});
-  if (max_evaluations < 1) out.push_back({"", "max_evaluations", "= " + std::to_string(max_evaluations) + " violates >= 1"});
-  if (!(x_rel_tol >= 0.0 && x_rel_tol < 1.0)) out.push_back({"", "x_rel_tol", "= " + fmt(x_rel_tol) + " violates 0 <= x_rel_tol < 1"});
-  if (!(f_rel_tol >= 0.0 && f_rel_tol < 1.0)) out.push_back({"", "f_rel_tol", "= " + fmt(f_rel_tol) + " violates 0 <= f_rel_tol < 1"});
+  if (max_evaluations < 1)
+    out.push_back({"", "max_evaluations", "= " + std::to_string(max_evaluations) + " violates >= 1"});
+  if (!(x_rel_tol >= 0.0 && x_rel_tol < 1.0))
+    out.push_back({"", "x_rel_tol", "= " + fmt(x_rel_tol) + " violates 0 <= x_rel_tol < 1"});
+  if (!(f_rel_tol >= 0.0 && f_rel_tol < 1.0))
+    out.push_back({"", "f_rel_tol", "= " + fmt(f_rel_tol) + " violates 0 <= f_rel_tol < 1"});
   return out;
 }
 
@@ -162,7 +165,8 @@ OptimizeResult minimize(const Objective& f, std::vector<double> x0, const std::v
     throw ConfigError("", "fit.parameters", "need as many bounds and steps as parameters (at least one)");
   for (std::size_t j = 0; j < n; ++j) {
     if (!(lower[j] < upper[j]) || !std::isfinite(lower[j]) || !std::isfinite(upper[j]))
-      throw ConfigError("", "fit.bounds", "[" + fmt(lower[j]) + ", " + fmt(upper[j]) + "] violates finite lower < upper");
+      throw ConfigError("", "fit.bounds",
+                        "[" + fmt(lower[j]) + ", " + fmt(upper[j]) + "] violates finite lower < upper");
     x0[j] = std::clamp(x0[j], lower[j], upper[j]);
   }
   Context c;

@@ -18,7 +18,8 @@ sinking::SinkingParameters parameters_for(const ReferenceRun& run, const DragMod
   sinking::SinkingParameters p = sinking::make_parameters(scene);
   if (d.final_depth_factor != 1.0) {
     if (!p.h_eq)
-      throw ConfigError(run.name, "final_depth_factor", "needs an isostatic equilibrium (rho_B < rho_eff), the run has none");
+      throw ConfigError(run.name, "final_depth_factor",
+                        "needs an isostatic equilibrium (rho_B < rho_eff), the run has none");
     const double t_half = p.tau * ln2;
     const double height = physics::shape_height(p.shape);
     // Within the shape: V_im must lie strictly between 0 and V for an equilibrium to exist.
@@ -46,7 +47,9 @@ double hermite(double ya, double da, double yb, double db, double dt, double s) 
 }
 double hermite_slope(double ya, double da, double yb, double db, double dt, double s) {
   const double s2 = s * s;
-  return ((6 * s2 - 6 * s) * ya + (3 * s2 - 4 * s + 1) * dt * da + (-6 * s2 + 6 * s) * yb + (3 * s2 - 2 * s) * dt * db) / dt;
+  return ((6 * s2 - 6 * s) * ya + (3 * s2 - 4 * s + 1) * dt * da + (-6 * s2 + 6 * s) * yb +
+          (3 * s2 - 2 * s) * dt * db) /
+         dt;
 }
 
 // The ODE parameters' motion with the factor: central differences of parameters_for, which is
@@ -124,8 +127,10 @@ const Response& RunModel::at(const DragModel& d, unsigned derivatives) {
   const bool settled = std::abs(den) <= 1e-14 * physics::volume(shape);  // chi = 0 throughout
   out_.chi.assign(nq, 0.0);
   for (std::size_t k = 0; k < 3; ++k) {
-    if (derivatives & (1u << k)) out_.d[k].assign(nq, 0.0);
-    else out_.d[k].clear();
+    if (derivatives & (1u << k))
+      out_.d[k].assign(nq, 0.0);
+    else
+      out_.d[k].clear();
   }
   auto chi_of = [&](double h) { return physics::normalized_emerged_volume(shape, v_inf_, v0_, h); };
   // d chi / dh = -S(h) / (V_im(inf) - V_im(h0)).

@@ -31,7 +31,7 @@ double time_scale(const DragModel& d, double pgv);
 enum Derivative : unsigned { d_constant = 1u, d_exponent = 2u, d_factor = 4u };
 
 struct Response {
-  std::vector<double> chi;              // 1, at the run's times
+  std::vector<double> chi;               // 1, at the run's times
   std::array<std::vector<double>, 3> d;  // d chi / dC (1/m), d chi / dn, d chi / d factor: those asked
 };
 

@@ -150,8 +150,7 @@ void solve_with_sensitivities(const sinking::SinkingProblem& problem, double h0,
     if (flag < 0) {
       // CVodeGetReturnFlagName returns a malloc'd string: copy it, then free it.
       std::unique_ptr<char, decltype(&std::free)> name(CVodeGetReturnFlagName(flag), &std::free);
-      throw NumericalError("cvodes", call, name ? name.get() : std::to_string(flag), std::nan(""),
-                           data.last_message);
+      throw NumericalError("cvodes", call, name ? name.get() : std::to_string(flag), std::nan(""), data.last_message);
     }
   };
   auto check_ptr = [&](const void* p, const char* call) {

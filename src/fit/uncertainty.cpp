@@ -49,8 +49,10 @@ Uncertainty gauss_newton(const std::vector<std::vector<double>>& jacobian, const
   for (Eigen::Index j = 0; j < k; ++j) {
     const auto sj = static_cast<std::size_t>(j);
     const double var = cov(j, j) * scale[sj] * scale[sj];
-    if (u.identifiable[sj] && std::isfinite(var) && var >= 0.0) u.se[sj] = std::sqrt(var);
-    else u.identifiable[sj] = false;
+    if (u.identifiable[sj] && std::isfinite(var) && var >= 0.0)
+      u.se[sj] = std::sqrt(var);
+    else
+      u.identifiable[sj] = false;
   }
   return u;
 }

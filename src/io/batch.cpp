@@ -5,10 +5,10 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <limits>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -18,12 +18,12 @@
 #include "liquefy/core/suggest.hpp"
 #include "liquefy/io/motion_reader.hpp"
 #include "liquefy/io/output.hpp"
+#include "liquefy/io/scene_keys.hpp"
 #include "liquefy/motion/baseline.hpp"
 #include "liquefy/motion/record_law.hpp"
-#include "liquefy/physics/mobility.hpp"
-#include "liquefy/io/scene_keys.hpp"
 #include "liquefy/physics/drag.hpp"
 #include "liquefy/physics/isostasy.hpp"
+#include "liquefy/physics/mobility.hpp"
 #include "liquefy/sinking/estimate.hpp"
 
 namespace liquefy::io {
@@ -61,8 +61,10 @@ std::string unit_suffix(std::string_view unit) {
   if (unit == "1" || unit.empty()) return "";
   std::string s = "_";
   for (char c : unit)
-    if (c == '/') s += '_';
-    else if (c != '^') s += c;
+    if (c == '/')
+      s += '_';
+    else if (c != '^')
+      s += c;
   return s;
 }
 
@@ -154,12 +156,13 @@ void append_row(std::string& out, long line_no, const RowResult& r) {
 // Every input is range-checked, so a non-finite number here is a bug upstream: the row
 // fails (the batch exits 3, no results file) rather than writing a NaN.
 template <class Block>
-bool finite_row(Block& b, long line_no, double gamma, double pgv, const std::optional<double>& h_eq, const std::optional<double>& t_half,
-                double h_final, double settlement) {
+bool finite_row(Block& b, long line_no, double gamma, double pgv, const std::optional<double>& h_eq,
+                const std::optional<double>& t_half, double h_final, double settlement) {
   const bool ok = std::isfinite(gamma) && std::isfinite(pgv) && std::isfinite(h_final) && std::isfinite(settlement) &&
                   (!h_eq || std::isfinite(*h_eq)) && (!t_half || std::isfinite(*t_half));
   if (!ok && b.numerical.empty())
-    b.numerical = "non-finite result (h_final = " + fmt(h_final) + " m, settlement = " + fmt(settlement) + " m)", b.numerical_line = line_no;
+    b.numerical = "non-finite result (h_final = " + fmt(h_final) + " m, settlement = " + fmt(settlement) + " m)",
+    b.numerical_line = line_no;
   return ok;
 }
 
@@ -184,7 +187,8 @@ class LineReader {
     compact();
     std::string_view line;
     long no = 0;
-    while (rows.size() < n && next(line, no)) rows.push_back({no, static_cast<std::size_t>(line.data() - buf_.data()), line.size()});
+    while (rows.size() < n && next(line, no))
+      rows.push_back({no, static_cast<std::size_t>(line.data() - buf_.data()), line.size()});
     return !rows.empty();
   }
   [[nodiscard]] std::string_view text() const { return {buf_.data(), buf_.size()}; }
@@ -260,13 +264,16 @@ BatchEngine::BatchEngine(const LoadedScene& base, std::string file, std::string_
   std::size_t start = 0;
   for (;;) {
     const std::size_t comma = header.find(',', start);
-    const std::string name(trim(header.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
+    const std::string name(
+        trim(header.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
     int field = -1;
     for (std::size_t i = 0; i < keys.size() && field < 0; ++i)
       if (keys[i].batch && column_name(keys[i]) == name) field = static_cast<int>(i);
     // A record's path and its scaling are not set on the scene: the row reads the record.
-    if (field >= 0 && keys[field].key == "record") field = record_field;
-    else if (field >= 0 && keys[field].key == "target_pga") field = target_pga_field;
+    if (field >= 0 && keys[field].key == "record")
+      field = record_field;
+    else if (field >= 0 && keys[field].key == "target_pga")
+      field = target_pga_field;
     // A column that names no scene table (a site id, a comment) is copied to the output as it
     // is, as is --id-column's; one that names a table must be one of its keys (a typo is refused).
     const auto dot = name.find('.');
@@ -276,19 +283,22 @@ BatchEngine::BatchEngine(const LoadedScene& base, std::string file, std::string_
     const auto output_names = output_columns();
     if (field == passthrough_field && std::find(output_names.begin(), output_names.end(), name) != output_names.end()) {
       problems.push_back({where, name, "is also a column of the results: rename it (copied columns keep their names)"});
-    } else if (field == passthrough_field && std::any_of(columns_.begin(), columns_.end(), [&](const BatchColumn& c) { return c.name == name; })) {
+    } else if (field == passthrough_field &&
+               std::any_of(columns_.begin(), columns_.end(), [&](const BatchColumn& c) { return c.name == name; })) {
       problems.push_back({where, name, "is given twice"});
     } else if (field == passthrough_field) {
       columns_.push_back({name, field});
       passthrough_.push_back(columns_.size() - 1);
-    } else if (field >= 0 && field < static_cast<int>(keys.size()) && !is_column(keys[field], base.scene.intruder.shape)) {
-      problems.push_back({where, name, "does not apply to the scene's intruder (" +
-                                           std::string(physics::shape_names.name(base.scene.intruder.shape.kind)) +
-                                           "); allowed columns: " + allowed_columns(base.scene)});
+    } else if (field >= 0 && field < static_cast<int>(keys.size()) &&
+               !is_column(keys[field], base.scene.intruder.shape)) {
+      problems.push_back({where, name,
+                          "does not apply to the scene's intruder (" +
+                              std::string(physics::shape_names.name(base.scene.intruder.shape.kind)) +
+                              "); allowed columns: " + allowed_columns(base.scene)});
     } else if (field < 0) {
       problems.push_back({where, name.empty() ? "(empty column name)" : name,
-                          "is not a column of a batch: allowed columns (table.key_unit): " + allowed_columns(base.scene) +
-                              did_you_mean(name, batch_column_names(base.scene))});
+                          "is not a column of a batch: allowed columns (table.key_unit): " +
+                              allowed_columns(base.scene) + did_you_mean(name, batch_column_names(base.scene))});
     } else if (std::any_of(columns_.begin(), columns_.end(), [&](const BatchColumn& c) { return c.field == field; })) {
       problems.push_back({where, name, "is given twice"});
     } else {
@@ -308,23 +318,27 @@ BatchEngine::BatchEngine(const LoadedScene& base, std::string file, std::string_
     start = comma + 1;
   }
   if (passthrough_.size() > max_copied_columns)
-    problems.push_back({where, columns_[passthrough_.back()].name, "is one copied column too many: at most " +
-                                                                     std::to_string(max_copied_columns) + " columns that are not scene keys"});
+    problems.push_back({where, columns_[passthrough_.back()].name,
+                        "is one copied column too many: at most " + std::to_string(max_copied_columns) +
+                            " columns that are not scene keys"});
   if (!id_column.empty() &&
       std::none_of(columns_.begin(), columns_.end(), [&](const BatchColumn& c) { return c.name == id_column; }) &&
       problems.empty())
-    problems.push_back({where, "--id-column", "= '" + std::string(id_column) + "' is not a column of the header: its columns are " +
-                                                  std::string(trim(header))});
+    problems.push_back({where, "--id-column",
+                        "= '" + std::string(id_column) + "' is not a column of the header: its columns are " +
+                            std::string(trim(header))});
   if (fraction && sets_depth_)
     problems.push_back({where, "intruder.initial_depth_m", "and intruder.immersed_fraction both given: give one"});
   if (target_column && !record_column && !base.record)
-    problems.push_back({where, "shaking.target_pga_g", "scales a record: give a shaking.record column, or a scene with shaking.record"});
+    problems.push_back({where, "shaking.target_pga_g",
+                        "scales a record: give a shaking.record column, or a scene with shaking.record"});
   if (record_column && (amplitude || frequency))
     problems.push_back({where, amplitude ? "shaking.amplitude_m" : "shaking.frequency_Hz",
                         "and shaking.record both given: a record gives its own peak and length"});
   if (!base.scene.shaking && !(amplitude && frequency) && !record_column)
-    problems.push_back({where, "shaking.amplitude_m",
-                        "the scene has no [shaking]: the batch needs both shaking.amplitude_m and shaking.frequency_Hz columns"});
+    problems.push_back(
+        {where, "shaking.amplitude_m",
+         "the scene has no [shaking]: the batch needs both shaking.amplitude_m and shaking.frequency_Hz columns"});
   if (!problems.empty()) throw ConfigError(std::move(problems));
   if (!base_.scene.shaking) base_.scene.shaking = physics::Shaking{};
   records_ = std::make_shared<RecordCache>();
@@ -335,10 +349,24 @@ BatchEngine::BatchEngine(const LoadedScene& base, std::string file, std::string_
 }
 
 std::vector<std::string> BatchEngine::output_columns() {
-  return {"line",     "regime",          "gamma",           "pgv_m_s",           "h_eq_m",
-          "t_half_s", "h_final_m",       "settlement_m",    "model",             "status",
-          "h_max_m",  "t_h_max_s",       "t_full_immersion_s", "drag_constant_m", "drag_constant_source",
-          "settlement_low_m", "settlement_high_m", "notes"};
+  return {"line",
+          "regime",
+          "gamma",
+          "pgv_m_s",
+          "h_eq_m",
+          "t_half_s",
+          "h_final_m",
+          "settlement_m",
+          "model",
+          "status",
+          "h_max_m",
+          "t_h_max_s",
+          "t_full_immersion_s",
+          "drag_constant_m",
+          "drag_constant_source",
+          "settlement_low_m",
+          "settlement_high_m",
+          "notes"};
 }
 
 std::string BatchEngine::output_header() const {
@@ -365,7 +393,9 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
     if (b.problems.size() < max_reported_problems)
       b.problems.push_back({file_ + ":" + std::to_string(line_no), key, std::move(message)});
     else if (b.problems.size() == max_reported_problems)
-      b.problems.push_back({file_, "", "... and more bad rows (only the first " + std::to_string(max_reported_problems) + " are listed)"});
+      b.problems.push_back(
+          {file_, "",
+           "... and more bad rows (only the first " + std::to_string(max_reported_problems) + " are listed)"});
   };
   const auto keys = scene_keys();
   physics::Scene sc = base_.scene;
@@ -378,25 +408,33 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
   bool bad = false;
   for (;; ++n) {
     const std::size_t comma = line.find(',', start);
-    const std::string_view field = trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
+    const std::string_view field =
+        trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
     if (n < columns_.size()) {
       const auto& col = columns_[n];
       if (col.field == passthrough_field) {
         copied[copied_n++] = field;
       } else if (col.field == record_field) {
-        if (field.empty()) problem(col.name, "is empty: give a record's path (relative to the batch file)"), bad = true;
-        else record_path = std::string(field);
+        if (field.empty())
+          problem(col.name, "is empty: give a record's path (relative to the batch file)"), bad = true;
+        else
+          record_path = std::string(field);
       } else if (col.field == target_pga_field) {
         const KeyInfo* k = find_key("shaking", "target_pga");
         const auto x = parse_number(field);
         if (!x || !k->range.contains(*x))
-          problem(col.name, "= '" + std::string(field) + "' violates " + k->range.text("target_pga") + " (g)"), bad = true;
-        else target_pga = *x;
+          problem(col.name, "= '" + std::string(field) + "' violates " + k->range.text("target_pga") + " (g)"),
+              bad = true;
+        else
+          target_pga = *x;
       } else if (const auto& k = keys[col.field]; k.type == KeyType::boolean) {
         const auto set = std::get<void (*)(physics::Scene&, bool)>(k.set);
-        if (field == "true" || field == "1") set(sc, true);
-        else if (field == "false" || field == "0") set(sc, false);
-        else problem(col.name, "= '" + std::string(field) + "' is not true, false, 1 or 0"), bad = true;
+        if (field == "true" || field == "1")
+          set(sc, true);
+        else if (field == "false" || field == "0")
+          set(sc, false);
+        else
+          problem(col.name, "= '" + std::string(field) + "' is not true, false, 1 or 0"), bad = true;
       } else {
         const auto x = parse_number(field);
         if (!x) {
@@ -406,9 +444,12 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
         } else if (!k.range.contains(*x)) {
           problem(col.name, "= " + std::string(field) + " violates " + k.range.text(std::string(k.key)));
           bad = true;
-        } else if (k.key == "immersed_fraction") fraction = *x;
-        else if (k.key == "initial_depth") depth = *x;
-        else std::get<void (*)(physics::Scene&, double)>(k.set)(sc, *x);
+        } else if (k.key == "immersed_fraction")
+          fraction = *x;
+        else if (k.key == "initial_depth")
+          depth = *x;
+        else
+          std::get<void (*)(physics::Scene&, double)>(k.set)(sc, *x);
       }
     }
     if (comma == std::string_view::npos) break;
@@ -423,15 +464,18 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
   // A row that resizes the intruder keeps the scene's immersed fraction unless it gives one.
   if (depth) {
     const Range r = initial_depth_range(in.shape);
-    if (!r.contains(*depth)) return problem("intruder.initial_depth_m", "= " + fmt(*depth) + " violates " + r.text("initial_depth"));
+    if (!r.contains(*depth))
+      return problem("intruder.initial_depth_m", "= " + fmt(*depth) + " violates " + r.text("initial_depth"));
     in.initial_depth = *depth;
   } else {
-    in.initial_depth = physics::depth_for_immersed_volume(in.shape, fraction.value_or(base_fraction_) * physics::volume(in.shape));
+    in.initial_depth =
+        physics::depth_for_immersed_volume(in.shape, fraction.value_or(base_fraction_) * physics::volume(in.shape));
   }
   for (const auto& p : relation_problems(sc.medium, in.initial_depth)) bad = true, problem(p.key, p.message);
   if (const auto p = buoyancy_problem(sc.medium, in)) bad = true, problem("intruder.density_kg_m3", p->message);
   if (sc.shaking)
-    if (const auto p = gamma_problem(sc.shaking->amplitude, sc.shaking->frequency)) bad = true, problem("shaking.amplitude_m", p->message);
+    if (const auto p = gamma_problem(sc.shaking->amplitude, sc.shaking->frequency))
+      bad = true, problem("shaking.amplitude_m", p->message);
   if (bad) return;
 
   // A record (the row's, or the scene's): its equivalent sine is the shaking, its mobility
@@ -442,7 +486,9 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
     std::string source;
     if (!record_path.empty()) {
       const std::filesystem::path given(record_path);
-      source = given.is_absolute() || records_->directory.empty() ? record_path : (std::filesystem::path(records_->directory) / given).string();
+      source = given.is_absolute() || records_->directory.empty()
+                   ? record_path
+                   : (std::filesystem::path(records_->directory) / given).string();
       std::string why;
       const auto loaded = records_->get(source, why);
       if (!loaded) return problem("shaking.record", "= '" + record_path + "': " + why);
@@ -461,10 +507,12 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
     double pga = 0.0, pgv = 0.0;
     for (double x : m.a) pga = std::max(pga, std::abs(x));
     for (double v : motion::baseline_correct(m).v) pgv = std::max(pgv, std::abs(v));
-    if (!(pga > 0.0 && pgv > 0.0)) return problem("shaking.record", "= '" + record_path + "' has no motion: nothing shakes");
+    if (!(pga > 0.0 && pgv > 0.0))
+      return problem("shaking.record", "= '" + record_path + "' has no motion: nothing shakes");
     sc.shaking = physics::implied_sine(pga, pgv);
     sc.shaking->duration = m.duration();
-    if (const auto p = gamma_problem(sc.shaking->amplitude, sc.shaking->frequency)) return problem("shaking.record", p->message);
+    if (const auto p = gamma_problem(sc.shaking->amplitude, sc.shaking->frequency))
+      return problem("shaking.record", p->message);
     const auto th = physics::compute_thresholds(sc.medium, in.shape, in.density, in.initial_depth);
     const std::string law = base_.record_law.empty() ? std::string(motion::default_record_law) : base_.record_law;
     mobility = motion::record_mobility(law, m, {th.gamma_hl, sc.drag});
@@ -501,8 +549,8 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
     }
     if (!sinking::is_success(r.result.status)) {
       if (b.numerical.empty())
-        b.numerical = r.choice.integrator + ": " + std::string(sinking::status_names.name(r.result.status)) + " at t = " +
-                      fmt(r.result.t_reached) + " s: " + r.result.message,
+        b.numerical = r.choice.integrator + ": " + std::string(sinking::status_names.name(r.result.status)) +
+                      " at t = " + fmt(r.result.t_reached) + " s: " + r.result.message,
         b.numerical_line = line_no;
       return;
     }
@@ -554,8 +602,10 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
   auto note = [&](std::string_view text) { res.notes.append(res.notes.empty() ? "" : "; ").append(text); };
   if (res.regime == physics::Regime::gel && sc.medium.saturated) note("G.E.L.: outside the calibrated range");
   if (res.settlement < 0.0) note("uplift: settlement < 0 (the intruder rose)");
-  if (moves && physics::drag_scale_note(sc.drag, in.shape)) note("C is the paper's 0.02 m: intruder outside its calibrated scale");
-  if (moves && base_.drag_pgv_min && !sets_constant_ && (res.pgv < *base_.drag_pgv_min || res.pgv > *base_.drag_pgv_max))
+  if (moves && physics::drag_scale_note(sc.drag, in.shape))
+    note("C is the paper's 0.02 m: intruder outside its calibrated scale");
+  if (moves && base_.drag_pgv_min && !sets_constant_ &&
+      (res.pgv < *base_.drag_pgv_min || res.pgv > *base_.drag_pgv_max))
     note("PGV outside the calibration's runs: C extrapolated");
   if (sc.drag.constant_se && !res.settlement_low) note("no settlement interval: a run at C -+ 2 s.e. failed");
   if (res.status == sinking::status_names.name(sinking::IntegrationStatus::time_cap)) note("time cap: not settled");
@@ -568,7 +618,7 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
 void BatchEngine::run_chunk(std::string_view text, const std::vector<Row>& rows, int threads, std::string& out) {
   const std::size_t nblocks = (rows.size() + rows_per_block - 1) / rows_per_block;
   if (blocks_.size() < nblocks) blocks_.resize(nblocks);
-  // Rows whose ODE runs take far longer than the analytic ones: blocks handed out dynamically.
+    // Rows whose ODE runs take far longer than the analytic ones: blocks handed out dynamically.
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (std::size_t k = 0; k < nblocks; ++k) {
     Block& b = blocks_[k];
@@ -619,8 +669,9 @@ BatchSummary run_batch(const LoadedScene& base, const std::string& input, const 
   std::string_view header;
   long header_line = 0;
   if (!reader.next_line(header, header_line))
-    throw ConfigError(input, "", "is empty: give a header line of columns, e.g. " + batch_column_names(base.scene).front() +
-                                     ",shaking.amplitude_m, then one row of values per scene");
+    throw ConfigError(input, "",
+                      "is empty: give a header line of columns, e.g. " + batch_column_names(base.scene).front() +
+                          ",shaking.amplitude_m, then one row of values per scene");
   BatchEngine engine(base, input, header, header_line, options.id_column);
   std::vector<BatchEngine::Row> rows;
   if (!reader.next_rows(options.chunk_rows, rows))
@@ -653,7 +704,8 @@ std::string BatchSummary::summary() const {
   std::string s;
   s += "scene        " + scene + "\n";
   s += "sites        " + input + ": " + std::to_string(rows) + " rows\n";
-  s += "regimes      rigid " + std::to_string(rigid) + ", hl " + std::to_string(hl) + ", gel " + std::to_string(gel) + "\n";
+  s += "regimes      rigid " + std::to_string(rigid) + ", hl " + std::to_string(hl) + ", gel " + std::to_string(gel) +
+       "\n";
   s += "models       " + std::to_string(analytic) + " analytic (no sinking, or the closed form), " +
        std::to_string(integrated) + " integrated (run_sink)\n";
   s += "threads      " + std::to_string(threads) + "\n";

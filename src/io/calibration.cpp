@@ -1,5 +1,6 @@
 #include "liquefy/io/calibration.hpp"
 
+#include <toml++/toml.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -8,7 +9,6 @@
 #include <limits>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "liquefy/core/error.hpp"
 #include "liquefy/core/hash.hpp"
@@ -39,7 +39,8 @@ class CalReader : public TomlReader {
     const std::string range = fmt(lo) + (lo_closed ? " <= " : " < ") + key + (hi < inf ? " <= " + fmt(hi) : "");
     return TomlReader::number(&t, prefix + key, key, Range{lo, hi, !lo_closed, false}, range, required, unit);
   }
-  std::optional<std::string> text(const toml::table& t, const std::string& prefix, const std::string& key, bool required) {
+  std::optional<std::string> text(const toml::table& t, const std::string& prefix, const std::string& key,
+                                  bool required) {
     return TomlReader::string(&t, prefix + key, key, required, "a string");
   }
   std::optional<long> integer(const toml::table& t, const std::string& prefix, const std::string& key) {
@@ -104,14 +105,18 @@ std::string utc_now() {
   return buf;
 }
 
-Calibration calibration_from_fit(const fit::FitResult& f, const std::vector<std::string>& files, const std::string& date) {
+Calibration calibration_from_fit(const fit::FitResult& f, const std::vector<std::string>& files,
+                                 const std::string& date) {
   Calibration c;
   c.drag.law = physics::drag_laws()[0].name;  // the fit calibrates the pgv law
   c.drag.constant = f.drag.constant;
   c.drag.pgv_exponent = f.drag.pgv_exponent;
   c.drag.pgv_reference = f.drag.pgv_reference;
   c.final_depth_factor = f.drag.final_depth_factor;
-  auto se = [&](fit::Parameter p) { const auto* e = f.estimate(p); return e ? e->se : std::nullopt; };
+  auto se = [&](fit::Parameter p) {
+    const auto* e = f.estimate(p);
+    return e ? e->se : std::nullopt;
+  };
   c.constant_se = se(fit::Parameter::constant);
   c.pgv_exponent_se = se(fit::Parameter::pgv_exponent);
   c.final_depth_factor_se = se(fit::Parameter::final_depth_factor);
@@ -153,7 +158,8 @@ std::string calibration_provenance(const Calibration& c) {
   if (c.quality == "weak") s += ", a WEAK fit (" + std::to_string(c.weak_reasons.size()) + " reason(s), see the note)";
   s += c.constant_se ? ", s.e. of C " + fmt(*c.constant_se) + " m" : ", no s.e. of C";
   if (const auto r = pgv_range(c))
-    s += ", " + std::to_string(c.runs.size()) + " runs at PGV " + fmt(r->first, 3) + " .. " + fmt(r->second, 3) + " m/s";
+    s +=
+        ", " + std::to_string(c.runs.size()) + " runs at PGV " + fmt(r->first, 3) + " .. " + fmt(r->second, 3) + " m/s";
   else
     s += ", no runs recorded (no PGV range)";
   return s + "; no grain size recorded";
@@ -196,16 +202,20 @@ void write_calibration(const std::string& path, const Calibration& c) {
     for (const auto& r : c.runs) per_run = per_run || r.final_depth_factor.has_value();
     os << "pgv_reference = " << num(c.drag.pgv_reference) << "  # m/s\n"
        << "final_depth_factor = " << num(c.final_depth_factor)
-       << (per_run ? "  # 1, h_inf / h_iso: the median of the runs' own factors ([[runs]] final_depth_factor, fitted per run)\n"
-                   : "  # 1, h_inf / h_iso of the fitted model\n");
+       << (per_run
+               ? "  # 1, h_inf / h_iso: the median of the runs' own factors ([[runs]] final_depth_factor, fitted per run)\n"
+               : "  # 1, h_inf / h_iso of the fitted model\n");
     if (c.final_depth_factor_se) os << "final_depth_factor_se = " << num(*c.final_depth_factor_se) << "  # 1\n";
     // [fit]: what a hand-made calibration does not know is left out (the reader allows that).
     os << "\n[fit]\n";
-    if (!c.model.empty()) os << "model = " << quoted(c.model) << "  # sinking model fitted: inertial | overdamped | linear\n";
+    if (!c.model.empty())
+      os << "model = " << quoted(c.model) << "  # sinking model fitted: inertial | overdamped | linear\n";
     if (!c.algorithm.empty())
-      os << "algorithm = " << quoted(c.algorithm) << "  # GSL_LM (Levenberg-Marquardt, exact sensitivities) or an NLopt name\n";
+      os << "algorithm = " << quoted(c.algorithm)
+         << "  # GSL_LM (Levenberg-Marquardt, exact sensitivities) or an NLopt name\n";
     os << "evaluations = " << c.evaluations << "  # objective evaluations\n";
-    if (!c.status.empty()) os << "status = " << quoted(c.status) << "  # " << fit::optimize_status_names.choices() << "\n";
+    if (!c.status.empty())
+      os << "status = " << quoted(c.status) << "  # " << fit::optimize_status_names.choices() << "\n";
     if (!c.quality.empty()) {
       os << "quality = " << quoted(c.quality) << "  # sound | weak: whether the runs are enough to trust C\n";
       if (!c.weak_reasons.empty()) {
@@ -215,7 +225,8 @@ void write_calibration(const std::string& path, const Calibration& c) {
       }
     }
     os << "points = " << c.points << "  # fitted trajectory points, all runs\n"
-       << "rms_misfit = " << num(c.rms_misfit) << "  # 1, chi: sqrt of the mean over runs of each run's mean squared misfit\n";
+       << "rms_misfit = " << num(c.rms_misfit)
+       << "  # 1, chi: sqrt of the mean over runs of each run's mean squared misfit\n";
     if (c.aic) os << "aic = " << num(*c.aic) << "  # 1, n ln(RSS / n) + 2 k\n";
     if (!c.program_version.empty()) os << "program_version = " << quoted(c.program_version) << "\n";
     if (!c.date.empty()) os << "date = " << quoted(c.date) << "  # UTC, ISO 8601\n";
@@ -240,10 +251,12 @@ Calibration parse_calibration(std::string_view text, const std::string& source) 
   r.allow_only(root, "", {"drag", "fit", "runs"});
   const toml::table* drag = root.get_as<toml::table>("drag");
   if (!drag) {
-    r.problem(root.get("drag"), "drag", root.get("drag") ? "must be a table" : "is missing: a calibration needs a [drag] table");
+    r.problem(root.get("drag"), "drag",
+              root.get("drag") ? "must be a table" : "is missing: a calibration needs a [drag] table");
   } else {
-    r.allow_only(*drag, "drag.", {"law", "constant", "constant_se", "pgv_exponent", "pgv_exponent_se", "pgv_reference",
-                                  "final_depth_factor", "final_depth_factor_se"});
+    r.allow_only(*drag, "drag.",
+                 {"law", "constant", "constant_se", "pgv_exponent", "pgv_exponent_se", "pgv_reference",
+                  "final_depth_factor", "final_depth_factor_se"});
     if (auto law = r.text(*drag, "drag.", "law", false)) {
       bool known = false;
       for (const auto& l : physics::drag_laws())
@@ -252,31 +265,40 @@ Calibration parse_calibration(std::string_view text, const std::string& source) 
     }
     // The scene reader's ranges for the law; the factor within the fit's widest bounds.
     namespace lim = scene_limits;
-    if (auto x = r.number(*drag, "drag.", "constant", lim::drag_constant.lo, lim::drag_constant.hi, true, true, "m")) c.drag.constant = *x;
+    if (auto x = r.number(*drag, "drag.", "constant", lim::drag_constant.lo, lim::drag_constant.hi, true, true, "m"))
+      c.drag.constant = *x;
     c.constant_se = r.number(*drag, "drag.", "constant_se", 0.0, inf, true, false, "m");
     if (auto x = r.number(*drag, "drag.", "pgv_exponent", 0.0, 5.0, false, false, "1")) c.drag.pgv_exponent = *x;
     c.pgv_exponent_se = r.number(*drag, "drag.", "pgv_exponent_se", 0.0, inf, true, false, "1");
-    if (auto x = r.number(*drag, "drag.", "pgv_reference", lim::pgv_reference.lo, lim::pgv_reference.hi, true, false, "m/s")) c.drag.pgv_reference = *x;
-    if (auto x = r.number(*drag, "drag.", "final_depth_factor", 0.0, 10.0, false, false, "1")) c.final_depth_factor = *x;
+    if (auto x =
+            r.number(*drag, "drag.", "pgv_reference", lim::pgv_reference.lo, lim::pgv_reference.hi, true, false, "m/s"))
+      c.drag.pgv_reference = *x;
+    if (auto x = r.number(*drag, "drag.", "final_depth_factor", 0.0, 10.0, false, false, "1"))
+      c.final_depth_factor = *x;
     c.final_depth_factor_se = r.number(*drag, "drag.", "final_depth_factor_se", 0.0, inf, true, false, "1");
   }
   if (const toml::node* fn = root.get("fit")) {
     if (const toml::table* f = fn->as_table()) {
-      r.allow_only(*f, "fit.", {"model", "algorithm", "evaluations", "status", "quality", "weak_reasons", "points",
-                                "rms_misfit", "aic", "program_version", "date"});
+      r.allow_only(*f, "fit.",
+                   {"model", "algorithm", "evaluations", "status", "quality", "weak_reasons", "points", "rms_misfit",
+                    "aic", "program_version", "date"});
       c.model = r.choice(*f, "fit.", "model", sinking::model_names, false).value_or("");
       c.algorithm = r.text(*f, "fit.", "algorithm", false).value_or("");
       c.status = r.choice(*f, "fit.", "status", fit::optimize_status_names, false).value_or("");
       if (auto q = r.text(*f, "fit.", "quality", false)) {
-        if (*q == "sound" || *q == "weak") c.quality = *q;
-        else r.problem(f->get("quality"), "fit.quality", "= '" + *q + "' is not a quality: one of sound | weak");
+        if (*q == "sound" || *q == "weak")
+          c.quality = *q;
+        else
+          r.problem(f->get("quality"), "fit.quality", "= '" + *q + "' is not a quality: one of sound | weak");
       }
       if (const toml::node* wn = f->get("weak_reasons")) {
         const toml::array* a = wn->as_array();
         if (!a) r.problem(wn, "fit.weak_reasons", "must be an array of strings");
         for (std::size_t i = 0; a && i < a->size(); ++i) {
-          if (const auto* v = a->get(i)->as_string()) c.weak_reasons.push_back(v->get());
-          else r.problem(a->get(i), "fit.weak_reasons[" + std::to_string(i) + "]", "must be a string");
+          if (const auto* v = a->get(i)->as_string())
+            c.weak_reasons.push_back(v->get());
+          else
+            r.problem(a->get(i), "fit.weak_reasons[" + std::to_string(i) + "]", "must be a string");
         }
       }
       c.evaluations = r.integer(*f, "fit.", "evaluations").value_or(0);
@@ -299,7 +321,8 @@ Calibration parse_calibration(std::string_view text, const std::string& source) 
         r.problem(runs->get(i), "runs[" + std::to_string(i) + "]", "must be a table");
         continue;
       }
-      r.allow_only(*t, prefix, {"file", "fnv1a64", "rms_misfit", "pgv_m_s", "final_depth_factor", "final_depth_factor_se"});
+      r.allow_only(*t, prefix,
+                   {"file", "fnv1a64", "rms_misfit", "pgv_m_s", "final_depth_factor", "final_depth_factor_se"});
       CalibrationRun run;
       run.file = r.text(*t, prefix, "file", true).value_or("");
       run.fnv1a64 = r.text(*t, prefix, "fnv1a64", true).value_or("");

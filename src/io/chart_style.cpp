@@ -17,7 +17,8 @@ const std::vector<std::string>& palette() {
 }
 
 Look series_look(std::size_t i) {
-  static const int points[] = {7, 5, 9, 11, 13, 15, 6, 4, 8, 10, 12, 14};  // filled circle, square, triangles, diamond, pentagon, open forms
+  static const int points[] = {7, 5, 9, 11, 13, 15,
+                               6, 4, 8, 10, 12, 14};  // filled circle, square, triangles, diamond, pentagon, open forms
   static const int dashes[] = {1, 2, 4, 5};
   return {palette()[i % palette_size], dashes[(i / palette_size) % 4], points[i % 12]};
 }
@@ -28,9 +29,7 @@ Look reference_look(std::size_t i) {
   return {colors[i % 5], dashes[i % 5], 1};
 }
 
-std::string ordered_palette() {
-  return "(0 '#440154', 1 '#3b528b', 2 '#21918c', 3 '#5ec962', 4 '#a8d520')";
-}
+std::string ordered_palette() { return "(0 '#440154', 1 '#3b528b', 2 '#21918c', 3 '#5ec962', 4 '#a8d520')"; }
 
 std::string eng(double x) {
   if (x == 0.0 || !std::isfinite(x)) return "0";
@@ -59,7 +58,8 @@ std::string tic(const std::string& label, double v, int level) {
 std::string tics(double lo, double hi, bool log) {
   std::vector<std::string> out;
   if (log) {
-    const int d0 = static_cast<int>(std::ceil(std::log10(lo) - 1e-9)), d1 = static_cast<int>(std::floor(std::log10(hi) + 1e-9));
+    const int d0 = static_cast<int>(std::ceil(std::log10(lo) - 1e-9)),
+              d1 = static_cast<int>(std::floor(std::log10(hi) + 1e-9));
     const int decades = d1 - d0 + 1;
     const int stride = decades > 16 ? 4 : decades > 10 ? 3 : decades > 7 ? 2 : 1;
     // Labelled decades, and 2 and 5 between them when the axis spans under two decades.
@@ -69,8 +69,10 @@ std::string tics(double lo, double hi, bool log) {
         if (v < lo * (1 - 1e-9) || v > hi * (1 + 1e-9)) continue;
         const bool major = k == 1 && ((d - d0) % stride + stride) % stride == 0;
         const bool mid = decades < 2 && (k == 2 || k == 5);
-        if (major || mid) out.push_back(tic(eng(v), v, 0));
-        else if (decades <= 8) out.push_back(tic("", v, 1));
+        if (major || mid)
+          out.push_back(tic(eng(v), v, 0));
+        else if (decades <= 8)
+          out.push_back(tic("", v, 1));
       }
   } else {
     const double raw = (hi - lo) / 6.0;
@@ -87,8 +89,10 @@ std::string tics(double lo, double hi, bool log) {
     const int e3 = plain ? 0 : 3 * static_cast<int>(std::floor(std::log10(top) / 3.0 + 1e-9));
     for (double v : values) {
       char buf[40];
-      if (plain || v == 0.0) std::snprintf(buf, sizeof buf, "%.4g", v);
-      else std::snprintf(buf, sizeof buf, "%.3ge%d", v / std::pow(10.0, e3), e3);
+      if (plain || v == 0.0)
+        std::snprintf(buf, sizeof buf, "%.4g", v);
+      else
+        std::snprintf(buf, sizeof buf, "%.3ge%d", v / std::pow(10.0, e3), e3);
       out.push_back(tic(buf, v, 0));
     }
   }
@@ -116,8 +120,8 @@ std::string wrap(const std::string& text, std::size_t width) {
 std::size_t title_chars(int pixels) { return static_cast<std::size_t>(std::max(20.0, (pixels - 40) / 7.5)); }
 
 std::string terminal(int width_px, int height_px) {
-  return "set encoding utf8\nset terminal pngcairo noenhanced size " + std::to_string(width_px) + "," + std::to_string(height_px) +
-         " font 'sans,10' linewidth 1.2\n";
+  return "set encoding utf8\nset terminal pngcairo noenhanced size " + std::to_string(width_px) + "," +
+         std::to_string(height_px) + " font 'sans,10' linewidth 1.2\n";
 }
 
 }  // namespace liquefy::io::chart_style

@@ -12,7 +12,8 @@
 namespace liquefy::io {
 namespace fs = std::filesystem;
 
-void write_dem_csv(const std::string& path, const std::vector<dem::DemRow>& rows, const std::vector<std::string>& header) {
+void write_dem_csv(const std::string& path, const std::vector<dem::DemRow>& rows,
+                   const std::vector<std::string>& header) {
   write_atomically(path, [&](std::ostream& os) {
     os << "# liquefy " << LIQUEFY_VERSION << " dem trajectory of the intruder\n";
     for (const auto& h : header) os << "# " << h << "\n";
@@ -36,7 +37,8 @@ void write_vtk_frame(const std::string& dir, int index, const dem::Engine& engin
   const auto contacts = engine.contact_counts();
   write_atomically((fs::path(dir) / ("grains_" + std::string(name))).string(), [&](std::ostream& os) {
     os.precision(9);
-    os << "# vtk DataFile Version 3.0\nliquefy grains t = " << engine.time() << " s (SI units)\nASCII\nDATASET POLYDATA\n";
+    os << "# vtk DataFile Version 3.0\nliquefy grains t = " << engine.time()
+       << " s (SI units)\nASCII\nDATASET POLYDATA\n";
     os << "POINTS " << p.size() << " double\n";
     for (std::size_t i = 0; i < p.size(); ++i) os << p.x[i] << ' ' << p.y[i] << " 0\n";
     os << "VERTICES " << p.size() << ' ' << 2 * p.size() << "\n";
@@ -52,8 +54,12 @@ void write_vtk_frame(const std::string& dir, int index, const dem::Engine& engin
   });
   write_atomically((fs::path(dir) / ("walls_" + std::string(name))).string(), [&](std::ostream& os) {
     const double off = engine.wall_offset(), w = engine.config().box.width;
-    os << "# vtk DataFile Version 3.0\nliquefy walls t = " << engine.time() << " s (SI units)\nASCII\nDATASET POLYDATA\n";
-    os << "POINTS 4 double\n" << off << ' ' << wall_height << " 0\n" << off << " 0 0\n" << w + off << " 0 0\n"
+    os << "# vtk DataFile Version 3.0\nliquefy walls t = " << engine.time()
+       << " s (SI units)\nASCII\nDATASET POLYDATA\n";
+    os << "POINTS 4 double\n"
+       << off << ' ' << wall_height << " 0\n"
+       << off << " 0 0\n"
+       << w + off << " 0 0\n"
        << w + off << ' ' << wall_height << " 0\n";
     os << "LINES 1 5\n4 0 1 2 3\n";
   });

@@ -48,17 +48,18 @@ std::string upper(std::string_view s) {
   return out;
 }
 
-
 struct Lines {
   std::vector<std::string> text;  // without the BOM, the '\r' and the '\n'
-  [[nodiscard]] std::string at(const std::string& path, std::size_t i) const { return path + ":" + std::to_string(i + 1); }
+  [[nodiscard]] std::string at(const std::string& path, std::size_t i) const {
+    return path + ":" + std::to_string(i + 1);
+  }
 };
 
 Lines read_lines(std::istream& in, const std::string& path) {
   Lines l;
   for (std::string raw; std::getline(in, raw);) {
     if (l.text.empty() && raw.starts_with("\xEF\xBB\xBF")) raw.erase(0, 3);  // UTF-8 byte-order mark
-    if (!raw.empty() && raw.back() == '\r') raw.pop_back();                   // CRLF
+    if (!raw.empty() && raw.back() == '\r') raw.pop_back();                  // CRLF
     l.text.push_back(std::move(raw));
   }
   if (in.bad()) throw IoError(path, "read failed");
@@ -80,8 +81,9 @@ void refuse_other_units(const MotionReadOptions& o, const std::string& path, con
   if (!o.units) return;
   const auto given = acceleration_unit(*o.units), own = acceleration_unit(stated);
   if (!given || *given != *own)
-    throw ConfigError(path, "units", "= '" + *o.units + "': " + by + " states its units (" + stated +
-                                         "); leave the units out or give " + stated);
+    throw ConfigError(
+        path, "units",
+        "= '" + *o.units + "': " + by + " states its units (" + stated + "); leave the units out or give " + stated);
 }
 
 // --- PEER NGA AT2 ---------------------------------------------------------------------
@@ -116,15 +118,17 @@ LoadedMotion parse_at2(const Lines& l, const std::string& path, const MotionRead
   r.format = MotionFormat::at2;
   r.units = "g";
   if (l.text.size() < 4)
-    throw ConfigError(l.at(path, l.text.size() - 1), "header",
-                      "ends after " + std::to_string(l.text.size()) +
-                          " lines: an AT2 file has 4 header lines, the 4th 'NPTS= N, DT= X SEC' (or 'N X NPTS, DT'), then the values in g");
+    throw ConfigError(
+        l.at(path, l.text.size() - 1), "header",
+        "ends after " + std::to_string(l.text.size()) +
+            " lines: an AT2 file has 4 header lines, the 4th 'NPTS= N, DT= X SEC' (or 'N X NPTS, DT'), then the values in g");
   for (std::size_t i = 0; i < 3; ++i) r.header.push_back(std::string(trim(l.text[i])));
   double npts = 0.0, dt = 0.0;
   if (!parse_at2_counts(l.text[3], npts, dt))
-    throw ConfigError(l.at(path, 3), "NPTS",
-                      "line '" + std::string(trim(l.text[3])) +
-                          "' is not an AT2 count line: expected 'NPTS=  16396, DT=   0.005 SEC' or '3930 0.00500 NPTS, DT'");
+    throw ConfigError(
+        l.at(path, 3), "NPTS",
+        "line '" + std::string(trim(l.text[3])) +
+            "' is not an AT2 count line: expected 'NPTS=  16396, DT=   0.005 SEC' or '3930 0.00500 NPTS, DT'");
   Problems p;
   if (!(npts >= 2 && npts == std::floor(npts) && npts <= 1e9))
     p.add(l.at(path, 3), "NPTS", "= " + fmt(npts) + " is not a whole number of samples >= 2");
@@ -132,7 +136,8 @@ LoadedMotion parse_at2(const Lines& l, const std::string& path, const MotionRead
   p.throw_if_any();
   const auto n = static_cast<std::size_t>(npts);
   r.motion.dt = dt;
-  r.motion.a.reserve(std::min<std::size_t>(n, std::size_t{1} << 20));  // a header that lies about NPTS allocates nothing huge
+  r.motion.a.reserve(
+      std::min<std::size_t>(n, std::size_t{1} << 20));  // a header that lies about NPTS allocates nothing huge
   std::size_t count = 0, last_line = 3;
   for (std::size_t i = 4; i < l.text.size(); ++i) {
     const auto fields = tokens(l.text[i]);
@@ -141,19 +146,24 @@ LoadedMotion parse_at2(const Lines& l, const std::string& path, const MotionRead
     for (auto f : fields) {
       ++count;
       if (count == n + 1)
-        p.add(l.at(path, i), "NPTS", "the header (line 4) says NPTS = " + std::to_string(n) +
-                                         ", but value " + std::to_string(count) + " is here");
+        p.add(l.at(path, i), "NPTS",
+              "the header (line 4) says NPTS = " + std::to_string(n) + ", but value " + std::to_string(count) +
+                  " is here");
       double x = 0.0;
-      if (auto why = parse_number(f, x)) p.add(l.at(path, i), "value " + std::to_string(count), *why);
-      else if (count <= n) r.motion.a.push_back(x * standard_gravity);
+      if (auto why = parse_number(f, x))
+        p.add(l.at(path, i), "value " + std::to_string(count), *why);
+      else if (count <= n)
+        r.motion.a.push_back(x * standard_gravity);
     }
   }
   if (count < n)
-    p.add(l.at(path, last_line), "NPTS", "the header (line 4) says NPTS = " + std::to_string(n) + ", but the file ends after " +
-                                             std::to_string(count) + " values");
+    p.add(l.at(path, last_line), "NPTS",
+          "the header (line 4) says NPTS = " + std::to_string(n) + ", but the file ends after " +
+              std::to_string(count) + " values");
   else if (count > n)
-    p.add(l.at(path, last_line), "NPTS", "the header (line 4) says NPTS = " + std::to_string(n) + ", the file has " +
-                                             std::to_string(count) + " values");
+    p.add(
+        l.at(path, last_line), "NPTS",
+        "the header (line 4) says NPTS = " + std::to_string(n) + ", the file has " + std::to_string(count) + " values");
   p.throw_if_any();
   return r;
 }
@@ -203,9 +213,11 @@ LoadedMotion parse_csv(const Lines& l, const std::string& path, const MotionRead
             r.units = std::string(unit);
           }
       }
-      if (i_t < 0) p.add(l.at(path, i), "t_s", "column is missing: the column line needs t_s (s) and one of a_m_s2, a_g, a_cm_s2");
+      if (i_t < 0)
+        p.add(l.at(path, i), "t_s", "column is missing: the column line needs t_s (s) and one of a_m_s2, a_g, a_cm_s2");
       if (i_a < 0)
-        p.add(l.at(path, i), "a_m_s2", "column is missing: the column line needs one of a_m_s2 (m/s^2), a_g (g), a_cm_s2 (cm/s^2)");
+        p.add(l.at(path, i), "a_m_s2",
+              "column is missing: the column line needs one of a_m_s2 (m/s^2), a_g (g), a_cm_s2 (cm/s^2)");
       p.throw_if_any();
       a_name = found;
       refuse_other_units(o, path, r.units, "the column " + found);
@@ -214,18 +226,22 @@ LoadedMotion parse_csv(const Lines& l, const std::string& path, const MotionRead
     }
     const auto fields = split(line, ',');
     if (fields.size() != n_columns) {
-      p.add(l.at(path, i), "", "row has " + std::to_string(fields.size()) + " fields, the column line (line " +
-                                   std::to_string(column_line + 1) + ") has " + std::to_string(n_columns));
+      p.add(l.at(path, i), "",
+            "row has " + std::to_string(fields.size()) + " fields, the column line (line " +
+                std::to_string(column_line + 1) + ") has " + std::to_string(n_columns));
       continue;
     }
     double ti = 0.0, ai = 0.0;
     bool ok = true;
-    if (auto why = parse_number(fields[static_cast<std::size_t>(i_t)], ti)) p.add(l.at(path, i), "t_s", *why), ok = false;
-    if (auto why = parse_number(fields[static_cast<std::size_t>(i_a)], ai)) p.add(l.at(path, i), a_name, *why), ok = false;
+    if (auto why = parse_number(fields[static_cast<std::size_t>(i_t)], ti))
+      p.add(l.at(path, i), "t_s", *why), ok = false;
+    if (auto why = parse_number(fields[static_cast<std::size_t>(i_a)], ai))
+      p.add(l.at(path, i), a_name, *why), ok = false;
     if (!ok) continue;
     if (!t.empty() && !(ti > t.back())) {
-      p.add(l.at(path, i), "t_s", "= " + fmt(ti, 17) + " is not after " + fmt(t.back(), 17) + " (line " +
-                                      std::to_string(line_of.back() + 1) + "): time must increase strictly");
+      p.add(l.at(path, i), "t_s",
+            "= " + fmt(ti, 17) + " is not after " + fmt(t.back(), 17) + " (line " + std::to_string(line_of.back() + 1) +
+                "): time must increase strictly");
       continue;
     }
     t.push_back(ti);
@@ -233,7 +249,8 @@ LoadedMotion parse_csv(const Lines& l, const std::string& path, const MotionRead
     line_of.push_back(i);
   }
   if (!have_columns)
-    throw ConfigError(l.at(path, l.text.size() - 1), "", "has no column line: expected t_s and one of a_m_s2, a_g, a_cm_s2");
+    throw ConfigError(l.at(path, l.text.size() - 1), "",
+                      "has no column line: expected t_s and one of a_m_s2, a_g, a_cm_s2");
   p.throw_if_any();
   if (t.size() < 2)
     throw ConfigError(l.at(path, l.text.size() - 1), "",
@@ -302,9 +319,12 @@ LoadedMotion parse_two_column(const Lines& l, const std::string& path, const Mot
         if (key == "dt") {
           if (value.ends_with(" s")) value = trim(value.substr(0, value.size() - 2));
           double x = 0.0;
-          if (auto why = parse_number(value, x)) p.add(l.at(path, i), "dt", *why);
-          else if (!(x > 0.0)) p.add(l.at(path, i), "dt", "= " + fmt(x) + " violates dt > 0 (s)");
-          else dt_comment = x, dt_line = i;
+          if (auto why = parse_number(value, x))
+            p.add(l.at(path, i), "dt", *why);
+          else if (!(x > 0.0))
+            p.add(l.at(path, i), "dt", "= " + fmt(x) + " violates dt > 0 (s)");
+          else
+            dt_comment = x, dt_line = i;
         } else if (key == "units") {
           units_comment = std::string(value);
           if (!acceleration_unit(*units_comment))
@@ -315,7 +335,8 @@ LoadedMotion parse_two_column(const Lines& l, const std::string& path, const Mot
     }
     const auto fields = tokens(line);
     if (fields.size() != 2) {
-      p.add(l.at(path, i), "", "has " + std::to_string(fields.size()) + " fields: a two-column file has 't a' on each line");
+      p.add(l.at(path, i), "",
+            "has " + std::to_string(fields.size()) + " fields: a two-column file has 't a' on each line");
       continue;
     }
     double ti = 0.0, ai = 0.0;
@@ -329,11 +350,13 @@ LoadedMotion parse_two_column(const Lines& l, const std::string& path, const Mot
   }
   p.throw_if_any();
   if (o.dt && dt_comment && std::abs(*o.dt - *dt_comment) > 1e-9 * *dt_comment)
-    throw ConfigError(l.at(path, dt_line), "dt", "= " + fmt(*dt_comment) + " s here, but " + fmt(*o.dt) +
-                                                    " s was given: state one sample interval");
+    throw ConfigError(
+        l.at(path, dt_line), "dt",
+        "= " + fmt(*dt_comment) + " s here, but " + fmt(*o.dt) + " s was given: state one sample interval");
   const std::optional<double> dt = o.dt ? o.dt : dt_comment;
   if (!dt)
-    throw ConfigError(path, "dt", "is not stated: a two-column file needs its sample interval (a '# dt = 0.01' line, or --dt)");
+    throw ConfigError(path, "dt",
+                      "is not stated: a two-column file needs its sample interval (a '# dt = 0.01' line, or --dt)");
   if (!(std::isfinite(*dt) && *dt > 0.0)) throw ConfigError(path, "dt", "= " + fmt(*dt) + " violates dt > 0 (s)");
   if (o.units && units_comment && acceleration_unit(*o.units) != acceleration_unit(*units_comment))
     throw ConfigError(path, "units", "= '" + *o.units + "' was given, but the file says units = " + *units_comment);
@@ -346,8 +369,9 @@ LoadedMotion parse_two_column(const Lines& l, const std::string& path, const Mot
   for (std::size_t i = 0; i < t.size(); ++i) {
     const double want = t.front() + static_cast<double>(i) * *dt;
     if (std::abs(t[i] - want) > even_tolerance * *dt) {
-      p.add(l.at(path, line_of[i]), "t", "= " + fmt(t[i], 10) + " is not t0 + " + std::to_string(i) + " dt = " + fmt(want, 10) +
-                                             " (dt = " + fmt(*dt) + " s): a two-column file needs an even time column at its dt");
+      p.add(l.at(path, line_of[i]), "t",
+            "= " + fmt(t[i], 10) + " is not t0 + " + std::to_string(i) + " dt = " + fmt(want, 10) +
+                " (dt = " + fmt(*dt) + " s): a two-column file needs an even time column at its dt");
       break;  // the rest would all be off by the same slip
     }
   }
@@ -397,10 +421,12 @@ LoadedMotion read_motion(const std::string& path, const MotionReadOptions& optio
 
 LoadedMotion parse_motion(std::istream& in, const std::string& path, const MotionReadOptions& options) {
   const Lines lines = read_lines(in, path);
-  const bool blank = std::all_of(lines.text.begin(), lines.text.end(), [](const std::string& s) { return trim(s).empty(); });
+  const bool blank =
+      std::all_of(lines.text.begin(), lines.text.end(), [](const std::string& s) { return trim(s).empty(); });
   if (blank)
-    throw ConfigError(path, "", "is empty: expected a ground motion (an AT2 record, a CSV with t_s and a_m_s2 | a_g | a_cm_s2, "
-                                "or two columns 't a' with a stated dt)");
+    throw ConfigError(path, "",
+                      "is empty: expected a ground motion (an AT2 record, a CSV with t_s and a_m_s2 | a_g | a_cm_s2, "
+                      "or two columns 't a' with a stated dt)");
   if (options.units && !acceleration_unit(*options.units))
     throw ConfigError("", "units", "= '" + *options.units + "' is not one of " + acceleration_unit_choices);
   const MotionFormat format = options.format ? *options.format : detect(lines);

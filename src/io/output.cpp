@@ -90,8 +90,8 @@ void write_trajectory_csv(const std::string& path, const sinking::SinkReport& r,
   write_atomically(path, [&](std::ostream& os) {
     os << "# liquefy " << LIQUEFY_VERSION << " sink trajectory\n";
     os << "# scene: " << scene << "\n";
-    os << "# regime: " << physics::regime_names.name(r.regime) << ", model: "
-       << (r.choice.model ? sinking::model_names.name(*r.choice.model) : "none")
+    os << "# regime: " << physics::regime_names.name(r.regime)
+       << ", model: " << (r.choice.model ? sinking::model_names.name(*r.choice.model) : "none")
        << ", integrator: " << r.choice.integrator << "\n";
     os << "# h0_m: " << r.h0 << ", h_eq_m: " << (r.h_eq ? fmt(*r.h_eq, 17) : "none") << "\n";
     os << "# units: t_s time (s), h_m immersed depth of the intruder's lowest point below the surface "
@@ -159,9 +159,12 @@ int run_gnuplot(const std::string& script, std::string& output) {
 std::string gp_string(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
-    if (c == '\n') out += "\\n";
-    else if (c == '"' || c == '\\') out += '\'';
-    else out += c;
+    if (c == '\n')
+      out += "\\n";
+    else if (c == '"' || c == '\\')
+      out += '\'';
+    else
+      out += c;
   }
   return out + "\"";
 }
@@ -238,8 +241,12 @@ std::string rows_of(const XYSeries& s, bool log_x, bool log_y, long& points) {
 void key_line(std::ostringstream& g, KeyPlace k) {
   switch (k) {
     // Just right of the frame, in the right margin kept for it (right_margin).
-    case KeyPlace::right: g << "set key at graph 1.025, graph 1 left top vertical Left reverse samplen 2.5 spacing 1.1 font ',9'\n"; break;
-    case KeyPlace::below: g << "set key outside below center horizontal Left reverse samplen 2.5 spacing 1.1 font ',9'\n"; break;
+    case KeyPlace::right:
+      g << "set key at graph 1.025, graph 1 left top vertical Left reverse samplen 2.5 spacing 1.1 font ',9'\n";
+      break;
+    case KeyPlace::below:
+      g << "set key outside below center horizontal Left reverse samplen 2.5 spacing 1.1 font ',9'\n";
+      break;
     case KeyPlace::none: g << "unset key\n"; break;
   }
 }
@@ -253,7 +260,8 @@ int left_margin(const XYChart& c) {
 
 // The right margin (characters) a panel needs for its key beside it or its colour bar.
 int right_margin(const XYChart& c) {
-  if (!c.color_scale.empty() && std::any_of(c.series.begin(), c.series.end(), [](const XYSeries& s) { return s.order.has_value(); }))
+  if (!c.color_scale.empty() &&
+      std::any_of(c.series.begin(), c.series.end(), [](const XYSeries& s) { return s.order.has_value(); }))
     return 14;
   if (c.key != KeyPlace::right) return 3;
   std::size_t longest = 0;
@@ -276,7 +284,8 @@ void panel_script(std::ostringstream& g, const XYChart& c, std::size_t p, const 
       if (!on_axis(ser.x[i], c.log_x) || !on_axis(ser.y[i], c.log_y)) continue;
       x0 = std::min(x0, ser.x[i]), x1 = std::max(x1, ser.x[i]);
       y0 = std::min(y0, ser.y[i]), y1 = std::max(y1, ser.y[i]);
-      if (i < ser.y_high.size() && on_axis(ser.y_high[i], c.log_y)) y0 = std::min(y0, ser.y_high[i]), y1 = std::max(y1, ser.y_high[i]);
+      if (i < ser.y_high.size() && on_axis(ser.y_high[i], c.log_y))
+        y0 = std::min(y0, ser.y_high[i]), y1 = std::max(y1, ser.y_high[i]);
     }
   }
   if (!(x0 <= x1) && !c.x_range) throw IoError(path, "no point to plot (every series is empty or off its log axis)");
@@ -284,7 +293,7 @@ void panel_script(std::ostringstream& g, const XYChart& c, std::size_t p, const 
     if (on_axis(l.y, c.log_y)) y0 = std::min(y0, l.y), y1 = std::max(y1, l.y);
   for (const auto& cat : c.y_categories) y0 = std::min(y0, cat.first - 0.6), y1 = std::max(y1, cat.first + 0.6);
   const Range xr = c.x_range ? Range{c.x_range->first, c.x_range->second} : padded(x0, x1, c.log_x, markers);
-  const Range yr = c.y_range ? Range{c.y_range->first, c.y_range->second}
+  const Range yr = c.y_range                ? Range{c.y_range->first, c.y_range->second}
                    : c.y_categories.empty() ? padded(y0, y1, c.log_y, true)
                                             : Range{y0, y1};
 
@@ -295,7 +304,8 @@ void panel_script(std::ostringstream& g, const XYChart& c, std::size_t p, const 
   key_line(g, c.key);
   if (c.log_x) g << "set logscale x\n";
   if (c.log_y) g << "set logscale y\n";
-  g << "set xrange [" << num(xr.lo) << ":" << num(xr.hi) << "]\nset yrange [" << num(yr.lo) << ":" << num(yr.hi) << "]\n";
+  g << "set xrange [" << num(xr.lo) << ":" << num(xr.hi) << "]\nset yrange [" << num(yr.lo) << ":" << num(yr.hi)
+    << "]\n";
   g << "set xtics " << cs::tics(xr.lo, xr.hi, c.log_x) << "\n";
   if (c.y_categories.empty()) {
     g << "set ytics " << cs::tics(yr.lo, yr.hi, c.log_y) << "\n";
@@ -315,21 +325,28 @@ void panel_script(std::ostringstream& g, const XYChart& c, std::size_t p, const 
     // At the right, a third of the way up: clear of the lines at the band's edges and, in
     // diagrams whose markers start at the left, of those.
     const double at = c.log_y ? lo * std::pow(hi / lo, 1.0 / 3.0) : lo + (hi - lo) / 3.0;
-    if (!b.label.empty()) g << "set label " << gp_string(b.label) << " at graph 0.985, first " << num(at) << " right front font ',9' tc rgb '#404040'\n";
+    if (!b.label.empty())
+      g << "set label " << gp_string(b.label) << " at graph 0.985, first " << num(at)
+        << " right front font ',9' tc rgb '#404040'\n";
   }
   for (const auto& l : c.labels)
-    g << "set label " << gp_string(l.text) << " at first " << num(l.x) << ", first " << num(l.y) << (l.centred ? " center" : l.right_aligned ? " right" : " left")
+    g << "set label " << gp_string(l.text) << " at first " << num(l.x) << ", first " << num(l.y)
+      << (l.centred         ? " center"
+          : l.right_aligned ? " right"
+                            : " left")
       << " front font ',9'\n";
-  const bool ordered = std::any_of(c.series.begin(), c.series.end(), [](const XYSeries& s) { return s.order.has_value(); });
+  const bool ordered =
+      std::any_of(c.series.begin(), c.series.end(), [](const XYSeries& s) { return s.order.has_value(); });
   if (ordered) {
     double c0 = INFINITY, c1 = -INFINITY;
     for (const auto& s : c.series)
       if (s.order && on_axis(*s.order, c.log_color_scale)) c0 = std::min(c0, *s.order), c1 = std::max(c1, *s.order);
     const Range cr = padded(c0, c1, c.log_color_scale, false);
-    g << "set palette defined " << cs::ordered_palette() << "\nset colorbox vertical user origin graph 1.03, graph 0 size graph 0.03, graph 1\n"
+    g << "set palette defined " << cs::ordered_palette()
+      << "\nset colorbox vertical user origin graph 1.03, graph 0 size graph 0.03, graph 1\n"
       << (c.log_color_scale ? "set logscale cb\n" : "") << "set cbrange [" << num(cr.lo) << ":" << num(cr.hi) << "]\n"
-      << "set cbtics " << cs::tics(cr.lo, cr.hi, c.log_color_scale) << "\nset cblabel " << gp_string(c.color_scale) << "\n"
-      ;
+      << "set cbtics " << cs::tics(cr.lo, cr.hi, c.log_color_scale) << "\nset cblabel " << gp_string(c.color_scale)
+      << "\n";
   }
   g << "set lmargin " << lmargin << "\nset rmargin " << rmargin << "\n";
   g << "plot ";
@@ -343,7 +360,8 @@ void panel_script(std::ostringstream& g, const XYChart& c, std::size_t p, const 
   for (std::size_t s = 0; s < c.series.size(); ++s) {
     const auto& ser = c.series[s];
     const bool band = ser.style == SeriesStyle::band;
-    const cs::Look look = cs::series_look(static_cast<std::size_t>(ser.look >= 0 ? ser.look : (band && !ser.rgb.empty() ? 0 : next_look++)));
+    const cs::Look look = cs::series_look(
+        static_cast<std::size_t>(ser.look >= 0 ? ser.look : (band && !ser.rgb.empty() ? 0 : next_look++)));
     const std::string color = ser.order ? "palette cb " + num(*ser.order) : rgb(ser.rgb.empty() ? look.color : ser.rgb);
     // Ordered series differ by colour alone (the scale): solid unless asked otherwise.
     const int base_dash = ser.order ? 1 : look.dash;
@@ -351,12 +369,17 @@ void panel_script(std::ostringstream& g, const XYChart& c, std::size_t p, const 
     const int pt = ser.point_type > 0 ? ser.point_type : look.point;
     sep();
     // A series with nothing on the axes keeps its key entry (a method that never succeeded).
-    const std::string data = points[s] > 0 ? "$p" + std::to_string(p) + "s" + std::to_string(s) + " using 1:2" + (band ? ":3" : "") : "NaN";
+    const std::string data =
+        points[s] > 0 ? "$p" + std::to_string(p) + "s" + std::to_string(s) + " using 1:2" + (band ? ":3" : "") : "NaN";
     g << data << " with ";
     switch (ser.style) {
-      case SeriesStyle::band: g << "filledcurves fillcolor " << color << " fillstyle transparent solid 0.6 noborder"; break;
+      case SeriesStyle::band:
+        g << "filledcurves fillcolor " << color << " fillstyle transparent solid 0.6 noborder";
+        break;
       case SeriesStyle::points: g << "points pt " << pt << " ps 1.3 lw 1.5 lc " << color; break;
-      case SeriesStyle::linespoints: g << "linespoints pt " << pt << " ps 0.9 lw 1.5 dt " << dash << " lc " << color; break;
+      case SeriesStyle::linespoints:
+        g << "linespoints pt " << pt << " ps 0.9 lw 1.5 dt " << dash << " lc " << color;
+        break;
       case SeriesStyle::line: g << "lines lw 1.6 dt " << dash << " lc " << color; break;
     }
     g << title(ser.title);
@@ -393,7 +416,8 @@ std::string build_script(const Figure& f, const std::string& png, const std::str
       if (n > 0) g << "$p" << p << "s" << s << " << EOD\n" << block << "EOD\n";
     }
   }
-  g << cs::terminal(width, rows * f.panel_height + 18 * title_lines + (title_lines ? 16 : 0)) << "set output " << gp_string(png) << "\n"
+  g << cs::terminal(width, rows * f.panel_height + 18 * title_lines + (title_lines ? 16 : 0)) << "set output "
+    << gp_string(png) << "\n"
     << "set multiplot layout " << rows << "," << columns;
   if (!title.empty()) g << " title " << gp_string(title) << " font ',11'";
   g << "\n";

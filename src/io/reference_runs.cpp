@@ -47,8 +47,8 @@ ReferenceRuns load_reference_runs(const std::vector<std::string>& files, const R
     const auto cond = analysis::run_conditions(t);
     const auto cls = analysis::classify_trajectory(t);
     if (!cls.is(physics::Regime::hl)) {
-      skipped.push_back(f + ": " + cls.label() + " (chi drop " +
-                        fmt(cls.chi_drop, 3) + ", acceleration s.d. " + fmt(cls.accel_sd, 3) + " m/s^2), not H.L.");
+      skipped.push_back(f + ": " + cls.label() + " (chi drop " + fmt(cls.chi_drop, 3) + ", acceleration s.d. " +
+                        fmt(cls.accel_sd, 3) + " m/s^2), not H.L.");
       continue;
     }
     if (!cond.saturated) {
@@ -101,18 +101,21 @@ ReferenceRuns load_reference_runs(const std::vector<std::string>& files, const R
         const auto it = hl[i].meta.find("scene");
         if (it == hl[i].meta.end())
           throw ConfigError(hl_files[i], "scene", "is not in the header: give --scene SCENE (the intruder and grains)");
-        if (scene_path.empty()) scene_path = it->second;
+        if (scene_path.empty())
+          scene_path = it->second;
         else if (it->second != scene_path)
-          throw ConfigError(hl_files[i], "scene", "= '" + it->second + "' differs from '" + scene_path +
-                                                      "' of the other runs: give --scene SCENE");
+          throw ConfigError(
+              hl_files[i], "scene",
+              "= '" + it->second + "' differs from '" + scene_path + "' of the other runs: give --scene SCENE");
         auto at = by_path.find(it->second);
         if (at == by_path.end()) at = by_path.emplace(it->second, io::load_scene(it->second)).first;
         own = at->second;
         named = "'" + it->second + "'";
       }
       if (first && !same_grains_and_intruder(own->scene, bases[*first]))
-        throw ConfigError(hl_files[i], "scene", "= " + named + " differs from " + first_described +
-                                                    " of the other runs in its grains or intruder: give --scene SCENE");
+        throw ConfigError(hl_files[i], "scene",
+                          "= " + named + " differs from " + first_described +
+                              " of the other runs in its grains or intruder: give --scene SCENE");
       if (!first) {
         first = i;
         first_described = named;
@@ -123,12 +126,12 @@ ReferenceRuns load_reference_runs(const std::vector<std::string>& files, const R
     }
   }
   ReferenceRuns out;
-  for (std::size_t i = 0; i < hl.size(); ++i) out.runs.push_back(fit::make_reference_run(bases[i], std::move(hl[i]), measured[i]));
+  for (std::size_t i = 0; i < hl.size(); ++i)
+    out.runs.push_back(fit::make_reference_run(bases[i], std::move(hl[i]), measured[i]));
   out.files = std::move(hl_files);
   out.skipped = std::move(skipped);
   out.scene = std::move(loaded);
   return out;
-
 }
 
 }  // namespace liquefy::io

@@ -31,9 +31,7 @@ std::string toml_float(double x) {
 struct Range {
   double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
   bool lo_open = false, hi_open = false;
-  [[nodiscard]] bool contains(double x) const {
-    return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
-  }
+  [[nodiscard]] bool contains(double x) const { return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi); }
   [[nodiscard]] std::string text(const std::string& key) const {
     std::string s;
     if (std::isfinite(lo)) s += fmt(lo) + (lo_open ? " < " : " <= ");
@@ -124,9 +122,12 @@ class HeaderReader {
 // `# motion_file:` and `# motion:` (both written together).
 analysis::RunMotion read_motion(HeaderReader& r) {
   analysis::RunMotion m;
-  if (const auto* f = r.text(k::motion_file)) m.file = *f;
-  else r.problem(k::motion_file, "is missing: the header has '# motion:' without the '# motion_file: PATH' line above it");
-  if (!r.text(k::motion_hash)) r.problem(k::motion_hash, "is missing: the header has '# motion_file:' without '# motion: fnv1a64 = 0x...'");
+  if (const auto* f = r.text(k::motion_file))
+    m.file = *f;
+  else
+    r.problem(k::motion_file, "is missing: the header has '# motion:' without the '# motion_file: PATH' line above it");
+  if (!r.text(k::motion_hash))
+    r.problem(k::motion_hash, "is missing: the header has '# motion_file:' without '# motion: fnv1a64 = 0x...'");
   m.fnv1a64 = r.hash(k::motion_hash, 16, "0x followed by 16 hex digits").value_or(0);
   m.factor = r.number("motion.factor", above_zero).value_or(1.0);
   if (const auto* w = r.text("motion.window")) m.window = *w;
@@ -150,23 +151,26 @@ std::vector<std::string> run_header_lines(const analysis::RunHeader& h) {
   if (h.scene) out.push_back("scene: " + *h.scene);
   if (h.seed) out.push_back("seed: " + std::to_string(*h.seed));
   out.push_back("shaking: amplitude_m = " + num(h.amplitude, 9) + ", frequency_Hz = " + num(h.frequency, 9) +
-                ", duration_s = " + num(h.duration, 9) + ", gamma = " + num(h.gamma, 6) + ", pgv_m_s = " + num(h.pgv, 6));
-  out.push_back("bed: count = " + (h.count ? std::to_string(*h.count) : std::string("?")) + ", porosity = " +
-                num(h.porosity, 6) + ", water_level_m = " + num(h.water_level, 9) +
+                ", duration_s = " + num(h.duration, 9) + ", gamma = " + num(h.gamma, 6) +
+                ", pgv_m_s = " + num(h.pgv, 6));
+  out.push_back("bed: count = " + (h.count ? std::to_string(*h.count) : std::string("?")) +
+                ", porosity = " + num(h.porosity, 6) + ", water_level_m = " + num(h.water_level, 9) +
                 ", saturated = " + flag(h.saturated.value_or(true)));
   out.push_back("intruder: radius_m = " + num(h.radius, 9) + ", density_kg_m3 = " + num(h.density, 9) +
                 ", h0_m = " + num(h.h0, 9) + ", h0_level_m = " + num(h.h0_level, 9) +
                 ", h_iso_m = " + (h.h_iso ? fmt(*h.h_iso, 9) : "none"));
-  out.push_back("h: h_m and h0_m below the bed surface beside the intruder (the mean highest grain centre in columns 2 "
-                "r_mean wide from 1 to 3 intruder radii either side of its centre); h_level_m and h0_level_m below the "
-                "fixed water level");
+  out.push_back(
+      "h: h_m and h0_m below the bed surface beside the intruder (the mean highest grain centre in columns 2 "
+      "r_mean wide from 1 to 3 intruder radii either side of its centre); h_level_m and h0_level_m below the "
+      "fixed water level");
   if (const auto& r = h.rest)
     out.push_back("rest: rested = " + flag(r->rested) + ", intruder_ke_J = " + num(r->intruder_ke, 6) +
-                  ", intruder_threshold_J = " + num(r->intruder_threshold, 6) + ", grains_ke_J = " + num(r->grains_ke, 6) +
-                  ", grains_threshold_J = " + num(r->grains_threshold, 6) + ", settle_time_s = " + num(r->settle_time, 6) +
-                  ", packing_rows_unrested = " +
+                  ", intruder_threshold_J = " + num(r->intruder_threshold, 6) +
+                  ", grains_ke_J = " + num(r->grains_ke, 6) + ", grains_threshold_J = " + num(r->grains_threshold, 6) +
+                  ", settle_time_s = " + num(r->settle_time, 6) + ", packing_rows_unrested = " +
                   (r->packing_rows_unrested ? std::to_string(*r->packing_rows_unrested) : std::string("unknown")));
-  if (h.floor_moves) out.push_back(std::string("floor_moves: ") + (*h.floor_moves ? "true" : "false (lateral walls only)"));
+  if (h.floor_moves)
+    out.push_back(std::string("floor_moves: ") + (*h.floor_moves ? "true" : "false (lateral walls only)"));
   out.push_back("dt_s = " + num(h.dt, 6) + ", output_interval_s = " + num(h.output_interval, 6) +
                 ", accel_window_s = " + num(h.accel_window, 6));
   if (const auto& a = h.accel) {
@@ -182,10 +186,11 @@ std::vector<std::string> run_header_lines(const analysis::RunHeader& h) {
   }
   if (const auto& m = h.motion) {
     out.push_back("motion_file: " + m->file);
-    out.push_back("motion: fnv1a64 = " + hex64(m->fnv1a64) + ", factor = " + fmt(m->factor, 9) + ", window = " + m->window +
-                  ", samples = " + std::to_string(m->samples) + ", dt_s = " + fmt(m->dt, 9) + ", pga_m_s2 = " + fmt(m->pga, 9) +
-                  ", pgv_m_s = " + fmt(m->pgv, 9) + ", arias_m_s = " + fmt(m->arias, 9) + ", d5_95_s = " + fmt(m->d5_95, 9) +
-                  ", baseline = linear-in-velocity; the walls followed this record (shaking: above is its equivalent sine)");
+    out.push_back(
+        "motion: fnv1a64 = " + hex64(m->fnv1a64) + ", factor = " + fmt(m->factor, 9) + ", window = " + m->window +
+        ", samples = " + std::to_string(m->samples) + ", dt_s = " + fmt(m->dt, 9) + ", pga_m_s2 = " + fmt(m->pga, 9) +
+        ", pgv_m_s = " + fmt(m->pgv, 9) + ", arias_m_s = " + fmt(m->arias, 9) + ", d5_95_s = " + fmt(m->d5_95, 9) +
+        ", baseline = linear-in-velocity; the walls followed this record (shaking: above is its equivalent sine)");
   }
   if (h.stopped_early) out.push_back("stopped early: " + *h.stopped_early);
   if (const auto& e = h.effective_scene) {
@@ -254,7 +259,8 @@ analysis::RunHeader parse_run_header(const analysis::Trajectory& t,
       }
     std::sort(windows.begin(), windows.end());
     for (const auto& [ms, key] : windows)
-      if (const auto sd = r.number(key.c_str(), at_least_zero)) a.windows.push_back(1e-3 * static_cast<double>(ms)), a.sds.push_back(*sd);
+      if (const auto sd = r.number(key.c_str(), at_least_zero))
+        a.windows.push_back(1e-3 * static_cast<double>(ms)), a.sds.push_back(*sd);
     h.accel = a;
   }
   if (const auto* s = r.text(k::stopped_early)) h.stopped_early = *s;
@@ -306,8 +312,8 @@ std::string effective_scene_toml(const dem::DemScene& d, const dem::ShakeSpec& s
     << "radius = " << f(d.intruder_radius) << "  # m; it rests where the bed holds it: h0 in the header\n"
     << "density = " << f(d.intruder_density) << "  # kg/m^3\n";
   if (shake.record)  // no [shaking]: a record's file may not be where this CSV is read; its lines say which
-    s << "# shaking: the record of the '# motion:' header lines drove the walls (fnv1a64 = " << hex64(shake.record->fnv1a64)
-      << ", duration = " << f(shake.duration) << " s)\n";
+    s << "# shaking: the record of the '# motion:' header lines drove the walls (fnv1a64 = "
+      << hex64(shake.record->fnv1a64) << ", duration = " << f(shake.duration) << " s)\n";
   else
     s << "[shaking]\n"
       << "amplitude = " << f(shake.amplitude) << "  # m\n"

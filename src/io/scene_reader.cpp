@@ -8,8 +8,8 @@
 #include <map>
 #include <set>
 #include <span>
-#include <variant>
 #include <sstream>
+#include <variant>
 
 #include "liquefy/core/error.hpp"
 #include "liquefy/io/scene_keys.hpp"
@@ -43,8 +43,8 @@ class Reader : public TomlReader {
     if (t) TomlReader::allow_only(*t, tname + ".", keys, "key of [" + tname + "]");
   }
 
-  std::optional<double> number(const toml::table* t, const std::string& tname, const std::string& key,
-                               Range range, bool required, std::string_view unit) {
+  std::optional<double> number(const toml::table* t, const std::string& tname, const std::string& key, Range range,
+                               bool required, std::string_view unit) {
     return TomlReader::number(t, tname + "." + key, key, range, range.text(key), required, unit);
   }
 
@@ -68,7 +68,8 @@ class Reader : public TomlReader {
   }
 
   // An integer within `range`'s closed ends (the key table's integers are small: exact as doubles).
-  std::optional<long> integer(const toml::table* t, const std::string& tname, const std::string& key, const Range& range) {
+  std::optional<long> integer(const toml::table* t, const std::string& tname, const std::string& key,
+                              const Range& range) {
     const std::string full = tname + "." + key;
     const toml::node* n = node(t, key);
     if (!n) return std::nullopt;
@@ -80,9 +81,10 @@ class Reader : public TomlReader {
     const long lo = static_cast<long>(range.lo);
     const bool bounded = range.hi < range_inf;
     if (i->get() < lo || (bounded && static_cast<double>(i->get()) > range.hi)) {
-      problem(n, full, "= " + std::to_string(i->get()) + " violates " +
-                           (bounded ? std::to_string(lo) + " <= " + key + " <= " + std::to_string(static_cast<long>(range.hi))
-                                    : key + " >= " + std::to_string(lo)));
+      problem(n, full,
+              "= " + std::to_string(i->get()) + " violates " +
+                  (bounded ? std::to_string(lo) + " <= " + key + " <= " + std::to_string(static_cast<long>(range.hi))
+                           : key + " >= " + std::to_string(lo)));
       return std::nullopt;
     }
     return static_cast<long>(i->get());
@@ -122,17 +124,20 @@ std::string shape_refusal(ShapeFit fit, physics::ShapeKind kind) {
 // returns those set. A size for another intruder shape is refused; without a known shape (a
 // bad intruder.shape) no size is read.
 template <class T>
-std::vector<std::string_view> read_keys(Reader& r, const toml::table* t, std::string_view table, std::span<const Key<T>> keys,
-                                        T& target, std::optional<physics::ShapeKind> kind = std::nullopt) {
+std::vector<std::string_view> read_keys(Reader& r, const toml::table* t, std::string_view table,
+                                        std::span<const Key<T>> keys, T& target,
+                                        std::optional<physics::ShapeKind> kind = std::nullopt) {
   std::vector<std::string_view> set;
   for (const auto& k : keys) {
-    if (k.table != table || std::holds_alternative<std::monostate>(k.set) || (k.shapes != ShapeFit::any && !kind)) continue;
+    if (k.table != table || std::holds_alternative<std::monostate>(k.set) || (k.shapes != ShapeFit::any && !kind))
+      continue;
     const toml::node* n = r.node(t, k.key);
     const std::string full = std::string(table) + "." + std::string(k.key);
     if (!fits(k.shapes, kind.value_or(physics::ShapeKind::sphere))) {
       if (n) r.problem(n, full, shape_refusal(k.shapes, *kind));
     } else if (!k.instead_of.empty() && r.node(t, k.instead_of)) {
-      if (n && !k.required) r.problem(n, full, "and " + std::string(table) + "." + std::string(k.instead_of) + " both given: give one");
+      if (n && !k.required)
+        r.problem(n, full, "and " + std::string(table) + "." + std::string(k.instead_of) + " both given: give one");
     } else if (r.read(t, k, target)) {
       set.push_back(k.key);
     }
@@ -197,7 +202,8 @@ std::optional<std::string> implied_sine_problem(const physics::Shaking& s) {
   if (!amp.contains(s.amplitude))
     return "gives the implied sine's A = PGV^2 / PGA = " + fmt(s.amplitude) + " m, violates " + amp.text("amplitude");
   if (!freq.contains(s.frequency))
-    return "gives the implied sine's f = PGA / (2 pi PGV) = " + fmt(s.frequency) + " Hz, violates " + freq.text("frequency");
+    return "gives the implied sine's f = PGA / (2 pi PGV) = " + fmt(s.frequency) + " Hz, violates " +
+           freq.text("frequency");
   return std::nullopt;
 }
 
@@ -206,13 +212,15 @@ std::optional<std::string> implied_sine_problem(const physics::Shaking& s) {
 void refuse_record_keys(Reader& r, const toml::table& sh) {
   for (const auto& k : scene_keys())
     if (k.only_with == "record" && r.node(&sh, k.key))
-      r.problem(r.node(&sh, k.key), "shaking." + std::string(k.key), "applies to a record only (shaking.record = \"path\")");
+      r.problem(r.node(&sh, k.key), "shaking." + std::string(k.key),
+                "applies to a record only (shaking.record = \"path\")");
 }
 
 void read_pga_pgv(Reader& r, const toml::table& sh, LoadedScene& out) {
   for (const char* k : {"amplitude", "frequency"})
     if (r.node(&sh, k))
-      r.problem(r.node(&sh, k), std::string("shaking.") + k, "and shaking.pga/pgv both given: give a sine (amplitude, frequency) or pga and pgv");
+      r.problem(r.node(&sh, k), std::string("shaking.") + k,
+                "and shaking.pga/pgv both given: give a sine (amplitude, frequency) or pga and pgv");
   refuse_record_keys(r, sh);
   auto pga = r.number(&sh, "shaking", "pga", true);
   auto pgv = r.number(&sh, "shaking", "pgv", true);
@@ -220,11 +228,13 @@ void read_pga_pgv(Reader& r, const toml::table& sh, LoadedScene& out) {
   if (!pga || !pgv) return;
   physics::Shaking s = physics::implied_sine(*pga * standard_gravity, *pgv);
   s.duration = duration;
-  if (auto p = implied_sine_problem(s)) return r.problem(r.node(&sh, "pgv"), "shaking.pgv", "= " + fmt(*pgv) + " m/s with pga = " + fmt(*pga) + " g " + *p);
+  if (auto p = implied_sine_problem(s))
+    return r.problem(r.node(&sh, "pgv"), "shaking.pgv", "= " + fmt(*pgv) + " m/s with pga = " + fmt(*pga) + " g " + *p);
   out.scene.shaking = s;
-  out.implied_sine_note = "PGA " + fmt(*pga, 4) + " g and PGV " + fmt(*pgv, 4) + " m/s imply the sine A = PGV^2 / PGA = " +
-                          fmt(s.amplitude, 4) + " m, f = PGA / (2 pi PGV) = " + fmt(s.frequency, 4) + " Hz (omega = " +
-                          fmt(s.omega(), 4) + " rad/s)";
+  out.implied_sine_note = "PGA " + fmt(*pga, 4) + " g and PGV " + fmt(*pgv, 4) +
+                          " m/s imply the sine A = PGV^2 / PGA = " + fmt(s.amplitude, 4) +
+                          " m, f = PGA / (2 pi PGV) = " + fmt(s.frequency, 4) + " Hz (omega = " + fmt(s.omega(), 4) +
+                          " rad/s)";
   if (s.gamma() > 1.0)
     out.warnings.push_back(r.where(r.node(&sh, "pga"), "shaking.pga") + ": Gamma = PGA / g = " + fmt(s.gamma(), 4) +
                            " > 1: grains leave contact (ballistic jumps); allowed, but beyond the paper's model");
@@ -238,20 +248,24 @@ void read_record(Reader& r, const toml::table& sh, const std::string& source, Lo
   const toml::node* rec = r.node(&sh, "record");
   for (const char* k : {"amplitude", "frequency", "pga", "pgv", "duration"})
     if (r.node(&sh, k))
-      r.problem(r.node(&sh, k), std::string("shaking.") + k,
-                "and shaking.record both given: a record gives its own peak and length (scale it with scale or target_pga, "
-                "cut it with start, end or window)");
+      r.problem(
+          r.node(&sh, k), std::string("shaking.") + k,
+          "and shaking.record both given: a record gives its own peak and length (scale it with scale or target_pga, "
+          "cut it with start, end or window)");
   const auto path = r.string(&sh, "shaking", "record", true, "a path to an AT2, CSV or two-column file");
   MotionReadOptions read;
   if (auto f = r.string(&sh, "shaking", "record_format", false, motion_format_names.choices())) {
     read.format = motion_format_names.parse(*f);
     if (!read.format)
-      r.problem(r.node(&sh, "record_format"), "shaking.record_format", "= '" + *f + "' is not one of " + motion_format_names.choices());
+      r.problem(r.node(&sh, "record_format"), "shaking.record_format",
+                "= '" + *f + "' is not one of " + motion_format_names.choices());
   }
   if (auto u = r.string(&sh, "shaking", "record_units", false, acceleration_unit_choices)) {
     if (!acceleration_unit(*u))
-      r.problem(r.node(&sh, "record_units"), "shaking.record_units", "= '" + *u + "' is not one of " + acceleration_unit_choices);
-    else read.units = *u;
+      r.problem(r.node(&sh, "record_units"), "shaking.record_units",
+                "= '" + *u + "' is not one of " + acceleration_unit_choices);
+    else
+      read.units = *u;
   }
   read.dt = r.number(&sh, "shaking", "record_dt", false);
   motion::MotionCut cut;
@@ -262,27 +276,32 @@ void read_record(Reader& r, const toml::table& sh, const std::string& source, Lo
   if (cut.scale && cut.target_pga)
     r.problem(r.node(&sh, "target_pga"), "shaking.target_pga", "and shaking.scale both scale the record: give one");
   if (auto w = r.string(&sh, "shaking", "window", false, "d5-95")) {
-    if (*w != "d5-95") r.problem(r.node(&sh, "window"), "shaking.window", "= '" + *w + "' is not one of d5-95");
+    if (*w != "d5-95")
+      r.problem(r.node(&sh, "window"), "shaking.window", "= '" + *w + "' is not one of d5-95");
     else if (cut.start || cut.end)
       r.problem(r.node(&sh, "window"), "shaking.window", "and shaking.start/end both cut the record: give one");
-    else cut.d5_95 = true;
+    else
+      cut.d5_95 = true;
   }
   if (cut.start && cut.end && !(*cut.start < *cut.end))
-    r.problem(r.node(&sh, "end"), "shaking.end", "= " + fmt(*cut.end) + " violates end > start = " + fmt(*cut.start) + " (s)");
+    r.problem(r.node(&sh, "end"), "shaking.end",
+              "= " + fmt(*cut.end) + " violates end > start = " + fmt(*cut.start) + " (s)");
   if (!path || !r.problems.empty()) return;
   SceneRecord sr;
   sr.where = r.where(rec, "shaking.record");
   namespace fs = std::filesystem;
   const bool from_flag = sr.where.rfind("--", 0) == 0;
   const fs::path given(*path);
-  sr.path = given.is_absolute() || from_flag ? *path : (fs::path(source).parent_path() / given).lexically_normal().string();
+  sr.path =
+      given.is_absolute() || from_flag ? *path : (fs::path(source).parent_path() / given).lexically_normal().string();
   try {
     sr.loaded = read_motion(sr.path, read);
   } catch (const IoError& e) {
     throw IoError(sr.path, "cannot be read (no such file, or no permission): shaking.record at " + sr.where +
                                (from_flag ? "" : ", relative to the scene's directory"));
   } catch (const ConfigError& e) {
-    for (const auto& p : e.problems()) r.problems.push_back({p.where.empty() ? sr.where : p.where, p.key.empty() ? "shaking.record" : p.key, p.message});
+    for (const auto& p : e.problems())
+      r.problems.push_back({p.where.empty() ? sr.where : p.where, p.key.empty() ? "shaking.record" : p.key, p.message});
     return;
   }
   try {
@@ -291,7 +310,8 @@ void read_record(Reader& r, const toml::table& sh, const std::string& source, Lo
     // The window or the scale does not fit this record: the key's own line.
     for (const auto& p : e.problems()) {
       const std::string key = p.key == "window" ? (cut.d5_95 ? "window" : cut.end ? "end" : "start") : p.key;
-      r.problem(r.node(&sh, key), "shaking." + key, (p.key == "window" ? "cuts the record to nothing: " : "") + p.message + " (record " + sr.path + ")");
+      r.problem(r.node(&sh, key), "shaking." + key,
+                (p.key == "window" ? "cuts the record to nothing: " : "") + p.message + " (record " + sr.path + ")");
     }
     return;
   }
@@ -299,12 +319,15 @@ void read_record(Reader& r, const toml::table& sh, const std::string& source, Lo
   for (double x : m.a) sr.pga = std::max(sr.pga, std::abs(x));
   for (double v : motion::baseline_correct(m).v) sr.pgv = std::max(sr.pgv, std::abs(v));
   if (!(sr.pga > 0.0 && sr.pgv > 0.0))
-    return r.problem(rec, "shaking.record", "= '" + sr.path + "' has no motion (PGA = " + fmt(sr.pga) + " m/s^2, PGV = " + fmt(sr.pgv) +
-                                                " m/s): nothing shakes");
+    return r.problem(rec, "shaking.record",
+                     "= '" + sr.path + "' has no motion (PGA = " + fmt(sr.pga) + " m/s^2, PGV = " + fmt(sr.pgv) +
+                         " m/s): nothing shakes");
   physics::Shaking s = physics::implied_sine(sr.pga, sr.pgv);
   s.duration = m.duration();
   if (s.gamma() > scene_limits::gamma_max)
-    return r.problem(rec, "shaking.record", "= '" + sr.path + "' has PGA/g = " + fmt(s.gamma(), 4) + ", violates Gamma <= " + fmt(scene_limits::gamma_max));
+    return r.problem(
+        rec, "shaking.record",
+        "= '" + sr.path + "' has PGA/g = " + fmt(s.gamma(), 4) + ", violates Gamma <= " + fmt(scene_limits::gamma_max));
   if (auto p = implied_sine_problem(s)) return r.problem(rec, "shaking.record", "= '" + sr.path + "' " + *p);
   if (s.gamma() > 1.0)
     out.warnings.push_back(sr.where + ": the record's PGA/g = " + fmt(s.gamma(), 4) +
@@ -336,13 +359,15 @@ void read_initial_depth(Reader& r, const IntruderRead& i, LoadedScene& out) {
   auto& in = out.scene.intruder;
   const toml::node* frac_node = r.node(i.table, "immersed_fraction");
   const toml::node* depth_node = r.node(i.table, "initial_depth");
-  if (frac_node && depth_node) return r.problem(depth_node, "intruder.initial_depth", "and intruder.immersed_fraction both given: give one");
+  if (frac_node && depth_node)
+    return r.problem(depth_node, "intruder.initial_depth", "and intruder.immersed_fraction both given: give one");
   if (!i.shape_ok) return;
   if (frac_node) {
     if (auto f = r.number(i.table, "intruder", "immersed_fraction", false))
       in.initial_depth = physics::depth_for_immersed_volume(in.shape, *f * physics::volume(in.shape));
   } else if (depth_node) {
-    if (auto h0 = r.number(i.table, "intruder", "initial_depth", initial_depth_range(in.shape), false, "m")) in.initial_depth = *h0;
+    if (auto h0 = r.number(i.table, "intruder", "initial_depth", initial_depth_range(in.shape), false, "m"))
+      in.initial_depth = *h0;
   }
   for (const auto& p : relation_problems(out.scene.medium, in.initial_depth))
     if (p.key == "intruder.initial_depth") r.problem(depth_node ? depth_node : frac_node, p.key, p.message);
@@ -359,7 +384,8 @@ IntruderRead read_intruder(Reader& r, const toml::table& root, LoadedScene& out)
   if (auto s = r.string(i.table, "intruder", "shape", true, physics::shape_names.choices())) {
     i.kind = physics::shape_names.parse(*s);
     if (!i.kind)
-      r.problem(r.node(i.table, "shape"), "intruder.shape", "= '" + *s + "' is not a shape: one of " + physics::shape_names.choices());
+      r.problem(r.node(i.table, "shape"), "intruder.shape",
+                "= '" + *s + "' is not a shape: one of " + physics::shape_names.choices());
   }
   const auto sized = read_keys(r, i.table, "intruder", scene_keys(), out.scene, i.kind);
   i.shape_ok = i.kind && has_all_sizes(sized, *i.kind);
@@ -388,11 +414,13 @@ void read_sine(Reader& r, const toml::table& sh, LoadedScene& out) {
   if (!a || !f) return;
   s.amplitude = *a;
   s.frequency = *f;
-  if (const auto p = gamma_problem(s.amplitude, s.frequency)) return r.problem(r.node(&sh, "amplitude"), p->key, p->message);
+  if (const auto p = gamma_problem(s.amplitude, s.frequency))
+    return r.problem(r.node(&sh, "amplitude"), p->key, p->message);
   out.scene.shaking = s;
   if (s.gamma() > 1.0)
-    out.warnings.push_back(r.where(r.node(&sh, "amplitude"), "shaking.amplitude") + ": Gamma = A (2 pi f)^2 / g = " +
-                           fmt(s.gamma(), 4) + " > 1: grains leave contact (ballistic jumps); allowed, but beyond the paper's model");
+    out.warnings.push_back(r.where(r.node(&sh, "amplitude"), "shaking.amplitude") +
+                           ": Gamma = A (2 pi f)^2 / g = " + fmt(s.gamma(), 4) +
+                           " > 1: grains leave contact (ballistic jumps); allowed, but beyond the paper's model");
 }
 
 // [shaking], optional: without it only thresholds are available. One of three forms: a
@@ -402,9 +430,12 @@ void read_shaking(Reader& r, const std::string& source, LoadedScene& out) {
   const auto* sh = r.table("shaking");
   if (!sh) return;
   r.allow_only(sh, "shaking", table_keys("shaking"));
-  if (r.node(sh, "record")) read_record(r, *sh, source, out);
-  else if (r.node(sh, "pga") || r.node(sh, "pgv")) read_pga_pgv(r, *sh, out);
-  else read_sine(r, *sh, out);
+  if (r.node(sh, "record"))
+    read_record(r, *sh, source, out);
+  else if (r.node(sh, "pga") || r.node(sh, "pgv"))
+    read_pga_pgv(r, *sh, out);
+  else
+    read_sine(r, *sh, out);
 }
 
 // [drag]: the law by name, then the key table's keys; where drag.constant was set.
@@ -425,10 +456,12 @@ void read_drag(Reader& r, LoadedScene& out) {
 }
 
 // Values allowed but plausible only in another unit: warned, not refused.
-void warn_unit_slips(Reader& r, const toml::table& root, const toml::table* med, const toml::table* itr, LoadedScene& out) {
+void warn_unit_slips(Reader& r, const toml::table& root, const toml::table* med, const toml::table* itr,
+                     LoadedScene& out) {
   const auto warn = [&](const toml::table* t, const char* tname, const char* key, double x) {
     if (t && r.node(t, key))
-      if (auto w = unit_warning(tname, key, x)) out.warnings.push_back(r.where(r.node(t, key), std::string(tname) + "." + key) + ": " + *w);
+      if (auto w = unit_warning(tname, key, x))
+        out.warnings.push_back(r.where(r.node(t, key), std::string(tname) + "." + key) + ": " + *w);
   };
   const auto& m = out.scene.medium;
   warn(med, "medium", "grain_density", m.grain_density);
@@ -475,7 +508,8 @@ void read_dem(Reader& r, const IntruderRead& i, LoadedScene& out) {
   d.intruder_radius = out.scene.intruder.shape.radius;
   d.intruder_density = out.scene.intruder.density;
   if (i.kind && *i.kind != physics::ShapeKind::disc)
-    r.problem(r.node(i.table, "shape"), "intruder.shape", "must be \"disc\" in a scene with a [dem] table (the DEM is 2D)");
+    r.problem(r.node(i.table, "shape"), "intruder.shape",
+              "must be \"disc\" in a scene with a [dem] table (the DEM is 2D)");
   else if (r.problems.empty())
     for (const auto& p : d.problems()) r.problem(r.node(dm, p.key), "dem." + p.key, p.message);
   out.dem = d;
@@ -496,7 +530,8 @@ LoadedScene read(const toml::table& root, const std::string& source, std::map<st
   warn_unit_slips(r, root, med, intruder.table, out);
   // Gamma_GEL_im < 0: the intruder floats off h0 (scene_keys.hpp), refused with why.
   if (intruder.shape_ok && r.node(intruder.table, "density") && r.problems.empty())
-    if (const auto p = buoyancy_problem(out.scene.medium, out.scene.intruder)) r.problem(r.node(intruder.table, "density"), p->key, p->message);
+    if (const auto p = buoyancy_problem(out.scene.medium, out.scene.intruder))
+      r.problem(r.node(intruder.table, "density"), p->key, p->message);
   read_solver(r, out);
   read_dem(r, intruder, out);
   if (!r.problems.empty()) throw ConfigError(std::move(r.problems));
@@ -530,8 +565,8 @@ LoadedScene parse_scene(std::string_view text, const std::string& source, const 
     if (const auto eq = o.find('='); eq != std::string::npos) values[o.substr(0, eq)].push_back(o.substr(eq + 1));
   for (const auto& [key, v] : values)
     if (v.size() > 1)
-      loaded.warnings.push_back("--set " + key + " is given " + std::to_string(v.size()) + " times: the last, " + v.back() +
-                                ", is used");
+      loaded.warnings.push_back("--set " + key + " is given " + std::to_string(v.size()) + " times: the last, " +
+                                v.back() + ", is used");
   return loaded;
 }
 

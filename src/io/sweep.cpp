@@ -28,7 +28,8 @@ std::optional<double> to_number(std::string_view s) {
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> out;
   std::size_t start = 0;
-  for (std::size_t at; (at = s.find(sep, start)) != std::string::npos; start = at + 1) out.push_back(s.substr(start, at - start));
+  for (std::size_t at; (at = s.find(sep, start)) != std::string::npos; start = at + 1)
+    out.push_back(s.substr(start, at - start));
   out.push_back(s.substr(start));
   return out;
 }
@@ -93,8 +94,9 @@ Shard parse_shard(const std::string& spec) {
   return {static_cast<int>(*i), static_cast<int>(*n)};
 }
 
-std::vector<SweepPoint> plan_sweep(const std::vector<double>& values, bool by_gamma, const std::vector<double>& frequencies,
-                                   const std::vector<bool>& saturated, double duration) {
+std::vector<SweepPoint> plan_sweep(const std::vector<double>& values, bool by_gamma,
+                                   const std::vector<double>& frequencies, const std::vector<bool>& saturated,
+                                   double duration) {
   std::vector<SweepPoint> plan;
   for (bool sat : saturated)
     for (double f : frequencies)
@@ -113,8 +115,9 @@ std::vector<SweepPoint> plan_sweep(const std::vector<double>& values, bool by_ga
 int parse_seeds(const std::string& spec) {
   const auto n = to_number(spec);
   if (!n || *n != std::floor(*n) || *n < 1 || *n > max_seeds)
-    throw ConfigError("", "--seeds", "= '" + spec + "' is not a whole number of realizations per point in [1, " +
-                                         std::to_string(max_seeds) + "]");
+    throw ConfigError(
+        "", "--seeds",
+        "= '" + spec + "' is not a whole number of realizations per point in [1, " + std::to_string(max_seeds) + "]");
   return static_cast<int>(*n);
 }
 
@@ -132,14 +135,13 @@ std::vector<SweepPoint> with_seeds(const std::vector<SweepPoint>& plan, std::uin
 
 std::vector<SweepPoint> select_shard(const std::vector<SweepPoint>& plan, const Shard& shard) {
   std::vector<SweepPoint> out;
-  for (std::size_t i = static_cast<std::size_t>(shard.index - 1); i < plan.size(); i += static_cast<std::size_t>(shard.count))
+  for (std::size_t i = static_cast<std::size_t>(shard.index - 1); i < plan.size();
+       i += static_cast<std::size_t>(shard.count))
     out.push_back(plan[i]);
   return out;
 }
 
-std::uint64_t sweep_key(const dem::DemScene& s, double duration) {
-  return Fnv1a(s.run_key()).value(duration).digest();
-}
+std::uint64_t sweep_key(const dem::DemScene& s, double duration) { return Fnv1a(s.run_key()).value(duration).digest(); }
 
 std::uint64_t sweep_key(const dem::DemScene& s, const dem::ShakeSpec& shake) {
   const std::uint64_t k = sweep_key(s, shake.duration);
@@ -168,9 +170,10 @@ std::string IndexRow::csv() const {
   const std::string shown_status = too_short ? "too_short" : status;
   const std::string shown_regime = too_short ? "too_short" : regime;
   return run + ',' + file + ',' + (saturated ? "true" : "false") + ',' + num(gamma) + ',' + num(amplitude) + ',' +
-         num(frequency) + ',' + num(pgv) + ',' + num(duration) + ',' + shown_status + ',' + shown_regime + ',' + num(chi_final) + ',' +
-         (h_final_over_iso ? num(*h_final_over_iso) : std::string()) + ',' + num(accel_sd) + ',' + num(dt) + ',' +
-         std::to_string(particle_steps) + ',' + fmt(wall_s, 4) + ',' + std::to_string(seed) + ',' + motion_cells(motion);
+         num(frequency) + ',' + num(pgv) + ',' + num(duration) + ',' + shown_status + ',' + shown_regime + ',' +
+         num(chi_final) + ',' + (h_final_over_iso ? num(*h_final_over_iso) : std::string()) + ',' + num(accel_sd) +
+         ',' + num(dt) + ',' + std::to_string(particle_steps) + ',' + fmt(wall_s, 4) + ',' + std::to_string(seed) +
+         ',' + motion_cells(motion);
 }
 
 RunFileInfo read_run_file_info(const std::string& csv_path) {

@@ -54,10 +54,13 @@ std::optional<double> TomlReader::number(const toml::table* t, const std::string
     return std::nullopt;
   }
   double x = 0.0;
-  if (auto f = n->as_floating_point()) x = f->get();
-  else if (auto i = n->as_integer()) x = static_cast<double>(i->get());
+  if (auto f = n->as_floating_point())
+    x = f->get();
+  else if (auto i = n->as_integer())
+    x = static_cast<double>(i->get());
   else {
-    problem(n, full, "must be a number (" + std::string(unit) + ")" + (says_found_type_ ? ", got " + type_name(*n) : ""));
+    problem(n, full,
+            "must be a number (" + std::string(unit) + ")" + (says_found_type_ ? ", got " + type_name(*n) : ""));
     return std::nullopt;
   }
   if (!range.contains(x)) {
@@ -75,7 +78,8 @@ std::optional<std::string> TomlReader::string(const toml::table* t, const std::s
     return std::nullopt;
   }
   if (auto s = n->as_string()) return s->get();
-  problem(n, full, "must be a string" + (says_found_type_ ? " (" + expected + "), got " + type_name(*n) : std::string()));
+  problem(n, full,
+          "must be a string" + (says_found_type_ ? " (" + expected + "), got " + type_name(*n) : std::string()));
   return std::nullopt;
 }
 

@@ -4,12 +4,12 @@
 // that set the key) and the key, instead of throwing at the first. Internal to io.
 #pragma once
 
+#include <toml++/toml.h>
 #include <map>
 #include <optional>
 #include <set>
 #include <string>
 #include <string_view>
-#include <toml++/toml.h>
 #include <vector>
 
 #include "liquefy/core/error.hpp"
@@ -37,11 +37,14 @@ class TomlReader {
     problems.push_back({where(n, key), key, std::move(message)});
   }
   [[nodiscard]] std::string where(const toml::node* n, const std::string& key) const;
-  [[nodiscard]] const toml::node* node(const toml::table* t, std::string_view key) const { return t ? t->get(key) : nullptr; }
+  [[nodiscard]] const toml::node* node(const toml::table* t, std::string_view key) const {
+    return t ? t->get(key) : nullptr;
+  }
 
   // Each key of `t` not in `keys` is a problem keyed prefix + key: "is not a known WHAT: one
   // of ..." with the nearest name.
-  void allow_only(const toml::table& t, const std::string& prefix, const std::set<std::string>& keys, const std::string& what);
+  void allow_only(const toml::table& t, const std::string& prefix, const std::set<std::string>& keys,
+                  const std::string& what);
   // `full` (the key's name in messages, "drag.constant") as a number (a TOML float or
   // integer) inside `range`, `range_text` the range in words; nothing if it is absent, of
   // another type or out of range (the last two a problem, and the first if `required`).

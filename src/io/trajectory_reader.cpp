@@ -57,7 +57,6 @@ void parse_header_line(std::string_view body, int line, analysis::Trajectory& t)
   }
 }
 
-
 }  // namespace
 
 analysis::Trajectory read_trajectory_csv(const std::string& path) {
@@ -95,7 +94,8 @@ analysis::Trajectory parse_trajectory_csv(std::istream& in, const std::string& p
       const std::string_view body = trim(line.substr(1));
       if (body.starts_with("|")) {
         // A line of the effective scene (TOML): run_header.hpp reads the block whole.
-        scene_block.emplace_back(line_no, std::string(body.size() > 1 ? body.substr(body.starts_with("| ") ? 2 : 1) : ""));
+        scene_block.emplace_back(line_no,
+                                 std::string(body.size() > 1 ? body.substr(body.starts_with("| ") ? 2 : 1) : ""));
         first_header = false;
         continue;
       }
@@ -116,11 +116,15 @@ analysis::Trajectory parse_trajectory_csv(std::istream& in, const std::string& p
       column_line = line_no;
       for (auto c : split(line, ',')) columns.emplace_back(c);
       for (int i = 0; i < static_cast<int>(columns.size()); ++i) {
-        int* slot = columns[i] == "t_s" ? &i_t : columns[i] == "h_m" ? &i_h : columns[i] == "chi" ? &i_chi
-                    : columns[i] == "ay_m_s2"                         ? &i_ay
-                                                                      : nullptr;
-        if (slot && *slot >= 0) problem(line_no, columns[i], "column appears twice");
-        else if (slot) *slot = i;
+        int* slot = columns[i] == "t_s"       ? &i_t
+                    : columns[i] == "h_m"     ? &i_h
+                    : columns[i] == "chi"     ? &i_chi
+                    : columns[i] == "ay_m_s2" ? &i_ay
+                                              : nullptr;
+        if (slot && *slot >= 0)
+          problem(line_no, columns[i], "column appears twice");
+        else if (slot)
+          *slot = i;
       }
       for (auto [name, index] : {std::pair{"t_s", i_t}, {"h_m", i_h}, {"chi", i_chi}})
         if (index < 0)
@@ -131,8 +135,9 @@ analysis::Trajectory parse_trajectory_csv(std::istream& in, const std::string& p
     }
     const auto fields = split(line, ',');
     if (fields.size() != columns.size()) {
-      problem(line_no, "", "row has " + std::to_string(fields.size()) + " fields, the column line (line " +
-                               std::to_string(column_line) + ") has " + std::to_string(columns.size()));
+      problem(line_no, "",
+              "row has " + std::to_string(fields.size()) + " fields, the column line (line " +
+                  std::to_string(column_line) + ") has " + std::to_string(columns.size()));
       continue;
     }
     values.assign(fields.size(), 0.0);
@@ -145,8 +150,9 @@ analysis::Trajectory parse_trajectory_csv(std::istream& in, const std::string& p
     if (!ok) continue;
     const double time = values[static_cast<std::size_t>(i_t)];
     if (!t.t.empty() && !(time > t.t.back())) {
-      problem(line_no, "t_s", "= " + fmt(time, 17) + " is not after " + fmt(t.t.back(), 17) + " (line " +
-                                  std::to_string(last_t_line) + "): time must increase strictly");
+      problem(line_no, "t_s",
+              "= " + fmt(time, 17) + " is not after " + fmt(t.t.back(), 17) + " (line " + std::to_string(last_t_line) +
+                  "): time must increase strictly");
       continue;
     }
     last_t_line = line_no;
@@ -157,12 +163,14 @@ analysis::Trajectory parse_trajectory_csv(std::istream& in, const std::string& p
   }
   if (in.bad()) throw IoError(path, "read failed");
   if (!problems.empty()) throw ConfigError(std::move(problems));
-  if (line_no == 0) throw ConfigError(path, "", "is empty: expected a '#' header, a column line (t_s,h_m,chi,...) and rows");
+  if (line_no == 0)
+    throw ConfigError(path, "", "is empty: expected a '#' header, a column line (t_s,h_m,chi,...) and rows");
   if (!column_line)
-    throw ConfigError(path + ":" + std::to_string(line_no), "", "has no column line: expected t_s,h_m,chi,... after the header");
+    throw ConfigError(path + ":" + std::to_string(line_no), "",
+                      "has no column line: expected t_s,h_m,chi,... after the header");
   if (t.t.empty())
-    throw ConfigError(path + ":" + std::to_string(line_no), "", "has no data rows after the column line (line " +
-                                                                     std::to_string(column_line) + ")");
+    throw ConfigError(path + ":" + std::to_string(line_no), "",
+                      "has no data rows after the column line (line " + std::to_string(column_line) + ")");
   t.header = parse_run_header(t, scene_block);
   return t;
 }

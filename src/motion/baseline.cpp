@@ -39,8 +39,8 @@ CorrectedMotion baseline_correct(const GroundMotion& m) {
     sv += weight(i) * raw.v[i];
     stv += weight(i) * u * raw.v[i];
   }
-  const double c1 = stv / stt;                 // slope: the acceleration offset
-  const double c0 = sv / s - c1 * tau_mean;    // the line at tau = 0
+  const double c1 = stv / stt;               // slope: the acceleration offset
+  const double c0 = sv / s - c1 * tau_mean;  // the line at tau = 0
   CorrectedMotion c;
   c.motion = m;
   for (double& x : c.motion.a) x -= c1;

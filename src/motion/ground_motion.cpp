@@ -26,8 +26,8 @@ GroundMotion sine_motion(double amplitude, double frequency, double duration, do
   if (!(std::isfinite(amplitude) && std::isfinite(frequency) && frequency > 0.0))
     throw ConfigError("", "motion", "a sine needs a finite amplitude and a frequency > 0 (Hz)");
   if (!(std::isfinite(duration) && duration > 0.0 && std::isfinite(dt) && dt > 0.0 && dt < duration))
-    throw ConfigError("", "motion", "a sine needs 0 < dt < duration (s); got dt = " + fmt(dt) +
-                                        ", duration = " + fmt(duration));
+    throw ConfigError("", "motion",
+                      "a sine needs 0 < dt < duration (s); got dt = " + fmt(dt) + ", duration = " + fmt(duration));
   const double w = 2.0 * pi * frequency;
   const auto n = static_cast<std::size_t>(std::floor(duration / dt + 1e-9)) + 1;
   GroundMotion m;
@@ -50,8 +50,9 @@ GroundMotion window(const GroundMotion& m, double start, double end) {
   const double first_i = std::max(0.0, std::ceil((start - m.t0) / m.dt - 1e-9));
   const double last_i = std::min(last, std::floor((end - m.t0) / m.dt + 1e-9));
   if (!(last_i >= first_i + 1.0))
-    throw ConfigError("", "window", "[" + fmt(start) + ", " + fmt(end) + "] s keeps fewer than 2 samples of the record (" +
-                                        fmt(m.time(0)) + " to " + fmt(m.time(m.size() - 1)) + " s)");
+    throw ConfigError("", "window",
+                      "[" + fmt(start) + ", " + fmt(end) + "] s keeps fewer than 2 samples of the record (" +
+                          fmt(m.time(0)) + " to " + fmt(m.time(m.size() - 1)) + " s)");
   const auto i0 = static_cast<std::size_t>(first_i), i1 = static_cast<std::size_t>(last_i);
   GroundMotion out;
   out.dt = m.dt;

@@ -60,10 +60,12 @@ std::vector<double> arias_cumulative(const GroundMotion& m) {
 
 SignificantDuration significant_duration(const GroundMotion& m, double lo, double hi) {
   if (!(lo >= 0.0 && lo < hi && hi <= 1.0))
-    throw ConfigError("", "significant_duration", "fractions " + fmt(lo) + ", " + fmt(hi) + " violate 0 <= lo < hi <= 1");
+    throw ConfigError("", "significant_duration",
+                      "fractions " + fmt(lo) + ", " + fmt(hi) + " violate 0 <= lo < hi <= 1");
   const auto ia = arias_cumulative(m);
   const double total = ia.back();
-  if (!(total > 0.0)) throw ConfigError("", "significant_duration", "is undefined for a record whose every sample is 0");
+  if (!(total > 0.0))
+    throw ConfigError("", "significant_duration", "is undefined for a record whose every sample is 0");
   const auto time_at = [&](double fraction) {
     const double target = fraction * total;
     const auto it = std::lower_bound(ia.begin(), ia.end(), target);  // ia is non-decreasing
@@ -162,8 +164,10 @@ Exceedance exceedance(const GroundMotion& m, double level) {
   // One monotone piece of |a| from p to q over a time span: its time above the level and
   // whether it crosses the level upward.
   const auto piece = [&](double p, double q, double span) {
-    if (p > level && q > level) e.time_above += span;
-    else if (p > level || q > level) e.time_above += span * (std::max(p, q) - level) / std::abs(q - p);
+    if (p > level && q > level)
+      e.time_above += span;
+    else if (p > level || q > level)
+      e.time_above += span * (std::max(p, q) - level) / std::abs(q - p);
     if (p <= level && q > level) ++e.exceedances;
   };
   if (std::abs(m.a[0]) > level) ++e.exceedances;

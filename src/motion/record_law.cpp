@@ -109,7 +109,8 @@ std::vector<double> running_envelope(const std::vector<double>& x, std::size_t w
 physics::Mobility record_mobility(std::string_view name, const GroundMotion& m, const RecordLawInputs& in) {
   const RecordLawInfo* law = find_record_law(name);
   if (!law)
-    throw ConfigError("", "record_law", "= '" + std::string(name) + "' is not a record law: one of " + record_law_choices());
+    throw ConfigError("", "record_law",
+                      "= '" + std::string(name) + "' is not a record law: one of " + record_law_choices());
   validate(m);
   return law->mobility(m, baseline_correct(m), in);
 }

@@ -13,12 +13,16 @@ namespace liquefy::motion {
 Problems SynthOptions::problems() const {
   Problems p;
   if (!(pga_g > 0.0 && pga_g <= 10.0)) p.push_back({"", "pga", "= " + fmt(pga_g) + " violates 0 < pga <= 10 (g)"});
-  if (!(duration >= 1.0 && duration <= 600.0)) p.push_back({"", "duration", "= " + fmt(duration) + " violates 1 <= duration <= 600 (s)"});
-  if (!(dt > 0.0 && dt <= 0.05)) p.push_back({"", "dt", "= " + fmt(dt) + " violates 0 < dt <= 0.05 (s)"});
+  if (!(duration >= 1.0 && duration <= 600.0))
+    p.push_back({"", "duration", "= " + fmt(duration) + " violates 1 <= duration <= 600 (s)"});
+  if (!(dt > 0.0 && dt <= 0.05))
+    p.push_back({"", "dt", "= " + fmt(dt) + " violates 0 < dt <= 0.05 (s)"});
   else if (std::isfinite(duration) && dt > duration / 100.0)
     p.push_back({"", "dt", "= " + fmt(dt) + " violates dt <= duration / 100 = " + fmt(duration / 100.0) + " (s)"});
   if (dt > 0.0 && std::isfinite(dt) && !(f0 >= 0.1 && f0 <= 0.2 / dt))
-    p.push_back({"", "f0", "= " + fmt(f0) + " violates 0.1 <= f0 <= 0.2 / dt = " + fmt(0.2 / dt) + " (Hz; well below the Nyquist frequency)"});
+    p.push_back({"", "f0",
+                 "= " + fmt(f0) + " violates 0.1 <= f0 <= 0.2 / dt = " + fmt(0.2 / dt) +
+                     " (Hz; well below the Nyquist frequency)"});
   if (!(zeta > 0.0 && zeta <= 1.5)) p.push_back({"", "zeta", "= " + fmt(zeta) + " violates 0 < zeta <= 1.5"});
   return p;
 }
@@ -99,12 +103,14 @@ SyntheticMotion synthesize(const SynthOptions& o) {
   const auto corrected = baseline_correct(m);
   SyntheticMotion out;
   out.motion = scaled_to_pga(corrected.motion, o.pga_g);
-  out.header = {"liquefy synthetic ground motion (not a recorded earthquake): Kanai-Tajimi filtered white noise (Clough-Penzien high-pass at f0 / 10) under a "
-                "Saragoni-Hart envelope, baseline corrected (linear in velocity), scaled to the PGA",
-                "pga = " + fmt(o.pga_g) + " g, duration = " + fmt(o.duration) + " s, seed = " + std::to_string(o.seed) +
-                    ", f0 = " + fmt(o.f0) + " Hz, zeta = " + fmt(o.zeta) + ", dt = " + fmt(o.dt) +
-                    " s, high-pass f_f = " + fmt(clough_penzien_ratio * o.f0) + " Hz; envelope (t/tp)^b exp(b(1 - t/tp)), tp = " + fmt(eps) + " T_w, b = " + fmt(b, 6) +
-                    " (e(T_w) = " + fmt(eta) + "); RK4 filter, mt19937_64 + Box-Muller; liquefy motion synth"};
+  out.header = {
+      "liquefy synthetic ground motion (not a recorded earthquake): Kanai-Tajimi filtered white noise (Clough-Penzien high-pass at f0 / 10) under a "
+      "Saragoni-Hart envelope, baseline corrected (linear in velocity), scaled to the PGA",
+      "pga = " + fmt(o.pga_g) + " g, duration = " + fmt(o.duration) + " s, seed = " + std::to_string(o.seed) +
+          ", f0 = " + fmt(o.f0) + " Hz, zeta = " + fmt(o.zeta) + ", dt = " + fmt(o.dt) +
+          " s, high-pass f_f = " + fmt(clough_penzien_ratio * o.f0) +
+          " Hz; envelope (t/tp)^b exp(b(1 - t/tp)), tp = " + fmt(eps) + " T_w, b = " + fmt(b, 6) +
+          " (e(T_w) = " + fmt(eta) + "); RK4 filter, mt19937_64 + Box-Muller; liquefy motion synth"};
   return out;
 }
 

@@ -19,7 +19,8 @@ namespace {
 // two per sphere row: h0 from the immersed fraction and h_eq).
 double sphere_cap_depth(double r, double target) {
   const double q = 3.0 * target / (pi * r * r * r);
-  const double A = q <= 2.0 ? 2.0 * std::asin(0.5 * std::sqrt(q)) : pi - 2.0 * std::asin(0.5 * std::sqrt(std::max(0.0, 4.0 - q)));
+  const double A =
+      q <= 2.0 ? 2.0 * std::asin(0.5 * std::sqrt(q)) : pi - 2.0 * std::asin(0.5 * std::sqrt(std::max(0.0, 4.0 - q)));
   const double a = A / 3.0, sa = std::sin(0.5 * a);
   double x = 2.0 * sa * sa + std::sqrt(3.0) * std::sin(a);
   const double dp = 3.0 * x * (x - 2.0);
@@ -41,8 +42,7 @@ double depth_for_immersed_volume(const Shape& shape, double target_volume) {
   // fraction of the cost; sink --batch evaluates one per row).
   if (shape.kind == ShapeKind::box) return std::min(top, target_volume / (shape.width * shape.length));
   if (shape.kind == ShapeKind::sphere) return sphere_cap_depth(shape.radius, target_volume);
-  return find_root([&](double h) { return immersed_volume(shape, h) - target_volume; }, 0.0, top,
-                   1e-15 * top);
+  return find_root([&](double h) { return immersed_volume(shape, h) - target_volume; }, 0.0, top, 1e-15 * top);
 }
 
 std::optional<double> isostatic_depth(const Shape& shape, double rho_b, double rho_eff) {

@@ -11,8 +11,8 @@
 
 #include <algorithm>
 #include <charconv>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -26,6 +26,7 @@
 #include "liquefy/analysis/half_life.hpp"
 #include "liquefy/analysis/run_analysis.hpp"
 #include "liquefy/core/error.hpp"
+#include "liquefy/core/hash.hpp"
 #include "liquefy/core/units.hpp"
 #include "liquefy/dem/run.hpp"
 #include "liquefy/fit/drag_fit.hpp"
@@ -33,7 +34,6 @@
 #include "liquefy/io/batch.hpp"
 #include "liquefy/io/calibration.hpp"
 #include "liquefy/io/dem_output.hpp"
-#include "liquefy/core/hash.hpp"
 #include "liquefy/io/dem_shaking.hpp"
 #include "liquefy/io/output.hpp"
 #include "liquefy/io/reference_runs.hpp"
@@ -95,7 +95,8 @@ std::string toml_from_dict(const py::dict& scene) {
     if (!py::isinstance<py::dict>(keys))
       throw py::type_error("scene dict: '" + py::str(table).cast<std::string>() + "' must be a dict of keys");
     text += "[" + py::str(table).cast<std::string>() + "]\n";
-    for (const auto& [k, v] : keys.cast<py::dict>()) text += py::str(k).cast<std::string>() + " = " + toml_value(v, true) + "\n";
+    for (const auto& [k, v] : keys.cast<py::dict>())
+      text += py::str(k).cast<std::string>() + " = " + toml_value(v, true) + "\n";
   }
   return text;
 }
@@ -139,13 +140,15 @@ py::dict thresholds(const io::LoadedScene& loaded) {
 
 // What `liquefy sink` runs, with the keyword arguments in place of its flags.
 Result sink(const io::LoadedScene& loaded, const std::optional<std::string>& model,
-                         const std::optional<std::string>& integrator, const std::optional<double>& tolerance) {
+            const std::optional<std::string>& integrator, const std::optional<double>& tolerance) {
   std::vector<ConfigProblem> problems;
   if (model && *model != "auto" && !sinking::model_names.parse(*model))
-    problems.push_back({"", "model", "= '" + *model + "' is not a model: one of auto | " + sinking::model_names.choices()});
+    problems.push_back(
+        {"", "model", "= '" + *model + "' is not a model: one of auto | " + sinking::model_names.choices()});
   if (integrator && *integrator != "auto" && !sinking::find_integrator(*integrator))
-    problems.push_back({"", "integrator", "= '" + *integrator + "' is not an integrator: one of auto | " +
-                                              sinking::integrator_choices()});
+    problems.push_back(
+        {"", "integrator",
+         "= '" + *integrator + "' is not an integrator: one of auto | " + sinking::integrator_choices()});
   if (!problems.empty()) throw ConfigError(std::move(problems));
   auto solver = loaded.solver;
   if (model) solver.model = *model, solver.model_origin = {"", "model"};
@@ -165,16 +168,17 @@ Result sink(const io::LoadedScene& loaded, const std::optional<std::string>& mod
       // As the CLI: a problem of the scene without a place of its own is the file's.
       auto ps = e.problems();
       for (auto& p : ps)
-        if (p.where.empty() && p.key != "model" && p.key != "integrator" && p.key != "tolerance") p.where = loaded.source;
+        if (p.where.empty() && p.key != "model" && p.key != "integrator" && p.key != "tolerance")
+          p.where = loaded.source;
       throw ConfigError(std::move(ps));
     }
   }
   if (!sinking::is_success(report.result.status))
-    throw NumericalError(report.choice.integrator, "integrate", std::string(sinking::status_names.name(report.result.status)),
-                         report.result.t_reached, report.result.message);
+    throw NumericalError(report.choice.integrator, "integrate",
+                         std::string(sinking::status_names.name(report.result.status)), report.result.t_reached,
+                         report.result.message);
   return report;
 }
-
 
 // ---- progress callbacks --------------------------------------------------------------------
 // A Python callable the library calls back while it computes with the GIL released: the GIL
@@ -259,7 +263,7 @@ constexpr const char* table_name = "<table>";
 struct Column {
   std::string name;
   py::array_t<double, py::array::c_style | py::array::forcecast> numbers;  // numeric columns
-  std::vector<std::string> text;                                            // the others
+  std::vector<std::string> text;                                           // the others
   bool is_bool = false, is_number = false;
   std::vector<char> bools;
 };
@@ -274,7 +278,8 @@ std::vector<Column> table_columns(const py::dict& table, std::size_t& rows) {
     c.name = py::str(k).cast<std::string>();
     py::array a = np.attr("asarray")(v);
     if (a.ndim() != 1) {
-      problems.push_back({table_name, c.name, "is a " + std::to_string(a.ndim()) + "-dimensional array: give one value per row"});
+      problems.push_back(
+          {table_name, c.name, "is a " + std::to_string(a.ndim()) + "-dimensional array: give one value per row"});
       continue;
     }
     const char kind = a.dtype().kind();
@@ -299,7 +304,8 @@ std::vector<Column> table_columns(const py::dict& table, std::size_t& rows) {
     if (c.name.find_first_of(",\n\r") != std::string::npos)
       problems.push_back({table_name, c.name, "holds a comma or a line break: a column name cannot"});
     if (n && *n != size)
-      problems.push_back({table_name, c.name, "has " + std::to_string(size) + " rows, the columns before it " + std::to_string(*n)});
+      problems.push_back(
+          {table_name, c.name, "has " + std::to_string(size) + " rows, the columns before it " + std::to_string(*n)});
     if (!n) n = size;
     cols.push_back(std::move(c));
   }
@@ -367,8 +373,9 @@ py::dict batch(const io::LoadedScene& loaded, const py::object& table_arg, int t
     std::string header;
     for (const auto& c : cols) header += (header.empty() ? "" : ",") + c.name;
     if (cols.empty() || header.empty())
-      throw ConfigError(table_name, "", "is empty: give a dict of columns, e.g. " + io::batch_column_names(loaded.scene).front() +
-                                            ", shaking.amplitude_m, each an array of one value per scene");
+      throw ConfigError(table_name, "",
+                        "is empty: give a dict of columns, e.g. " + io::batch_column_names(loaded.scene).front() +
+                            ", shaking.amplitude_m, each an array of one value per scene");
     if (n == 0) throw ConfigError(table_name, "", "has columns but no rows: give one value per scene in each column");
     io::BatchEngine engine(loaded, table_name, header, 1, id_column);
     const int used = threads > 0 ? threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
@@ -400,7 +407,8 @@ py::dict batch(const io::LoadedScene& loaded, const py::object& table_arg, int t
         std::size_t start = 0;
         for (std::size_t k = 0; k < out_names.size(); ++k) {
           const std::size_t comma = line.find(',', start);
-          const std::string_view f = line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+          const std::string_view f =
+              line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
           if (numeric_output(out_names[k])) {
             double x = std::numeric_limits<double>::quiet_NaN();
             if (!f.empty()) std::from_chars(f.data(), f.data() + f.size(), x);
@@ -539,10 +547,15 @@ struct FitArgs {
 fit::FitOptions fit_options(const FitArgs& a) {
   std::vector<ConfigProblem> problems;
   fit::FitOptions f;
-  if (auto m = sinking::model_names.parse(a.model)) f.model = *m;
-  else problems.push_back({"", "model", "= '" + a.model + "' is not a model: one of " + sinking::model_names.choices()});
-  if (auto m = fit::fit_method_names.parse(a.optimizer)) f.method = *m;
-  else problems.push_back({"", "optimizer", "= '" + a.optimizer + "' is not an optimizer: one of " + fit::fit_method_names.choices()});
+  if (auto m = sinking::model_names.parse(a.model))
+    f.model = *m;
+  else
+    problems.push_back({"", "model", "= '" + a.model + "' is not a model: one of " + sinking::model_names.choices()});
+  if (auto m = fit::fit_method_names.parse(a.optimizer))
+    f.method = *m;
+  else
+    problems.push_back(
+        {"", "optimizer", "= '" + a.optimizer + "' is not an optimizer: one of " + fit::fit_method_names.choices()});
   f.fit_exponent = a.fit_exponent;
   f.fit_depth_factor = a.fit_depth_factor;
   f.depth_factor_per_run = a.depth_factor_per_run;
@@ -558,7 +571,8 @@ fit::FitOptions fit_options(const FitArgs& a) {
   if (a.factor) f.final_depth_factor.initial = *a.factor;
   if (a.constant_range) f.constant.lower = a.constant_range->first, f.constant.upper = a.constant_range->second;
   if (a.exponent_range) f.pgv_exponent.lower = a.exponent_range->first, f.pgv_exponent.upper = a.exponent_range->second;
-  if (a.factor_range) f.final_depth_factor.lower = a.factor_range->first, f.final_depth_factor.upper = a.factor_range->second;
+  if (a.factor_range)
+    f.final_depth_factor.lower = a.factor_range->first, f.final_depth_factor.upper = a.factor_range->second;
   f.optimizer.algorithm = a.algorithm;
   f.optimizer.max_evaluations = a.max_evaluations;
   f.least_squares.max_evaluations = a.max_evaluations;
@@ -586,7 +600,8 @@ py::dict fit_call(const py::object& paths_arg, const FitArgs& a, const py::objec
     if (a.out) io::check_writable(*a.out);
     io::ReferenceRunsOptions ro;
     if (a.scene) ro.scene = *a.scene;
-    for (const auto& [file, s] : a.half_lives) ro.half_lives[std::filesystem::path(file).lexically_normal().string()] = s;
+    for (const auto& [file, s] : a.half_lives)
+      ro.half_lives[std::filesystem::path(file).lexically_normal().string()] = s;
     ro.allow_unrested = a.allow_unrested;
     ro.half_life_about_final_depth = a.depth_factor_per_run;
     set = io::load_reference_runs(files, ro);
@@ -610,7 +625,10 @@ py::dict fit_call(const py::object& paths_arg, const FitArgs& a, const py::objec
   });
   // The keys of `liquefy fit --json`.
   py::dict j;
-  auto se = [&](fit::Parameter p) { const auto* e = result.estimate(p); return opt(e ? e->se : std::nullopt); };
+  auto se = [&](fit::Parameter p) {
+    const auto* e = result.estimate(p);
+    return opt(e ? e->se : std::nullopt);
+  };
   j["scene"] = set.scene.source;
   j["model"] = std::string(sinking::model_names.name(result.model));
   j["optimizer"] = std::string(fit::fit_method_names.name(result.method));
@@ -658,7 +676,8 @@ py::dict fit_call(const py::object& paths_arg, const FitArgs& a, const py::objec
   j["runs"] = set.files;
   j["skipped"] = set.skipped;
   for (const auto& s : scores) {
-    const std::string k = std::string(sinking::model_names.name(s.model)) + (s.method == fit::FitMethod::lm ? "" : "_nlopt");
+    const std::string k =
+        std::string(sinking::model_names.name(s.model)) + (s.method == fit::FitMethod::lm ? "" : "_nlopt");
     if (s.error.empty()) {
       j[py::str("aic_" + k)] = s.aic;
       j[py::str("rms_misfit_" + k)] = s.rms_misfit;
@@ -686,18 +705,22 @@ py::dict fit_call(const py::object& paths_arg, const FitArgs& a, const py::objec
 }
 
 // ---- dem -----------------------------------------------------------------------------------
-py::dict dem_call(const io::LoadedScene& loaded, const std::optional<double>& amplitude, const std::optional<double>& gamma,
-                  const std::optional<double>& frequency, const std::optional<double>& duration, int threads,
-                  const std::optional<std::string>& bed_cache, bool allow_unrested, const py::object& progress_fn) {
+py::dict dem_call(const io::LoadedScene& loaded, const std::optional<double>& amplitude,
+                  const std::optional<double>& gamma, const std::optional<double>& frequency,
+                  const std::optional<double>& duration, int threads, const std::optional<std::string>& bed_cache,
+                  bool allow_unrested, const py::object& progress_fn) {
   if (!loaded.dem)
     throw ConfigError(loaded.source, "dem", "table is missing: the DEM needs [dem] (see models/paper_dem.toml)");
   const dem::DemScene& scene = *loaded.dem;
   // The shaking, as `liquefy dem`'s: the arguments override the scene's [shaking].
   std::vector<ConfigProblem> problems;
   const dem::ShakeSpec shake = io::dem_shaking(loaded, {amplitude, gamma, frequency, duration}, "", problems);
-  if (threads < 0 || threads > 256) problems.push_back({"", "threads", "= " + std::to_string(threads) + " violates 0 <= threads <= 256"});
+  if (threads < 0 || threads > 256)
+    problems.push_back({"", "threads", "= " + std::to_string(threads) + " violates 0 <= threads <= 256"});
   if (!problems.empty()) throw ConfigError(std::move(problems));
-  const int used = threads > 0 ? threads : scene.count < 1000 ? 1 : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int used = threads > 0          ? threads
+                   : scene.count < 1000 ? 1
+                                        : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 
   Progress progress(progress_fn);
   std::optional<dem::DemRun> run;
@@ -713,11 +736,13 @@ py::dict dem_call(const io::LoadedScene& loaded, const std::optional<double>& am
       bed = dem::pack_bed(scene, used, before);
       io::save_cached_bed(cache, *bed);
     }
-    run.emplace(scene, *bed, shake, used, [&](const std::string& stage, double, double frac) { progress(stage, 0.1 + 0.1 * frac); });
+    run.emplace(scene, *bed, shake, used,
+                [&](const std::string& stage, double, double frac) { progress(stage, 0.1 + 0.1 * frac); });
     if (const auto& rest = run->rest(); !rest.rested && !allow_unrested)
       throw NumericalError("dem", "settle intruder", "not at rest", run->engine().time(),
-                           rest.str() + ", with dem.settle_time = " + fmt(scene.settle_time) + " s and dem.rest_energy = " +
-                               fmt(scene.rest_energy) + ": give it longer with overrides {'dem.settle_time': SECONDS}, or "
+                           rest.str() + ", with dem.settle_time = " + fmt(scene.settle_time) +
+                               " s and dem.rest_energy = " + fmt(scene.rest_energy) +
+                               ": give it longer with overrides {'dem.settle_time': SECONDS}, or "
                                "pass allow_unrested=True to shake it anyway");
     // The chunks of `liquefy dem` without VTK frames: the same steps, so the same rows.
     const double chunk = std::min(0.05, std::max(0.001, shake.duration / 200.0));
@@ -733,8 +758,8 @@ py::dict dem_call(const io::LoadedScene& loaded, const std::optional<double>& am
     for (const auto& r : run->rows()) record.t.push_back(r.t), record.chi.push_back(r.chi), record.ay.push_back(r.ay);
     record.header.frequency = shake.frequency;
     record.header.duration = shake.duration;
-    record.header.accel = analysis::RunAccel{s.accel.sd, s.accel.sample_interval, s.accel.window, s.accel.accelerations,
-                                             s.accel.windows, s.accel.sds};
+    record.header.accel = analysis::RunAccel{
+        s.accel.sd, s.accel.sample_interval, s.accel.window, s.accel.accelerations, s.accel.windows, s.accel.sds};
     if (failure) record.header.stopped_early = failure->str();
     cls = analysis::classify_trajectory(record);
     return 0;
@@ -830,7 +855,8 @@ PYBIND11_MODULE(liquefy, m) {
       PyErr_SetObject(config_error.ptr(), exc.ptr());
     } catch (const NumericalError& e) {
       py::object exc = py::reinterpret_borrow<py::object>(numerical_error.ptr())(e.what());
-      exc.attr("t_reached") = std::isnan(e.t_reached()) ? py::object(py::none()) : py::object(py::float_(e.t_reached()));
+      exc.attr("t_reached") =
+          std::isnan(e.t_reached()) ? py::object(py::none()) : py::object(py::float_(e.t_reached()));
       PyErr_SetObject(numerical_error.ptr(), exc.ptr());
     } catch (const IoError& e) {
       io_error(e.what());
@@ -853,7 +879,8 @@ PYBIND11_MODULE(liquefy, m) {
         sources.overrides = override_strings(overrides);
         // A record replacing [shaking], as `--motion FILE`: from the working directory (made
         // absolute here, so that it does not depend on how the scene's path was given).
-        if (!motion.is_none()) sources.motion = py::str(os.attr("path").attr("abspath")(os.attr("fspath")(motion))).cast<std::string>();
+        if (!motion.is_none())
+          sources.motion = py::str(os.attr("path").attr("abspath")(os.attr("fspath")(motion))).cast<std::string>();
         sources.motion_flag = "motion=";
         if (py::isinstance<py::dict>(path)) {
           const auto text = toml_from_dict(path.cast<py::dict>());
@@ -876,7 +903,8 @@ PYBIND11_MODULE(liquefy, m) {
         "rho_eff and the regime boundaries as a dict (the keys of `liquefy thresholds --json`)");
 
   py::class_<Result>(m, "SinkResult", "The sinking report (the keys of `liquefy sink --json`)")
-      .def_property_readonly("regime", [](const Result& r) { return std::string(physics::regime_names.name(r.regime)); })
+      .def_property_readonly("regime",
+                             [](const Result& r) { return std::string(physics::regime_names.name(r.regime)); })
       .def_readonly("gamma", &sinking::SinkReport::gamma)
       .def_readonly("pga", &sinking::SinkReport::pga)
       .def_readonly("pgv", &sinking::SinkReport::pgv)
@@ -889,13 +917,15 @@ PYBIND11_MODULE(liquefy, m) {
       .def_readonly("h_final", &sinking::SinkReport::h_final)
       .def_readonly("settlement", &sinking::SinkReport::settlement)
       .def_readonly("t_end", &sinking::SinkReport::t_end)
-      .def_property_readonly("model", [](const Result& r) {
-        return std::string(r.choice.model ? sinking::model_names.name(*r.choice.model) : "none");
-      })
+      .def_property_readonly("model",
+                             [](const Result& r) {
+                               return std::string(r.choice.model ? sinking::model_names.name(*r.choice.model) : "none");
+                             })
       .def_property_readonly("integrator", [](const Result& r) { return r.choice.integrator; })
       .def_property_readonly("reason", [](const Result& r) { return r.choice.reason; })
       .def_readonly("sinks_through", &sinking::SinkReport::sinks_through)
-      .def_property_readonly("status", [](const Result& r) { return std::string(sinking::status_names.name(r.result.status)); })
+      .def_property_readonly("status",
+                             [](const Result& r) { return std::string(sinking::status_names.name(r.result.status)); })
       .def_readonly("stop_reason", &sinking::SinkReport::stop_reason)
       .def_property_readonly("t_settled", [](const Result& r) { return opt(r.result.t_settled); })
       .def_property_readonly("t_full_immersion", [](const Result& r) { return opt(r.result.t_full_immersion); })
@@ -910,13 +940,18 @@ PYBIND11_MODULE(liquefy, m) {
       .def_readonly("notes", &sinking::SinkReport::notes)
       .def_property_readonly("tolerance", [](const Result& r) { return r.choice.tolerance; })
       .def_property_readonly("error_bound", [](const Result& r) { return opt(r.choice.bound); })
-      .def_property_readonly("rung", [](const Result& r) {
-        return std::string(r.choice.rung ? sinking::rung_names.name(*r.choice.rung) : "none");
-      })
-      .def_property_readonly("t", [](const Result& r) { return array(r.result.t); }, "s, output times")
-      .def_property_readonly("h", [](const Result& r) { return array(r.result.h); }, "m, immersed depth")
-      .def_property_readonly("v", [](const Result& r) { return array(r.result.v); }, "m/s, dh/dt")
-      .def_property_readonly("chi", [](const Result& r) { return array(r.chi); }, "1, normalized emerged volume")
+      .def_property_readonly("rung",
+                             [](const Result& r) {
+                               return std::string(r.choice.rung ? sinking::rung_names.name(*r.choice.rung) : "none");
+                             })
+      .def_property_readonly(
+          "t", [](const Result& r) { return array(r.result.t); }, "s, output times")
+      .def_property_readonly(
+          "h", [](const Result& r) { return array(r.result.h); }, "m, immersed depth")
+      .def_property_readonly(
+          "v", [](const Result& r) { return array(r.result.v); }, "m/s, dh/dt")
+      .def_property_readonly(
+          "chi", [](const Result& r) { return array(r.chi); }, "1, normalized emerged volume")
       .def("summary", &sinking::SinkReport::summary, "the human-readable report")
       .def(
           "write_csv",
@@ -932,18 +967,20 @@ PYBIND11_MODULE(liquefy, m) {
         py::arg("integrator") = py::none(), py::arg("tolerance") = py::none(),
         "The intruder's sinking (liquefy sink): model auto|inertial|overdamped|linear, an integrator "
         "name, --model auto's tolerance. Raises ConfigError or NumericalError.");
-  m.def("batch_columns", [](const io::LoadedScene& s) { return io::batch_column_names(s.scene); }, py::arg("scene"),
-        "The column names batch() (and `sink --batch`) accepts for this scene, table.key with its SI unit");
+  m.def(
+      "batch_columns", [](const io::LoadedScene& s) { return io::batch_column_names(s.scene); }, py::arg("scene"),
+      "The column names batch() (and `sink --batch`) accepts for this scene, table.key with its SI unit");
 
-  m.def("batch", &batch, py::arg("scene"), py::arg("table"), py::kw_only(), py::arg("threads") = 0,
-        py::arg("id_column") = "",
-        "The scene evaluated once per row of `table`, a dict (or what dict() takes: a pandas DataFrame) of "
-        "equal-length columns named as the CSV of "
-        "`liquefy sink --batch` names them (batch_columns(scene); other names are copied through). Returns a dict of "
-        "numpy arrays: row (the table's row index), the numbers of the results CSV (NaN where it is empty) and its "
-        "words (regime, model, status, drag_constant_source, notes: object arrays of str), then the copied columns. threads: 0 = all "
-        "cores. The batch engine of the CLI, GIL released. Bad rows raise ConfigError naming '<table>:N', N = row "
-        "+ 2 (the row's line in the same table as a CSV), as the CLI does for the file.");
+  m.def(
+      "batch", &batch, py::arg("scene"), py::arg("table"), py::kw_only(), py::arg("threads") = 0,
+      py::arg("id_column") = "",
+      "The scene evaluated once per row of `table`, a dict (or what dict() takes: a pandas DataFrame) of "
+      "equal-length columns named as the CSV of "
+      "`liquefy sink --batch` names them (batch_columns(scene); other names are copied through). Returns a dict of "
+      "numpy arrays: row (the table's row index), the numbers of the results CSV (NaN where it is empty) and its "
+      "words (regime, model, status, drag_constant_source, notes: object arrays of str), then the copied columns. threads: 0 = all "
+      "cores. The batch engine of the CLI, GIL released. Bad rows raise ConfigError naming '<table>:N', N = row "
+      "+ 2 (the row's line in the same table as a CSV), as the CLI does for the file.");
 
   m.def("analyze", &analyze, py::arg("paths"), py::kw_only(), py::arg("experiment") = false,
         py::arg("h_inf_from_final") = false, py::arg("allow_unrested") = false, py::arg("progress") = py::none(),
@@ -956,15 +993,17 @@ PYBIND11_MODULE(liquefy, m) {
       [](const py::object& paths, std::optional<std::string> scene, std::string model, std::string optimizer,
          std::string algorithm, bool fit_exponent, bool fit_depth_factor, bool depth_factor_per_run,
          std::optional<double> constant, std::optional<double> exponent, std::optional<double> factor,
-         std::optional<std::pair<double, double>> constant_range, std::optional<std::pair<double, double>> exponent_range,
-         std::optional<std::pair<double, double>> factor_range, int max_evaluations, double xtol, double ftol,
-         const py::dict& half_lives, bool leave_one_out, bool compare, bool compare_from_start, bool allow_unrested,
-         const py::object& initial, const py::object& out, const py::object& progress) {
+         std::optional<std::pair<double, double>> constant_range,
+         std::optional<std::pair<double, double>> exponent_range, std::optional<std::pair<double, double>> factor_range,
+         int max_evaluations, double xtol, double ftol, const py::dict& half_lives, bool leave_one_out, bool compare,
+         bool compare_from_start, bool allow_unrested, const py::object& initial, const py::object& out,
+         const py::object& progress) {
         FitArgs a;
         auto fspath = py::module_::import("os").attr("fspath");
         a.scene = scene;
         a.model = model, a.optimizer = optimizer, a.algorithm = algorithm;
-        a.fit_exponent = fit_exponent, a.fit_depth_factor = fit_depth_factor, a.depth_factor_per_run = depth_factor_per_run;
+        a.fit_exponent = fit_exponent, a.fit_depth_factor = fit_depth_factor,
+        a.depth_factor_per_run = depth_factor_per_run;
         a.constant = constant, a.exponent = exponent, a.factor = factor;
         a.constant_range = constant_range, a.exponent_range = exponent_range, a.factor_range = factor_range;
         a.max_evaluations = max_evaluations, a.xtol = xtol, a.ftol = ftol;
@@ -980,9 +1019,10 @@ PYBIND11_MODULE(liquefy, m) {
       py::arg("fit_depth_factor") = false, py::arg("depth_factor_per_run") = false, py::arg("constant") = py::none(),
       py::arg("exponent") = py::none(), py::arg("factor") = py::none(), py::arg("constant_range") = py::none(),
       py::arg("exponent_range") = py::none(), py::arg("factor_range") = py::none(), py::arg("max_evaluations") = 5000,
-      py::arg("xtol") = 1e-8, py::arg("ftol") = 1e-12, py::arg("half_lives") = py::dict(), py::arg("leave_one_out") = true,
-      py::arg("compare") = true, py::arg("compare_from_start") = false, py::arg("allow_unrested") = false,
-      py::arg("initial") = py::none(), py::arg("out") = py::none(), py::arg("progress") = py::none(),
+      py::arg("xtol") = 1e-8, py::arg("ftol") = 1e-12, py::arg("half_lives") = py::dict(),
+      py::arg("leave_one_out") = true, py::arg("compare") = true, py::arg("compare_from_start") = false,
+      py::arg("allow_unrested") = false, py::arg("initial") = py::none(), py::arg("out") = py::none(),
+      py::arg("progress") = py::none(),
       "`liquefy fit`: the drag law calibrated against the H.L. runs among paths. The keyword arguments are its "
       "flags (--no-leave-one-out: leave_one_out=False, --no-compare: compare=False, --half-life F=S: half_lives={F: S}, "
       "ranges as (lo, hi) tuples, out: the calibration TOML). Returns the keys of fit --json, plus leave_one_out, "

@@ -13,9 +13,7 @@ double box_stiffness(const SinkingParameters& p) { return p.g * p.rho_eff * p.sh
 
 namespace {
 
-bool box_non_oscillating(const SinkingParameters& p) {
-  return p.alpha * p.alpha >= 4.0 * p.mass * box_stiffness(p);
-}
+bool box_non_oscillating(const SinkingParameters& p) { return p.alpha * p.alpha >= 4.0 * p.mass * box_stiffness(p); }
 
 }  // namespace
 
@@ -63,8 +61,7 @@ bool closed_form_is_exact(const SinkingProblem& problem) {
   return problem.model != Model::inertial || box_non_oscillating(p);
 }
 
-bool ClosedFormIntegrator::supports(const SinkingProblem& problem, const Schedule& schedule,
-                                    std::string* why) const {
+bool ClosedFormIntegrator::supports(const SinkingProblem& problem, const Schedule& schedule, std::string* why) const {
   auto fail = [&](const char* reason) {
     if (why) *why = reason;
     return false;
@@ -113,8 +110,7 @@ double ClosedFormCurve::velocity(double t) const {
   return x0_ * (oscillator_ ? osc_.velocity_ratio(t) : -linear_ratio(t, tau_) / tau_);
 }
 
-void ClosedFormIntegrator::integrate(const SinkingProblem& problem, const Schedule& schedule,
-                                     IntegrationResult& out) {
+void ClosedFormIntegrator::integrate(const SinkingProblem& problem, const Schedule& schedule, IntegrationResult& out) {
   begin(problem, schedule, out);
   const ClosedFormCurve curve(problem, schedule);
   out.status = curve.status();
@@ -126,8 +122,7 @@ void ClosedFormIntegrator::integrate(const SinkingProblem& problem, const Schedu
     out.v.push_back(curve.velocity(t));
   };
   const double dt = schedule.output_interval;
-  for (long k = 0; static_cast<double>(k) * dt < t_stop * (1.0 - 1e-12); ++k)
-    record(static_cast<double>(k) * dt);
+  for (long k = 0; static_cast<double>(k) * dt < t_stop * (1.0 - 1e-12); ++k) record(static_cast<double>(k) * dt);
   record(t_stop);
   out.t_reached = t_stop;
   // The box starts at most at its top (supports): full immersion only from the start.

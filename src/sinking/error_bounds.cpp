@@ -72,8 +72,8 @@ ErrorBound inertial_lag_bound(const SinkingParameters& p, double h0) {
             fmt(4.0 * p.mass * k_max / (p.alpha * p.alpha), 3) + " alpha^2): no lag bound";
     return b;
   }
-  b.why = "inertial lag 2 (m/alpha) |h'(h0)| / D = " + fmt(b.value, 3) + " (m/alpha = " +
-          fmt(p.mass / p.alpha, 3) + " s)";
+  b.why =
+      "inertial lag 2 (m/alpha) |h'(h0)| / D = " + fmt(b.value, 3) + " (m/alpha = " + fmt(p.mass / p.alpha, 3) + " s)";
   return b;
 }
 

@@ -37,7 +37,7 @@ void travel_estimate(SinkEstimate& e, const SinkingParameters& p, const Schedule
   e.path = EstimatePath::overdamped_travel;
   e.model = Model::overdamped;
   e.integrator = "exact-overdamped";
-  e.status = stop.event                ? ScheduleEvents::status(*stop.event)
+  e.status = stop.event       ? ScheduleEvents::status(*stop.event)
              : s.t_end_is_cap ? IntegrationStatus::time_cap
                               : IntegrationStatus::reached_end;
   e.h_final = std::isnan(stop.h) ? travel.depth_at(stop.t) : stop.h;
@@ -75,8 +75,10 @@ SinkEstimate estimate_sink(const physics::Scene& scene, const SinkOptions& optio
   // run_sink honours explicit options; without an equilibrium the intruder sinks through,
   // which only an ODE follows.
   if (options.model != "auto" || options.integrator != "auto" || !p.h_eq) return e;
-  if (d.integrator.integrator == AutoIntegrator::closed_form) closed_form_estimate(e, {*d.model, p}, s);
-  else if (d.model == Model::overdamped && in.shape.kind != physics::ShapeKind::box) travel_estimate(e, p, s);
+  if (d.integrator.integrator == AutoIntegrator::closed_form)
+    closed_form_estimate(e, {*d.model, p}, s);
+  else if (d.model == Model::overdamped && in.shape.kind != physics::ShapeKind::box)
+    travel_estimate(e, p, s);
   return e;
 }
 

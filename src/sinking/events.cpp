@@ -30,9 +30,7 @@ double ScheduleEvents::g(Event e, const double* y) const {
   return 1.0;
 }
 
-bool ScheduleEvents::ends_run(Event e) const {
-  return e != Event::full_immersion || schedule_->stop_at_full_immersion;
-}
+bool ScheduleEvents::ends_run(Event e) const { return e != Event::full_immersion || schedule_->stop_at_full_immersion; }
 
 IntegrationStatus ScheduleEvents::status(Event e) {
   switch (e) {

@@ -114,7 +114,8 @@ bool ExactOverdampedIntegrator::supports(const SinkingProblem& problem, const Sc
     return false;
   };
   const auto& p = problem.p;
-  if (problem.model == Model::inertial) return fail("exact-overdamped solves the first-order (overdamped, linear) models only");
+  if (problem.model == Model::inertial)
+    return fail("exact-overdamped solves the first-order (overdamped, linear) models only");
   if (problem.model == Model::linear && !p.h_eq)
     return fail("the linear model needs an isostatic equilibrium (rho_B < rho_eff)");
   if (problem.model == Model::linear) return true;
@@ -135,8 +136,7 @@ void ExactOverdampedIntegrator::integrate(const SinkingProblem& problem, const S
   // The closed form (sphere, box) or the disc's fitted series where they answer; GSL
   // quadrature and Brent elsewhere (no equilibrium, a closed waterline, a disc within about
   // 1 % of neutral or of zero density).
-  const OverdampedTravel fast =
-      problem.model == Model::overdamped ? OverdampedTravel::make(p, h0) : OverdampedTravel{};
+  const OverdampedTravel fast = problem.model == Model::overdamped ? OverdampedTravel::make(p, h0) : OverdampedTravel{};
   auto travel = [&](double a, double b) {
     return fast.ok() ? fast.time_to(b) - fast.time_to(a) : travel_time(problem, a, b, &evals);
   };

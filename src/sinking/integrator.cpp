@@ -24,9 +24,11 @@ void IntegrationResult::clear() {
 Problems IntegratorOptions::problems() const {
   Problems out;
   if (!(rtol > 0.0 && rtol < 1.0)) out.push_back({"", "rtol", "= " + fmt(rtol) + " violates 0 < rtol < 1"});
-  if (!(atol >= 0.0 && std::isfinite(atol))) out.push_back({"", "atol", "= " + fmt(atol) + " violates 0 <= atol < inf"});
+  if (!(atol >= 0.0 && std::isfinite(atol)))
+    out.push_back({"", "atol", "= " + fmt(atol) + " violates 0 <= atol < inf"});
   if (!(fixed_step >= 0.0 && std::isfinite(fixed_step)))
-    out.push_back({"", "fixed_step", "= " + fmt(fixed_step) + " violates 0 <= fixed_step < inf (0: a tenth of the output interval)"});
+    out.push_back({"", "fixed_step",
+                   "= " + fmt(fixed_step) + " violates 0 <= fixed_step < inf (0: a tenth of the output interval)"});
   if (max_steps < 1) out.push_back({"", "max_steps", "= " + std::to_string(max_steps) + " violates max_steps >= 1"});
   return out;
 }
@@ -37,12 +39,13 @@ void check_schedule(const Schedule& s) {
   const bool dt_ok = s.output_interval > 0.0 && std::isfinite(s.output_interval);
   if (!t_ok) ps.push_back({"", "schedule.t_end", "= " + fmt(s.t_end) + " violates 0 <= t_end < inf"});
   if (!dt_ok)
-    ps.push_back({"", "schedule.output_interval", "= " + fmt(s.output_interval) + " violates 0 < output_interval < inf"});
+    ps.push_back(
+        {"", "schedule.output_interval", "= " + fmt(s.output_interval) + " violates 0 < output_interval < inf"});
   // Compared as doubles, before any integrator casts the count to an integer.
   if (t_ok && dt_ok && !(s.t_end / s.output_interval <= max_schedule_points))
-    ps.push_back({"", "schedule.output_interval", "= " + fmt(s.output_interval) + " gives t_end / output_interval = " +
-                                                      fmt(s.t_end / s.output_interval) + " output points, violates <= " +
-                                                      fmt(max_schedule_points)});
+    ps.push_back({"", "schedule.output_interval",
+                  "= " + fmt(s.output_interval) + " gives t_end / output_interval = " +
+                      fmt(s.t_end / s.output_interval) + " output points, violates <= " + fmt(max_schedule_points)});
   if (!std::isfinite(s.h0)) ps.push_back({"", "schedule.h0", "is not finite"});
   if (!ps.empty()) throw ConfigError(std::move(ps));
 }

@@ -59,7 +59,9 @@ LadderDecision decide_ladder(bool saturated, Regime regime, const SinkingParamet
     if (weigh(Rung::exact_overdamped, d.lag)) return take(Model::overdamped), d;
   } else {
     weigh(Rung::exact_overdamped, inf,
-          !box ? NotApplicable::not_linear : p.h_eq ? NotApplicable::closed_form_refuses : NotApplicable::no_equilibrium);
+          !box     ? NotApplicable::not_linear
+          : p.h_eq ? NotApplicable::closed_form_refuses
+                   : NotApplicable::no_equilibrium);
   }
   if (box) {
     weigh(Rung::linear, inf, NotApplicable::box_linear_is_overdamped);
@@ -100,7 +102,8 @@ std::vector<RungVerdict> verdicts(const LadderDecision& d, const physics::Scene&
     std::string why;
     switch (w.rung) {
       case Rung::threshold_only:
-        why = !scene.medium.saturated ? "dry medium: no buoyancy carries the grains, there is no H.L. band and no sinking"
+        why = !scene.medium.saturated
+                  ? "dry medium: no buoyancy carries the grains, there is no H.L. band and no sinking"
               : regime == Regime::rigid
                   ? "rigid: Gamma < Gamma_HL, no contact slides, the intruder stays at h0"
                   : std::string(physics::regime_names.name(regime)) + ": Gamma >= Gamma_HL, the intruder sinks";
@@ -111,8 +114,9 @@ std::vector<RungVerdict> verdicts(const LadderDecision& d, const physics::Scene&
                 ": V_im is not linear, no closed form (quadrature and a root per point cost more than the ODE)";
         else if (!w.applies())
           why = "the closed form cannot solve this scene (" +
-                (w.not_applicable == NotApplicable::no_equilibrium ? std::string("no equilibrium")
-                                                                   : closed_form_refusal({Model::overdamped, p}, schedule)) +
+                (w.not_applicable == NotApplicable::no_equilibrium
+                     ? std::string("no equilibrium")
+                     : closed_form_refusal({Model::overdamped, p}, schedule)) +
                 ")";
         else
           why = "box: V_im linear, the closed form is the exact overdamped curve; " + lag.why;
@@ -129,8 +133,10 @@ std::vector<RungVerdict> verdicts(const LadderDecision& d, const physics::Scene&
         break;
       case Rung::overdamped_ode:
       case Rung::inertial_ode: {
-        const std::string integration = "integration " + fmt(ode_error_per_rtol) + " rtol h_scale / D = " + fmt(d.ode, 3);
-        if (w.rung == Rung::overdamped_ode) why = lag.why + " + " + integration;
+        const std::string integration =
+            "integration " + fmt(ode_error_per_rtol) + " rtol h_scale / D = " + fmt(d.ode, 3);
+        if (w.rung == Rung::overdamped_ode)
+          why = lag.why + " + " + integration;
         else if (d.integrator.integrator == AutoIntegrator::closed_form)
           why = "the reference model, solved exactly (box, damped oscillator)";
         else
@@ -150,8 +156,8 @@ ModelChoice choose_model(const physics::Scene& scene, Regime regime, const Sinki
   ModelChoice c;
   c.tolerance = options.tolerance;
   c.integrator_options = options.integrator_options;
-  const LadderDecision d = decide_ladder(scene.medium.saturated, regime, p, schedule, options.tolerance,
-                                         options.integrator_options.rtol);
+  const LadderDecision d =
+      decide_ladder(scene.medium.saturated, regime, p, schedule, options.tolerance, options.integrator_options.rtol);
   // Rigid and dry scenes need no integration whatever the options: the thresholds answer.
   if (!d.model) {
     c.ladder = verdicts(d, scene, regime, p, schedule);
@@ -193,7 +199,8 @@ ModelChoice choose_model(const physics::Scene& scene, Regime regime, const Sinki
   else if (pick.closed_form_refused)
     // The closed form is exact here, but only on a schedule it supports (no layer bottom on
     // the way, not starting past the box's top).
-    c.reason += "; the closed form cannot solve this scene (" + closed_form_refusal({*c.model, p}, schedule) + "): cvode-bdf";
+    c.reason +=
+        "; the closed form cannot solve this scene (" + closed_form_refusal({*c.model, p}, schedule) + "): cvode-bdf";
   return c;
 }
 

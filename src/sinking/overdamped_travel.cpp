@@ -74,9 +74,7 @@ double polish(double x, double step, double lo, double hi) {
 
 // The disc's angle phi of depth h: 2 atan2(sin, cos) of the half-angle, well conditioned at
 // every depth (2 acos(1 - h / r) loses half the digits near h = 0 and h = 2 r).
-double disc_angle(double h, double r) {
-  return 2.0 * std::atan2(std::sqrt(std::max(0.0, h * (2.0 * r - h))), r - h);
-}
+double disc_angle(double h, double r) { return 2.0 * std::atan2(std::sqrt(std::max(0.0, h * (2.0 * r - h))), r - h); }
 
 // Disc fits are tried at these sizes; the first whose tail is below the tolerance wins.
 // h0 within this fraction of the height of h_eq is at rest (as exact_overdamped.cpp has it):
@@ -295,8 +293,7 @@ double OverdampedTravel::depth_at(double t) const {
     const bool cubic = e.curvature != 0.0 && halley > 0.5 && halley < 2.0;
     double next = s - (cubic ? newton / halley : newton);
     bool bisected = false;
-    if (!(next > lo && next < hi))
-      next = std::isfinite(hi) ? 0.5 * (lo + hi) : 2.0 * std::max(s, 1.0), bisected = true;
+    if (!(next > lo && next < hi)) next = std::isfinite(hi) ? 0.5 * (lo + hi) : 2.0 * std::max(s, 1.0), bisected = true;
     // t(s) is smooth on the scale of s = 1 (its derivatives over t' are O(1), near the double
     // roots too), so a step of eps leaves an error of about eps^3 (Halley) or eps^2 (Newton):
     // below 1e-18 past steps of 1e-6 and 1e-9.

@@ -19,17 +19,19 @@ Problems SinkOptions::problems() const {
   if (model != "auto" && !model_names.parse(model))
     out.push_back({"", "model", "= '" + model + "' is not a model: one of auto | " + model_names.choices()});
   if (integrator != "auto" && !find_integrator(integrator))
-    out.push_back({"", "integrator", "= '" + integrator + "' is not an integrator: one of auto | " + integrator_choices()});
+    out.push_back(
+        {"", "integrator", "= '" + integrator + "' is not an integrator: one of auto | " + integrator_choices()});
   if (!(settle_tolerance > 0.0 && settle_tolerance < 1.0))
     out.push_back({"", "settle_tolerance", "= " + fmt(settle_tolerance) + " violates 0 < settle_tolerance < 1"});
   if (!(tolerance >= min_tolerance && tolerance < 1.0))
     out.push_back({"", "tolerance", "= " + fmt(tolerance) + " violates " + fmt(min_tolerance) + " <= tolerance < 1"});
   if (output_points < 2 || output_points > max_output_points)
-    out.push_back({"", "output_points", "= " + std::to_string(output_points) + " violates 2 <= output_points <= " +
-                  std::to_string(max_output_points)});
+    out.push_back({"", "output_points",
+                   "= " + std::to_string(output_points) +
+                       " violates 2 <= output_points <= " + std::to_string(max_output_points)});
   if (!(max_time_factor >= 1.0 && max_time_factor <= max_max_time_factor))
-    out.push_back({"", "max_time_factor", "= " + fmt(max_time_factor) + " violates 1 <= max_time_factor <= " +
-                  fmt(max_max_time_factor)});
+    out.push_back({"", "max_time_factor",
+                   "= " + fmt(max_time_factor) + " violates 1 <= max_time_factor <= " + fmt(max_max_time_factor)});
   return out;
 }
 
@@ -69,15 +71,15 @@ std::string stop_reason(const SinkReport& r, const physics::Scene& scene, const 
              " |h0 - h_eq|) at t = " + fmt(res.t_reached) + " s";
     }
     case IntegrationStatus::reached_bottom:
-      return "reached the layer bottom (" + fmt(*scene.medium.layer_thickness) + " m) at t = " +
-             fmt(res.t_reached) + " s";
+      return "reached the layer bottom (" + fmt(*scene.medium.layer_thickness) + " m) at t = " + fmt(res.t_reached) +
+             " s";
     case IntegrationStatus::fully_immersed:
       return "fully immersed at t = " + fmt(res.t_reached) +
              " s; the scene gives no medium.layer_thickness, so it would keep sinking";
     case IntegrationStatus::time_cap:
-      return "time cap: not settled by t = " + fmt(res.t_reached) + " s (solver.max_time_factor = " +
-             fmt(o.max_time_factor) + " x max(t_half, 2 m/alpha) = " +
-             fmt(std::max(r.drag_t_half, 2.0 * r.inertial_time)) + " s)";
+      return "time cap: not settled by t = " + fmt(res.t_reached) +
+             " s (solver.max_time_factor = " + fmt(o.max_time_factor) +
+             " x max(t_half, 2 m/alpha) = " + fmt(std::max(r.drag_t_half, 2.0 * r.inertial_time)) + " s)";
     case IntegrationStatus::reached_end:
       if (scene.shaking->duration) return "shaking stopped at t = " + fmt(*scene.shaking->duration) + " s";
       return "reached t_end = " + fmt(res.t_reached) + " s";
@@ -86,7 +88,6 @@ std::string stop_reason(const SinkReport& r, const physics::Scene& scene, const 
   }
   return "";
 }
-
 
 }  // namespace
 
@@ -113,9 +114,12 @@ Schedule make_schedule(const physics::Scene& scene, const SinkingParameters& p, 
   // Expected span, for the output spacing only: the duration, the linearized settling
   // time, or the time to cross the remaining height at the initial overdamped speed.
   double span = 10.0 * relaxation;
-  if (duration) span = *duration;
-  else if (p.h_eq) span = relaxation * std::log(1.0 / options.settle_tolerance);
-  else if (const double f0 = net_force(p, s.h0); f0 > 0.0 && s.h0 < height) span = (height - s.h0) * p.alpha / f0;
+  if (duration)
+    span = *duration;
+  else if (p.h_eq)
+    span = relaxation * std::log(1.0 / options.settle_tolerance);
+  else if (const double f0 = net_force(p, s.h0); f0 > 0.0 && s.h0 < height)
+    span = (height - s.h0) * p.alpha / f0;
   // A run that goes on far beyond its expected span still records at most
   // max_recorded_points points.
   s.output_interval = std::max(std::min(span, s.t_end) / (options.output_points - 1), s.t_end / max_recorded_points);
@@ -153,8 +157,8 @@ void find_h_max(const IntegrationResult& res, double& h_max, double& t_max) {
       const double u = roots[k];
       if (!(u > 0.0 && u < 1.0)) continue;
       const double u2 = u * u, u3 = u2 * u;
-      const double h = (2 * u3 - 3 * u2 + 1) * h0 + (u3 - 2 * u2 + u) * dt * v0 + (-2 * u3 + 3 * u2) * h1 +
-                       (u3 - u2) * dt * v1;
+      const double h =
+          (2 * u3 - 3 * u2 + 1) * h0 + (u3 - 2 * u2 + u) * dt * v0 + (-2 * u3 + 3 * u2) * h1 + (u3 - u2) * dt * v1;
       if (h > h_max) h_max = h, t_max = res.t[i] + u * dt;
     }
   }
@@ -241,8 +245,10 @@ void integrate_record(Integrator& integrator, const SinkingProblem& problem, con
 SinkReport run_sink_once(const physics::Scene& scene, const SinkOptions& options,
                          const physics::Mobility* mobility = nullptr) {
   if (!scene.shaking)
-    throw ConfigError("", "shaking", "is required by sink: add a [shaking] table with amplitude (m) and frequency (Hz)");
-  if (auto problems = options.problems(); !problems.empty()) throw ConfigError(prefixed(std::move(problems), "solver."));
+    throw ConfigError("", "shaking",
+                      "is required by sink: add a [shaking] table with amplitude (m) and frequency (Hz)");
+  if (auto problems = options.problems(); !problems.empty())
+    throw ConfigError(prefixed(std::move(problems), "solver."));
   const auto& shaking = *scene.shaking;
   const auto& in = scene.intruder;
   SinkReport r;
@@ -274,13 +280,16 @@ SinkReport run_sink_once(const physics::Scene& scene, const SinkOptions& options
   if (mobility) {
     if (mobility->factor.empty() || !(mobility->dt > 0.0))
       throw ConfigError("", "record", "has no samples to drive the sinking (a mobility needs at least one interval)");
-    if (!scene.shaking->duration || std::abs(*scene.shaking->duration - mobility->duration()) > 1e-9 * mobility->duration())
+    if (!scene.shaking->duration ||
+        std::abs(*scene.shaking->duration - mobility->duration()) > 1e-9 * mobility->duration())
       throw ConfigError("", "record", "the scene's shaking must last the record (" + fmt(mobility->duration()) + " s)");
     for (double m : mobility->factor)
-      if (!(std::isfinite(m) && m >= 0.0)) throw ConfigError("", "record", "mobility factor " + fmt(m) + " violates 0 <= m < inf");
+      if (!(std::isfinite(m) && m >= 0.0))
+        throw ConfigError("", "record", "mobility factor " + fmt(m) + " violates 0 <= m < inf");
     // The record's own grid: a point at every sample.
     s.output_interval = mobility->dt;
-    r.record = RecordRun{mobility->source, mobility->law, mobility->duration(), mobility->dt, mobility->fluid_time(), 0, 0, 0};
+    r.record =
+        RecordRun{mobility->source, mobility->law, mobility->duration(), mobility->dt, mobility->fluid_time(), 0, 0, 0};
   }
 
   if (mobility) {
@@ -300,7 +309,8 @@ SinkReport run_sink_once(const physics::Scene& scene, const SinkOptions& options
                           "(use cvode-bdf, or --model overdamped)");
       r.choice.integrator = auto_integrator_names.name(AutoIntegrator::cvode_bdf);
       r.choice.method = Method::adaptive;
-      r.choice.reason += "; under a record the inertial box restarts with a velocity, which the closed form does not take: cvode-bdf";
+      r.choice.reason +=
+          "; under a record the inertial box restarts with a velocity, which the closed form does not take: cvode-bdf";
       // The rung's bound was the closed form's (0): CVODE's is its integration share.
       if (r.choice.rung) r.choice.bound = ode_error_bound(worst, s.h0, r.choice.integrator_options.rtol);
     }
@@ -318,7 +328,8 @@ SinkReport run_sink_once(const physics::Scene& scene, const SinkOptions& options
     if (asked > 0.0 && std::abs(used - asked) > 1e-9 * asked)
       r.notes.push_back("solver.fixed_step = " + fmt(asked) + " s was " +
                         (asked > interval ? "cut to the output interval " + fmt(used) + " s"
-                                          : "shortened to " + fmt(used) + " s, to divide the output interval " + fmt(interval) + " s") +
+                                          : "shortened to " + fmt(used) + " s, to divide the output interval " +
+                                                fmt(interval) + " s") +
                         ": " + r.choice.integrator + " steps land on every output time");
     if (r.choice.rung) {
       r.choice.bound.reset();
@@ -329,9 +340,10 @@ SinkReport run_sink_once(const physics::Scene& scene, const SinkOptions& options
   }
 
   if (r.regime == Regime::gel && scene.medium.saturated)
-    r.notes.push_back("G.E.L.: Gamma >= Gamma_GEL_im, the intruder slides too; the drag law is calibrated in the "
-                      "H.L. band, so this result is outside the calibrated range (the paper finds final depths of "
-                      "0.7-1 of isostatic, sometimes rising)");
+    r.notes.push_back(
+        "G.E.L.: Gamma >= Gamma_GEL_im, the intruder slides too; the drag law is calibrated in the "
+        "H.L. band, so this result is outside the calibrated range (the paper finds final depths of "
+        "0.7-1 of isostatic, sometimes rising)");
   if (r.gamma > 1.0) r.notes.push_back("Gamma > 1: grains leave contact (ballistic jumps)");
   // C matters only where the intruder moves.
   if (r.choice.model)
@@ -372,7 +384,8 @@ SinkReport run_sink_once(const physics::Scene& scene, const SinkOptions& options
       r.notes.push_back("beta = S(h_eq) = " + fmt(s_eq) + " is below " + fmt(min_beta_fraction) +
                         " of the largest cross-section " + fmt(s_max) +
                         ": the waterline closes at h_eq and the drag alpha (proportional to beta) nearly vanishes; "
-                        "beta is floored at " + fmt(p.beta) + ", and the results are unreliable");
+                        "beta is floored at " +
+                        fmt(p.beta) + ", and the results are unreliable");
   }
 
   const SinkingProblem problem{*r.choice.model, p};
@@ -384,12 +397,14 @@ SinkReport run_sink_once(const physics::Scene& scene, const SinkOptions& options
     if (options.integrator != "auto")
       throw ConfigError(options.integrator_origin.where, options.integrator_origin.key,
                         "= '" + options.integrator + "' cannot solve the " + model + " model of this scene: " + why);
-    throw ConfigError(options.model_origin.where, options.model_origin.key,
-                      "= '" + options.model + "' cannot be solved for this scene (integrator " + r.choice.integrator +
-                          "): " + why);
+    throw ConfigError(
+        options.model_origin.where, options.model_origin.key,
+        "= '" + options.model + "' cannot be solved for this scene (integrator " + r.choice.integrator + "): " + why);
   }
-  if (mobility) integrate_record(*integrator, problem, s, *mobility, *r.record, r.result);
-  else integrator->integrate(problem, s, r.result);
+  if (mobility)
+    integrate_record(*integrator, problem, s, *mobility, *r.record, r.result);
+  else
+    integrator->integrate(problem, s, r.result);
   r.integrated = true;
 
   r.chi.reserve(r.result.h.size());
@@ -463,7 +478,9 @@ SinkReport run_sink_with(const physics::Scene& scene, const SinkOptions& options
 
 }  // namespace
 
-SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) { return run_sink_with(scene, options, nullptr); }
+SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options) {
+  return run_sink_with(scene, options, nullptr);
+}
 
 SinkReport run_sink(const physics::Scene& scene, const SinkOptions& options, const physics::Mobility& mobility) {
   return run_sink_with(scene, options, &mobility);
@@ -483,22 +500,26 @@ std::string SinkReport::summary() const {
     return x ? fmt(*x) + " " + unit : std::string("none");
   };
   std::string h_eq_note = "  (isostatic: V_im = V rho_B / rho_eff)";
-  if (!saturated) h_eq_note = "  (dry: no isostasy)";
-  else if (!h_eq) h_eq_note = "  (rho_B > rho_eff: no equilibrium)";
+  if (!saturated)
+    h_eq_note = "  (dry: no isostasy)";
+  else if (!h_eq)
+    h_eq_note = "  (rho_B > rho_eff: no equilibrium)";
   // eq. tdemi2 and its PGV-exponent generalization; the half-life is that of the linearized
   // approach, which the nonlinear models reach asymptotically near h_eq.
-  const std::string law = pgv_exponent == 1.0 ? "C / PGV"
-                                              : "(C/PGV) (PGV/pgv_reference)^(1-n), n = " + fmt(pgv_exponent);
+  const std::string law =
+      pgv_exponent == 1.0 ? "C / PGV" : "(C/PGV) (PGV/pgv_reference)^(1-n), n = " + fmt(pgv_exponent);
   os << "regime       " << physics::regime_names.name(regime) << "  (Gamma = " << fmt(gamma, 4)
-     << "; Gamma_HL = " << fmt(thresholds.gamma_hl, 4) << ", Gamma_GEL_im = "
-     << fmt(thresholds.gamma_gel_immersed, 4) << ")\n";
-  os << "shaking      PGA = " << fmt(pga, 4) << " m/s^2 (" << fmt(gamma, 4) << " g), PGV = " << fmt(pgv, 4)
-     << " m/s\n";
+     << "; Gamma_HL = " << fmt(thresholds.gamma_hl, 4) << ", Gamma_GEL_im = " << fmt(thresholds.gamma_gel_immersed, 4)
+     << ")\n";
+  os << "shaking      PGA = " << fmt(pga, 4) << " m/s^2 (" << fmt(gamma, 4) << " g), PGV = " << fmt(pgv, 4) << " m/s\n";
   if (record)
-    os << "record       " << record->source << ": law " << record->law << ", " << fmt(record->duration, 4) << " s at dt = "
-       << fmt(record->dt) << " s; fluid (mobility > 0) for " << fmt(record->fluid_time, 4) << " s; mobility "
-       << fmt(record->mobility_min, 3) << " .. " << fmt(record->mobility_max, 3) << " (alpha = alpha_0 / m), "
-       << (integrated ? std::to_string(record->segments) + " stretches of constant drag" : std::string("not integrated")) << "\n";
+    os << "record       " << record->source << ": law " << record->law << ", " << fmt(record->duration, 4)
+       << " s at dt = " << fmt(record->dt) << " s; fluid (mobility > 0) for " << fmt(record->fluid_time, 4)
+       << " s; mobility " << fmt(record->mobility_min, 3) << " .. " << fmt(record->mobility_max, 3)
+       << " (alpha = alpha_0 / m), "
+       << (integrated ? std::to_string(record->segments) + " stretches of constant drag"
+                      : std::string("not integrated"))
+       << "\n";
   os << "h0           " << fmt(h0) << " m\n";
   os << "h_eq         " << opt(h_eq, "m") << h_eq_note << "\n";
   os << "t_half       " << opt(t_half, "s") << (t_half ? "  (linearized, asymptotic half-life: " + law + ")" : "")
@@ -509,12 +530,12 @@ std::string SinkReport::summary() const {
     os << "fully immersed, h = H = " << fmt(height) << " m, at t = " << fmt(*result.t_full_immersion) << " s)\n";
   else
     os << "never fully immersed: H = " << fmt(height) << " m)\n";
-  os << "settlement   " << fmt(settlement) << " m  (h_final - h0" << (settlement < 0.0 ? "; negative: uplift, the intruder rose" : "")
-     << ")\n";
+  os << "settlement   " << fmt(settlement) << " m  (h_final - h0"
+     << (settlement < 0.0 ? "; negative: uplift, the intruder rose" : "") << ")\n";
   if (settlement_low && settlement_high)
     os << "interval     settlement " << fmt(*settlement_low) << " .. " << fmt(*settlement_high) << " m  (C -+ "
-       << fmt(drag_interval_se) << " s.e.: the smallest and largest at C - " << fmt(drag_interval_se) << " s.e., C, C + "
-       << fmt(drag_interval_se) << " s.e.)\n";
+       << fmt(drag_interval_se) << " s.e.: the smallest and largest at C - " << fmt(drag_interval_se)
+       << " s.e., C, C + " << fmt(drag_interval_se) << " s.e.)\n";
   os << "drag         C = " << fmt(drag_constant) << " m";
   if (drag_constant_se) os << " +- " << fmt(*drag_constant_se) << " m (1 s.e.)";
   os << ", " << drag_source;
@@ -524,13 +545,15 @@ std::string SinkReport::summary() const {
   os << "model        " << (choice.model ? model_names.name(*choice.model) : "none") << ", integrator "
      << choice.integrator << ": " << choice.reason << "\n";
   if (choice.rung && !choice.no_bound.empty())
-    os << "accuracy     no error bound: " << choice.no_bound << " (tolerance " << fmt(choice.tolerance) << " not checked)\n";
+    os << "accuracy     no error bound: " << choice.no_bound << " (tolerance " << fmt(choice.tolerance)
+       << " not checked)\n";
   else if (choice.rung)
     // Only the inertial ODE can exceed the tolerance: when rtol is at its floor (a motion D
     // too small against the depths for double precision), and then it is the best there is.
     os << "accuracy     error bound " << (choice.bound ? fmt(*choice.bound, 3) : "none")
-       << (choice.bound && *choice.bound <= choice.tolerance ? " <= tolerance " : " > tolerance ") << fmt(choice.tolerance)
-       << "  (E = max_t |h - h_inertial| / " << (h_eq ? "|h0 - h_eq|" : "H") << "; --explain: every rung)\n";
+       << (choice.bound && *choice.bound <= choice.tolerance ? " <= tolerance " : " > tolerance ")
+       << fmt(choice.tolerance) << "  (E = max_t |h - h_inertial| / " << (h_eq ? "|h0 - h_eq|" : "H")
+       << "; --explain: every rung)\n";
   if (integrated && result.t_settled && *result.t_settled == 0.0)
     os << "cost         already at equilibrium: no time steps\n";
   else if (integrated && choice.method == Method::closed_form)
@@ -545,8 +568,9 @@ std::string SinkReport::summary() const {
 std::string SinkReport::explanation() const {
   if (choice.ladder.empty()) return "";
   std::ostringstream os;
-  os << "ladder       tolerance " << fmt(choice.tolerance) << " on E = max_t |h(t) - h_inertial(t)| / D, D = "
-     << (h_eq ? "|h0 - h_eq|" : "the intruder height") << "; rungs in order of cost, the first within it wins\n";
+  os << "ladder       tolerance " << fmt(choice.tolerance)
+     << " on E = max_t |h(t) - h_inertial(t)| / D, D = " << (h_eq ? "|h0 - h_eq|" : "the intruder height")
+     << "; rungs in order of cost, the first within it wins\n";
   for (const auto& v : choice.ladder) {
     const std::string name(rung_names.name(v.rung));
     const std::string verdict = v.accepted ? "accepted" : v.applies ? "rejected" : "n/a";
@@ -557,8 +581,8 @@ std::string SinkReport::explanation() const {
     os << "\n";
   }
   if (choice.rung && choice.rung != Rung::threshold_only)
-    os << "  integration at rtol = " << fmt(choice.integrator_options.rtol) << ", atol = "
-       << fmt(choice.integrator_options.atol) << " m\n";
+    os << "  integration at rtol = " << fmt(choice.integrator_options.rtol)
+       << ", atol = " << fmt(choice.integrator_options.atol) << " m\n";
   return os.str();
 }
 

@@ -68,19 +68,20 @@ std::string euler_refusal(const std::string& what, double dt, double limit, cons
   const std::string scale = model_dimension(problem.model) == 2
                                 ? "; " + about + "2 m/alpha = " + fmt(2.0 * problem.p.mass / problem.p.alpha) + " s"
                                 : "; 2 / |J|";
-  return what + ": its step " + fmt(dt) + " s exceeds the explicit Euler stability limit " + fmt(limit) + " s (" + where +
-         scale + "): lower solver.fixed_step" + tail;
+  return what + ": its step " + fmt(dt) + " s exceeds the explicit Euler stability limit " + fmt(limit) + " s (" +
+         where + scale + "): lower solver.fixed_step" + tail;
 }
 
 // Cubic Hermite interpolant of one step from (t0, y0, f0) to (t1, y1, f1), at t.
-State hermite(double t0, double t1, const State& y0, const State& f0, const State& y1, const State& f1,
-              double t, int n) {
+State hermite(double t0, double t1, const State& y0, const State& f0, const State& y1, const State& f1, double t,
+              int n) {
   const double dt = t1 - t0, s = (t - t0) / dt;
   const double h00 = (1 + 2 * s) * (1 - s) * (1 - s), h10 = s * (1 - s) * (1 - s);
   const double h01 = s * s * (3 - 2 * s), h11 = s * s * (s - 1);
   State y{};
   for (int i = 0; i < n; ++i)
-    y[static_cast<std::size_t>(i)] = h00 * y0[static_cast<std::size_t>(i)] + h10 * dt * f0[static_cast<std::size_t>(i)] +
+    y[static_cast<std::size_t>(i)] = h00 * y0[static_cast<std::size_t>(i)] +
+                                     h10 * dt * f0[static_cast<std::size_t>(i)] +
                                      h01 * y1[static_cast<std::size_t>(i)] + h11 * dt * f1[static_cast<std::size_t>(i)];
   return y;
 }
@@ -138,7 +139,9 @@ struct StepIntegrator::Impl {
       // as lengths over the relaxation time. Errors are controlled on y only (a_dydt = 0).
       const std::array<double, 2> scale{1.0, 1.0 / problem.p.tau};
       driver.reset(gsl_odeiv2_driver_alloc_scaled_new(&sys, type, hstart, atol, options.rtol, 1.0, 0.0, scale.data()));
-      if (!driver) throw NumericalError(std::string(method_name(method)), "gsl_odeiv2_driver_alloc_scaled_new", "NULL", std::string());
+      if (!driver)
+        throw NumericalError(std::string(method_name(method)), "gsl_odeiv2_driver_alloc_scaled_new", "NULL",
+                             std::string());
       driver_key = key;
     } else {
       gsl_odeiv2_driver_reset_hstart(driver.get(), hstart);
@@ -157,7 +160,8 @@ struct StepIntegrator::Impl {
       return;
     }
     auto stage = [&](const State& k, double c, State& out) {
-      for (int i = 0; i < dim; ++i) tmp[static_cast<std::size_t>(i)] = y[static_cast<std::size_t>(i)] + c * dt * k[static_cast<std::size_t>(i)];
+      for (int i = 0; i < dim; ++i)
+        tmp[static_cast<std::size_t>(i)] = y[static_cast<std::size_t>(i)] + c * dt * k[static_cast<std::size_t>(i)];
       rhs(pr, tmp.data(), out.data());
       ++counters.rhs;
     };
@@ -213,7 +217,8 @@ void StepIntegrator::integrate(const SinkingProblem& problem, const Schedule& sc
     out.t_reached = t;
     out.stats.rhs_evals = im.counters.rhs;
     out.stats.jac_evals = im.counters.jac;
-    if (im.driver && !is_fixed(im.method)) out.stats.error_test_failures = static_cast<long>(im.driver->e->failed_steps);
+    if (im.driver && !is_fixed(im.method))
+      out.stats.error_test_failures = static_cast<long>(im.driver->e->failed_steps);
   };
   record(0.0);
   if (ev.start(out)) return;
@@ -242,8 +247,8 @@ void StepIntegrator::integrate(const SinkingProblem& problem, const Schedule& sc
     if (dt > limit) {
       out.status = IntegrationStatus::failed;
       out.message = euler_refusal("euler is unstable on this scene", dt, limit,
-                                  "the smallest 2 Re(-lambda) / |lambda|^2 of the Jacobian over h in [" + fmt(lo) + ", " +
-                                      fmt(hi) + "] m, at h = " + fmt(at) + " m",
+                                  "the smallest 2 Re(-lambda) / |lambda|^2 of the Jacobian over h in [" + fmt(lo) +
+                                      ", " + fmt(hi) + "] m, at h = " + fmt(at) + " m",
                                   problem, "", " below " + fmt(limit) + " s");
       finish();
       return;
@@ -253,7 +258,8 @@ void StepIntegrator::integrate(const SinkingProblem& problem, const Schedule& sc
   const double dt_out = schedule.output_interval;
   const double n_out_real = std::ceil(schedule.t_end / dt_out - 1e-9);
   if (!(n_out_real <= max_schedule_points))
-    throw ConfigError("", "schedule.output_interval", "gives " + fmt(n_out_real) + " output points, violates <= " + fmt(max_schedule_points));
+    throw ConfigError("", "schedule.output_interval",
+                      "gives " + fmt(n_out_real) + " output points, violates <= " + fmt(max_schedule_points));
   const long n_out = std::max(1L, static_cast<long>(n_out_real));
   out.status = schedule.t_end_is_cap ? IntegrationStatus::time_cap : IntegrationStatus::reached_end;
 
@@ -268,8 +274,9 @@ void StepIntegrator::integrate(const SinkingProblem& problem, const Schedule& sc
     const double tout = k == n_out ? schedule.t_end : static_cast<double>(k) * dt_out;
     while (t < tout) {
       if (out.stats.steps >= im.options.max_steps)
-        return fail(IntegrationStatus::step_limit, me + " reached its step budget (solver.max_steps = " +
-                                                       std::to_string(im.options.max_steps) + ") at t = " + fmt(t) + " s");
+        return fail(IntegrationStatus::step_limit,
+                    me + " reached its step budget (solver.max_steps = " + std::to_string(im.options.max_steps) +
+                        ") at t = " + fmt(t) + " s");
       const double t0 = t;
       const State y0 = y;
       if (is_fixed(im.method)) {
@@ -280,10 +287,10 @@ void StepIntegrator::integrate(const SinkingProblem& problem, const Schedule& sc
         if (im.method == StepMethod::euler) {
           const double limit = euler_stability_limit(problem, y.data());
           if (dt > limit)
-            return fail(IntegrationStatus::failed,
-                        euler_refusal("euler is unstable", dt, limit,
-                                      "2 Re(-lambda) / |lambda|^2 of the Jacobian at t = " + fmt(t) + " s, h = " + fmt(y[0]) + " m",
-                                      problem, "about ", ""));
+            return fail(IntegrationStatus::failed, euler_refusal("euler is unstable", dt, limit,
+                                                                 "2 Re(-lambda) / |lambda|^2 of the Jacobian at t = " +
+                                                                     fmt(t) + " s, h = " + fmt(y[0]) + " m",
+                                                                 problem, "about ", ""));
         }
         im.fixed_step(dt, y);
         t = n_sub <= 1.0 ? tout : t + dt;
@@ -292,8 +299,8 @@ void StepIntegrator::integrate(const SinkingProblem& problem, const Schedule& sc
         const double h_before = im.h_next;
         const int st = gsl_odeiv2_evolve_apply(d->e, d->c, d->s, &im.sys, &t, tout, &im.h_next, y.data());
         if (st != GSL_SUCCESS)
-          return fail(IntegrationStatus::failed, me + ": gsl_odeiv2_evolve_apply returned " + std::string(gsl_strerror(st)) +
-                                                     " at t = " + fmt(t) + " s");
+          return fail(IntegrationStatus::failed, me + ": gsl_odeiv2_evolve_apply returned " +
+                                                     std::string(gsl_strerror(st)) + " at t = " + fmt(t) + " s");
         // GSL keeps the step it cut to land on tout as its suggestion: restore the one before.
         if (t >= tout) im.h_next = std::max(im.h_next, h_before);
       }
@@ -317,8 +324,8 @@ void StepIntegrator::integrate(const SinkingProblem& problem, const Schedule& sc
           im.counters.rhs += 2;
           any = true;
         }
-        t_cross[e] = find_root(
-            [&](double s) { return ev.g(ee, hermite(t0, t, y0, f0, y, f1, s, n).data()); }, t0, t, 1e-15 * std::max(t, 1e-300));
+        t_cross[e] = find_root([&](double s) { return ev.g(ee, hermite(t0, t, y0, f0, y, f1, s, n).data()); }, t0, t,
+                               1e-15 * std::max(t, 1e-300));
       }
       if (!any) continue;
       const double t_full = t_cross[static_cast<std::size_t>(Event::full_immersion)];
@@ -327,7 +334,8 @@ void StepIntegrator::integrate(const SinkingProblem& problem, const Schedule& sc
       double t_stop = std::numeric_limits<double>::infinity();
       Event stop = Event::settled;
       for (const Event e : all_events)
-        if (ev.ends_run(e) && t_cross[static_cast<std::size_t>(e)] < t_stop) t_stop = t_cross[static_cast<std::size_t>(e)], stop = e;
+        if (ev.ends_run(e) && t_cross[static_cast<std::size_t>(e)] < t_stop)
+          t_stop = t_cross[static_cast<std::size_t>(e)], stop = e;
       if (!(t_stop < std::numeric_limits<double>::infinity())) continue;
       // The state at the event: one-step methods redo the step to it with their own accuracy;
       // the multistep msbdf (whose history a restart would lose) takes the interpolant.

@@ -132,58 +132,87 @@ struct Backend {
   bool roots_every_trajectory;
 };
 
-const Backend cvode{
-    "CVode",
-    [](SundialsMethod m, SUNContext ctx, N_Vector y, const Checker& check) {
-      void* mem = check.ptr(CVodeCreate(m == SundialsMethod::cvode_bdf ? CV_BDF : CV_ADAMS, ctx), "CVodeCreate");
-      check(CVodeInit(mem, rhs_fn, 0.0, y), "CVodeInit");
-      return mem;
-    },
-    [](void* mem, N_Vector y) { return CVodeReInit(mem, 0.0, y); },
-    CVodeSetErrHandlerFn, CVodeSVtolerances, CVodeSetUserData, CVodeSetLinearSolver, CVodeSetJacFn, CVodeRootInit,
-    CVodeSetRootDirection, CVodeSetStopTime, CVodeSetMaxNumSteps, CVode, CVodeGetRootInfo, CVodeGetNumSteps,
-    [](void* mem, IntegratorStats& st) {
-      CVodeGetNumRhsEvals(mem, &st.rhs_evals);
-      CVodeGetNumJacEvals(mem, &st.jac_evals);
-      CVodeGetNumErrTestFails(mem, &st.error_test_failures);
-      CVodeGetNumNonlinSolvConvFails(mem, &st.nonlinear_failures);
-    },
-    CVodeFree, false};
+const Backend cvode{"CVode",
+                    [](SundialsMethod m, SUNContext ctx, N_Vector y, const Checker& check) {
+                      void* mem = check.ptr(CVodeCreate(m == SundialsMethod::cvode_bdf ? CV_BDF : CV_ADAMS, ctx),
+                                            "CVodeCreate");
+                      check(CVodeInit(mem, rhs_fn, 0.0, y), "CVodeInit");
+                      return mem;
+                    },
+                    [](void* mem, N_Vector y) { return CVodeReInit(mem, 0.0, y); },
+                    CVodeSetErrHandlerFn,
+                    CVodeSVtolerances,
+                    CVodeSetUserData,
+                    CVodeSetLinearSolver,
+                    CVodeSetJacFn,
+                    CVodeRootInit,
+                    CVodeSetRootDirection,
+                    CVodeSetStopTime,
+                    CVodeSetMaxNumSteps,
+                    CVode,
+                    CVodeGetRootInfo,
+                    CVodeGetNumSteps,
+                    [](void* mem, IntegratorStats& st) {
+                      CVodeGetNumRhsEvals(mem, &st.rhs_evals);
+                      CVodeGetNumJacEvals(mem, &st.jac_evals);
+                      CVodeGetNumErrTestFails(mem, &st.error_test_failures);
+                      CVodeGetNumNonlinSolvConvFails(mem, &st.nonlinear_failures);
+                    },
+                    CVodeFree,
+                    false};
 
-const Backend erkstep{
-    "ERKStep",
-    [](SundialsMethod, SUNContext ctx, N_Vector y, const Checker& check) {
-      return check.ptr(ERKStepCreate(rhs_fn, 0.0, y, ctx), "ERKStepCreate");
-    },
-    [](void* mem, N_Vector y) { return ERKStepReInit(mem, rhs_fn, 0.0, y); },
-    ERKStepSetErrHandlerFn, ERKStepSVtolerances, ERKStepSetUserData, nullptr, nullptr, ERKStepRootInit,
-    ERKStepSetRootDirection, ERKStepSetStopTime, ERKStepSetMaxNumSteps, ERKStepEvolve, ERKStepGetRootInfo,
-    ERKStepGetNumSteps,
-    [](void* mem, IntegratorStats& st) {
-      ERKStepGetNumRhsEvals(mem, &st.rhs_evals);
-      ERKStepGetNumErrTestFails(mem, &st.error_test_failures);
-    },
-    ERKStepFree, true};
+const Backend erkstep{"ERKStep",
+                      [](SundialsMethod, SUNContext ctx, N_Vector y, const Checker& check) {
+                        return check.ptr(ERKStepCreate(rhs_fn, 0.0, y, ctx), "ERKStepCreate");
+                      },
+                      [](void* mem, N_Vector y) { return ERKStepReInit(mem, rhs_fn, 0.0, y); },
+                      ERKStepSetErrHandlerFn,
+                      ERKStepSVtolerances,
+                      ERKStepSetUserData,
+                      nullptr,
+                      nullptr,
+                      ERKStepRootInit,
+                      ERKStepSetRootDirection,
+                      ERKStepSetStopTime,
+                      ERKStepSetMaxNumSteps,
+                      ERKStepEvolve,
+                      ERKStepGetRootInfo,
+                      ERKStepGetNumSteps,
+                      [](void* mem, IntegratorStats& st) {
+                        ERKStepGetNumRhsEvals(mem, &st.rhs_evals);
+                        ERKStepGetNumErrTestFails(mem, &st.error_test_failures);
+                      },
+                      ERKStepFree,
+                      true};
 
 // Fully implicit: the whole right-hand side is fi (fe = NULL), the default DIRK table.
-const Backend arkstep{
-    "ARKStep",
-    [](SundialsMethod, SUNContext ctx, N_Vector y, const Checker& check) {
-      return check.ptr(ARKStepCreate(nullptr, rhs_fn, 0.0, y, ctx), "ARKStepCreate");
-    },
-    [](void* mem, N_Vector y) { return ARKStepReInit(mem, nullptr, rhs_fn, 0.0, y); },
-    ARKStepSetErrHandlerFn, ARKStepSVtolerances, ARKStepSetUserData, ARKStepSetLinearSolver, ARKStepSetJacFn,
-    ARKStepRootInit, ARKStepSetRootDirection, ARKStepSetStopTime, ARKStepSetMaxNumSteps, ARKStepEvolve,
-    ARKStepGetRootInfo, ARKStepGetNumSteps,
-    [](void* mem, IntegratorStats& st) {
-      long fe = 0, fi = 0;
-      ARKStepGetNumRhsEvals(mem, &fe, &fi);
-      st.rhs_evals = fe + fi;
-      ARKStepGetNumJacEvals(mem, &st.jac_evals);
-      ARKStepGetNumErrTestFails(mem, &st.error_test_failures);
-      ARKStepGetNumNonlinSolvConvFails(mem, &st.nonlinear_failures);
-    },
-    ARKStepFree, true};
+const Backend arkstep{"ARKStep",
+                      [](SundialsMethod, SUNContext ctx, N_Vector y, const Checker& check) {
+                        return check.ptr(ARKStepCreate(nullptr, rhs_fn, 0.0, y, ctx), "ARKStepCreate");
+                      },
+                      [](void* mem, N_Vector y) { return ARKStepReInit(mem, nullptr, rhs_fn, 0.0, y); },
+                      ARKStepSetErrHandlerFn,
+                      ARKStepSVtolerances,
+                      ARKStepSetUserData,
+                      ARKStepSetLinearSolver,
+                      ARKStepSetJacFn,
+                      ARKStepRootInit,
+                      ARKStepSetRootDirection,
+                      ARKStepSetStopTime,
+                      ARKStepSetMaxNumSteps,
+                      ARKStepEvolve,
+                      ARKStepGetRootInfo,
+                      ARKStepGetNumSteps,
+                      [](void* mem, IntegratorStats& st) {
+                        long fe = 0, fi = 0;
+                        ARKStepGetNumRhsEvals(mem, &fe, &fi);
+                        st.rhs_evals = fe + fi;
+                        ARKStepGetNumJacEvals(mem, &st.jac_evals);
+                        ARKStepGetNumErrTestFails(mem, &st.error_test_failures);
+                        ARKStepGetNumNonlinSolvConvFails(mem, &st.nonlinear_failures);
+                      },
+                      ARKStepFree,
+                      true};
 
 const Backend& backend_of(SundialsMethod m) {
   switch (m) {
@@ -273,7 +302,8 @@ struct SundialsWorkspace {
   Outcome evolve(double tout, double* t, int* flag) {
     // CV_NORMAL and ARK_NORMAL are both 1, CV_TOO_MUCH_WORK and ARK_TOO_MUCH_WORK -1,
     // CV_ROOT_RETURN and ARK_ROOT_RETURN 2.
-    static_assert(CV_NORMAL == ARK_NORMAL && CV_TOO_MUCH_WORK == ARK_TOO_MUCH_WORK && CV_ROOT_RETURN == ARK_ROOT_RETURN);
+    static_assert(CV_NORMAL == ARK_NORMAL && CV_TOO_MUCH_WORK == ARK_TOO_MUCH_WORK &&
+                  CV_ROOT_RETURN == ARK_ROOT_RETURN);
     *flag = b.evolve(mem, tout, y, t, CV_NORMAL);
     if (*flag == CV_TOO_MUCH_WORK) return Outcome::too_much_work;
     if (*flag < 0) return Outcome::failed;
@@ -344,8 +374,7 @@ bool SundialsIntegrator::supports(const SinkingProblem& problem, const Schedule&
   return true;
 }
 
-void SundialsIntegrator::integrate(const SinkingProblem& problem, const Schedule& schedule,
-                                IntegrationResult& out) {
+void SundialsIntegrator::integrate(const SinkingProblem& problem, const Schedule& schedule, IntegrationResult& out) {
   begin(problem, schedule, out);
   const std::string me(name());
 
@@ -392,7 +421,8 @@ void SundialsIntegrator::integrate(const SinkingProblem& problem, const Schedule
   // is defined. Checked again here, since an out-of-range cast is undefined behaviour.
   const double n_out_real = std::ceil(schedule.t_end / dt_out - 1e-9);
   if (!(n_out_real <= max_schedule_points))
-    throw ConfigError("", "schedule.output_interval", "gives " + fmt(n_out_real) + " output points, violates <= " + fmt(max_schedule_points));
+    throw ConfigError("", "schedule.output_interval",
+                      "gives " + fmt(n_out_real) + " output points, violates <= " + fmt(max_schedule_points));
   const long n_out = std::max(1L, static_cast<long>(n_out_real));
   long steps_used = 0;
   out.status = schedule.t_end_is_cap ? IntegrationStatus::time_cap : IntegrationStatus::reached_end;
@@ -407,9 +437,11 @@ void SundialsIntegrator::integrate(const SinkingProblem& problem, const Schedule
     out.t_reached = t;
     if (outcome == Outcome::too_much_work || outcome == Outcome::failed) {
       out.status = outcome == Outcome::too_much_work ? IntegrationStatus::step_limit : IntegrationStatus::failed;
-      out.message = me + " returned " + flag_name(impl_->method, flag) + " at t = " + fmt(t) + " s" +
-                    (outcome == Outcome::too_much_work ? " (solver.max_steps = " + std::to_string(impl_->options.max_steps) + ")" : "") +
-                    (impl_->last_message.empty() ? "" : ": " + impl_->last_message);
+      out.message =
+          me + " returned " + flag_name(impl_->method, flag) + " at t = " + fmt(t) + " s" +
+          (outcome == Outcome::too_much_work ? " (solver.max_steps = " + std::to_string(impl_->options.max_steps) + ")"
+                                             : "") +
+          (impl_->last_message.empty() ? "" : ": " + impl_->last_message);
       record(t);
       break;
     }
@@ -423,7 +455,8 @@ void SundialsIntegrator::integrate(const SinkingProblem& problem, const Schedule
       // Full immersion is recorded where it is met; the first event in all_events' order that
       // ends the run ends it.
       if (met(Event::full_immersion)) events.mark(Event::full_immersion, t, out);
-      const auto end = std::find_if(all_events.begin(), all_events.end(), [&](Event e) { return met(e) && events.ends_run(e); });
+      const auto end =
+          std::find_if(all_events.begin(), all_events.end(), [&](Event e) { return met(e) && events.ends_run(e); });
       if (end != all_events.end()) {
         events.mark(*end, t, out);
         break;

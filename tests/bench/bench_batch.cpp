@@ -107,7 +107,8 @@ void BM_EstimateSinkSphere(benchmark::State& state) {
     auto& in = scenes[i].intruder;
     scenes[i].shaking->amplitude = 0.0025 + 0.0035 * static_cast<double>(i) / 1024.0;
     in.density = 900.0 + static_cast<double>(i % 130);
-    in.initial_depth = liquefy::physics::depth_for_immersed_volume(in.shape, (0.05 + 0.3 * (i % 17) / 17.0) * liquefy::physics::volume(in.shape));
+    in.initial_depth = liquefy::physics::depth_for_immersed_volume(
+        in.shape, (0.05 + 0.3 * (i % 17) / 17.0) * liquefy::physics::volume(in.shape));
     scenes[i].shaking->duration = sphere_duration(static_cast<int>(i));
   }
   std::size_t i = 0, analytic = 0;
@@ -129,7 +130,8 @@ void BM_EstimateSinkDisc(benchmark::State& state) {
   for (std::size_t i = 0; i < scenes.size(); ++i) {
     auto& in = scenes[i].intruder;
     in.density = 900.0 + static_cast<double>(i % 100);
-    in.initial_depth = liquefy::physics::depth_for_immersed_volume(in.shape, (0.2 + 0.3 * (i % 17) / 17.0) * liquefy::physics::volume(in.shape));
+    in.initial_depth = liquefy::physics::depth_for_immersed_volume(
+        in.shape, (0.2 + 0.3 * (i % 17) / 17.0) * liquefy::physics::volume(in.shape));
     scenes[i].shaking->duration = 0.5 + 5.0 * static_cast<double>(i % 101) / 101.0;
   }
   std::size_t i = 0, analytic = 0;
@@ -150,7 +152,8 @@ void BM_SphereIsostaticDepth(benchmark::State& state) {
   double x = 0.0;
   int i = 0;
   for (auto _ : state) {
-    x += liquefy::physics::depth_for_immersed_volume(shape, (0.1 + 0.8 * (i++ & 1023) / 1024.0) * liquefy::physics::volume(shape));
+    x += liquefy::physics::depth_for_immersed_volume(
+        shape, (0.1 + 0.8 * (i++ & 1023) / 1024.0) * liquefy::physics::volume(shape));
     benchmark::DoNotOptimize(x);
   }
   state.SetItemsProcessed(state.iterations());

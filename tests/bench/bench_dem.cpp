@@ -84,7 +84,8 @@ void BM_DemShaking(benchmark::State& state) {
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const double psteps_per_iter = 1000.0 * static_cast<double>(run->engine().particles().size());
   const double psteps = psteps_per_iter * static_cast<double>(state.iterations());
-  state.counters["particle_steps_per_s"] = benchmark::Counter(psteps_per_iter, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["particle_steps_per_s"] =
+      benchmark::Counter(psteps_per_iter, benchmark::Counter::kIsIterationInvariantRate);
   // Every thread's cycles: one core's cost of a particle-step.
   state.counters["tsc_cycles_per_particle_step"] = static_cast<double>(tsc) * threads / psteps;
   // CPU seconds over all threads, in TSC cycles (the TSC's rate measured over the loop).

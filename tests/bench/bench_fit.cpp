@@ -37,8 +37,8 @@ const std::vector<lf::ReferenceRun>& reference_runs() {
       if (!liquefy::analysis::classify_trajectory(t).is(liquefy::physics::Regime::hl)) continue;
       if (!liquefy::analysis::run_conditions(t).saturated) continue;
       auto own = liquefy::io::run_scene_of(t.header);
-      const auto scene = own ? own->scene
-                             : liquefy::io::load_scene(std::string(LIQUEFY_SOURCE_DIR) + "/" + t.meta.at("scene")).scene;
+      const auto scene =
+          own ? own->scene : liquefy::io::load_scene(std::string(LIQUEFY_SOURCE_DIR) + "/" + t.meta.at("scene")).scene;
       out.push_back(lf::make_reference_run(scene, std::move(t)));
     }
     return out;

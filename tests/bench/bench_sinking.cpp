@@ -21,8 +21,8 @@
 
 #include "liquefy/io/scene_reader.hpp"
 #include "liquefy/sinking/closed_form.hpp"
-#include "liquefy/sinking/sundials_integrator.hpp"
 #include "liquefy/sinking/sink.hpp"
+#include "liquefy/sinking/sundials_integrator.hpp"
 
 namespace ls = liquefy::sinking;
 
@@ -60,9 +60,7 @@ ls::IntegratorOptions options_for(double rtol) {
   return o;
 }
 
-double rtol_arg(const benchmark::State& state) {
-  return state.range(0) == 6 ? 1e-6 : 1e-10;
-}
+double rtol_arg(const benchmark::State& state) { return state.range(0) == 6 ? 1e-6 : 1e-10; }
 
 // liquefy's final depth at this rtol, from a warmed-up integrator (its second trajectory).
 double liquefy_final_h(double rtol) {
@@ -87,8 +85,8 @@ void BM_LiquefyCvode(benchmark::State& state) {
   // Warm-up outside the timing: creates the CVODE workspace and sizes the result's vectors.
   integ.integrate(prob, l.schedule, result);
   if (result.status != ls::IntegrationStatus::reached_end) {
-    state.SkipWithError(("liquefy: " + std::string(ls::status_names.name(result.status)) + " " +
-                         result.message).c_str());
+    state.SkipWithError(
+        ("liquefy: " + std::string(ls::status_names.name(result.status)) + " " + result.message).c_str());
     return;
   }
   for (auto _ : state) {
@@ -135,8 +133,7 @@ int bare_rhs(sunrealtype, N_Vector y, N_Vector ydot, void* ud) {
   return 0;
 }
 
-int bare_jac(sunrealtype, N_Vector y, N_Vector, SUNMatrix J, void* ud, N_Vector, N_Vector,
-             N_Vector) {
+int bare_jac(sunrealtype, N_Vector y, N_Vector, SUNMatrix J, void* ud, N_Vector, N_Vector, N_Vector) {
   const auto& d = *static_cast<const BareData*>(ud);
   const double h = N_VGetArrayPointer(y)[0];
   SM_ELEMENT_D(J, 0, 0) = 0.0;
@@ -154,12 +151,12 @@ int bare_roots(sunrealtype, N_Vector y, sunrealtype* gout, void* ud) {
   return 0;
 }
 
-#define BARE_CHECK(call)                                                   \
-  do {                                                                     \
-    if ((call) < 0) {                                                      \
-      std::fprintf(stderr, "bare CVODE: %s failed\n", #call);              \
-      ok = false;                                                          \
-    }                                                                      \
+#define BARE_CHECK(call)                                      \
+  do {                                                        \
+    if ((call) < 0) {                                         \
+      std::fprintf(stderr, "bare CVODE: %s failed\n", #call); \
+      ok = false;                                             \
+    }                                                         \
   } while (0)
 
 // One CVODE set up once; run() integrates one trajectory with CVodeReInit.
@@ -267,9 +264,8 @@ void bare_benchmark(benchmark::State& state, bool with_roots) {
   const double ref = liquefy_final_h(rtol);
   const double rel = std::abs(bare.h_final() - ref) / std::abs(ref);
   if (!(rel <= 10.0 * rtol)) {
-    state.SkipWithError(("bare h_final " + std::to_string(bare.h_final()) + " vs liquefy " +
-                         std::to_string(ref) + ": relative difference " + std::to_string(rel) +
-                         " > 10 rtol")
+    state.SkipWithError(("bare h_final " + std::to_string(bare.h_final()) + " vs liquefy " + std::to_string(ref) +
+                         ": relative difference " + std::to_string(rel) + " > 10 rtol")
                             .c_str());
     return;
   }
@@ -375,8 +371,8 @@ void BM_SinkEndToEnd(benchmark::State& state) {
   state.counters["steps"] = static_cast<double>(r.result.stats.steps);
   state.counters["points"] = static_cast<double>(r.result.t.size());
   state.counters["h_final"] = r.h_final;
-  state.SetLabel(std::string(r.choice.model ? ls::model_names.name(*r.choice.model) : "none") +
-                 ", " + r.choice.integrator);
+  state.SetLabel(std::string(r.choice.model ? ls::model_names.name(*r.choice.model) : "none") + ", " +
+                 r.choice.integrator);
 }
 BENCHMARK(BM_SinkEndToEnd)->Unit(benchmark::kMicrosecond);
 

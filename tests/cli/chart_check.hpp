@@ -17,9 +17,9 @@ namespace liquefy::test {
 
 struct PngStats {
   unsigned width = 0, height = 0;
-  double ink = 0.0;          // share of pixels that differ from the top-left (background) one
-  std::size_t colours = 0;   // distinct colours, counted up to 4096
-  std::string error;         // empty: decoded
+  double ink = 0.0;         // share of pixels that differ from the top-left (background) one
+  std::size_t colours = 0;  // distinct colours, counted up to 4096
+  std::string error;        // empty: decoded
 };
 
 // Decodes an 8-bit RGB or RGBA, non-interlaced PNG (what gnuplot's pngcairo writes).
@@ -40,17 +40,20 @@ inline PngStats png_stats(const std::string& path) {
     if (at + 12 + len > bytes.size()) return st.error = "truncated chunk " + kind, st;
     if (kind == "IHDR") {
       st.width = be32(at + 8), st.height = be32(at + 12);
-      depth = std::uint8_t(bytes[at + 16]), type = std::uint8_t(bytes[at + 17]), interlace = std::uint8_t(bytes[at + 20]);
+      depth = std::uint8_t(bytes[at + 16]), type = std::uint8_t(bytes[at + 17]),
+      interlace = std::uint8_t(bytes[at + 20]);
     } else if (kind == "IDAT") {
       idat += bytes.substr(at + 8, len);
     }
     at += 12 + len;
   }
-  if (depth != 8 || (type != 2 && type != 6) || interlace != 0) return st.error = "not 8-bit RGB(A), non-interlaced", st;
+  if (depth != 8 || (type != 2 && type != 6) || interlace != 0)
+    return st.error = "not 8-bit RGB(A), non-interlaced", st;
   const std::size_t bpp = type == 6 ? 4 : 3, stride = st.width * bpp;
   std::vector<unsigned char> raw((stride + 1) * st.height);
   uLongf raw_len = raw.size();
-  if (uncompress(raw.data(), &raw_len, reinterpret_cast<const Bytef*>(idat.data()), idat.size()) != Z_OK || raw_len != raw.size())
+  if (uncompress(raw.data(), &raw_len, reinterpret_cast<const Bytef*>(idat.data()), idat.size()) != Z_OK ||
+      raw_len != raw.size())
     return st.error = "IDAT does not inflate to the image", st;
   std::vector<unsigned char> img(stride * st.height), prev(stride, 0);
   for (unsigned y = 0; y < st.height; ++y) {
@@ -60,9 +63,12 @@ inline PngStats png_stats(const std::string& path) {
     for (std::size_t x = 0; x < stride; ++x) {
       const int a = x >= bpp ? row[x - bpp] : 0, b = prev[x], c = x >= bpp ? prev[x - bpp] : 0;
       int pred = 0;
-      if (f == 1) pred = a;
-      else if (f == 2) pred = b;
-      else if (f == 3) pred = (a + b) / 2;
+      if (f == 1)
+        pred = a;
+      else if (f == 2)
+        pred = b;
+      else if (f == 3)
+        pred = (a + b) / 2;
       else if (f == 4) {
         const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
         pred = pa <= pb && pa <= pc ? a : pb <= pc ? b : c;

@@ -17,11 +17,11 @@
 #include <string>
 #include <vector>
 
+#include "json.hpp"
 #include "liquefy/io/dem_output.hpp"
 #include "liquefy/io/scene_reader.hpp"
 #include "liquefy/io/sweep.hpp"
 #include "liquefy/io/trajectory_reader.hpp"
-#include "json.hpp"
 #include "run_binary.hpp"
 
 namespace liquefy::test::kill {
@@ -31,12 +31,12 @@ namespace fs = std::filesystem;
 // 120 grains in a 5 cm box: packs in about a second; a run of 0.15 s of shaking takes about
 // a second of wall time on one thread.
 inline const std::vector<std::string> small_overrides = {"dem.count=120", "dem.box_width=0.05"};
-inline const std::string small_scene = "models/paper_dem.toml --set dem.count=120 --set dem.box_width=0.05 --no-progress";
+inline const std::string small_scene =
+    "models/paper_dem.toml --set dem.count=120 --set dem.box_width=0.05 --no-progress";
 
 // A bed cache that outlives the tests (keyed by the scene, so never stale): packing the bed
 // takes longer than the runs.
 inline std::string bed_cache() { return (fs::temp_directory_path() / "liquefy_kill_tests_bed_cache").string(); }
-
 
 inline double wall_of(const std::function<void()>& f) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -174,7 +174,8 @@ inline void expect_complete_index(const fs::path& dir) {
   EXPECT_EQ(text.back(), '\n') << "index.csv ends mid-line";
   std::istringstream in(text);
   std::string line;
-  while (std::getline(in, line) && !line.empty() && line[0] == '#') {}
+  while (std::getline(in, line) && !line.empty() && line[0] == '#') {
+  }
   EXPECT_EQ(line, io::index_columns);
   const auto columns = std::count(line.begin(), line.end(), ',');
   while (std::getline(in, line)) {

@@ -26,7 +26,6 @@ struct Dir : liquefy::test::TempDir {
 using liquefy::test::has;
 using liquefy::test::json_number;
 
-
 // The paper's DEM scale: h0 = 12 mm (half immersed), h_iso = 21.5 mm.
 constexpr double h0 = 0.012, h_iso = 0.0215;
 
@@ -45,7 +44,8 @@ void write_run(const std::string& path, const Run& r, double h_rest = h0) {
   os << "# liquefy 0.1.0 dem trajectory of the intruder\n# scene: models/paper_dem.toml\n# seed: " << r.seed << "\n"
      << "# shaking: amplitude_m = 0.0005, frequency_Hz = 12, duration_s = 10, gamma = " << r.gamma
      << ", pgv_m_s = " << r.pgv << "\n"
-     << "# bed: count = 2000, porosity = 0.197, water_level_m = 0.1, saturated = " << (r.saturated ? "true" : "false") << "\n"
+     << "# bed: count = 2000, porosity = 0.197, water_level_m = 0.1, saturated = " << (r.saturated ? "true" : "false")
+     << "\n"
      << "# intruder: radius_m = 0.012, density_kg_m3 = 1000, h0_m = " << h_rest << ", h_iso_m = " << h_iso << "\n"
      << "# dt_s = 1e-06, output_interval_s = 0.01, accel_window_s = 0.01\n"
      << "t_s,x_m,y_m,h_m,chi,vx_m_s,vy_m_s,ax_m_s2,ay_m_s2,box_x_m\n";
@@ -54,7 +54,8 @@ void write_run(const std::string& path, const Run& r, double h_rest = h0) {
   std::normal_distribution<double> noise(0.0, 2e-5), accel(0.0, r.ay_sd);
   for (int i = 0; i <= 1000; ++i) {
     const double t = i * 0.01;
-    const double h = (r.t_half > 0 ? h_iso - (h_iso - h_rest) * std::exp2(-t / r.t_half) : h_rest + 1e-5 * t / 10) + noise(rng);
+    const double h =
+        (r.t_half > 0 ? h_iso - (h_iso - h_rest) * std::exp2(-t / r.t_half) : h_rest + 1e-5 * t / 10) + noise(rng);
     os << t << ",0,0," << h << ',' << 1.0 - (h - h_rest) / (h_iso - h_rest) << ",0,0,0," << accel(rng) << ",0\n";
   }
 }
@@ -80,20 +81,23 @@ TEST(AnalyzeCli, DirectoryGivesOneRowPerRunAndTheSummary) {
   const auto r = run_liquefy("analyze '" + d.path.string() + "' --out '" + o / "table.csv" + "' --master-curve '" +
                              o / "master.png" + "'");
   ASSERT_EQ(r.code, 0) << r.err;
-  for (const char* f : {"hl1.csv", "hl2.csv", "hl3.csv", "rigid.csv", "gel.csv", "dry.csv"}) EXPECT_TRUE(has(r.out, f)) << f;
+  for (const char* f : {"hl1.csv", "hl2.csv", "hl3.csv", "rigid.csv", "gel.csv", "dry.csv"})
+    EXPECT_TRUE(has(r.out, f)) << f;
   EXPECT_FALSE(has(r.out, "index.csv"));
   EXPECT_TRUE(has(r.out, "runs         6: rigid 2, hl 3, gel 1 (dry 1)")) << r.out;
   EXPECT_TRUE(has(r.out, "over 3 H.L. run(s) with a half-life")) << r.out;
   EXPECT_FALSE(has(r.out, "nan"));
   const std::string csv = slurp(o / "table.csv");
-  EXPECT_TRUE(has(csv, "\nfile,saturated,gamma,f_Hz,pgv_m_s,regime,chi_final,chi_drop,accel_sd_m_s2,t_half_s,t_half_pgv_m,"));
+  EXPECT_TRUE(
+      has(csv, "\nfile,saturated,gamma,f_Hz,pgv_m_s,regime,chi_final,chi_drop,accel_sd_m_s2,t_half_s,t_half_pgv_m,"));
   EXPECT_TRUE(fs::file_size(o / "master.png") > 1000);
 }
 
 TEST(AnalyzeCli, JsonHalfLivesAndTheMedianOfTHalfTimesPgv) {
   Dir d("json");
   write_sweep(d);
-  const auto r = run_liquefy("analyze '" + (d / "hl1.csv") + "' '" + (d / "hl2.csv") + "' '" + (d / "hl3.csv") + "' --json");
+  const auto r =
+      run_liquefy("analyze '" + (d / "hl1.csv") + "' '" + (d / "hl2.csv") + "' '" + (d / "hl3.csv") + "' --json");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_FALSE(has(r.out, "nan"));
   EXPECT_TRUE(has(r.out, "\"law\": \"exp\""));
@@ -135,7 +139,8 @@ TEST(PhaseCli, WritesThePlotAndReportsTheAgreementShare) {
   Dir d("phase");
   write_sweep(d);
   Dir o("phase_out");
-  const auto r = run_liquefy("phase '" + d.path.string() + "' --plot '" + o / "phase.png" + "' --out '" + o / "phase.csv" + "'");
+  const auto r =
+      run_liquefy("phase '" + d.path.string() + "' --plot '" + o / "phase.png" + "' --out '" + o / "phase.csv" + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   // paper_dem.toml: Gamma_HL = 0.6 x 50 / 1050 = 0.02857, Gamma_GEL_im = 0.3. hl3 sinks at
   // Gamma = 0.02 < Gamma_HL: the one mismatch; the dry run (Gamma 0.3 < mu) is rigid as predicted.
@@ -164,7 +169,8 @@ TEST(PhaseCli, TheGelBoundaryComesFromEachRunsMeasuredH0) {
   EXPECT_EQ(json_number(r.out, "share"), 1.0) << r.out;
   const std::string csv = slurp(o / "phase.csv");
   EXPECT_TRUE(has(csv, "third.csv,true,12,0.35,0.046,hl,hl,true,")) << csv;
-  EXPECT_TRUE(has(csv, ",0.0087556,,,,\n")) << csv;  // the run's h0, beside the boundary it gives (a lone run: no shares)
+  EXPECT_TRUE(has(csv, ",0.0087556,,,,\n"))
+      << csv;  // the run's h0, beside the boundary it gives (a lone run: no shares)
   // Half immersed, the same run is past the boundary: G.E.L. predicted, a mismatch.
   write_run(d / "third.csv", {"third", 0.35, 0.046, true, 1.0, 0.2});
   const auto half = run_liquefy("phase '" + d.path.string() + "' --json");
@@ -218,8 +224,10 @@ TEST(AnalyzeCli, RealDemRunGivesTheDemsOwnRegimeAndAccelerationSd) {
   // A bed cache that outlives the test (keyed by the scene, so never stale): packing the bed
   // is most of the cost, ~15 s the first time.
   const std::string cache = (fs::temp_directory_path() / "liquefy_analyze_cli_bed_cache").string();
-  const auto dem = run_liquefy("dem models/paper_dem.toml --set dem.count=120 --set dem.box_width=0.05 --no-progress "
-                               "--duration 0.05 --gamma 0.2 --bed-cache '" + cache + "' --out '" + d / "run.csv" + "' --json");
+  const auto dem = run_liquefy(
+      "dem models/paper_dem.toml --set dem.count=120 --set dem.box_width=0.05 --no-progress "
+      "--duration 0.05 --gamma 0.2 --bed-cache '" +
+      cache + "' --out '" + d / "run.csv" + "' --json");
   ASSERT_EQ(dem.code, 0) << dem.err;
   const auto r = run_liquefy("analyze '" + d.path.string() + "' --json");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -228,7 +236,8 @@ TEST(AnalyzeCli, RealDemRunGivesTheDemsOwnRegimeAndAccelerationSd) {
     return at == std::string::npos ? std::string() : json.substr(at + 11, json.find('"', at + 11) - at - 11);
   };
   EXPECT_EQ(regime_of(r.out), regime_of(dem.out)) << r.out;
-  EXPECT_NEAR(json_number(r.out, "accel_sd_m_s2"), json_number(dem.out, "accel_sd"), 1e-6 * (1 + json_number(dem.out, "accel_sd")));
+  EXPECT_NEAR(json_number(r.out, "accel_sd_m_s2"), json_number(dem.out, "accel_sd"),
+              1e-6 * (1 + json_number(dem.out, "accel_sd")));
   EXPECT_NEAR(json_number(r.out, "gamma"), 0.2, 1e-6);
   // 0.05 s is far below the 3 s window: a status, never a number.
   EXPECT_TRUE(has(r.out, "\"t_half_s\": null")) << r.out;
@@ -245,8 +254,10 @@ TEST(AnalyzeCli, ARunMadeWithOverridesIsReadFromAnywhereWithItsOwnScene) {
   Dir d("provenance");
   fs::create_directories(d.path / "made");
   const std::string cache = (fs::temp_directory_path() / "liquefy_analyze_cli_bed_cache").string();
-  const auto dem = run_liquefy("dem models/paper_dem.toml --set dem.count=120 --set dem.box_width=0.05 --no-progress "
-                               "--duration 0.1 --gamma 0.2 --bed-cache '" + cache + "' --out '" + d / "made/run.csv" + "'");
+  const auto dem = run_liquefy(
+      "dem models/paper_dem.toml --set dem.count=120 --set dem.box_width=0.05 --no-progress "
+      "--duration 0.1 --gamma 0.2 --bed-cache '" +
+      cache + "' --out '" + d / "made/run.csv" + "'");
   ASSERT_EQ(dem.code, 0) << dem.err;
   fs::create_directories(d.path / "moved");
   fs::create_directories(d.path / "elsewhere");
@@ -282,7 +293,8 @@ namespace {
 void write_three_seeds_and_a_lone_run(const Dir& d) {
   fs::create_directories(d.path / "runs");
   for (int k = 0; k < 3; ++k)
-    write_run(d / ("runs/sat_g0.2_f12_s" + std::to_string(k + 1) + ".csv"), {"", 0.2, 0.02, true, 1.0 + 0.2 * k, 0.05, k + 1});
+    write_run(d / ("runs/sat_g0.2_f12_s" + std::to_string(k + 1) + ".csv"),
+              {"", 0.2, 0.02, true, 1.0 + 0.2 * k, 0.05, k + 1});
   write_run(d / "runs/lone.csv", {"", 0.1, 0.01, true, 2.0, 0.05, 2});
   auto text = slurp(d / "runs/lone.csv");
   text.replace(text.find("amplitude_m = 0.0005"), 20, "amplitude_m = 0.0002");
@@ -296,7 +308,8 @@ TEST(AnalyzeCli, SeedsOfOneGridPointGetTheirMedianIntervalAndRegimeShares) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(has(r.out, "ensemble     sat Gamma 0.2 f 12 Hz, 3 seeds")) << r.out;
   EXPECT_TRUE(has(r.out, "rigid 0 %, hl 100 %, gel 0 %")) << r.out;
-  EXPECT_EQ(r.out.find("ensemble ", r.out.find("ensemble ") + 1), std::string::npos) << "the lone run is no ensemble\n" << r.out;
+  EXPECT_EQ(r.out.find("ensemble ", r.out.find("ensemble ") + 1), std::string::npos) << "the lone run is no ensemble\n"
+                                                                                     << r.out;
   std::istringstream in(slurp(d / "table.csv"));
   std::vector<std::string> columns;
   std::map<std::string, std::map<std::string, std::string>> rows;  // file stem -> column -> value
@@ -341,13 +354,14 @@ TEST(AnalyzeCli, ADuplicateSeedIsCountedOnceAndNamed) {
   fs::create_directories(d.path / "a");
   fs::create_directories(d.path / "b");
   for (int k = 0; k < 2; ++k)
-    write_run(d / ("a/sat_g0.2_f12_s" + std::to_string(k + 1) + ".csv"), {"", 0.2, 0.02, true, 1.0 + 0.4 * k, 0.05, k + 1});
+    write_run(d / ("a/sat_g0.2_f12_s" + std::to_string(k + 1) + ".csv"),
+              {"", 0.2, 0.02, true, 1.0 + 0.4 * k, 0.05, k + 1});
   fs::copy_file(d / "a/sat_g0.2_f12_s2.csv", d / "b/sat_g0.2_f12_s2.csv");
   const auto both = run_liquefy("analyze '" + d / "a" + "' '" + d / "b" + "'");
   ASSERT_EQ(both.code, 0) << both.err;
   EXPECT_TRUE(has(both.out, "ensemble     sat Gamma 0.2 f 12 Hz, 2 seeds")) << both.out;
-  EXPECT_TRUE(has(both.out, "note         duplicate seed, counted once: " + d / "b/sat_g0.2_f12_s2.csv" + " (seed 2, as " +
-                                d / "a/sat_g0.2_f12_s2.csv" + ")"))
+  EXPECT_TRUE(has(both.out, "note         duplicate seed, counted once: " + d / "b/sat_g0.2_f12_s2.csv" +
+                                " (seed 2, as " + d / "a/sat_g0.2_f12_s2.csv" + ")"))
       << both.out;
   // The point's median over the two distinct seeds: (0.020 + 0.028) / 2, not the 0.028 a
   // doubled second seed would give.
@@ -367,7 +381,8 @@ TEST(PhaseCli, SeedsOfOneGridPointGiveTheShareOfEachRegime) {
   write_three_seeds_and_a_lone_run(d);
   const auto r = run_liquefy("phase '" + d / "runs" + "' --out '" + d / "phase.csv" + "'");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_TRUE(has(r.out, "seeds        sat Gamma 0.2 f 12 Hz, 3 seeds: rigid 0/3, hl 3/3, gel 0/3; predicted hl")) << r.out;
+  EXPECT_TRUE(has(r.out, "seeds        sat Gamma 0.2 f 12 Hz, 3 seeds: rigid 0/3, hl 3/3, gel 0/3; predicted hl"))
+      << r.out;
   EXPECT_EQ(r.out.find("seeds        sat Gamma 0.1"), std::string::npos) << "the lone run has no shares\n" << r.out;
   const std::string csv = slurp(d / "phase.csv");
   EXPECT_TRUE(has(csv, ",h0_m,point_seeds,share_rigid,share_hl,share_gel\n")) << csv;
@@ -375,8 +390,10 @@ TEST(PhaseCli, SeedsOfOneGridPointGiveTheShareOfEachRegime) {
   std::istringstream in(csv);
   for (std::string line; std::getline(in, line);) {
     if (line.empty() || line[0] == '#' || line.rfind("file,", 0) == 0) continue;
-    if (line.size() > 4 && line.substr(line.size() - 8) == ",3,0,1,0") ++with_shares;
-    else if (line.substr(line.size() - 4) == ",,,,") ++without;
+    if (line.size() > 4 && line.substr(line.size() - 8) == ",3,0,1,0")
+      ++with_shares;
+    else if (line.substr(line.size() - 4) == ",,,,")
+      ++without;
   }
   EXPECT_EQ(with_shares, 3u) << csv;
   EXPECT_EQ(without, 1u) << csv;
@@ -384,7 +401,8 @@ TEST(PhaseCli, SeedsOfOneGridPointGiveTheShareOfEachRegime) {
   ASSERT_EQ(j.code, 0) << j.err;
   EXPECT_TRUE(has(j.out, "\"seed_shares\": [\"sat Gamma 0.2 f 12 Hz, 3 seeds: rigid 0/3, hl 3/3")) << j.out;
   // The chart says it too, beside the point's stacked markers; the lone run gets no label.
-  const auto c = liquefy::test::run_prefixed("LIQUEFY_PLOT_SCRIPT=1", "phase '" + d / "runs" + "' --plot '" + d / "phase.png" + "'");
+  const auto c = liquefy::test::run_prefixed("LIQUEFY_PLOT_SCRIPT=1",
+                                             "phase '" + d / "runs" + "' --plot '" + d / "phase.png" + "'");
   ASSERT_EQ(c.code, 0) << c.err;
   const std::string script = slurp(d / "phase.png" + ".gp");
   EXPECT_TRUE(has(script, "\"3 seeds: 3 H.L.\"")) << script;

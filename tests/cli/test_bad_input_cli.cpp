@@ -65,9 +65,10 @@ TEST(BadInputCli, ATruncatedTrajectoryRowNamesTheFileAndLineWithExit2) {
 TEST(BadInputCli, ACorruptCheckpointIsAnIoErrorNamingItWithExit4) {
   Dir d("checkpoint");
   std::ofstream(d / "x.ckpt") << "not a checkpoint";
-  const auto r = run_liquefy("dem models/paper_dem.toml --set dem.count=120 --set dem.box_width=0.05 --no-progress "
-                             "--duration 0.01 --bed-cache '" + d / "cache" + "' --checkpoint '" + d / "x.ckpt" +
-                             "' --out '" + d / "run.csv" + "'");
+  const auto r = run_liquefy(
+      "dem models/paper_dem.toml --set dem.count=120 --set dem.box_width=0.05 --no-progress "
+      "--duration 0.01 --bed-cache '" +
+      d / "cache" + "' --checkpoint '" + d / "x.ckpt" + "' --out '" + d / "run.csv" + "'");
   EXPECT_EQ(r.code, 4) << r.err;
   EXPECT_TRUE(has(r.err, d / "x.ckpt")) << r.err;
   EXPECT_TRUE(has(r.err, "cannot resume from it")) << r.err;

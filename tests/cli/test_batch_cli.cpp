@@ -25,7 +25,6 @@ const std::string footing = "models/footing_on_sand.toml";
 
 void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
-
 // Exit 2, every needle in stderr, and nothing but the inputs left in the directory.
 void expect_refused(const TempDir& d, const std::string& args, const std::vector<std::string>& needles,
                     std::size_t inputs, int code = 2) {
@@ -50,8 +49,10 @@ TEST(BatchCli, TheExampleSitesRunAndEveryRowHasAResult) {
   const std::string text = slurp(d / "out.csv");
   EXPECT_TRUE(has(text, "# units: "));
   // The columns before `notes` keep their places; later ones were appended after them.
-  EXPECT_TRUE(has(text, "\nline,regime,gamma,pgv_m_s,h_eq_m,t_half_s,h_final_m,settlement_m,model,status,h_max_m,t_h_max_s,"
-                        "t_full_immersion_s,drag_constant_m,drag_constant_source,settlement_low_m,settlement_high_m,notes\n"));
+  EXPECT_TRUE(
+      has(text,
+          "\nline,regime,gamma,pgv_m_s,h_eq_m,t_half_s,h_final_m,settlement_m,model,status,h_max_m,t_h_max_s,"
+          "t_full_immersion_s,drag_constant_m,drag_constant_source,settlement_low_m,settlement_high_m,notes\n"));
   EXPECT_FALSE(has(text, "nan")) << text;
   std::size_t rows = 0;
   std::istringstream in(text);
@@ -83,7 +84,8 @@ TEST(BatchCli, RowsAgreeWithSinkOnTheSameScene) {
     std::vector<std::string> f;
     std::istringstream row(lines[i]);
     for (std::string x; std::getline(row, x, ',');) f.push_back(x);
-    ASSERT_EQ(std::count(lines[i].begin(), lines[i].end(), ','), 17) << lines[i];  // 18 fields, the last (notes) may be empty
+    ASSERT_EQ(std::count(lines[i].begin(), lines[i].end(), ','), 17)
+        << lines[i];  // 18 fields, the last (notes) may be empty
     const double h = json_number(s.out, "h_final");
     const bool ode = has(f[8], "cvode");
     EXPECT_EQ(ode, i == 2) << lines[i];
@@ -111,7 +113,8 @@ TEST(BatchCli, SphereAndDiscRowsTakeTheOverdampedTravelTimeWhereTheLadderAllowsI
     for (std::string line; std::getline(in, line);)
       if (!line.empty() && line[0] != '#' && line.rfind("line,", 0) != 0) lines.push_back(line);
     ASSERT_EQ(lines.size(), 3u);
-    const char* sets[3] = {"--set drag.constant=0.3 --set shaking.duration=4", "--set drag.constant=0.3 --set shaking.duration=40",
+    const char* sets[3] = {"--set drag.constant=0.3 --set shaking.duration=4",
+                           "--set drag.constant=0.3 --set shaking.duration=40",
                            "--set drag.constant=0.02 --set shaking.duration=4"};
     for (int i = 0; i < 3; ++i) {
       const auto s = run_liquefy("sink " + scene.path + " " + sets[i] + " --json");
@@ -156,20 +159,25 @@ TEST(BatchCli, EveryClassOfBadInputIsRefusedWithoutOutput) {
   run("medium.porosity\n0.4\n1.5\n", {sites + ":3: medium.porosity = 1.5 violates 0 < porosity < 1"});
   run("shaking.duration_s\n0\n", {sites + ":2: shaking.duration_s = 0 violates 1e-06 <= duration <= 1e+07"});
   // Each limit alone can pass while Gamma = A (2 pi f)^2 / g does not (a NaN-free bound, as the scene reader's).
-  run("shaking.amplitude_m,shaking.frequency_Hz\n0.01,1\n100,100\n", {sites + ":3: shaking.amplitude_m = 100 m at 100 Hz gives Gamma"});
+  run("shaking.amplitude_m,shaking.frequency_Hz\n0.01,1\n100,100\n",
+      {sites + ":3: shaking.amplitude_m = 100 m at 100 Hz gives Gamma"});
   run("medium.saturated\nyes\n", {sites + ":2: medium.saturated = 'yes' is not true, false, 1 or 0"});
   run("medium.friction,medium.porosity\n0.6,0.4\n0.6\n", {sites + ":3: has 1 fields, the header has 2"});
   run("medium.friction,medium.porosity\n0.6,0.4,7\n", {sites + ":2: has 3 fields, the header has 2"});
   run("medium.friction,medium.porosity\n0.6,\n", {sites + ":2: medium.porosity = '' is not a number"});
   // The results must not overwrite an input: the sites or the scene.
   write(sites, "medium.friction\n0.6\n");
-  expect_refused(d, "sink " + footing + " --batch " + sites + " --out " + sites, {"--out", "is an input of the batch"}, 1);
+  expect_refused(d, "sink " + footing + " --batch " + sites + " --out " + sites, {"--out", "is an input of the batch"},
+                 1);
   EXPECT_EQ(slurp(sites), "medium.friction\n0.6\n");
-  expect_refused(d, "sink " + footing + " --batch " + sites + " --out " + footing, {"--out", "is an input of the batch"}, 1);
+  expect_refused(d, "sink " + footing + " --batch " + sites + " --out " + footing,
+                 {"--out", "is an input of the batch"}, 1);
   expect_refused(d, "sink " + footing + " --batch " + sites, {"--out is missing"}, 1);
   expect_refused(d, "sink " + footing + " --batch " + sites + out + " --plot " + d / "x.png", {"--plot"}, 1);
   expect_refused(d, "sink " + footing + " --batch " + sites + out + " --threads -1", {"--threads = -1 violates"}, 1);
   // --tolerance drives every row's model as it drives sink's; --explain is one ladder, not a batch's.
-  expect_refused(d, "sink " + footing + " --batch " + sites + out + " --tolerance 0", {"--tolerance", "1e-08 <= tolerance"}, 1);
-  expect_refused(d, "sink " + footing + " --batch " + sites + out + " --explain", {"--explain", "does not apply to --batch"}, 1);
+  expect_refused(d, "sink " + footing + " --batch " + sites + out + " --tolerance 0",
+                 {"--tolerance", "1e-08 <= tolerance"}, 1);
+  expect_refused(d, "sink " + footing + " --batch " + sites + out + " --explain",
+                 {"--explain", "does not apply to --batch"}, 1);
 }

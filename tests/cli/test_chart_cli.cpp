@@ -22,7 +22,9 @@ std::string tmp(const std::string& name) {
 TEST(ChartCli, WorkPrecisionAndStiffnessWriteCsvAndPngWithoutNan) {
   for (const std::string kind : {"work-precision", "stiffness"}) {
     const std::string csv = tmp(kind + ".csv"), png = tmp(kind + ".png");
-    const auto r = liquefy::test::run_prefixed("LIQUEFY_PLOT_SCRIPT=1", "chart " + kind + " models/lab_experiment.toml --repeats 1 --out '" + csv + "' --plot '" + png + "'");
+    const auto r = liquefy::test::run_prefixed(
+        "LIQUEFY_PLOT_SCRIPT=1",
+        "chart " + kind + " models/lab_experiment.toml --repeats 1 --out '" + csv + "' --plot '" + png + "'");
     ASSERT_EQ(r.code, 0) << r.err;
     // Every integrator is named, once, and no two of the nine share a colour and dash (9
     // series over gnuplot's 8 colours made cvode-bdf and rk4 one colour).
@@ -31,11 +33,13 @@ TEST(ChartCli, WorkPrecisionAndStiffnessWriteCsvAndPngWithoutNan) {
     EXPECT_GT(st.ink, 0.01) << kind;
     const std::string script = slurp(png + ".gp");
     EXPECT_EQ(liquefy::test::most_repeated_title(script), 1) << kind;
-    for (const char* method : {"cvode-bdf", "cvode-adams", "arkode-erk", "arkode-dirk", "gsl-rk8pd", "gsl-rkf45", "gsl-msbdf", "euler", "rk4"})
+    for (const char* method : {"cvode-bdf", "cvode-adams", "arkode-erk", "arkode-dirk", "gsl-rk8pd", "gsl-rkf45",
+                               "gsl-msbdf", "euler", "rk4"})
       EXPECT_TRUE(liquefy::test::names_series(script, method, true)) << kind << ": " << method;
     std::set<std::string> looks;
     std::size_t drawn = 0;
-    for (std::size_t at = script.find("with linespoints"); at != std::string::npos; at = script.find("with linespoints", at + 1), ++drawn) {
+    for (std::size_t at = script.find("with linespoints"); at != std::string::npos;
+         at = script.find("with linespoints", at + 1), ++drawn) {
       const std::string item = script.substr(at, script.find(" title ", at) - at);
       looks.insert(item.substr(item.find(" dt ")));
     }
@@ -49,7 +53,8 @@ TEST(ChartCli, WorkPrecisionAndStiffnessWriteCsvAndPngWithoutNan) {
     const std::string text = slurp(csv);
     EXPECT_NE(text.find("integrator,"), std::string::npos);
     EXPECT_NE(text.find("max_error_m"), std::string::npos);
-    for (const char* bad : {"nan", "NaN", "inf"}) EXPECT_EQ(text.find(bad), std::string::npos) << kind << " has " << bad;
+    for (const char* bad : {"nan", "NaN", "inf"})
+      EXPECT_EQ(text.find(bad), std::string::npos) << kind << " has " << bad;
     EXPECT_GT(std::filesystem::file_size(png), 1000u) << kind;
     if (kind == "stiffness") {
       EXPECT_NE(text.find(",unstable"), std::string::npos) << "explicit methods must fail on the stiff end";
@@ -66,8 +71,9 @@ TEST(ChartCli, UnknownChartIsAUsageError) {
 TEST(ChartCli, EulerPastItsStabilityLimitExitsThreeWithTheLimit) {
   // Two output points: the output interval does not cut the step, which is then 0.1 s,
   // above the lab sphere's 2 m / alpha = 0.0625 s.
-  const auto r = run_liquefy("sink models/lab_experiment.toml --integrator euler --set solver.fixed_step=0.1 "
-                             "--set solver.output_points=2");
+  const auto r = run_liquefy(
+      "sink models/lab_experiment.toml --integrator euler --set solver.fixed_step=0.1 "
+      "--set solver.output_points=2");
   EXPECT_EQ(r.code, 3) << r.out;
   EXPECT_NE(r.err.find("stability limit 0.0624958 s"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("step 0.1 s"), std::string::npos) << r.err;
@@ -80,9 +86,11 @@ TEST(ChartCli, EulerPastItsStabilityLimitExitsThreeWithTheLimit) {
 // reference; a second invocation reruns nothing; runs of another shaking are refused.
 TEST(ChartCli, DemCostRunsResumesAndRefuses) {
   liquefy::test::TempDir dir("dem_cost");
-  const std::string args = "chart dem-cost models/paper_dem.toml --set dem.count=60 --set dem.box_width=0.05 --duration 0.05 "
-                           "--dt 5e-7,1e-6,4e-6 --grains 30,60 --width 0.05 --no-progress --runs '" + dir / "runs" +
-                           "' --bed-cache '" + dir / "beds" + "' --out '" + dir / "cost.csv" + "' --plot '" + dir / "cost.png" + "'";
+  const std::string args =
+      "chart dem-cost models/paper_dem.toml --set dem.count=60 --set dem.box_width=0.05 --duration 0.05 "
+      "--dt 5e-7,1e-6,4e-6 --grains 30,60 --width 0.05 --no-progress --runs '" +
+      dir / "runs" + "' --bed-cache '" + dir / "beds" + "' --out '" + dir / "cost.csv" + "' --plot '" +
+      dir / "cost.png" + "'";
   auto r = liquefy::test::run_prefixed("LIQUEFY_PLOT_SCRIPT=1", args);
   ASSERT_EQ(r.code, 0) << r.err;
   {

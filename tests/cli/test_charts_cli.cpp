@@ -6,9 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <fstream>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <regex>
 #include <set>
 #include <string>
@@ -66,7 +66,8 @@ std::vector<double> json_array(const std::string& json, const std::string& key) 
   if (at == std::string::npos) return out;
   std::size_t i = at + key.size() + 5;
   while (i < json.size() && json[i] != ']') {
-    if (json.compare(i, 4, "null") == 0) out.push_back(NAN), i += 4;
+    if (json.compare(i, 4, "null") == 0)
+      out.push_back(NAN), i += 4;
     else {
       std::size_t used = 0;
       out.push_back(std::stod(json.substr(i, 40), &used));
@@ -118,8 +119,10 @@ TEST(ChartsCli, ThresholdsJsonCurvesArePhysicsAtEveryPoint) {
     const auto r = test::run_liquefy("thresholds " + scene + " --json --map");
     ASSERT_EQ(r.code, 0) << r.err;
     const auto s = io::load_scene(std::string(LIQUEFY_SOURCE_DIR) + "/" + scene).scene;
-    const auto ratio = json_array(r.out, "map_rho_ratio"), by_ratio = json_array(r.out, "map_gamma_gel_immersed_by_rho_ratio");
-    const auto frac = json_array(r.out, "map_immersed_fraction"), by_frac = json_array(r.out, "map_gamma_gel_immersed_by_fraction");
+    const auto ratio = json_array(r.out, "map_rho_ratio"),
+               by_ratio = json_array(r.out, "map_gamma_gel_immersed_by_rho_ratio");
+    const auto frac = json_array(r.out, "map_immersed_fraction"),
+               by_frac = json_array(r.out, "map_gamma_gel_immersed_by_fraction");
     ASSERT_GE(ratio.size(), 50u);
     ASSERT_EQ(ratio.size(), by_ratio.size());
     ASSERT_GE(frac.size(), 50u);
@@ -127,19 +130,26 @@ TEST(ChartsCli, ThresholdsJsonCurvesArePhysicsAtEveryPoint) {
     // Printed with 17 digits, so each point reads back as the double physics gives: a relative
     // 1e-14 allows only the last digit's rounding.
     for (std::size_t i = 0; i < ratio.size(); i += 7) {
-      const auto t = physics::compute_thresholds(s.medium, s.intruder.shape, ratio[i] * s.medium.fluid_density, s.intruder.initial_depth);
-      EXPECT_NEAR(by_ratio[i], t.gamma_gel_immersed, 1e-14 * std::max(1.0, std::abs(t.gamma_gel_immersed))) << "rho ratio " << ratio[i];
+      const auto t = physics::compute_thresholds(s.medium, s.intruder.shape, ratio[i] * s.medium.fluid_density,
+                                                 s.intruder.initial_depth);
+      EXPECT_NEAR(by_ratio[i], t.gamma_gel_immersed, 1e-14 * std::max(1.0, std::abs(t.gamma_gel_immersed)))
+          << "rho ratio " << ratio[i];
     }
     const double V = physics::volume(s.intruder.shape);
     for (std::size_t i = 0; i < frac.size(); i += 7) {
       const double h0 = physics::depth_for_immersed_volume(s.intruder.shape, frac[i] * V);
       const auto t = physics::compute_thresholds(s.medium, s.intruder.shape, s.intruder.density, h0);
-      EXPECT_NEAR(by_frac[i], t.gamma_gel_immersed, 1e-14 * std::max(1.0, std::abs(t.gamma_gel_immersed))) << "fraction " << frac[i];
+      EXPECT_NEAR(by_frac[i], t.gamma_gel_immersed, 1e-14 * std::max(1.0, std::abs(t.gamma_gel_immersed)))
+          << "fraction " << frac[i];
     }
     // The curves pass through the scene itself: Gamma_GEL_im at the scene's ratio and fraction.
-    const auto here = physics::compute_thresholds(s.medium, s.intruder.shape, s.intruder.density, s.intruder.initial_depth);
+    const auto here =
+        physics::compute_thresholds(s.medium, s.intruder.shape, s.intruder.density, s.intruder.initial_depth);
     const auto nearest = [](const std::vector<double>& xs, double x) {
-      return static_cast<std::size_t>(std::min_element(xs.begin(), xs.end(), [&](double a, double b) { return std::abs(a - x) < std::abs(b - x); }) - xs.begin());
+      return static_cast<std::size_t>(
+          std::min_element(xs.begin(), xs.end(),
+                           [&](double a, double b) { return std::abs(a - x) < std::abs(b - x); }) -
+          xs.begin());
     };
     const double scene_fraction = physics::immersed_volume(s.intruder.shape, s.intruder.initial_depth) / V;
     const std::size_t k = nearest(frac, scene_fraction);
@@ -155,10 +165,12 @@ TEST(ChartsCli, ThresholdsPlotShadesTheCalibratedPgvRange) {
   const auto c = io::read_calibration(std::string(LIQUEFY_SOURCE_DIR) + "/" + cal);
   double lo = INFINITY, hi = -INFINITY;
   for (const auto& r : c.runs) lo = std::min(lo, r.pgv_m_s), hi = std::max(hi, r.pgv_m_s);
-  const auto r = run_prefixed(keep, "thresholds models/paper_dem.toml --calibration " + cal + " --plot '" + d / "m.png" + "'");
+  const auto r =
+      run_prefixed(keep, "thresholds models/paper_dem.toml --calibration " + cal + " --plot '" + d / "m.png" + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   expect_readable_chart(d / "m.png", 3);
-  EXPECT_TRUE(test::names_series(slurp(d / "m.png.gp"), "calibrated PGV range of C: " + fmt(lo, 3) + " .. " + fmt(hi, 3) + " m/s"));
+  EXPECT_TRUE(test::names_series(slurp(d / "m.png.gp"),
+                                 "calibrated PGV range of C: " + fmt(lo, 3) + " .. " + fmt(hi, 3) + " m/s"));
 }
 
 TEST(ChartsCli, ThresholdsPlotRefusesBadOutputsAndWritesNothing) {
@@ -177,7 +189,8 @@ TEST(ChartsCli, ThresholdsPlotRefusesBadOutputsAndWritesNothing) {
   r = test::run_liquefy("thresholds models/lab_experiment.toml --plot models/lab_experiment.toml");
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_TRUE(has(r.err, "--plot")) << r.err;
-  r = test::run_liquefy("thresholds models/lab_experiment.toml --calibration '" + d / "none.toml" + "' --plot '" + d / "m.png" + "'");
+  r = test::run_liquefy("thresholds models/lab_experiment.toml --calibration '" + d / "none.toml" + "' --plot '" +
+                        d / "m.png" + "'");
   EXPECT_NE(r.code, 0);
   EXPECT_TRUE(has(r.err, d / "none.toml")) << r.err;
   // Without gnuplot: an error naming it, and no PNG (nor temporary) left.
@@ -223,7 +236,8 @@ TEST(ChartsCli, PhaseMasterCurveAndHalfLifeFromTheCommittedRuns) {
   ASSERT_EQ(r.code, 0) << r.err;
   expect_readable_chart(d / "phase.png", 2);  // saturated and dry runs, side by side
   std::string script = slurp(d / "phase.png.gp");
-  for (const char* s : {"measured rigid", "measured H.L.", "measured G.E.L."}) EXPECT_TRUE(test::names_series(script, s)) << s;
+  for (const char* s : {"measured rigid", "measured H.L.", "measured G.E.L."})
+    EXPECT_TRUE(test::names_series(script, s)) << s;
   EXPECT_TRUE(has(script, "set object 1 rect")) << "regime bands";
   // Gamma_GEL and Gamma_GEL_im in colours of their own.
   const std::regex line(R"re(lc rgb '(#[0-9a-f]{6})' title "(Gamma_GEL[^ ]*) = )re");
@@ -248,14 +262,17 @@ TEST(ChartsCli, PhaseMasterCurveAndHalfLifeFromTheCommittedRuns) {
   EXPECT_TRUE(has(script, "unset key"));
   const auto titles = test::panel_titles(script);
   std::size_t on_scale = 0;
-  for (std::size_t at = script.find("lc palette cb "); at != std::string::npos; at = script.find("lc palette cb ", at + 1)) ++on_scale;
+  for (std::size_t at = script.find("lc palette cb "); at != std::string::npos;
+       at = script.find("lc palette cb ", at + 1))
+    ++on_scale;
   EXPECT_EQ(on_scale, titles.at(0).size());
   EXPECT_GE(on_scale, 9u);
 }
 
 TEST(ChartsCli, MotionPlotDrawsItsThreePanels) {
   test::TempDir d("charts_motion");
-  const auto r = run_prefixed(keep, "motion models/motions/decaying_pulse.AT2 --scene models/lab_experiment.toml --plot '" + d / "m.png" + "'");
+  const auto r = run_prefixed(
+      keep, "motion models/motions/decaying_pulse.AT2 --scene models/lab_experiment.toml --plot '" + d / "m.png" + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   expect_readable_chart(d / "m.png", 3);
   EXPECT_TRUE(test::names_series(slurp(d / "m.png.gp"), "+Gamma_HL g = ", true));

@@ -481,8 +481,10 @@ TEST(Cli, NearMissesGetTheNearestName) {
   // A flag, a command, a table and a key spelled nearly right: the nearest is named.
   expect_bad_input("sink " + lab_scene + " --outt x.csv", {"'--outt' is not a flag of 'sink' (did you mean '--out'?)"});
   expect_bad_input("snk " + lab_scene, {"'snk' is not a command", "(did you mean 'sink'?)"});
-  expect_bad_input("sink " + lab_scene + " --set medim.porosity=0.4", {"medim is not a known table", "(did you mean 'medium'?)"});
-  expect_bad_input("sink " + lab_scene + " --set medium.porosty=0.4", {"medium.porosty is not a known key", "(did you mean 'porosity'?)"});
+  expect_bad_input("sink " + lab_scene + " --set medim.porosity=0.4",
+                   {"medim is not a known table", "(did you mean 'medium'?)"});
+  expect_bad_input("sink " + lab_scene + " --set medium.porosty=0.4",
+                   {"medium.porosty is not a known key", "(did you mean 'porosity'?)"});
   TempDir dir;
   const std::string sites = dir.write("sites.csv", "shaking.amplitude\n0.01\n");
   expect_bad_input("sink " + lab_scene + " --batch " + quoted(sites) + " --out " + quoted(dir.file("o.csv")),
@@ -512,7 +514,8 @@ TEST(Cli, MoreThreadsThanCoresWarns) {
   // No machine running this suite has 256 cores; the batch still runs.
   TempDir dir;
   const std::string sites = dir.write("sites.csv", "shaking.amplitude_m\n0.01\n");
-  const std::string args = "sink " + lab_scene + " --batch " + quoted(sites) + " --out " + quoted(dir.file("o.csv")) + " --threads 256";
+  const std::string args =
+      "sink " + lab_scene + " --batch " + quoted(sites) + " --out " + quoted(dir.file("o.csv")) + " --threads 256";
   const auto r = run_liquefy(args);
   SCOPED_TRACE(describe(args, r));
   EXPECT_EQ(r.code, 0);
@@ -753,7 +756,8 @@ TEST(Cli, DegenerateIntruderSizesAreRefused) {
   for (const char* r : {"1e-300", "1e300"})
     expect_bad_input("sink " + lab_scene + " --set intruder.radius=" + r,
                      {"--set intruder.radius=", "intruder.radius", "1e-09 <= radius <= 1e+06"});
-  expect_bad_input("sink " + footing_scene + " --set intruder.width=1e300", {"intruder.width", "1e-09 <= width <= 1e+06"});
+  expect_bad_input("sink " + footing_scene + " --set intruder.width=1e300",
+                   {"intruder.width", "1e-09 <= width <= 1e+06"});
 }
 
 TEST(Cli, ReportSaysAlreadyAtEquilibriumWhenNothingWasIntegrated) {
@@ -803,9 +807,11 @@ TEST(Cli, UnknownTableFromSetNamesTheFlagNotLineZero) {
 }
 
 TEST(Cli, RunSizesAndDurationsAreBounded) {
-  expect_bad_input("sink " + lab_scene + " --set solver.output_points=10000000000", {"solver.output_points", "1000000"});
+  expect_bad_input("sink " + lab_scene + " --set solver.output_points=10000000000",
+                   {"solver.output_points", "1000000"});
   expect_bad_input("sink " + lab_scene + " --set solver.max_time_factor=1e300", {"solver.max_time_factor", "1e+06"});
-  for (const char* d : {"1e300", "1e-300"}) expect_bad_input("sink " + lab_scene + " --set shaking.duration=" + d, {"shaking.duration"});
+  for (const char* d : {"1e300", "1e-300"})
+    expect_bad_input("sink " + lab_scene + " --set shaking.duration=" + d, {"shaking.duration"});
   const auto r = run_liquefy("sink " + lab_scene + " --set solver.max_time_factor=1e6 --json");
   EXPECT_EQ(r.code, 0) << r.err;
 }

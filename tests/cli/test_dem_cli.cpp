@@ -26,7 +26,6 @@ struct Dir : liquefy::test::TempDir {
 using liquefy::test::has;
 using liquefy::test::json_number;
 
-
 }  // namespace
 
 TEST(DemCli, SmallRunWritesTheTrajectoryAndReportsTheKeys) {
@@ -94,7 +93,8 @@ TEST(DemCli, AKilledRunResumedFromItsCheckpointGivesTheSameTrajectory) {
   // Killed with SIGKILL shortly after shaking began (the first checkpoint is written then;
   // 0.6 s of shaking takes seconds of wall time), checkpointing after every chunk; then the
   // same command again.
-  const std::string resumable = common + " --checkpoint '" + d / "x.ckpt" + "' --checkpoint-every 0 --out '" + d / "run.csv" + "'";
+  const std::string resumable =
+      common + " --checkpoint '" + d / "x.ckpt" + "' --checkpoint-every 0 --out '" + d / "run.csv" + "'";
   r = liquefy::test::run_killed_when(resumable, "[ -e \"" + d / "x.ckpt" + "\" ]", 0.3);
   const bool resumable_state = r.code != 0 && fs::exists(d / "x.ckpt");
   r = run_liquefy(resumable + " --json");
@@ -161,11 +161,13 @@ TEST(DemCli, TheAccelSdDoesNotDependOnTheOutputInterval) {
 TEST(DemCli, ADryRunsTextReportSaysNoneNotNan) {
   // A dry bed has no isostatic depth: the ratio to it is "none", never a NaN in the text.
   Dir d("dry");
-  const auto r = run_liquefy("dem " + small + " --set medium.saturated=false --duration 0.02 --bed-cache '" + d / "cache" + "'");
+  const auto r =
+      run_liquefy("dem " + small + " --set medium.saturated=false --duration 0.02 --bed-cache '" + d / "cache" + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(has(r.out, "h(inf)/h_iso = none")) << r.out;
   std::string lower = r.out;
-  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   EXPECT_FALSE(has(lower, "nan")) << r.out;
 }
 
@@ -202,8 +204,9 @@ TEST(DemCli, AMotionDrivesTheWallsAndTheHeaderSaysWhichRecord) {
   const std::string rec = "models/motions/kt_f6_8s.AT2";
   auto r = run_liquefy("motion " + rec + " --target-pga 0.1 --end 0.2 --out '" + d / "m.csv" + "'");
   ASSERT_EQ(r.code, 0) << r.err;
-  r = run_liquefy("dem " + small + " --motion " + rec + " --set shaking.target_pga=0.1 --set shaking.end=0.2 --bed-cache '" +
-                  d / "cache" + "' --out '" + d / "t.csv" + "' --json");
+  r = run_liquefy("dem " + small + " --motion " + rec +
+                  " --set shaking.target_pga=0.1 --set shaking.end=0.2 --bed-cache '" + d / "cache" + "' --out '" +
+                  d / "t.csv" + "' --json");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(has(r.out, "\"motion_file\": \"" + rec + "\"")) << r.out;
   EXPECT_NEAR(json_number(r.out, "duration"), 0.2, 1e-12) << "the record's length is the default duration";
@@ -211,9 +214,10 @@ TEST(DemCli, AMotionDrivesTheWallsAndTheHeaderSaysWhichRecord) {
   // baseline offset (0.065 m/s^2 here, 7 % of the peak).
   EXPECT_NEAR(json_number(r.out, "gamma"), 0.1, 0.01) << r.out;
   const std::string csv = slurp(d / "t.csv"), motion = slurp(d / "m.csv");
-  for (const char* line : {"# motion_file: models/motions/kt_f6_8s.AT2\n", "# motion: fnv1a64 = 0x", "window = start-end",
-                           "samples = 41, dt_s = 0.005, pga_m_s2 = 0.981,", "baseline = linear-in-velocity",
-                           "# | # shaking: the record of the '# motion:' header lines drove the walls"})
+  for (const char* line :
+       {"# motion_file: models/motions/kt_f6_8s.AT2\n", "# motion: fnv1a64 = 0x", "window = start-end",
+        "samples = 41, dt_s = 0.005, pga_m_s2 = 0.981,", "baseline = linear-in-velocity",
+        "# | # shaking: the record of the '# motion:' header lines drove the walls"})
     EXPECT_TRUE(has(csv, line)) << line << " in\n" << csv.substr(0, 3000);
   const auto t = csv_column(csv, "t_s"), box = csv_column(csv, "box_x_m");
   const auto tm = csv_column(motion, "t_s"), dm = csv_column(motion, "d_m");
@@ -243,6 +247,7 @@ TEST(DemCli, AMotionRefusesTheSinesFlags) {
   for (const char* flag : {"--gamma 0.1", "--amplitude 0.001", "--frequency 12"}) {
     const auto r = run_liquefy("dem " + small + " --motion models/motions/kt_f6_8s.AT2 " + flag);
     EXPECT_EQ(r.code, 2) << flag;
-    EXPECT_TRUE(has(r.err, std::string(flag).substr(0, std::string(flag).find(' ')) + " does not apply to a record")) << r.err;
+    EXPECT_TRUE(has(r.err, std::string(flag).substr(0, std::string(flag).find(' ')) + " does not apply to a record"))
+        << r.err;
   }
 }

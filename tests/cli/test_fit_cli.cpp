@@ -15,13 +15,13 @@
 #include <string>
 #include <tuple>
 
+#include "chart_check.hpp"
+#include "json.hpp"
 #include "liquefy/fit/drag_fit.hpp"
 #include "liquefy/io/calibration.hpp"
 #include "liquefy/io/run_header.hpp"
 #include "liquefy/io/scene_reader.hpp"
 #include "liquefy/physics/isostasy.hpp"
-#include "chart_check.hpp"
-#include "json.hpp"
 #include "run_binary.hpp"
 
 namespace {
@@ -41,8 +41,8 @@ using Dir = liquefy::test::TempDir;  // d.path, d.file(name)
 // ODE, noise s.d. 0.003 on chi); `rigid`: chi stays at 1 (a run below Gamma_HL); `factor`:
 // the run levels off at factor x h_iso.
 // `duration` (s): the run's length, 0 for 6 half-lives.
-void write_run(const std::string& path, double pgv, double c, std::uint64_t seed, bool rigid = false, double factor = 1.0,
-               double duration = 0.0) {
+void write_run(const std::string& path, double pgv, double c, std::uint64_t seed, bool rigid = false,
+               double factor = 1.0, double duration = 0.0) {
   const auto base = io::load_scene(std::string(LIQUEFY_SOURCE_DIR) + "/" + lab_scene).scene;
   const double f = 2.0;
   const double h0 = base.intruder.initial_depth;
@@ -75,11 +75,11 @@ void write_run(const std::string& path, double pgv, double c, std::uint64_t seed
      << "t_s,x_m,y_m,h_m,chi,vx_m_s,vy_m_s,ax_m_s2,ay_m_s2,box_x_m\n";
   for (std::size_t i = 0; i < t.t.size(); ++i) {
     const double x = rigid ? 1.0 : chi[i] + noise(rng);
-    const double h = physics::depth_for_immersed_volume(in.shape, std::clamp(v_inf - x * (v_inf - v0), 0.0, physics::volume(in.shape)));
+    const double h = physics::depth_for_immersed_volume(
+        in.shape, std::clamp(v_inf - x * (v_inf - v0), 0.0, physics::volume(in.shape)));
     os << t.t[i] << ",0,0," << h << ',' << x << ",0,0,0,0,0\n";
   }
 }
-
 
 }  // namespace
 
@@ -92,7 +92,9 @@ TEST(FitCli, FitsTheHlRunsOfADirectoryAndWritesTheCalibrationAndChart) {
   write_run((runs / "c.csv").string(), 0.07, 0.027, 3);
   write_run((runs / "rigid.csv").string(), 0.01, 0.027, 4, true);
   { std::ofstream((runs / "index.csv").string()) << "not,a,run\n"; }  // skipped by name
-  const auto r = liquefy::test::run_prefixed("LIQUEFY_PLOT_SCRIPT=1", "fit '" + runs.string() + "' --out '" + d.file("drag.toml") + "' --plot '" + d.file("fit.png") + "'");
+  const auto r =
+      liquefy::test::run_prefixed("LIQUEFY_PLOT_SCRIPT=1", "fit '" + runs.string() + "' --out '" + d.file("drag.toml") +
+                                                               "' --plot '" + d.file("fit.png") + "'");
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   {
     // Small multiples: a panel per fitted run, its data and its model, each named once.
@@ -131,9 +133,11 @@ TEST(FitCli, JsonCarriesTheFittedValuesAndTheModelComparison) {
   Dir d;
   write_run(d.file("a.csv"), 0.03, 0.02, 5);
   write_run(d.file("b.csv"), 0.06, 0.02, 6);
-  const auto r = run_liquefy("fit '" + d.file("a.csv") + "' '" + d.file("b.csv") + "' --model overdamped --no-leave-one-out --json");
+  const auto r = run_liquefy("fit '" + d.file("a.csv") + "' '" + d.file("b.csv") +
+                             "' --model overdamped --no-leave-one-out --json");
   ASSERT_EQ(r.code, 0) << r.err;
-  for (const char* key : {"constant", "constant_se", "rms_misfit", "aic", "aic_inertial", "aic_overdamped", "aic_linear"})
+  for (const char* key :
+       {"constant", "constant_se", "rms_misfit", "aic", "aic_inertial", "aic_overdamped", "aic_linear"})
     EXPECT_TRUE(std::isfinite(json_number(r.out, key))) << key << "\n" << r.out;
   EXPECT_NE(r.out.find("\"status\": \"converged\""), std::string::npos) << r.out;
   // The data are inertial: the inertial model wins on AIC.
@@ -165,7 +169,8 @@ TEST(FitCli, BadInputExitsWithCode2NamingFileAndKey) {
   { std::ofstream(d.file("bad.toml")) << "[drag]\nconstant = -1\n"; }
   auto r = run_liquefy("sink " + lab_scene + " --calibration '" + d.file("bad.toml") + "'");
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find(d.file("bad.toml") + ":2:12: drag.constant = -1 violates 1e-09 <= constant"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(d.file("bad.toml") + ":2:12: drag.constant = -1 violates 1e-09 <= constant"), std::string::npos)
+      << r.err;
 
   write_run(d.file("rigid.csv"), 0.01, 0.02, 1, true);
   r = run_liquefy("fit '" + d.file("rigid.csv") + "'");
@@ -191,8 +196,9 @@ TEST(FitCli, BadInputExitsWithCode2NamingFileAndKey) {
 TEST(FitCli, NonConvergenceIsAStatusInTheCalibration) {
   Dir d;
   write_run(d.file("a.csv"), 0.03, 0.027, 1);
-  const auto r = run_liquefy("fit '" + d.file("a.csv") + "' --max-evaluations 3 --no-compare --no-leave-one-out --out '" +
-                             d.file("drag.toml") + "'");
+  const auto r =
+      run_liquefy("fit '" + d.file("a.csv") + "' --max-evaluations 3 --no-compare --no-leave-one-out --out '" +
+                  d.file("drag.toml") + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("did not converge"), std::string::npos) << r.out;
   EXPECT_EQ(io::read_calibration(d.file("drag.toml")).status, "max_evaluations");
@@ -205,7 +211,8 @@ TEST(FitCli, DepthFactorPerRunFitsEachRunsPlateau) {
   write_run(d.file("a.csv"), 0.03, 0.027, 1, false, 0.7);
   write_run(d.file("b.csv"), 0.06, 0.027, 2, false, 0.9);
   const std::string runs = "'" + d.file("a.csv") + "' '" + d.file("b.csv") + "'";
-  auto r = run_liquefy("fit " + runs + " --depth-factor-per-run --no-compare --json --out '" + d.file("drag.toml") + "'");
+  auto r =
+      run_liquefy("fit " + runs + " --depth-factor-per-run --no-compare --json --out '" + d.file("drag.toml") + "'");
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("\"depth_factor_per_run\": true"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"run_final_depth_factor\": ["), std::string::npos) << r.out;
@@ -273,7 +280,8 @@ void add_effective_scene(const std::string& path) {
   char hash[24];
   std::snprintf(hash, sizeof hash, "0x%016llx", static_cast<unsigned long long>(block.fnv1a64));
   const auto at = text.find("t_s,");
-  text.insert(at, "# effective_scene: fnv1a64 = " + std::string(hash) + ", lines = " + std::to_string(n) + "\n" + lines);
+  text.insert(at,
+              "# effective_scene: fnv1a64 = " + std::string(hash) + ", lines = " + std::to_string(n) + "\n" + lines);
   text.replace(text.find("# scene: " + lab_scene), 9 + lab_scene.size(), "# scene: models/moved_away.toml");
   std::ofstream(path) << text;
 }
@@ -296,8 +304,8 @@ TEST(FitCli, RunsCarryingTheirSceneFitFromAnyDirectoryAndAnEditedSceneIsRefused)
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("(the runs' effective scene)"), std::string::npos) << r.out;
   // Same C as with the scene file itself: the block is that scene.
-  const auto c = json_number(run_liquefy("fit ../b/runs --no-leave-one-out --no-compare --json", elsewhere.string()).out,
-                             "constant");
+  const auto c = json_number(
+      run_liquefy("fit ../b/runs --no-leave-one-out --no-compare --json", elsewhere.string()).out, "constant");
   const auto with_file = json_number(
       run_liquefy("fit '" + runs.string() + "' --scene " + lab_scene + " --no-leave-one-out --no-compare --json").out,
       "constant");
@@ -356,8 +364,8 @@ TEST(FitCli, AWeakFitSaysSoInEveryOutputAndSinkRepeatsIt) {
   EXPECT_NE(json.out.find("is a weak fit"), std::string::npos) << json.out;
 
   // Long runs of the same law are sound, and so is their calibration.
-  r = run_liquefy("fit '" + d.file("long_a.csv") + "' '" + d.file("long_b.csv") + "' --model overdamped --no-compare --out '" +
-                  d.file("sound.toml") + "'");
+  r = run_liquefy("fit '" + d.file("long_a.csv") + "' '" + d.file("long_b.csv") +
+                  "' --model overdamped --no-compare --out '" + d.file("sound.toml") + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("quality      sound"), std::string::npos) << r.out;
   EXPECT_EQ(io::read_calibration(d.file("sound.toml")).quality, "sound");
@@ -378,7 +386,8 @@ TEST(FitCli, OptimizerFlagChoosesTheBackendAndABadOneIsExit2) {
   EXPECT_NE(lm.out.find("\"algorithm\": \"GSL_LM\""), std::string::npos) << lm.out;
   EXPECT_NE(nl.out.find("\"algorithm\": \"LN_BOBYQA\""), std::string::npos) << nl.out;
   // The same minimum: C to well within its standard error (~0.1 % here).
-  EXPECT_NEAR(json_number(lm.out, "constant"), json_number(nl.out, "constant"), 0.1 * json_number(lm.out, "constant_se"));
+  EXPECT_NEAR(json_number(lm.out, "constant"), json_number(nl.out, "constant"),
+              0.1 * json_number(lm.out, "constant_se"));
   // The comparison carries both optimizers.
   EXPECT_TRUE(std::isfinite(json_number(lm.out, "aic_inertial_nlopt"))) << lm.out;
   const auto bad = run_liquefy("fit " + runs + " --optimizer fast");
@@ -391,8 +400,10 @@ TEST(FitCli, OptimizerFlagChoosesTheBackendAndABadOneIsExit2) {
 // BOBYQA when it was committed: the same minimum).
 TEST(FitCli, TheReadmeCommandReproducesTheCommittedReferenceCalibration) {
   Dir d;
-  const auto r = run_liquefy("fit fits/paper_dem/runs --model overdamped --depth-factor-per-run --factor-range 0.3 1.5 "
-                             "--no-compare --no-leave-one-out --out '" + d.file("drag.toml") + "'");
+  const auto r = run_liquefy(
+      "fit fits/paper_dem/runs --model overdamped --depth-factor-per-run --factor-range 0.3 1.5 "
+      "--no-compare --no-leave-one-out --out '" +
+      d.file("drag.toml") + "'");
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   const auto now = io::read_calibration(d.file("drag.toml"));
   const auto committed = io::read_calibration(std::string(LIQUEFY_SOURCE_DIR) + "/fits/paper_dem/drag.toml");
@@ -405,7 +416,8 @@ TEST(FitCli, TheReadmeCommandReproducesTheCommittedReferenceCalibration) {
   ASSERT_EQ(now.runs.size(), committed.runs.size());
   for (std::size_t i = 0; i < now.runs.size(); ++i) {
     EXPECT_EQ(now.runs[i].fnv1a64, committed.runs[i].fnv1a64) << now.runs[i].file;
-    EXPECT_NEAR(*now.runs[i].final_depth_factor, *committed.runs[i].final_depth_factor, 0.05 * *committed.runs[i].final_depth_factor_se)
+    EXPECT_NEAR(*now.runs[i].final_depth_factor, *committed.runs[i].final_depth_factor,
+                0.05 * *committed.runs[i].final_depth_factor_se)
         << now.runs[i].file;
   }
 }
@@ -416,10 +428,12 @@ TEST(FitCli, TheReadmeCommandReproducesTheCommittedReferenceCalibration) {
 // 0.0144 m over 10 runs and 0.038 m over 3; the README once quoted one beside the other's C.
 TEST(FitCli, CrossCheckMedianIsAnalyzesOverTheSameRunsAndCentring) {
   for (const bool per_run : {true, false}) {
-    const auto f = run_liquefy(std::string("fit fits/paper_dem/runs --model overdamped --no-compare --no-leave-one-out --json") +
-                               (per_run ? " --depth-factor-per-run --factor-range 0.3 1.5" : ""));
+    const auto f =
+        run_liquefy(std::string("fit fits/paper_dem/runs --model overdamped --no-compare --no-leave-one-out --json") +
+                    (per_run ? " --depth-factor-per-run --factor-range 0.3 1.5" : ""));
     ASSERT_EQ(f.code, 0) << f.err;
-    const auto a = run_liquefy(std::string("analyze fits/paper_dem/runs --json") + (per_run ? " --h-inf-from-final" : ""));
+    const auto a =
+        run_liquefy(std::string("analyze fits/paper_dem/runs --json") + (per_run ? " --h-inf-from-final" : ""));
     ASSERT_EQ(a.code, 0) << a.err;
     EXPECT_EQ(json_number(f.out, "thalf_pgv_count"), json_number(a.out, "t_half_pgv_count")) << per_run;
     EXPECT_NEAR(json_number(f.out, "median_thalf_pgv"), json_number(a.out, "t_half_pgv_median_m"), 1e-12) << per_run;

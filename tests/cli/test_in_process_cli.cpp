@@ -32,8 +32,8 @@ TEST(InProcessCli, GivesTheBinarysBytesAndExitCodes) {
   const std::vector<std::vector<std::string>> cases = {
       {"thresholds", lab, "--json"},
       {"sink", lab},
-      {"sink", lab, "--set", "medium.porosity=1.3"},         // bad input: 2
-      {"sink", lab, "--outt", "x.csv"},                        // a typo: 2, with the did-you-mean
+      {"sink", lab, "--set", "medium.porosity=1.3"},                          // bad input: 2
+      {"sink", lab, "--outt", "x.csv"},                                       // a typo: 2, with the did-you-mean
       {"thresholds", std::string(LIQUEFY_SOURCE_DIR) + "/models/none.toml"},  // unreadable: 4
       {"no-such-command"},
   };

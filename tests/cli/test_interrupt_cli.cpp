@@ -44,8 +44,9 @@ TEST(InterruptCli, ADemRunStoppedByCtrlCSavesItsTrajectoryAndCheckpointAndResume
 
 TEST(InterruptCli, ASweepStoppedBySigtermWritesItsIndexAndResumes) {
   TempDir d("interrupt_sweep");
-  const std::string args = "sweep " + kill::small_scene + " --gamma 0.1,0.2 --frequency 12 --duration 0.3 --jobs 1 --bed-cache '" +
-                           kill::bed_cache() + "' --out '" + d / "runs" + "'";
+  const std::string args = "sweep " + kill::small_scene +
+                           " --gamma 0.1,0.2 --frequency 12 --duration 0.3 --jobs 1 --bed-cache '" + kill::bed_cache() +
+                           "' --out '" + d / "runs" + "'";
   auto r = run_prefixed("timeout --preserve-status -s TERM 4", args);
   if (r.code == 0) GTEST_SKIP() << "the sweep finished before the signal (a fast machine): nothing to interrupt";
   ASSERT_EQ(r.code, 143) << r.err;
@@ -60,8 +61,10 @@ TEST(InterruptCli, ASweepStoppedBySigtermWritesItsIndexAndResumes) {
     if (fs::exists(d / ("runs/checkpoints/" + run + ".ckpt"))) kept += (kept.empty() ? "" : ", ") + run;
   r = run_liquefy(args);
   ASSERT_EQ(r.code, 0) << r.err;
-  if (kept.empty()) EXPECT_FALSE(has(r.err, "resuming from")) << r.err;
-  else EXPECT_TRUE(has(r.err, "liquefy: resuming from their checkpoints: " + kept + "\n")) << r.err;
+  if (kept.empty())
+    EXPECT_FALSE(has(r.err, "resuming from")) << r.err;
+  else
+    EXPECT_TRUE(has(r.err, "liquefy: resuming from their checkpoints: " + kept + "\n")) << r.err;
   const std::string index = slurp(d / "runs/index.csv");
   EXPECT_TRUE(has(index, "sat_g0.1_f12,")) << index;
   EXPECT_TRUE(has(index, "sat_g0.2_f12,")) << index;

@@ -22,7 +22,8 @@ struct Dir : liquefy::test::TempDir {
 
 TEST(LessonCli, WritesOneSelfContainedPageWithTheScenesValues) {
   Dir dir("page");
-  const auto r = run_liquefy("lesson models/footing_on_sand.toml --set intruder.density=410 --out '" + dir / "l.html" + "'");
+  const auto r =
+      run_liquefy("lesson models/footing_on_sand.toml --set intruder.density=410 --out '" + dir / "l.html" + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(has(r.out, "open it in a web browser")) << r.out;
   const std::string page = slurp(dir / "l.html");
@@ -49,7 +50,8 @@ TEST(LessonCli, AScenePathCannotEndTheScriptThatHoldsIt) {
   Dir dir("script");
   fs::create_directories(dir.path / "a</script>b");
   fs::copy_file(std::string(LIQUEFY_SOURCE_DIR) + "/models/lab_experiment.toml", dir.path / "a</script>b" / "s.toml");
-  const auto r = run_liquefy("lesson '" + (dir.path / "a</script>b" / "s.toml").string() + "' --out '" + dir / "l.html" + "'");
+  const auto r =
+      run_liquefy("lesson '" + (dir.path / "a</script>b" / "s.toml").string() + "' --out '" + dir / "l.html" + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string page = slurp(dir / "l.html");
   EXPECT_TRUE(has(page, "a<\\/script>b")) << "the path's </ must be written <\\/ inside the script";

@@ -27,7 +27,6 @@ struct Dir : liquefy::test::TempDir {
   }
 };
 
-
 std::string json_string(const std::string& json, const std::string& key) {
   const auto at = json.find("\"" + key + "\": \"");
   if (at == std::string::npos) return "(absent)";
@@ -42,7 +41,8 @@ const std::string at2_head = "TITLE\nSTATION\nACCELERATION TIME SERIES IN UNITS 
 TEST(MotionCli, TheBundledRecordPrintsItsMeasures) {
   const auto r = run_liquefy("motion " + pulse);
   ASSERT_EQ(r.code, 0) << r.err;
-  for (const char* want : {"PGA ", "PGV ", "PGD ", "baseline ", "Arias ", "D5-95 ", "CAV ", "T_m ", "f_p ", "(at2, in g; 1201 samples"})
+  for (const char* want :
+       {"PGA ", "PGV ", "PGD ", "baseline ", "Arias ", "D5-95 ", "CAV ", "T_m ", "f_p ", "(at2, in g; 1201 samples"})
     EXPECT_TRUE(has(r.out, want)) << want << "\n" << r.out;
   const auto j = run_liquefy("motion " + pulse + " --json");
   ASSERT_EQ(j.code, 0) << j.err;
@@ -103,7 +103,8 @@ TEST(MotionCli, OutWritesACsvThatReadsBackAndPlotDrawsIt) {
 
 TEST(MotionCli, ABomAndCrlfAreAccepted) {
   Dir d("bom");
-  const auto p = d.write("rec.at2", "\xEF\xBB\xBFTITLE\r\nSTATION\r\nUNITS OF G\r\nNPTS=  3, DT= 0.01 SEC\r\n 0.1 -0.2 0.1\r\n");
+  const auto p =
+      d.write("rec.at2", "\xEF\xBB\xBFTITLE\r\nSTATION\r\nUNITS OF G\r\nNPTS=  3, DT= 0.01 SEC\r\n 0.1 -0.2 0.1\r\n");
   const auto r = run_liquefy("motion '" + p + "' --json");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NEAR(json_number(r.out, "pga_g"), 0.2, 1e-12);
@@ -118,7 +119,8 @@ TEST(MotionCli, BadRecordsExitTwoNamingTheFileLineAndWhatWasExpected) {
            {"empty.at2", "", "", ": is empty: expected a ground motion"},
            {"short.at2", at2_head + "NPTS= 5, DT= 0.01 SEC\n0.1 0.2 0.3\n0.4\n", "",
             ":6: NPTS the header (line 4) says NPTS = 5, but the file ends after 4 values"},
-           {"long.at2", at2_head + "NPTS= 2, DT= 0.01 SEC\n0.1 0.2 0.3\n", "", ":5: NPTS the header (line 4) says NPTS = 2, but value 3 is here"},
+           {"long.at2", at2_head + "NPTS= 2, DT= 0.01 SEC\n0.1 0.2 0.3\n", "",
+            ":5: NPTS the header (line 4) says NPTS = 2, but value 3 is here"},
            {"word.at2", at2_head + "NPTS= 3, DT= 0.01 SEC\n0.1 abc 0.3\n", "", ":5: value 2 = 'abc' is not a number"},
            {"nan.at2", at2_head + "NPTS= 3, DT= 0.01 SEC\n0.1 NaN 0.3\n", "", ":5: value 2 = NaN is not finite"},
            {"nan.csv", "t_s,a_m_s2\n0,1\n0.1,nan\n", "", ":3: a_m_s2 = nan is not finite"},

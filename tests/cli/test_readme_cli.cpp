@@ -32,8 +32,10 @@ std::string slug(const std::string& heading) {
   std::string s;
   for (const char c : heading) {
     const auto u = static_cast<unsigned char>(c);
-    if (std::isalnum(u) || c == '-' || c == '_') s += static_cast<char>(std::tolower(u));
-    else if (c == ' ') s += '-';
+    if (std::isalnum(u) || c == '-' || c == '_')
+      s += static_cast<char>(std::tolower(u));
+    else if (c == ' ')
+      s += '-';
   }
   return s;
 }
@@ -47,7 +49,8 @@ TEST(ReadmeCli, ContentsLinksLeadToHeadings) {
     if (l.rfind("```", 0) == 0) fence = !fence;
     if (fence) continue;
     if (std::smatch m; std::regex_match(l, m, std::regex("#{1,4} (.*)"))) anchors.insert(slug(m[1]));
-    for (auto it = std::sregex_iterator(l.begin(), l.end(), link); it != std::sregex_iterator(); ++it) links.push_back((*it)[1]);
+    for (auto it = std::sregex_iterator(l.begin(), l.end(), link); it != std::sregex_iterator(); ++it)
+      links.push_back((*it)[1]);
   }
   EXPECT_GE(links.size(), 20u) << "the table of contents";
   for (const auto& a : links) EXPECT_TRUE(anchors.count(a)) << "README link #" << a << " leads to no heading";
@@ -63,12 +66,15 @@ TEST(ReadmeCli, QuickStartCommandsRunAsPrinted) {
   for (const auto& l : lines) {
     if (l.rfind("## ", 0) == 0) in_quick = l == "## Quick starts";
     if (!in_quick) continue;
-    if (l.rfind("```", 0) == 0) fence = !fence;
-    else if (fence && l.rfind("build/liquefy ", 0) == 0 && l.find(" sweep ") == std::string::npos) commands.push_back(l);
+    if (l.rfind("```", 0) == 0)
+      fence = !fence;
+    else if (fence && l.rfind("build/liquefy ", 0) == 0 && l.find(" sweep ") == std::string::npos)
+      commands.push_back(l);
   }
   ASSERT_GE(commands.size(), 8u) << "the engineer's, the researcher's and the teacher's commands";
   TempDir d("readme_quick");
-  for (const char* shared : {"models", "fits"}) fs::create_directory_symlink(fs::path(LIQUEFY_SOURCE_DIR) / shared, d.path / shared);
+  for (const char* shared : {"models", "fits"})
+    fs::create_directory_symlink(fs::path(LIQUEFY_SOURCE_DIR) / shared, d.path / shared);
   const std::regex output(R"(--(?:out|plot) (\S+))");
   for (const auto& c : commands) {
     const auto r = run_liquefy(c.substr(std::string("build/liquefy ").size()), d.path.string());

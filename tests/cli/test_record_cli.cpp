@@ -29,7 +29,6 @@ struct Dir : liquefy::test::TempDir {
   }
 };
 
-
 const std::string lab_medium_intruder =
     "[medium]\ngrain_density = 1050.0\nporosity = 0.355\nfriction = 0.48\n"
     "[intruder]\nshape = \"sphere\"\nradius = 0.02\ndensity = 1030.0\nimmersed_fraction = 0.12\n";
@@ -40,7 +39,8 @@ TEST(RecordCli, ASceneRecordIsReadRelativeToTheSceneAndDrivesSink) {
   Dir d("relative");
   fs::create_directories(d.path / "scenes" / "motions");
   fs::copy_file(fs::path(LIQUEFY_SOURCE_DIR) / pulse, d.path / "scenes" / "motions" / "p.AT2");
-  const auto scene = d.write("scenes/s.toml", lab_medium_intruder + "[shaking]\nrecord = \"motions/p.AT2\"\ntarget_pga = 0.1\n");
+  const auto scene =
+      d.write("scenes/s.toml", lab_medium_intruder + "[shaking]\nrecord = \"motions/p.AT2\"\ntarget_pga = 0.1\n");
   // From another working directory: the path is the scene's, not the caller's.
   const auto r = run_liquefy("sink " + scene + " --json", d.path.string());
   ASSERT_EQ(r.code, 0) << r.err;
@@ -91,14 +91,18 @@ TEST(RecordCli, BadRecordKeysNameTheFileLineKeyAndRange) {
   };
   const Bad bad[] = {
       {"record = \"p.AT2\"\namplitude = 0.01\n", ":12:13: shaking.amplitude and shaking.record both given"},
-      {"record = \"p.AT2\"\nscale = 2\ntarget_pga = 0.3\n", ":13:14: shaking.target_pga and shaking.scale both scale the record"},
+      {"record = \"p.AT2\"\nscale = 2\ntarget_pga = 0.3\n",
+       ":13:14: shaking.target_pga and shaking.scale both scale the record"},
       {"record = \"p.AT2\"\nwindow = \"d5-94\"\n", ":12:10: shaking.window = 'd5-94' is not one of d5-95"},
-      {"record = \"p.AT2\"\nrecord_units = \"furlong\"\n", "shaking.record_units = 'furlong' is not one of g | m/s^2 | cm/s^2 | gal"},
-      {"record = \"p.AT2\"\nrecord_format = \"sac\"\n", "shaking.record_format = 'sac' is not one of at2 | csv | two-column"},
+      {"record = \"p.AT2\"\nrecord_units = \"furlong\"\n",
+       "shaking.record_units = 'furlong' is not one of g | m/s^2 | cm/s^2 | gal"},
+      {"record = \"p.AT2\"\nrecord_format = \"sac\"\n",
+       "shaking.record_format = 'sac' is not one of at2 | csv | two-column"},
       {"record = \"p.AT2\"\nscale = -1\n", ":12:9: shaking.scale = -1 violates 0 < scale <= 1e+06"},
       {"record = \"p.AT2\"\ntarget_pga = 0\n", "shaking.target_pga = 0 violates 0 < target_pga <= 1000"},
       {"record = \"p.AT2\"\nstart = 5\nend = 2\n", "shaking.end = 2 violates end > start = 5 (s)"},
-      {"record = \"p.AT2\"\nstart = 20\n", ":12:9: shaking.start cuts the record to nothing: start = 20 s, end = 12 s violates start < end"},
+      {"record = \"p.AT2\"\nstart = 20\n",
+       ":12:9: shaking.start cuts the record to nothing: start = 20 s, end = 12 s violates start < end"},
       {"record = 3\n", "shaking.record must be a string"},
       {"scale = 2\namplitude = 0.01\nfrequency = 2\n", ":11:9: shaking.scale applies to a record only"},
       {"pga = 0.2\n", "shaking.pgv is missing (m/s, 1e-09 <= pgv <= 1000)"},
@@ -129,7 +133,8 @@ TEST(RecordCli, BadRecordKeysNameTheFileLineKeyAndRange) {
 TEST(RecordCli, BadFlagsAreRefusedWithTheFlagAndTheChoices) {
   auto r = run_liquefy("sink " + lab + " --motion " + pulse + " --record-law pgv-envelop");
   EXPECT_EQ(r.code, 2);
-  EXPECT_TRUE(has(r.err, "--record-law = 'pgv-envelop' is not a record law: one of pgv-envelope | threshold-gated")) << r.err;
+  EXPECT_TRUE(has(r.err, "--record-law = 'pgv-envelop' is not a record law: one of pgv-envelope | threshold-gated"))
+      << r.err;
   r = run_liquefy("sink " + lab + " --record-law threshold-gated");
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(has(r.err, "--record-law applies to a run under a record only")) << r.err;
@@ -174,7 +179,8 @@ TEST(RecordCli, MotionSynthWritesAnAt2ThatReadsBackWithItsPgaAndIsTheSameForASee
   EXPECT_TRUE(has(r.out, "Kanai-Tajimi")) << r.out;
   ASSERT_EQ(run_liquefy(args + (d / "b.AT2")).code, 0);
   EXPECT_EQ(liquefy::test::slurp(d / "a.AT2"), liquefy::test::slurp(d / "b.AT2")) << "deterministic for a seed";
-  EXPECT_TRUE(has(liquefy::test::slurp(d / "a.AT2"), "seed = 7, f0 = 4 Hz, zeta = 0.35")) << "the header says how it was made";
+  EXPECT_TRUE(has(liquefy::test::slurp(d / "a.AT2"), "seed = 7, f0 = 4 Hz, zeta = 0.35"))
+      << "the header says how it was made";
   const auto m = run_liquefy("motion " + (d / "a.AT2") + " --json");
   ASSERT_EQ(m.code, 0) << m.err;
   EXPECT_NEAR(json_number(m.out, "pga_g"), 0.25, 1e-9);
@@ -191,15 +197,18 @@ TEST(RecordCli, BatchTakesARecordColumnAndATargetPgaColumn) {
   fs::copy_file(fs::path(LIQUEFY_SOURCE_DIR) / "models/motions/kt_f3_15s.AT2", d.path / "kt.AT2");
   // Paths relative to the batch file; one record at three scalings (rigid, H.L., G.E.L. for
   // the footing: Gamma_HL = 0.374, Gamma_GEL_im = 0.44).
-  const auto sites = d.write("sites.csv", "site,shaking.record,shaking.target_pga_g\na,kt.AT2,0.3\nb,kt.AT2,0.4\nc,kt.AT2,0.5\n");
-  auto r = run_liquefy("sink models/footing_on_sand.toml --batch " + sites + " --out " + (d / "r.csv") + " --no-progress");
+  const auto sites =
+      d.write("sites.csv", "site,shaking.record,shaking.target_pga_g\na,kt.AT2,0.3\nb,kt.AT2,0.4\nc,kt.AT2,0.5\n");
+  auto r =
+      run_liquefy("sink models/footing_on_sand.toml --batch " + sites + " --out " + (d / "r.csv") + " --no-progress");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string out = liquefy::test::slurp(d / "r.csv");
   EXPECT_TRUE(has(out, "\n2,rigid,0.3,")) << out;
   EXPECT_TRUE(has(out, "\n3,hl,0.3999")) << out;
   EXPECT_TRUE(has(out, "\n4,gel,0.5")) << out;
   // The H.L. row is what sink gives for the same record at the same scaling.
-  const auto one = run_liquefy("sink models/footing_on_sand.toml --motion " + (d / "kt.AT2") + " --set shaking.target_pga=0.4 --json");
+  const auto one = run_liquefy("sink models/footing_on_sand.toml --motion " + (d / "kt.AT2") +
+                               " --set shaking.target_pga=0.4 --json");
   ASSERT_EQ(one.code, 0) << one.err;
   const double h_final = json_number(one.out, "h_final");
   const auto row = out.substr(out.find("\n3,hl,"));

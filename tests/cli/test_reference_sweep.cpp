@@ -44,8 +44,10 @@ TEST(ReferenceSweep, AnalyzeReadsBackWhatTheDemRecordedForEveryCommittedRun) {
   std::vector<std::string> columns;
   for (std::string line; std::getline(index, line);) {
     if (line.empty() || line[0] == '#') continue;
-    if (columns.empty()) columns = split(line, ',');
-    else rows.push_back(split(line, ','));
+    if (columns.empty())
+      columns = split(line, ',');
+    else
+      rows.push_back(split(line, ','));
   }
   auto col = [&](const std::string& name) {
     for (std::size_t i = 0; i < columns.size(); ++i)

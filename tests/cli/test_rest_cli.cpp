@@ -42,7 +42,8 @@ double header_number(const std::string& csv, const std::string& key) {
 
 TEST(RestCli, AnIntruderNotAtRestIsAnErrorWithTheEnergyReached) {
   Dir d("error");
-  const auto r = run_liquefy("dem " + d.small() + " --set dem.settle_time=0.005 --duration 0.01 --out '" + d / "t.csv" + "'");
+  const auto r =
+      run_liquefy("dem " + d.small() + " --set dem.settle_time=0.005 --duration 0.01 --out '" + d / "t.csv" + "'");
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_TRUE(has(r.err, "numerical failure: dem: settle intruder")) << r.err;
   EXPECT_TRUE(has(r.err, "the intruder's kinetic energy")) << r.err;
@@ -52,8 +53,9 @@ TEST(RestCli, AnIntruderNotAtRestIsAnErrorWithTheEnergyReached) {
   EXPECT_FALSE(fs::exists(d / "t.csv"));  // nothing that looks like a run
 
   // The sweep: the same error, not a run in the index.
-  const auto s = run_liquefy("sweep " + d.small() + " --set dem.settle_time=0.005 --gamma 0.1 --frequency 12 --duration 0.01 --out '" +
-                             d / "runs" + "'");
+  const auto s =
+      run_liquefy("sweep " + d.small() +
+                  " --set dem.settle_time=0.005 --gamma 0.1 --frequency 12 --duration 0.01 --out '" + d / "runs" + "'");
   EXPECT_EQ(s.code, 3) << s.err;
   EXPECT_TRUE(has(s.err, "J >= threshold")) << s.err;
   EXPECT_FALSE(fs::exists(d / "runs/sat_g0.1_f12.csv"));
@@ -72,7 +74,8 @@ TEST(RestCli, BadSettleTimeNamesTheKeyAndRange) {
 TEST(RestCli, AllowedUnrestedRunIsMarkedAndRefusedByTheAnalysis) {
   Dir d("allowed");
   fs::create_directories(d / "runs");
-  auto r = run_liquefy("dem " + d.small() + " --set dem.settle_time=0.005 --duration 0.02 --gamma 0.2 --allow-unrested --out '" +
+  auto r = run_liquefy("dem " + d.small() +
+                       " --set dem.settle_time=0.005 --duration 0.02 --gamma 0.2 --allow-unrested --out '" +
                        d / "runs/u.csv" + "' --json");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(has(r.out, "\"rested\": false")) << r.out;
@@ -88,7 +91,8 @@ TEST(RestCli, AllowedUnrestedRunIsMarkedAndRefusedByTheAnalysis) {
     r = run_liquefy(cmd + " '" + d / "runs" + "'");
     EXPECT_EQ(r.code, 2) << cmd << ": " << r.err;
     EXPECT_TRUE(has(r.err, run + ":")) << cmd << ": " << r.err;  // the file (and its line)
-    EXPECT_TRUE(has(r.err, "rest.rested = false: the intruder was not at rest when shaking began")) << cmd << ": " << r.err;
+    EXPECT_TRUE(has(r.err, "rest.rested = false: the intruder was not at rest when shaking began"))
+        << cmd << ": " << r.err;
     EXPECT_TRUE(has(r.err, "--allow-unrested")) << cmd << ": " << r.err;
   }
   // Told otherwise, analyze and phase take it (fit then finds it is no H.L. run: 0.02 s).
@@ -117,8 +121,10 @@ TEST(RestCli, ARestedRunSaysSoBelowItsThreshold) {
 
 TEST(RestCli, SweepWithTheFlagIndexesTheRunAsUnrested) {
   Dir d("sweep");
-  const auto r = run_liquefy("sweep " + d.small() + " --set dem.settle_time=0.005 --gamma 0.1 --frequency 12 --duration 0.01 "
-                             "--allow-unrested --out '" + d / "runs" + "' --json");
+  const auto r = run_liquefy("sweep " + d.small() +
+                             " --set dem.settle_time=0.005 --gamma 0.1 --frequency 12 --duration 0.01 "
+                             "--allow-unrested --out '" +
+                             d / "runs" + "' --json");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(has(r.out, "\"unrested\": 1")) << r.out;
   const std::string index = slurp(d / "runs/index.csv");
@@ -128,9 +134,10 @@ TEST(RestCli, SweepWithTheFlagIndexesTheRunAsUnrested) {
 
 TEST(RestCli, DemCostListsAnUnrestedRunWithoutMeasuringIt) {
   Dir d("cost");
-  const auto r = run_liquefy("chart dem-cost models/paper_dem.toml --set dem.count=60 --set dem.box_width=0.05 "
-                             "--set dem.settle_time=0.005 --duration 0.01 --dt 1e-6 --grains 60 --width 0.05 --no-progress --runs '" +
-                             d / "runs" + "' --bed-cache '" + d / "beds" + "' --out '" + d / "cost.csv" + "'");
+  const auto r = run_liquefy(
+      "chart dem-cost models/paper_dem.toml --set dem.count=60 --set dem.box_width=0.05 "
+      "--set dem.settle_time=0.005 --duration 0.01 --dt 1e-6 --grains 60 --width 0.05 --no-progress --runs '" +
+      d / "runs" + "' --bed-cache '" + d / "beds" + "' --out '" + d / "cost.csv" + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string csv = slurp(d / "cost.csv");
   EXPECT_TRUE(has(csv, "dt,dt1e-06_n60_w0.05,1e-06,60,0.05,unrested,")) << csv;

@@ -33,7 +33,8 @@ TEST(ResultsCli, SinkSaysWhereTheDragConstantCameFrom) {
   // The lab scene without its drag.constant line: the default.
   TempDir d("drag_default");
   std::string scene = slurp(LIQUEFY_SOURCE_DIR "/" + lab);
-  scene.erase(scene.find("constant = 0.02"), scene.find('\n', scene.find("constant = 0.02")) - scene.find("constant = 0.02"));
+  scene.erase(scene.find("constant = 0.02"),
+              scene.find('\n', scene.find("constant = 0.02")) - scene.find("constant = 0.02"));
   write(d / "s.toml", scene);
   auto r = run_liquefy("sink " + d / "s.toml");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -44,7 +45,8 @@ TEST(ResultsCli, SinkSaysWhereTheDragConstantCameFrom) {
   EXPECT_TRUE(has(r.out, "drag         C = 2 m, scene (models/footing_on_sand.toml:41:12)")) << r.out;
   r = run_liquefy("sink " + lab + " --calibration " + calibration);
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_TRUE(has(r.out, "m (1 s.e.), calibration (fits/paper_dem/drag.toml: fit status converged, s.e. of C ")) << r.out;
+  EXPECT_TRUE(has(r.out, "m (1 s.e.), calibration (fits/paper_dem/drag.toml: fit status converged, s.e. of C "))
+      << r.out;
   EXPECT_TRUE(has(r.out, "runs at PGV ")) << r.out;
   EXPECT_TRUE(has(r.out, "interval     settlement ")) << r.out;
   r = run_liquefy("sink " + lab + " --calibration " + calibration + " --json");
@@ -64,7 +66,8 @@ TEST(ResultsCli, AStandardErrorGivesASettlementIntervalAndIsRangeChecked) {
   EXPECT_TRUE(has(r.out, "\"settlement_low\": null")) << r.out;
   r = run_liquefy("sink " + lab + " --set drag.constant_se=-0.1");
   EXPECT_EQ(r.code, 2);
-  EXPECT_TRUE(has(r.err, "--set drag.constant_se=-0.1: drag.constant_se = -0.1 violates 0 <= constant_se <= 1e+06")) << r.err;
+  EXPECT_TRUE(has(r.err, "--set drag.constant_se=-0.1: drag.constant_se = -0.1 violates 0 <= constant_se <= 1e+06"))
+      << r.err;
 }
 
 // The paper's C on the 20 m footing: a note in the text and the JSON notes.
@@ -111,7 +114,8 @@ TEST(ResultsCli, UnitSlipsAreRefusedOrWarned) {
   EXPECT_TRUE(has(r.err, "cannot rest at h0")) << r.err;
   r = run_liquefy("thresholds " + lab + " --set shaking.frequency=60 --set shaking.amplitude=1e-5");
   EXPECT_EQ(r.code, 0) << r.err;
-  EXPECT_TRUE(has(r.err, "liquefy: warning: --set shaking.frequency=60: shaking.frequency = 60 Hz is above 50 Hz")) << r.err;
+  EXPECT_TRUE(has(r.err, "liquefy: warning: --set shaking.frequency=60: shaking.frequency = 60 Hz is above 50 Hz"))
+      << r.err;
   r = run_liquefy("thresholds " + lab + " --set shaking.amplitude=1.5 --set shaking.frequency=0.2");
   EXPECT_TRUE(has(r.err, "shaking.amplitude = 1.5 m is above 1 m")) << r.err;
   EXPECT_TRUE(run_liquefy("sink " + lab).err.empty());
@@ -137,13 +141,16 @@ TEST(ResultsCli, FrictionCanBeGivenAsAnAngle) {
 // id, the G.E.L. note, the uplift label, h_max and the drag's provenance; --id-column must exist.
 TEST(ResultsCli, BatchRowsKeepIdsNotesAndProvenance) {
   TempDir d("batch_trust");
-  write(d / "sites.csv", "\xEF\xBB\xBFsite,intruder.density_kg_m3,intruder.initial_depth_m,shaking.amplitude_m\n"
-                         "north-1,300,4,0.1\nsouth-2,400,1.5,0.0442\n");
-  auto r = run_liquefy("sink " + footing + " --batch " + d / "sites.csv" + " --out " + d / "out.csv" + " --id-column site");
+  write(d / "sites.csv",
+        "\xEF\xBB\xBFsite,intruder.density_kg_m3,intruder.initial_depth_m,shaking.amplitude_m\n"
+        "north-1,300,4,0.1\nsouth-2,400,1.5,0.0442\n");
+  auto r =
+      run_liquefy("sink " + footing + " --batch " + d / "sites.csv" + " --out " + d / "out.csv" + " --id-column site");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string text = slurp(d / "out.csv");
   EXPECT_TRUE(has(text, "settlement_low_m,settlement_high_m,notes,site\n")) << text;
-  EXPECT_TRUE(has(text, ",G.E.L.: outside the calibrated range; uplift: settlement < 0 (the intruder rose),north-1\n")) << text;
+  EXPECT_TRUE(has(text, ",G.E.L.: outside the calibrated range; uplift: settlement < 0 (the intruder rose),north-1\n"))
+      << text;
   EXPECT_TRUE(has(text, ",2,scene,,,,south-2\n")) << text;
   EXPECT_TRUE(has(text, "# drag: C from scene (models/footing_on_sand.toml:41:12)")) << text;
   r = run_liquefy("sink " + footing + " --batch " + d / "sites.csv" + " --out " + d / "out2.csv" + " --id-column id");

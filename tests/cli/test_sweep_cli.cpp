@@ -46,8 +46,9 @@ std::map<std::string, std::string> finished(const fs::path& dir) {
 
 TEST(SweepCli, RunsTheGridAndIndexesEveryRun) {
   Dir d("grid");
-  const auto r = run_liquefy("sweep " + d.small() + " --gamma 0.05,0.2 --frequency 12 --medium both --duration 0.02 --out '" +
-                             d / "runs" + "' --json");
+  const auto r =
+      run_liquefy("sweep " + d.small() + " --gamma 0.05,0.2 --frequency 12 --medium both --duration 0.02 --out '" +
+                  d / "runs" + "' --json");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(has(r.out, "\"finished\": 4")) << r.out;
   const auto index = slurp(d / "runs/index.csv");
@@ -69,7 +70,8 @@ TEST(SweepCli, RunsTheGridAndIndexesEveryRun) {
 
 TEST(SweepCli, ShardsOfOneSweepMergeIntoOneIndex) {
   Dir d("shards");
-  const std::string base = "sweep " + d.small() + " --gamma 0.05,0.1,0.2 --frequency 12 --duration 0.01 --out '" + d / "runs" + "'";
+  const std::string base =
+      "sweep " + d.small() + " --gamma 0.05,0.1,0.2 --frequency 12 --duration 0.01 --out '" + d / "runs" + "'";
   const auto list = run_liquefy(base + " --shard 2/2 --list");
   ASSERT_EQ(list.code, 0) << list.err;
   EXPECT_TRUE(has(list.out, "1 of 3 runs")) << list.out;
@@ -144,7 +146,8 @@ std::vector<std::map<std::string, std::string>> index_table(const std::string& c
 
 TEST(SweepCli, SeedsRunEveryPointPerSeedOnItsOwnBedAndResume) {
   Dir d("seeds");
-  const std::string args = "sweep " + d.small() + " --set dem.seed=7 --gamma 0.05,0.2 --frequency 12 --seeds 2 --duration 0.01 --out '" +
+  const std::string args = "sweep " + d.small() +
+                           " --set dem.seed=7 --gamma 0.05,0.2 --frequency 12 --seeds 2 --duration 0.01 --out '" +
                            d / "runs" + "'";
   const auto r = run_liquefy(args);
   ASSERT_EQ(r.code, 0) << r.err;
@@ -158,10 +161,13 @@ TEST(SweepCli, SeedsRunEveryPointPerSeedOnItsOwnBedAndResume) {
     // Each run's header names its realization's seed.
     EXPECT_TRUE(has(slurp(d / ("runs/" + row.at("file"))), "\n# seed: " + row.at("seed") + "\n")) << row.at("file");
   }
-  EXPECT_EQ(pairs, (std::set<std::pair<std::string, std::string>>{{"0.05", "7"}, {"0.05", "8"}, {"0.2", "7"}, {"0.2", "8"}}));
+  EXPECT_EQ(pairs,
+            (std::set<std::pair<std::string, std::string>>{{"0.05", "7"}, {"0.05", "8"}, {"0.2", "7"}, {"0.2", "8"}}));
   // A bed per seed, cached per seed: the two realizations start from different packings.
   const auto s7 = slurp(d / "runs/sat_g0.05_f12_s7.csv"), s8 = slurp(d / "runs/sat_g0.05_f12_s8.csv");
-  auto bed_line = [](const std::string& text) { return text.substr(text.find("# bed: "), text.find('\n', text.find("# bed: ")) - text.find("# bed: ")); };
+  auto bed_line = [](const std::string& text) {
+    return text.substr(text.find("# bed: "), text.find('\n', text.find("# bed: ")) - text.find("# bed: "));
+  };
   EXPECT_NE(bed_line(s7), bed_line(s8));
   std::size_t cached = 0;
   for (const auto& e : fs::recursive_directory_iterator(d.path / "cache")) cached += e.is_regular_file() ? 1 : 0;
@@ -184,7 +190,8 @@ TEST(SweepCli, SeedsRunEveryPointPerSeedOnItsOwnBedAndResume) {
 
 TEST(SweepCli, ShardsSplitThePointSeedPairsExactlyOnce) {
   Dir d("seed_shards");
-  const std::string base = "sweep " + d.small() + " --gamma 0.05,0.2 --frequency 12 --seeds 2 --duration 0.01 --out '" + d / "runs" + "'";
+  const std::string base =
+      "sweep " + d.small() + " --gamma 0.05,0.2 --frequency 12 --seeds 2 --duration 0.01 --out '" + d / "runs" + "'";
   std::multiset<std::string> listed;
   for (const char* shard : {"1/3", "2/3", "3/3"}) {
     const auto r = run_liquefy(base + " --list --shard " + shard);
@@ -193,17 +200,22 @@ TEST(SweepCli, ShardsSplitThePointSeedPairsExactlyOnce) {
     for (const auto& line : data_rows(r.out))
       if (line.rfind("sat_", 0) == 0) listed.insert(line.substr(0, line.find(' ')));
   }
-  EXPECT_EQ(listed, (std::multiset<std::string>{"sat_g0.05_f12_s1", "sat_g0.05_f12_s2", "sat_g0.2_f12_s1", "sat_g0.2_f12_s2"}));
+  EXPECT_EQ(listed,
+            (std::multiset<std::string>{"sat_g0.05_f12_s1", "sat_g0.05_f12_s2", "sat_g0.2_f12_s1", "sat_g0.2_f12_s2"}));
   // Two shards of a job array into one directory: the index has every pair once.
   for (const char* shard : {"1/2", "2/2"}) ASSERT_EQ(run_liquefy(base + " --shard " + shard).code, 0) << shard;
   std::set<std::string> runs;
   for (const auto& row : index_table(slurp(d / "runs/index.csv"))) runs.insert(row.at("run") + "|" + row.at("seed"));
-  EXPECT_EQ(runs, (std::set<std::string>{"sat_g0.05_f12_s1|1", "sat_g0.05_f12_s2|2", "sat_g0.2_f12_s1|1", "sat_g0.2_f12_s2|2"}));
+  EXPECT_EQ(runs, (std::set<std::string>{"sat_g0.05_f12_s1|1", "sat_g0.05_f12_s2|2", "sat_g0.2_f12_s1|1",
+                                         "sat_g0.2_f12_s2|2"}));
 }
 
 TEST(SweepCli, WithoutSeedsTheNamesAreTheGridsAndTheIndexRecordsTheScenesSeed) {
   Dir d("noseeds");
-  ASSERT_EQ(run_liquefy("sweep " + d.small() + " --set dem.seed=3 --gamma 0.1 --frequency 12 --duration 0.01 --out '" + d / "runs" + "'").code, 0);
+  ASSERT_EQ(run_liquefy("sweep " + d.small() + " --set dem.seed=3 --gamma 0.1 --frequency 12 --duration 0.01 --out '" +
+                        d / "runs" + "'")
+                .code,
+            0);
   const auto rows = index_table(slurp(d / "runs/index.csv"));
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_EQ(rows[0].at("run"), "sat_g0.1_f12");
@@ -216,7 +228,9 @@ TEST(SweepCli, ARunFromBeforeTheSeedColumnIsIndexedWithItsHeadersSeed) {
   fs::copy_file(LIQUEFY_SOURCE_DIR "/fits/paper_dem/runs/sat_g0.1_f12.csv", d.path / "runs/sat_g0.1_f12.csv");
   // A committed run of the reference sweep (made before the seed column; not a point of this
   // sweep, so not refused): the index rebuilt by this sweep gives it its header's seed.
-  ASSERT_EQ(run_liquefy("sweep " + d.small() + " --gamma 0.2 --frequency 12 --duration 0.01 --out '" + d / "runs" + "'").code, 0);
+  ASSERT_EQ(
+      run_liquefy("sweep " + d.small() + " --gamma 0.2 --frequency 12 --duration 0.01 --out '" + d / "runs" + "'").code,
+      0);
   const auto rows = index_table(slurp(d / "runs/index.csv"));
   ASSERT_EQ(rows.size(), 2u);
   for (const auto& row : rows) {
@@ -227,7 +241,8 @@ TEST(SweepCli, ARunFromBeforeTheSeedColumnIsIndexedWithItsHeadersSeed) {
 
 TEST(SweepCli, BadSeedsNameTheFlagAndRangeAndExit2) {
   Dir d("badseeds");
-  const std::string base = "sweep " + d.small() + " --out '" + d / "runs" + "' --duration 0.01 --gamma 0.1 --frequency 12";
+  const std::string base =
+      "sweep " + d.small() + " --out '" + d / "runs" + "' --duration 0.01 --gamma 0.1 --frequency 12";
   for (const char* bad : {"0", "1001", "-1", "2.5", "x", "''"}) {
     const auto r = run_liquefy(base + " --seeds " + bad);
     EXPECT_EQ(r.code, 2) << bad << "\n" << r.err;
@@ -264,8 +279,10 @@ TEST(SweepCli, BadFlagsNameTheFlagAndExit2) {
 // ratio of the targets (the same window of the same record).
 TEST(SweepCli, RecordsAtTwoScalingsAreRunIndexedWithTheirRecordAndResume) {
   Dir d("records");
-  const std::string args = "sweep " + d.small() + " --motion models/motions/kt_f6_8s.AT2 --target-pga 0.05,0.1 "
-                           "--set shaking.end=0.03 --jobs 1 --out '" + d / "runs" + "'";
+  const std::string args = "sweep " + d.small() +
+                           " --motion models/motions/kt_f6_8s.AT2 --target-pga 0.05,0.1 "
+                           "--set shaking.end=0.03 --jobs 1 --out '" +
+                           d / "runs" + "'";
   auto r = run_liquefy(args);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto rows = index_table(slurp(d / "runs/index.csv"));
@@ -300,7 +317,8 @@ TEST(SweepCli, RecordFlagsAndSineFlagsDoNotMix) {
       {" --motion models/motions/kt_f6_8s.AT2 --gamma 0.1", "--gamma does not apply to --motion runs"},
       {" --motion models/motions/kt_f6_8s.AT2 --frequency 12", "--frequency does not apply to --motion runs"},
       {" --gamma 0.1 --scale 2", "--scale applies to --motion runs only"},
-      {" --motion models/motions/kt_f6_8s.AT2 --target-pga 0.1 --scale 2", "--target-pga and --scale both scale the records"},
+      {" --motion models/motions/kt_f6_8s.AT2 --target-pga 0.1 --scale 2",
+       "--target-pga and --scale both scale the records"},
       {" --motion models/motions/kt_f6_8s.AT2 --target-pga 0", "--target-pga"},
   };
   for (const auto& [flags, message] : cases) {

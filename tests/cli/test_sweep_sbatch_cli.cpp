@@ -12,8 +12,8 @@
 namespace {
 
 using liquefy::test::has;
-using liquefy::test::RunResult;
 using liquefy::test::run_liquefy;
+using liquefy::test::RunResult;
 using liquefy::test::slurp;
 using liquefy::test::TempDir;
 
@@ -37,7 +37,8 @@ std::multiset<std::string> listed_runs(const std::string& list) {
 
 std::string sweep(const TempDir& d) {
   return "sweep models/paper_dem.toml --set dem.count=120 --set dem.box_width=0.05 --gamma 0.05,0.1,0.2 "
-         "--frequency 12 --duration 0.01 --medium both --jobs 2 --out '" + d / "runs" + "'";
+         "--frequency 12 --duration 0.01 --medium both --jobs 2 --out '" +
+         d / "runs" + "'";
 }
 
 TEST(SweepSbatchCli, TheScriptIsAJobArrayWhoseTasksCoverTheSweepOnce) {
@@ -49,7 +50,8 @@ TEST(SweepSbatchCli, TheScriptIsAJobArrayWhoseTasksCoverTheSweepOnce) {
   EXPECT_TRUE(has(s, "sweep of 6 runs as a Slurm job array of 4 tasks")) << s;
   EXPECT_TRUE(has(s, "\n#SBATCH --array=1-4\n")) << s;
   EXPECT_TRUE(has(s, "\n#SBATCH --cpus-per-task=2\n")) << s;
-  EXPECT_TRUE(has(s, "'" LIQUEFY_SOURCE_DIR "/models/paper_dem.toml' --set 'dem.count=120' --set 'dem.box_width=0.05'")) << s;
+  EXPECT_TRUE(has(s, "'" LIQUEFY_SOURCE_DIR "/models/paper_dem.toml' --set 'dem.count=120' --set 'dem.box_width=0.05'"))
+      << s;
   EXPECT_TRUE(has(s, "--out '" + d / "runs" + "'")) << s;
   EXPECT_TRUE(has(s, "--jobs \"${SLURM_CPUS_PER_TASK:-2}\" --no-progress")) << s;
   EXPECT_TRUE(has(s, "--shard \"${SLURM_ARRAY_TASK_ID:?not a Slurm array task}/4\" \"$@\"\n")) << s;

@@ -35,7 +35,6 @@ std::string json_string(const std::string& json, const std::string& key) {
   return json.substr(p + tag.size(), q - p - tag.size());
 }
 
-
 }  // namespace
 
 TEST(CliTolerance, ReportNamesThePickAndItsBound) {

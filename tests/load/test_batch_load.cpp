@@ -5,8 +5,8 @@
 
 #include <cmath>
 #include <filesystem>
-#include <iostream>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 
 #include "../support/run_binary.hpp"

@@ -10,12 +10,12 @@
 #include <map>
 #include <random>
 
+#include "draw.hpp"
 #include "liquefy/physics/isostasy.hpp"
 #include "liquefy/physics/thresholds.hpp"
-#include "liquefy/sinking/sundials_integrator.hpp"
 #include "liquefy/sinking/error_bounds.hpp"
 #include "liquefy/sinking/sink.hpp"
-#include "draw.hpp"
+#include "liquefy/sinking/sundials_integrator.hpp"
 
 using namespace liquefy;
 using namespace liquefy::sinking;
@@ -44,9 +44,13 @@ Case random_case(Draw& d) {
   s.medium.friction = d.uniform(0.3, 0.8);
   s.medium.saturated = !d.chance(0.04);
   const int kind = static_cast<int>(d.uniform(0.0, 3.0));
-  if (kind == 0) s.intruder.shape = physics::Shape::sphere(d.log_uniform(1e-3, 1.0));
-  else if (kind == 1) s.intruder.shape = physics::Shape::disc(d.log_uniform(1e-3, 1.0));
-  else s.intruder.shape = physics::Shape::box(d.log_uniform(1.0, 30.0), d.log_uniform(1.0, 30.0), d.log_uniform(0.5, 30.0));
+  if (kind == 0)
+    s.intruder.shape = physics::Shape::sphere(d.log_uniform(1e-3, 1.0));
+  else if (kind == 1)
+    s.intruder.shape = physics::Shape::disc(d.log_uniform(1e-3, 1.0));
+  else
+    s.intruder.shape =
+        physics::Shape::box(d.log_uniform(1.0, 30.0), d.log_uniform(1.0, 30.0), d.log_uniform(0.5, 30.0));
   const auto& shape = s.intruder.shape;
   const double H = physics::shape_height(shape);
   const double rho_eff = physics::effective_density(s.medium);
@@ -68,9 +72,9 @@ Case random_case(Draw& d) {
   const double band = d.uniform(0.0, 1.0);
   const bool has_hl = th.gamma_gel_immersed > th.gamma_hl;
   const double gel_lo = std::max(th.gamma_gel_immersed, th.gamma_hl);
-  const double gamma = band < 0.1                ? d.uniform(0.2, 0.95) * th.gamma_hl
+  const double gamma = band < 0.1             ? d.uniform(0.2, 0.95) * th.gamma_hl
                        : band < 0.8 && has_hl ? d.uniform(th.gamma_hl, th.gamma_gel_immersed)
-                                                 : d.uniform(1.0, 1.5) * gel_lo;
+                                              : d.uniform(1.0, 1.5) * gel_lo;
   const double f = d.log_uniform(0.5, 10.0);
   physics::Shaking sh;
   sh.frequency = f;
@@ -118,7 +122,7 @@ double curve_error(const SinkReport& r, const SinkingParameters& p, double d) {
 TEST(AutoTolerance, EveryPickMeetsItsToleranceAgainstTheInertialReference) {
   Draw d;
   std::map<Rung, int> picks;
-  double worst = 0.0;  // of measured error / tolerance
+  double worst = 0.0;                     // of measured error / tolerance
   std::map<Rung, double> worst_of_bound;  // measured error / the rung's bound
   constexpr int n_scenes = 300;
   for (int k = 0; k < n_scenes; ++k) {
@@ -145,12 +149,14 @@ TEST(AutoTolerance, EveryPickMeetsItsToleranceAgainstTheInertialReference) {
     if (D == 0.0) continue;
     const double e = curve_error(r, p, D);
     worst = std::max(worst, e / c.tolerance);
-    if (*r.choice.bound > 0.0) worst_of_bound[*r.choice.rung] = std::max(worst_of_bound[*r.choice.rung], e / *r.choice.bound);
+    if (*r.choice.bound > 0.0)
+      worst_of_bound[*r.choice.rung] = std::max(worst_of_bound[*r.choice.rung], e / *r.choice.bound);
     // The bound itself holds (so the tolerance does), up to rounding of the exact rungs'
     // closed forms (bound 0): 1e-16 H / D with D >= 1e-5 H is below 1e-9.
     EXPECT_LE(e, *r.choice.bound + 1e-9) << "scene " << k << ": " << rung_names.name(*r.choice.rung) << " "
-                              << physics::shape_names.name(c.scene.intruder.shape.kind) << ", bound "
-                              << *r.choice.bound << ", measured " << e << "\n" << r.explanation();
+                                         << physics::shape_names.name(c.scene.intruder.shape.kind) << ", bound "
+                                         << *r.choice.bound << ", measured " << e << "\n"
+                                         << r.explanation();
   }
   std::printf("[ auto     ] %d scenes, worst measured error = %.3g of the tolerance; picks:", n_scenes, worst);
   for (const auto& [rung, n] : picks) std::printf(" %s %d", std::string(rung_names.name(rung)).c_str(), n);
@@ -158,6 +164,7 @@ TEST(AutoTolerance, EveryPickMeetsItsToleranceAgainstTheInertialReference) {
   for (const auto& [rung, x] : worst_of_bound) std::printf(" %s %.3g", std::string(rung_names.name(rung)).c_str(), x);
   std::printf("\n");
   // The test means something only if every rung was picked somewhere.
-  for (Rung rung : {Rung::threshold_only, Rung::exact_overdamped, Rung::linear, Rung::overdamped_ode, Rung::inertial_ode})
+  for (Rung rung :
+       {Rung::threshold_only, Rung::exact_overdamped, Rung::linear, Rung::overdamped_ode, Rung::inertial_ode})
     EXPECT_GT(picks[rung], 0) << rung_names.name(rung) << " never picked";
 }

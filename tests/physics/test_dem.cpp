@@ -73,8 +73,8 @@ TEST(DemAnalytic, GrainAtRestOnTheFloorHasOverlapMgOverKTrapezoidal) {
   const double v = std::hypot(q.vy[0], q.vx[0]);
   const double ulp = std::nextafter(q.y[0], 1.0) - q.y[0];
   const double bound = v * (tc + paper_law.nu / paper_law.k) + 4.0 * ulp;
-  std::printf("[rest] delta = %.9e expected %.9e rel err %.3e (m g / k: %.3e), |v| = %.3e, bound %.3e\n", delta, expected,
-              delta / expected - 1.0, delta * paper_law.k / (m * c.gravity) - 1.0, v, bound);
+  std::printf("[rest] delta = %.9e expected %.9e rel err %.3e (m g / k: %.3e), |v| = %.3e, bound %.3e\n", delta,
+              expected, delta / expected - 1.0, delta * paper_law.k / (m * c.gravity) - 1.0, v, bound);
   EXPECT_LT(v, 1e-12);
   EXPECT_NEAR(delta, expected, bound);
   EXPECT_NEAR(q.x[0], 0.01, 1e-15);  // nothing pushes it sideways
@@ -83,8 +83,8 @@ TEST(DemAnalytic, GrainAtRestOnTheFloorHasOverlapMgOverKTrapezoidal) {
 namespace {
 
 struct Collision {
-  double restitution = 0.0;      // measured: -(relative normal velocity after) / (before)
-  double momentum_error = 0.0;   // |p_after - p_before| / (m |v_rel|)
+  double restitution = 0.0;     // measured: -(relative normal velocity after) / (before)
+  double momentum_error = 0.0;  // |p_after - p_before| / (m |v_rel|)
 };
 
 // A head-on collision, gravity off, no friction involved: two equal grains along x (grain 0
@@ -203,8 +203,8 @@ double floor_slip(double gamma) {
   Particles p;
   const double x0 = 0.01;
   p.add(x0, r0 - m * c.gravity / paper_law.k, r0, rho0, l0);  // at rest on the floor
-  p.inv_i[0] = 0.0;                                            // rotation locked
-  p.vx[0] = A * omega;  // moving with the floor, whose velocity starts at A omega
+  p.inv_i[0] = 0.0;                                           // rotation locked
+  p.vx[0] = A * omega;                                        // moving with the floor, whose velocity starts at A omega
   Engine e(c, p);
   const long per_period = std::lround(2.0 * pi / omega / c.dt);
   EXPECT_FALSE(e.advance(3 * per_period));
@@ -244,7 +244,7 @@ double flotation_offset(double rho) {
   // Small oscillations: stiffness rho_w g l S(h_eq).
   const double stiffness = 1000.0 * 9.81 * l0 * physics::waterline_area(disc, h_eq);
   const double period = 2.0 * pi * std::sqrt(m / stiffness);  // 0.08 s at rho = 500
-  EngineConfig c = bare(paper_law, period / 2000.0);  // no contacts: the buoyancy sets dt
+  EngineConfig c = bare(paper_law, period / 2000.0);          // no contacts: the buoyancy sets dt
   c.water_level = level;
   const double shift = 0.01 * r;
   Particles p;
@@ -312,8 +312,10 @@ EnergyError energy_error(double dt) {
       ke += 0.5 * q.m[i] * (ux * ux + uy * uy) + 0.5 * uw * uw / q.inv_i[i];
     }
     const double en = pe + ke;
-    if (s == 0) e0 = en;
-    else out.per_step += std::abs(en - last);
+    if (s == 0)
+      e0 = en;
+    else
+      out.per_step += std::abs(en - last);
     out.max_drift = std::max(out.max_drift, std::abs(en - e0));
     last = en;
   }
@@ -360,7 +362,8 @@ TEST(DemStability, SceneReportsTimeStepAboveTheLimit) {
   for (const auto& p : s.problems()) EXPECT_NE(p.key, "time_step") << p.str();
   s.time_step = 1.5 * s.stability();
   const auto problems = s.problems();
-  const auto it = std::find_if(problems.begin(), problems.end(), [](const liquefy::ConfigProblem& p) { return p.key == "time_step"; });
+  const auto it = std::find_if(problems.begin(), problems.end(),
+                               [](const liquefy::ConfigProblem& p) { return p.key == "time_step"; });
   ASSERT_NE(it, problems.end());
   EXPECT_NE(it->message.find("stability limit"), std::string::npos) << it->str();
   EXPECT_NE(it->message.find(fmt(s.stability(), 3)), std::string::npos) << it->str();
@@ -478,8 +481,8 @@ TEST(DemStability, DerivedLimitHoldsForAGrainBetweenWallsAndARowOfGrains) {
     const auto [c_lo, p_lo] = squeezed_row(k.n, 0.97 * limit);
     const auto [c_hi, p_hi] = squeezed_row(k.n, k.above * limit);
     const double below = energy_growth(c_lo, p_lo, 100000), beyond = energy_growth(c_hi, p_hi, 100000);
-    std::printf("[stability] %s: limit %.4e s; energy after 1e5 steps / start: %.2e at 0.97 x, %.2e at %.2f x\n", k.what,
-                limit, below, beyond, k.above);
+    std::printf("[stability] %s: limit %.4e s; energy after 1e5 steps / start: %.2e at 0.97 x, %.2e at %.2f x\n",
+                k.what, limit, below, beyond, k.above);
     EXPECT_LT(below, 1e-6) << k.what;
     EXPECT_GT(beyond, 10.0) << k.what;  // slow growth so near the bound: |z| - 1 ~ 5e-5 per step
   }
@@ -520,7 +523,8 @@ TEST(DemStability, StackedSmallestDiscsComeToRestAtStepsTheOldSchemeChatteredAt)
   const double limit = s.stability();
   for (double dt : {1.6e-6, 1.65e-6, limit}) {
     const double left = stacked_discs_energy(dt);
-    std::printf("[stability] stacked discs, dt = %.4e s (bed limit %.4e s): energy left after 0.3 s %.2e J\n", dt, limit, left);
+    std::printf("[stability] stacked discs, dt = %.4e s (bed limit %.4e s): energy left after 0.3 s %.2e J\n", dt,
+                limit, left);
     EXPECT_LT(left, 1e-20) << dt;
   }
   const double chatter = stacked_discs_energy(4.0 * limit);
@@ -569,9 +573,8 @@ EngineConfig falling_config(int threads) {
 }
 
 bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](double x, double y) {
-           return std::memcmp(&x, &y, sizeof x) == 0;
-         });
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(),
+                                            [](double x, double y) { return std::memcmp(&x, &y, sizeof x) == 0; });
 }
 
 void expect_same_state(const Engine& a, const Engine& b, const std::string& what) {
@@ -655,7 +658,8 @@ TEST(DemThreads, TwoThreadsFollowOneThread) {
   }
   // The grains really press on each other: a heap of 40 discs has about 2 contacts each.
   const auto counts = two.contact_counts();
-  std::printf("[threads] %d contacts (both ends) among %zu grains\n", std::accumulate(counts.begin(), counts.end(), 0), counts.size());
+  std::printf("[threads] %d contacts (both ends) among %zu grains\n", std::accumulate(counts.begin(), counts.end(), 0),
+              counts.size());
   EXPECT_GT(std::accumulate(counts.begin(), counts.end(), 0), 60);
 }
 
@@ -686,8 +690,10 @@ TEST(DemPacking, SmallBedPorosity) {
   const auto t0 = std::chrono::steady_clock::now();
   const Bed bed = pack_bed(s, 1);
   const double wall = seconds_since(t0);
-  std::printf("[packing] %zu grains, porosity %.4f, water level %.4f m, simulated %.3f s, %.3e particle-steps, wall %.2f s\n",
-              bed.grains.size(), bed.porosity, bed.water_level, bed.packing_time, static_cast<double>(bed.particle_steps), wall);
+  std::printf(
+      "[packing] %zu grains, porosity %.4f, water level %.4f m, simulated %.3f s, %.3e particle-steps, wall %.2f s\n",
+      bed.grains.size(), bed.porosity, bed.water_level, bed.packing_time, static_cast<double>(bed.particle_steps),
+      wall);
   for (const auto& n : bed.notes) std::printf("[packing] note: %s\n", n.c_str());
   EXPECT_EQ(bed.grains.size(), 200u);
   EXPECT_GT(bed.water_level, 0.0);

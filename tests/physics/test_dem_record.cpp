@@ -113,11 +113,14 @@ TEST(DemRecord, WallsFollowTheSampledSineToSecondOrderInTheRecordsStep) {
       const double v1 = e.wall_velocity();
       ASSERT_FALSE(e.advance(1));
       const double a_box = (e.wall_velocity() - v1) / c.dt;
-      worst_a = std::max(worst_a, std::abs(a_box - e.config().shaking.record->acceleration(e.time() - t0 - 0.5 * c.dt)));
+      worst_a =
+          std::max(worst_a, std::abs(a_box - e.config().shaking.record->acceleration(e.time() - t0 - 0.5 * c.dt)));
     }
     const double predicted = A * std::pow(w * dt_rec, 2) / 12.0;
-    std::printf("[record] dt_rec %.0e s: max |d - A sin| = %.3e m (predicted %.3e), max |v - A w cos| = %.3e m/s, "
-                "max |a_box - a_rec| = %.3e m/s^2\n", dt_rec, worst_d, predicted, worst_v, worst_a);
+    std::printf(
+        "[record] dt_rec %.0e s: max |d - A sin| = %.3e m (predicted %.3e), max |v - A w cos| = %.3e m/s, "
+        "max |a_box - a_rec| = %.3e m/s^2\n",
+        dt_rec, worst_d, predicted, worst_v, worst_a);
     EXPECT_LT(worst_d, 1.5 * predicted);
     EXPECT_GT(worst_d, 0.5 * predicted);  // the error is the interpolation's, not something larger or a lucky zero
     EXPECT_LT(worst_v, 1.5 * predicted * w);
@@ -166,11 +169,13 @@ TEST(DemRecord, AGrainStickingToTheFloorFollowsTheRecordAsTheSine) {
   const auto fine = run(sine_record(A, f, 1.0, 1e-5)).first, coarse = run(sine_record(A, f, 1.0, 2e-3)).first;
   double d_fine = 0.0, d_coarse = 0.0;
   for (std::size_t k = 0; k < sine.size(); ++k)
-    d_fine = std::max(d_fine, std::abs(fine[k] - sine[k])), d_coarse = std::max(d_coarse, std::abs(coarse[k] - sine[k]));
+    d_fine = std::max(d_fine, std::abs(fine[k] - sine[k])),
+    d_coarse = std::max(d_coarse, std::abs(coarse[k] - sine[k]));
   const double predicted_coarse = A * std::pow(w * 2e-3, 2) / 12.0, predicted_fine = A * std::pow(w * 1e-5, 2) / 12.0;
-  std::printf("[record] grain on the floor: off the floor's path by %.3e m (A = %.3e m); record at 1e-5 s off the sine "
-              "run by %.3e m (walls %.3e), at 2e-3 s by %.3e m (walls %.3e)\n",
-              slip, A, d_fine, predicted_fine, d_coarse, predicted_coarse);
+  std::printf(
+      "[record] grain on the floor: off the floor's path by %.3e m (A = %.3e m); record at 1e-5 s off the sine "
+      "run by %.3e m (walls %.3e), at 2e-3 s by %.3e m (walls %.3e)\n",
+      slip, A, d_fine, predicted_fine, d_coarse, predicted_coarse);
   // It sticks: it moves with the floor up to the tangential spring's give, m Gamma g / k_t
   // (about 4e-10 m here, measured 2.4e-8 m with the normal spring's rocking): far below A.
   EXPECT_LT(slip, 1e-4 * A);

@@ -37,8 +37,9 @@ TEST(DemSurface, TheSurfaceBesideARestingIntruderRisesByAboutItsDisplacedAreaOve
   EXPECT_DOUBLE_EQ(row.h_level, bed.water_level - (p.y.back() - p.r.back()));
   const double rise = row.h - row.h_level;  // m, the surface beside the intruder over the water level
   const double displaced = physics::immersed_volume(physics::Shape::disc(s.intruder_radius), row.h) / s.box_width;
-  std::printf("[surface] water level %.5f m, band before %.5f m, h %.5f m, h_level %.5f m: rise %.5f m, V_im / W %.5f m\n",
-              bed.water_level, *surface_before, row.h, row.h_level, rise, displaced);
+  std::printf(
+      "[surface] water level %.5f m, band before %.5f m, h %.5f m, h_level %.5f m: rise %.5f m, V_im / W %.5f m\n",
+      bed.water_level, *surface_before, row.h, row.h_level, rise, displaced);
   // The intruder's immersed area goes somewhere: spread over the width, it lifts the surface
   // by V_im / W (2.0 mm here). The bed it disturbs also dilates, which adds: measured over
   // five 8-10 cm beds (seeds 1-3) the rise over V_im / W was 1.1 - 2.0 (1.24 on this one).

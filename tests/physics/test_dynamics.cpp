@@ -6,13 +6,13 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fixtures.hpp"
 #include "liquefy/core/error.hpp"
 #include "liquefy/io/scene_reader.hpp"
 #include "liquefy/physics/isostasy.hpp"
 #include "liquefy/sinking/closed_form.hpp"
-#include "liquefy/sinking/sundials_integrator.hpp"
 #include "liquefy/sinking/sink.hpp"
-#include "fixtures.hpp"
+#include "liquefy/sinking/sundials_integrator.hpp"
 
 using namespace liquefy;
 using namespace liquefy::sinking;
@@ -118,7 +118,8 @@ TEST(Dynamics, SettlingTimeOfTheOverdampedBoxIsTauLnOneOverTol) {
     const double tau = r.drag_t_half / ln2;
     EXPECT_NEAR(*r.result.t_settled, tau * std::log(1.0 / opts.settle_tolerance), 1e-5 * tau) << integ;
     EXPECT_NEAR(std::abs(r.h_final - *r.h_eq), opts.settle_tolerance * std::abs(r.h0 - *r.h_eq),
-                1e-5 * std::abs(r.h0 - *r.h_eq)) << integ;
+                1e-5 * std::abs(r.h0 - *r.h_eq))
+        << integ;
   }
 }
 
@@ -201,9 +202,9 @@ TEST(Dynamics, AutoPicksTheCheapestModelThatAnswers) {
     const char* integrator;
   };
   const std::vector<Case> cases{
-      {"lab_experiment.toml", {}, "inertial", "cvode-bdf"},          // m/alpha = 5.5 % of t_half
-      {"paper_dem.toml", {}, "overdamped", "cvode-bdf"},             // m/alpha = 0.8 % of t_half
-      {"footing_on_sand.toml", {}, "overdamped", "closed-form"},     // box: exact
+      {"lab_experiment.toml", {}, "inertial", "cvode-bdf"},                        // m/alpha = 5.5 % of t_half
+      {"paper_dem.toml", {}, "overdamped", "cvode-bdf"},                           // m/alpha = 0.8 % of t_half
+      {"footing_on_sand.toml", {}, "overdamped", "closed-form"},                   // box: exact
       {"footing_on_sand.toml", {"drag.constant=0.5"}, "inertial", "closed-form"},  // box, inertia, not oscillating
       {"footing_on_sand.toml", {"drag.constant=0.02"}, "inertial", "cvode-bdf"},   // box, underdamped
       {"lab_experiment.toml", {"shaking.amplitude=0.001"}, "none", "none"},        // rigid

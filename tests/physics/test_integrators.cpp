@@ -10,12 +10,12 @@
 #include <string>
 #include <tuple>
 
+#include "fixtures.hpp"
 #include "liquefy/io/scene_reader.hpp"
-#include "liquefy/sinking/sundials_integrator.hpp"
 #include "liquefy/sinking/exact_overdamped.hpp"
 #include "liquefy/sinking/sink.hpp"
-#include "fixtures.hpp"
 #include "liquefy/sinking/step_integrator.hpp"
+#include "liquefy/sinking/sundials_integrator.hpp"
 
 using namespace liquefy;
 using namespace liquefy::sinking;
@@ -55,7 +55,6 @@ IntegratorOptions accurate(std::string_view name) {
   if (name == "rk4") o.fixed_step = 1e-3;
   return o;
 }
-
 
 // The first model of the lab scene an integrator supports: the inertial ODE, else the
 // overdamped one (exact-overdamped), else the linear one (closed-form).

@@ -55,7 +55,7 @@ struct Point {
   double fraction = 0.1;
   double gamma = 0.2, frequency = 2;
   double amplitude = 0;  // m; 0: from gamma and frequency
-  double duration = 0;  // 0: none, shake until settled
+  double duration = 0;   // 0: none, shake until settled
   double constant = 0.02, exponent = 1, reference = 0.01;
   std::string model = "auto";
 };
@@ -81,7 +81,8 @@ std::string toml(const Point& p) {
   else
     s += "radius = " + num(p.radius) + "\n";
   s += "density = " + num(rho_b) + "\nimmersed_fraction = " + num(p.fraction) + "\n";
-  s += "[shaking]\namplitude = " + num(p.amplitude > 0 ? p.amplitude : p.gamma * standard_gravity / (w * w)) + "\nfrequency = " + num(p.frequency) + "\n";
+  s += "[shaking]\namplitude = " + num(p.amplitude > 0 ? p.amplitude : p.gamma * standard_gravity / (w * w)) +
+       "\nfrequency = " + num(p.frequency) + "\n";
   if (p.duration > 0) s += "duration = " + num(p.duration) + "\n";
   s += "[drag]\nconstant = " + num(p.constant) + "\npgv_exponent = " + num(p.exponent) +
        "\npgv_reference = " + num(p.reference) + "\n";
@@ -114,17 +115,25 @@ void check(const Point& p, Tally& tally) {
   const auto& sc = loaded.scene;
   const double rho_eff = physics::effective_density(sc.medium);
   finite(rho_eff, "rho_eff");
-  const auto t = physics::compute_thresholds(sc.medium, sc.intruder.shape, sc.intruder.density, sc.intruder.initial_depth);
+  const auto t =
+      physics::compute_thresholds(sc.medium, sc.intruder.shape, sc.intruder.density, sc.intruder.initial_depth);
   finite(t.gamma_hl, "gamma_hl");
   finite(t.gamma_gel, "gamma_gel");
   finite(t.gamma_gel_immersed, "gamma_gel_immersed");
   if (const auto h = physics::isostatic_depth(sc.intruder.shape, sc.intruder.density, rho_eff)) finite(*h, "h_eq");
   try {
     const auto r = sinking::run_sink(sc, loaded.solver);
-    const std::pair<const char*, double> numbers[] = {
-        {"gamma", r.gamma}, {"pga", r.pga}, {"pgv", r.pgv}, {"h0", r.h0}, {"drag_t_half", r.drag_t_half},
-        {"alpha", r.alpha}, {"beta", r.beta}, {"inertial_time", r.inertial_time}, {"h_final", r.h_final},
-        {"settlement", r.settlement}, {"t_end", r.t_end}};
+    const std::pair<const char*, double> numbers[] = {{"gamma", r.gamma},
+                                                      {"pga", r.pga},
+                                                      {"pgv", r.pgv},
+                                                      {"h0", r.h0},
+                                                      {"drag_t_half", r.drag_t_half},
+                                                      {"alpha", r.alpha},
+                                                      {"beta", r.beta},
+                                                      {"inertial_time", r.inertial_time},
+                                                      {"h_final", r.h_final},
+                                                      {"settlement", r.settlement},
+                                                      {"t_end", r.t_end}};
     for (const auto& [name, v] : numbers) finite(v, name);
     if (r.h_eq) finite(*r.h_eq, "h_eq");
     if (r.t_half) finite(*r.t_half, "t_half");
@@ -137,9 +146,9 @@ void check(const Point& p, Tally& tally) {
           break;
         }
     const auto st = r.result.status;
-    const bool answered = !r.integrated || st == sinking::IntegrationStatus::reached_end ||
-                          st == sinking::IntegrationStatus::settled || st == sinking::IntegrationStatus::reached_bottom ||
-                          st == sinking::IntegrationStatus::fully_immersed;
+    const bool answered =
+        !r.integrated || st == sinking::IntegrationStatus::reached_end || st == sinking::IntegrationStatus::settled ||
+        st == sinking::IntegrationStatus::reached_bottom || st == sinking::IntegrationStatus::fully_immersed;
     if (!answered) {
       // A run that stopped short must say why, in the report the user sees.
       EXPECT_FALSE(r.notes.empty() && r.result.message.empty()) << "silent " << r.stop_reason << " for\n" << text;
@@ -164,39 +173,60 @@ struct Axis {
 std::vector<Axis> axes() {
   const double eps = 1e-12;
   return {
-      {"grain_density", {[](Point& p) { p.grain = lo(lim::density); p.fluid = lo(lim::density); p.saturated = false; },
-                         [](Point& p) { p.grain = hi(lim::density); }}},
-      {"fluid_density", {[](Point& p) { p.fluid = lo(lim::density); },
-                         [](Point& p) { p.grain = hi(lim::density); p.fluid = std::nextafter(hi(lim::density), 0.0); }}},
-      {"density", {[](Point& p) { p.rho_b = lo(lim::density); }, [](Point& p) { p.rho_b = hi(lim::density); },
-                   [](Point& p) { p.rho_b = -1; }, [](Point& p) { p.rho_b = -1, p.ulps = 1; },
-                   [](Point& p) { p.rho_b = -1, p.ulps = -1; }, [](Point& p) { p.rho_b = -(1 + 1e-9); },
-                   [](Point& p) { p.rho_b = -(1 - 1e-9); }, [](Point& p) { p.rho_b = -(1 + 2e-9); }}},
+      {"grain_density",
+       {[](Point& p) {
+          p.grain = lo(lim::density);
+          p.fluid = lo(lim::density);
+          p.saturated = false;
+        },
+        [](Point& p) { p.grain = hi(lim::density); }}},
+      {"fluid_density",
+       {[](Point& p) { p.fluid = lo(lim::density); },
+        [](Point& p) {
+          p.grain = hi(lim::density);
+          p.fluid = std::nextafter(hi(lim::density), 0.0);
+        }}},
+      {"density",
+       {[](Point& p) { p.rho_b = lo(lim::density); }, [](Point& p) { p.rho_b = hi(lim::density); },
+        [](Point& p) { p.rho_b = -1; }, [](Point& p) { p.rho_b = -1, p.ulps = 1; },
+        [](Point& p) { p.rho_b = -1, p.ulps = -1; }, [](Point& p) { p.rho_b = -(1 + 1e-9); },
+        [](Point& p) { p.rho_b = -(1 - 1e-9); }, [](Point& p) { p.rho_b = -(1 + 2e-9); }}},
       {"porosity", {[=](Point& p) { p.porosity = eps; }, [=](Point& p) { p.porosity = 1 - eps; }}},
-      {"friction", {[](Point& p) { p.friction = lo(lim::friction); }, [](Point& p) { p.friction = hi(lim::friction); }}},
-      {"shape", {[](Point& p) { p.radius = lo(lim::dimension); }, [](Point& p) { p.radius = hi(lim::dimension); },
-                 [](Point& p) { p.shape = "disc", p.radius = lo(lim::dimension); },
-                 [](Point& p) { p.shape = "disc", p.radius = hi(lim::dimension); },
-                 [](Point& p) { p.shape = "box", p.width = p.length = p.height = lo(lim::dimension); },
-                 [](Point& p) { p.shape = "box", p.width = p.length = p.height = hi(lim::dimension); },
-                 [](Point& p) { p.shape = "box", p.width = hi(lim::dimension), p.length = hi(lim::dimension), p.height = lo(lim::dimension); },
-                 [](Point& p) { p.shape = "box", p.width = lo(lim::dimension), p.length = lo(lim::dimension), p.height = hi(lim::dimension); }}},
+      {"friction",
+       {[](Point& p) { p.friction = lo(lim::friction); }, [](Point& p) { p.friction = hi(lim::friction); }}},
+      {"shape",
+       {[](Point& p) { p.radius = lo(lim::dimension); }, [](Point& p) { p.radius = hi(lim::dimension); },
+        [](Point& p) { p.shape = "disc", p.radius = lo(lim::dimension); },
+        [](Point& p) { p.shape = "disc", p.radius = hi(lim::dimension); },
+        [](Point& p) { p.shape = "box", p.width = p.length = p.height = lo(lim::dimension); },
+        [](Point& p) { p.shape = "box", p.width = p.length = p.height = hi(lim::dimension); },
+        [](Point& p) {
+          p.shape = "box", p.width = hi(lim::dimension), p.length = hi(lim::dimension), p.height = lo(lim::dimension);
+        },
+        [](Point& p) {
+          p.shape = "box", p.width = lo(lim::dimension), p.length = lo(lim::dimension), p.height = hi(lim::dimension);
+        }}},
       {"immersed_fraction", {[](Point& p) { p.fraction = 0; }, [](Point& p) { p.fraction = 1; }}},
-      {"gamma", {[](Point& p) { p.gamma = 1e-9; }, [](Point& p) { p.gamma = lim::gamma_max; },
-                 [](Point& p) { p.gamma = 1e-9, p.frequency = lo(lim::frequency); },
-                 [](Point& p) { p.gamma = lim::gamma_max, p.frequency = hi(lim::frequency); },
-                 [](Point& p) { p.gamma = 1e-9, p.frequency = hi(lim::frequency); }}},
-      {"amplitude", {[](Point& p) { p.amplitude = lo(lim::amplitude); },
-                     [](Point& p) { p.amplitude = lo(lim::amplitude), p.frequency = hi(lim::frequency); },
-                     [](Point& p) { p.amplitude = hi(lim::amplitude), p.frequency = lo(lim::frequency); },
-                     [](Point& p) { p.amplitude = hi(lim::amplitude), p.frequency = 0.5; }}},
-      {"duration", {[](Point& p) { p.duration = lo(lim::duration); }, [](Point& p) { p.duration = hi(lim::duration); }}},
-      {"drag", {[](Point& p) { p.constant = lo(lim::drag_constant); }, [](Point& p) { p.constant = hi(lim::drag_constant); },
-                [](Point& p) { p.exponent = 5, p.reference = lo(lim::pgv_reference); },
-                [](Point& p) { p.exponent = 5, p.reference = hi(lim::pgv_reference); },
-                [](Point& p) { p.exponent = 1e-9, p.reference = hi(lim::pgv_reference); }}},
-      {"model", {[](Point& p) { p.model = "inertial"; }, [](Point& p) { p.model = "overdamped"; },
-                 [](Point& p) { p.model = "linear"; }}},
+      {"gamma",
+       {[](Point& p) { p.gamma = 1e-9; }, [](Point& p) { p.gamma = lim::gamma_max; },
+        [](Point& p) { p.gamma = 1e-9, p.frequency = lo(lim::frequency); },
+        [](Point& p) { p.gamma = lim::gamma_max, p.frequency = hi(lim::frequency); },
+        [](Point& p) { p.gamma = 1e-9, p.frequency = hi(lim::frequency); }}},
+      {"amplitude",
+       {[](Point& p) { p.amplitude = lo(lim::amplitude); },
+        [](Point& p) { p.amplitude = lo(lim::amplitude), p.frequency = hi(lim::frequency); },
+        [](Point& p) { p.amplitude = hi(lim::amplitude), p.frequency = lo(lim::frequency); },
+        [](Point& p) { p.amplitude = hi(lim::amplitude), p.frequency = 0.5; }}},
+      {"duration",
+       {[](Point& p) { p.duration = lo(lim::duration); }, [](Point& p) { p.duration = hi(lim::duration); }}},
+      {"drag",
+       {[](Point& p) { p.constant = lo(lim::drag_constant); }, [](Point& p) { p.constant = hi(lim::drag_constant); },
+        [](Point& p) { p.exponent = 5, p.reference = lo(lim::pgv_reference); },
+        [](Point& p) { p.exponent = 5, p.reference = hi(lim::pgv_reference); },
+        [](Point& p) { p.exponent = 1e-9, p.reference = hi(lim::pgv_reference); }}},
+      {"model",
+       {[](Point& p) { p.model = "inertial"; }, [](Point& p) { p.model = "overdamped"; },
+        [](Point& p) { p.model = "linear"; }}},
   };
 }
 
@@ -217,8 +247,8 @@ TEST(NumericalGuards, EveryCornerAloneGivesFiniteNumbersOrAClearError) {
         check(p, tally);
       }
   // Most corners lie inside the valid space and are answered, not refused.
-  EXPECT_GT(tally.finite, 2 * (tally.refused + tally.stopped)) << tally.finite << " finite, " << tally.refused
-                                                               << " refused, " << tally.stopped << " stopped";
+  EXPECT_GT(tally.finite, 2 * (tally.refused + tally.stopped))
+      << tally.finite << " finite, " << tally.refused << " refused, " << tally.stopped << " stopped";
 }
 
 // Corners of several dimensions at once: 600 points drawn (fixed seed) from the product of

@@ -10,8 +10,8 @@
 #include "liquefy/physics/isostasy.hpp"
 #include "liquefy/physics/thresholds.hpp"
 #include "liquefy/sinking/closed_form.hpp"
-#include "liquefy/sinking/sundials_integrator.hpp"
 #include "liquefy/sinking/sink.hpp"
+#include "liquefy/sinking/sundials_integrator.hpp"
 
 using namespace liquefy;
 using namespace liquefy::physics;
@@ -104,7 +104,8 @@ TEST(PaperNumbers, LinearizedHalfLifeIsCOverPgv) {
   // measured here on the overdamped ODE itself, started close to h_eq: it tests the drag
   // coefficient alpha = beta g rho_eff C / (ln 2 PGV) through the dynamics, not tau.
   for (double f : {7.0, 12.0, 24.0}) {
-    auto loaded = io::load_scene(LIQUEFY_SOURCE_DIR "/models/paper_dem.toml", {"shaking.frequency=" + std::to_string(f)});
+    auto loaded =
+        io::load_scene(LIQUEFY_SOURCE_DIR "/models/paper_dem.toml", {"shaking.frequency=" + std::to_string(f)});
     const auto p = sinking::make_parameters(loaded.scene);
     const double expected = loaded.scene.drag.constant / loaded.scene.shaking->pgv();
     for (double eps : {1e-3, 1e-4}) {

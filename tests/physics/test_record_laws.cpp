@@ -32,7 +32,7 @@ using namespace liquefy;
 
 struct Case {
   const char* scene;
-  double periods;  // whole periods of shaking
+  double periods;   // whole periods of shaking
   int per_quarter;  // samples per quarter period
   const char* model;
 };
@@ -65,8 +65,8 @@ void check_reduces(const Case& c, std::string_view law, bool split = false) {
   physics::Scene driven = sine;
   driven.shaking = physics::implied_sine(pga, pgv);
   driven.shaking->duration = rec.duration();
-  const auto th = physics::compute_thresholds(sine.medium, sine.intruder.shape, sine.intruder.density,
-                                              sine.intruder.initial_depth);
+  const auto th =
+      physics::compute_thresholds(sine.medium, sine.intruder.shape, sine.intruder.density, sine.intruder.initial_depth);
   physics::Mobility mob = motion::record_mobility(law, rec, {th.gamma_hl, sine.drag});
   for (double m : mob.factor) ASSERT_NEAR(m, 1.0, 1e-6) << "a sine's mobility is 1";
   if (split)
@@ -101,10 +101,8 @@ TEST(RecordLaws, EachReducesToTheSineModelForASineRecord) {
   // The lab sphere (inertial, underdamped), the DEM disc (overdamped) and the footing (box,
   // closed form per stretch).
   const Case cases[] = {
-      {"lab_experiment.toml", 4, 400, "inertial"},
-      {"lab_experiment.toml", 4, 400, "overdamped"},
-      {"paper_dem.toml", 24, 100, "overdamped"},
-      {"footing_on_sand.toml", 12, 250, "overdamped"},
+      {"lab_experiment.toml", 4, 400, "inertial"}, {"lab_experiment.toml", 4, 400, "overdamped"},
+      {"paper_dem.toml", 24, 100, "overdamped"},   {"footing_on_sand.toml", 12, 250, "overdamped"},
       {"footing_on_sand.toml", 12, 250, "auto"},
   };
   for (const auto& law : motion::record_laws())

@@ -12,15 +12,15 @@
 #include <map>
 #include <random>
 
+#include "draw.hpp"
 #include "liquefy/physics/isostasy.hpp"
 #include "liquefy/physics/thresholds.hpp"
-#include "liquefy/sinking/sundials_integrator.hpp"
 #include "liquefy/sinking/error_bounds.hpp"
 #include "liquefy/sinking/estimate.hpp"
 #include "liquefy/sinking/exact_overdamped.hpp"
 #include "liquefy/sinking/overdamped_travel.hpp"
 #include "liquefy/sinking/sink.hpp"
-#include "draw.hpp"
+#include "liquefy/sinking/sundials_integrator.hpp"
 
 using namespace liquefy;
 using namespace liquefy::sinking;
@@ -54,7 +54,8 @@ physics::Scene random_round_scene(Draw& d, bool sphere) {
   sh.frequency = d.log_uniform(0.5, 10.0);
   s.shaking = sh;
   for (int tries = 0; tries < 50; ++tries) {
-    const auto th = physics::compute_thresholds(s.medium, s.intruder.shape, s.intruder.density, s.intruder.initial_depth);
+    const auto th =
+        physics::compute_thresholds(s.medium, s.intruder.shape, s.intruder.density, s.intruder.initial_depth);
     if (th.gamma_gel_immersed > th.gamma_hl) {
       const double gamma = d.uniform(th.gamma_hl, th.gamma_gel_immersed);
       s.shaking->amplitude = gamma * standard_gravity / std::pow(2.0 * pi * sh.frequency, 2);
@@ -107,8 +108,8 @@ TEST(RoundBatch, ExactOverdampedMatchesCvodeOnRandomSpheresAndDiscs) {
     ASSERT_EQ(exact.t.size(), ref.t.size()) << k;
     double e = 0.0;
     for (std::size_t i = 0; i < exact.h.size(); ++i) e = std::max(e, std::abs(exact.h[i] - ref.h[i]));
-    EXPECT_LE(e, 2e-9 * depth_scale(p, h0)) << k << (sphere ? " sphere" : " disc") << " rho_B/rho_eff "
-                                             << sc.intruder.density / p.rho_eff;
+    EXPECT_LE(e, 2e-9 * depth_scale(p, h0))
+        << k << (sphere ? " sphere" : " disc") << " rho_B/rho_eff " << sc.intruder.density / p.rho_eff;
     if (exact.t_settled) {
       EXPECT_NEAR(*exact.t_settled, *ref.t_settled, 1e-6 * p.tau) << k;
     }
@@ -144,7 +145,8 @@ TEST(RoundBatch, EstimateTakesTheLaddersModelAndItsDepth) {
         EXPECT_NEAR(e.h_final, r.h_final, 1e-12 * depth_scale(p, h0)) << k;
         break;
       case Model::overdamped: {
-        ASSERT_EQ(e.path, EstimatePath::overdamped_travel) << k << " (a disc near neutral may fall back; none drawn here)";
+        ASSERT_EQ(e.path, EstimatePath::overdamped_travel)
+            << k << " (a disc near neutral may fall back; none drawn here)";
         EXPECT_EQ(e.integrator, "exact-overdamped");
         const double bound = ode_error_bound(p, h0, r.choice.integrator_options.rtol) * D;
         EXPECT_NEAR(e.h_final, r.h_final, bound + 1e-12 * D) << k << " rtol " << r.choice.integrator_options.rtol;
@@ -158,7 +160,8 @@ TEST(RoundBatch, EstimateTakesTheLaddersModelAndItsDepth) {
       // error over the speed there.
       const double speed = std::abs(net_force(p, e.h_final)) / p.alpha;
       const double bound = ode_error_bound(p, h0, r.choice.integrator_options.rtol) * D + 1e-12 * D;
-      EXPECT_NEAR(e.t_end, r.t_end, e.status == IntegrationStatus::settled ? 2.0 * bound / speed : 1e-12 * r.t_end) << k;
+      EXPECT_NEAR(e.t_end, r.t_end, e.status == IntegrationStatus::settled ? 2.0 * bound / speed : 1e-12 * r.t_end)
+          << k;
     }
   }
   // Each branch drawn often enough to mean something.

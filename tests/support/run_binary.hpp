@@ -101,9 +101,13 @@ inline RunResult run_liquefy(const std::string& args, const std::string& cwd = L
 // kill lands at the same stage on a fast machine and a loaded one.
 inline RunResult run_killed_when(const std::string& args, const std::string& when, double delay_s,
                                  const std::string& cwd = LIQUEFY_SOURCE_DIR) {
-  const std::string script = "sh -c 'p=$1; shift; \"$@\" & pid=$!; "
-                             "while ! (" + when + ") && kill -0 $pid 2>/dev/null; do sleep 0.02; done; "
-                             "sleep " + std::to_string(delay_s) + "; kill -KILL $pid 2>/dev/null; wait $pid' sh x";
+  const std::string script =
+      "sh -c 'p=$1; shift; \"$@\" & pid=$!; "
+      "while ! (" +
+      when +
+      ") && kill -0 $pid 2>/dev/null; do sleep 0.02; done; "
+      "sleep " +
+      std::to_string(delay_s) + "; kill -KILL $pid 2>/dev/null; wait $pid' sh x";
   return run_prefixed(script, args, cwd);
 }
 

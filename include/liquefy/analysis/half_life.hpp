@@ -32,23 +32,22 @@
 namespace liquefy::analysis {
 
 struct HalfLifeOptions {
-  double min_window = 3.0;      // s, the paper's shortest straight stretch; shorter runs: too_short
-  int h_inf_count = 15;         // values of h_inf tried (paper: 15)
-  double h_inf_spread = 0.15;   // 1, h_inf from (1 - spread) h_iso to (1 + spread) h_iso (paper: 15 %)
-  double min_abs_r = 0.99;      // 1, ln H counts as straight when |r| >= this
-  double max_slope_change = 0.1;  // 1, and the slopes of its two halves differ by at most this fraction
-  double min_sinking = 0.05;    // 1, a run whose H never drops below 1 - this is not sinking
-  int candidate_ends = 100;     // window ends tried: the window's length resolved to 1 % of the run
-                                // (cost: up to 15 x this many regressions when no window is straight)
+  double min_window = 3.0;                  // s, the paper's shortest straight stretch; shorter runs: too_short
+  int h_inf_count = 15;                     // values of h_inf tried (paper: 15)
+  double h_inf_spread = 0.15;               // 1, h_inf from (1 - spread) h_iso to (1 + spread) h_iso (paper: 15 %)
+  double min_abs_r = 0.99;                  // 1, ln H counts as straight when |r| >= this
+  double max_slope_change = 0.1;            // 1, and the slopes of its two halves differ by at most this fraction
+  double min_sinking = 0.05;                // 1, a run whose H never drops below 1 - this is not sinking
+  int candidate_ends = 100;                 // window ends tried: the window's length resolved to 1 % of the run
+                                            // (cost: up to 15 x this many regressions when no window is straight)
   [[nodiscard]] Problems problems() const;  // empty when valid; fit_half_life throws them as a ConfigError
 };
 
 enum class HalfLifeStatus { ok, too_short, not_sinking, not_straight, no_isostasy };
-inline constexpr auto half_life_status_names =
-    make_names(std::pair{HalfLifeStatus::ok, "ok"}, std::pair{HalfLifeStatus::too_short, "too_short"},
-               std::pair{HalfLifeStatus::not_sinking, "not_sinking"},
-               std::pair{HalfLifeStatus::not_straight, "not_straight"},
-               std::pair{HalfLifeStatus::no_isostasy, "no_isostasy"});
+inline constexpr auto half_life_status_names = make_names(
+    std::pair{HalfLifeStatus::ok, "ok"}, std::pair{HalfLifeStatus::too_short, "too_short"},
+    std::pair{HalfLifeStatus::not_sinking, "not_sinking"}, std::pair{HalfLifeStatus::not_straight, "not_straight"},
+    std::pair{HalfLifeStatus::no_isostasy, "no_isostasy"});
 
 struct HalfLifeResult {
   HalfLifeStatus status = HalfLifeStatus::not_sinking;
@@ -81,7 +80,7 @@ enum class Law { exponential, logarithmic };
 inline constexpr auto law_names = make_names(std::pair{Law::exponential, "exp"}, std::pair{Law::logarithmic, "log"});
 
 struct LawComparison {
-  Law better = Law::exponential;  // the smaller residual sum of squares (exponential on a tie)
+  Law better = Law::exponential;        // the smaller residual sum of squares (exponential on a tie)
   double rss_exp = 0.0, rss_log = 0.0;  // m^2
   double r2_exp = 0.0, r2_log = 0.0;    // 1
   double lambda = 0.0;                  // 1/s, of the exponential

@@ -19,15 +19,15 @@ namespace liquefy::analysis {
 // the shaking and the bed it was made with. run_conditions throws one ConfigError naming the
 // file and every required key that is missing.
 struct RunConditions {
-  double gamma = 0.0;      // 1, "shaking.gamma", PGA / g
-  double frequency = 0.0;  // Hz, "shaking.frequency_Hz"
-  double pgv = 0.0;        // m/s, "shaking.pgv_m_s"
-  bool saturated = true;   // "bed.saturated" (true | false)
-  double h0 = 0.0;         // m, "intruder.h0_m"; absent: the first sample's h, by definition h0
-  std::optional<double> h_iso;       // m, "intruder.h_iso_m"; "none": no isostatic depth
-  bool h_iso_given = false;          // the key was present (possibly "none")
-  std::optional<double> porosity;    // 1, "bed.porosity" when present
-  double accel_window = 0.0;         // s, "accel_window_s": ay before it is start-up noise (0: none)
+  double gamma = 0.0;              // 1, "shaking.gamma", PGA / g
+  double frequency = 0.0;          // Hz, "shaking.frequency_Hz"
+  double pgv = 0.0;                // m/s, "shaking.pgv_m_s"
+  bool saturated = true;           // "bed.saturated" (true | false)
+  double h0 = 0.0;                 // m, "intruder.h0_m"; absent: the first sample's h, by definition h0
+  std::optional<double> h_iso;     // m, "intruder.h_iso_m"; "none": no isostatic depth
+  bool h_iso_given = false;        // the key was present (possibly "none")
+  std::optional<double> porosity;  // 1, "bed.porosity" when present
+  double accel_window = 0.0;       // s, "accel_window_s": ay before it is start-up noise (0: none)
 };
 RunConditions run_conditions(const Trajectory& t);
 
@@ -46,7 +46,7 @@ std::optional<ConfigProblem> unrested_problem(const Trajectory& t, const std::st
 RunClass classify_trajectory(const Trajectory& t, const RegimeCriteria& c = {});
 
 struct AnalysisOptions {
-  RegimeCriteria criteria;   // default: simulations (5 %); regime_criteria(DataKind::experiment) for 10 %
+  RegimeCriteria criteria;  // default: simulations (5 %); regime_criteria(DataKind::experiment) for 10 %
   HalfLifeOptions half_life;
   // The h_inf grid's centre: the isostatic depth (the paper's procedure), or the run's final
   // depth, for runs that level off short of isostasy (the bundled DEM's stop near 0.7 h_iso,
@@ -64,12 +64,12 @@ inline constexpr auto sinking_law_names =
 struct RunAnalysis {
   std::string source;
   RunConditions conditions;
-  RunClass cls;                  // regime, chi_drop, accel_sd (m/s^2)
-  double chi_final = 0.0;        // 1
-  HalfLifeResult half_life;      // attempted for H.L. and G.E.L. runs; rigid: not_sinking
+  RunClass cls;              // regime, chi_drop, accel_sd (m/s^2)
+  double chi_final = 0.0;    // 1
+  HalfLifeResult half_life;  // attempted for H.L. and G.E.L. runs; rigid: not_sinking
   LawComparison laws;
   SinkingLaw law = SinkingLaw::none;
-  std::optional<double> t_half_pgv;  // m, t_half * PGV when the half-life is ok
+  std::optional<double> t_half_pgv;           // m, t_half * PGV when the half-life is ok
   [[nodiscard]] std::string summary() const;  // a few lines for a report
 };
 

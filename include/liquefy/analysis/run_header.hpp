@@ -64,22 +64,22 @@ struct RunAccel {
   std::optional<double> sample_interval;  // s
   std::optional<double> window;           // s
   std::optional<long> accelerations;
-  std::vector<double> windows, sds;       // s and m/s^2: sd_<W>ms_m_s2, W = 1000 x window
+  std::vector<double> windows, sds;  // s and m/s^2: sd_<W>ms_m_s2, W = 1000 x window
 };
 
 // The record that drove the walls (`# motion_file:` and `# motion:`), for a run under a
 // record: which file, which samples (their hash), how it was cut and scaled, and its
 // intensity measures as driven (motion/intensity.hpp, after the window and the scale).
 struct RunMotion {
-  std::string file;                 // as opened when the run was made
-  std::uint64_t fnv1a64 = 0;        // of the prepared samples (io/dem_shaking.hpp wall_record)
-  double factor = 1.0;              // 1, the scale applied
-  std::string window = "none";      // none | start-end | d5-95
+  std::string file;             // as opened when the run was made
+  std::uint64_t fnv1a64 = 0;    // of the prepared samples (io/dem_shaking.hpp wall_record)
+  double factor = 1.0;          // 1, the scale applied
+  std::string window = "none";  // none | start-end | d5-95
   long samples = 0;
-  double dt = 0.0;                  // s
-  double pga = 0.0, pgv = 0.0;      // m/s^2, m/s (baseline-corrected v)
-  double arias = 0.0;               // m/s
-  double d5_95 = 0.0;               // s
+  double dt = 0.0;              // s
+  double pga = 0.0, pgv = 0.0;  // m/s^2, m/s (baseline-corrected v)
+  double arias = 0.0;           // m/s
+  double d5_95 = 0.0;           // s
 };
 
 // The scene the run was made with, every table after --set overrides, as TOML (the header's
@@ -94,32 +94,32 @@ struct RunHeader {
   std::string source;                // the file, for messages
   std::map<std::string, int> lines;  // header_key -> line in `source` (messages)
 
-  std::optional<std::string> scene;          // the scene file as named, relative to where the run was made
-  std::optional<std::uint64_t> seed;         // the packing seed
+  std::optional<std::string> scene;   // the scene file as named, relative to where the run was made
+  std::optional<std::uint64_t> seed;  // the packing seed
   // shaking
-  std::optional<double> amplitude;           // m
-  std::optional<double> frequency;           // Hz
-  std::optional<double> duration;            // s, asked for (a run that stopped early recorded less)
-  std::optional<double> gamma;               // 1, PGA / g
-  std::optional<double> pgv;                 // m/s
+  std::optional<double> amplitude;  // m
+  std::optional<double> frequency;  // Hz
+  std::optional<double> duration;   // s, asked for (a run that stopped early recorded less)
+  std::optional<double> gamma;      // 1, PGA / g
+  std::optional<double> pgv;        // m/s
   // bed
-  std::optional<long> count;                 // grains
-  std::optional<double> porosity;            // 1, measured after packing
-  std::optional<double> water_level;         // m
+  std::optional<long> count;          // grains
+  std::optional<double> porosity;     // 1, measured after packing
+  std::optional<double> water_level;  // m
   std::optional<bool> saturated;
   // intruder
-  std::optional<double> radius;              // m
-  std::optional<double> density;             // kg/m^3
-  std::optional<double> h0;                  // m, below the bed surface beside it, at rest
-  std::optional<double> h0_level;            // m, the same below the fixed water level
-  std::optional<double> h_iso;               // m; none with h_iso_given: no isostatic depth
-  bool h_iso_given = false;                  // the key was present (possibly "none")
+  std::optional<double> radius;    // m
+  std::optional<double> density;   // kg/m^3
+  std::optional<double> h0;        // m, below the bed surface beside it, at rest
+  std::optional<double> h0_level;  // m, the same below the fixed water level
+  std::optional<double> h_iso;     // m; none with h_iso_given: no isostatic depth
+  bool h_iso_given = false;        // the key was present (possibly "none")
   // how it was made
   std::optional<RunRest> rest;
   std::optional<bool> floor_moves;
-  std::optional<double> dt;                  // s
-  std::optional<double> output_interval;     // s
-  std::optional<double> accel_window;        // s, ay before it is start-up noise
+  std::optional<double> dt;               // s
+  std::optional<double> output_interval;  // s
+  std::optional<double> accel_window;     // s, ay before it is start-up noise
   std::optional<RunAccel> accel;
   std::optional<std::string> stopped_early;  // why the run stopped before its duration
   std::optional<std::uint64_t> run_key;      // `# sweep: key`, the sweep's comparability key

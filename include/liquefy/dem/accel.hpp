@@ -60,7 +60,9 @@ class AccelSampler {
   void add(double v);
 
   [[nodiscard]] std::size_t windows() const { return lags_.size(); }
-  [[nodiscard]] double window(std::size_t k) const { return static_cast<double>(lags_[k]) * interval_; }  // s, as rounded
+  [[nodiscard]] double window(std::size_t k) const {
+    return static_cast<double>(lags_[k]) * interval_;
+  }  // s, as rounded
   [[nodiscard]] const RunningStats& stats(std::size_t k) const { return stats_[k]; }
   [[nodiscard]] double sd(std::size_t k) const { return stats_[k].sd(); }
   [[nodiscard]] double interval() const { return interval_; }
@@ -74,8 +76,8 @@ class AccelSampler {
   double interval_ = accel_sample_interval;
   std::vector<std::int64_t> lags_;  // samples per window
   std::vector<RunningStats> stats_;
-  std::vector<double> ring_;        // the last max(lags) + 1 velocities
-  std::int64_t count_ = 0;          // samples so far
+  std::vector<double> ring_;  // the last max(lags) + 1 velocities
+  std::int64_t count_ = 0;    // samples so far
 };
 
 }  // namespace liquefy::dem

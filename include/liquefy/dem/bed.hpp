@@ -15,13 +15,13 @@
 namespace liquefy::dem {
 
 struct DemScene {
-  int count = 2000;               // grains
-  double grain_radius = 0.002;    // m, mean radius
-  double radius_sd = 0.08;        // 1, relative s.d. of the radii (clipped at 3 s.d.)
-  double box_width = 0.30;        // m
+  int count = 2000;                 // grains
+  double grain_radius = 0.002;      // m, mean radius
+  double radius_sd = 0.08;          // 1, relative s.d. of the radii (clipped at 3 s.d.)
+  double box_width = 0.30;          // m
   std::optional<double> thickness;  // m, l; default 0.1 grain_radius (so dt = 1e-6 s is ~1/10 sqrt(m/k))
-  double stiffness = 20000.0;     // N/m
-  double damping = 0.3;           // N s/m
+  double stiffness = 20000.0;       // N/m
+  double damping = 0.3;             // N s/m
   std::optional<double> time_step;  // s; default min(sqrt(m/k) / 10, half the stability limit)
   // s, the step the bed is packed with; default time_step. Lets a time-step study shake one
   // packed bed at several steps (pack once), instead of comparing different packings.
@@ -31,7 +31,7 @@ struct DemScene {
   // 1, the intruder is at rest before shaking when its kinetic energy < this x m g r:
   // 1e-10 is a speed of ~5e-6 m/s, 10 um of creep over 2 s of shaking.
   double rest_energy = 1e-10;
-  double accel_window = 0.01;     // s, the G.E.L. statistic's differencing window: why 10 ms, see accel.hpp
+  double accel_window = 0.01;  // s, the G.E.L. statistic's differencing window: why 10 ms, see accel.hpp
   // s, simulated time the intruder is given to come to rest before shaking. A run that does
   // not rest within it is an error unless the user allows it (then marked rest.rested = false).
   double settle_time = 5.0;
@@ -66,8 +66,8 @@ struct DemScene {
 
 struct Bed {
   Particles grains;
-  double water_level = 0.0;  // m, mean centre height of the top layer
-  double porosity = 0.0;     // 1, below the water level
+  double water_level = 0.0;   // m, mean centre height of the top layer
+  double porosity = 0.0;      // 1, below the water level
   double packing_time = 0.0;  // s, simulated
   long particle_steps = 0;
   // Rows of the packing that hit the 2 s cap before coming to rest; -1: unknown (a bed cached

@@ -80,8 +80,8 @@ inline double tangential_force(const ContactLaw& law, double fn, double vt, doub
   return ft;
 }
 
-inline ContactForce contact_force(const ContactLaw& law, double nx, double ny, double delta, double vrx,
-                                  double vry, double spin, double dt, const Trapezoid& trap, double& xi) {
+inline ContactForce contact_force(const ContactLaw& law, double nx, double ny, double delta, double vrx, double vry,
+                                  double spin, double dt, const Trapezoid& trap, double& xi) {
   const double vn = vrx * nx + vry * ny;  // rate of overlap growth, delta_dot
   const double vt = -vrx * ny + vry * nx + spin;
   ContactForce f;

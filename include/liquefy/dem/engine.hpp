@@ -20,14 +20,14 @@ namespace liquefy::dem {
 
 // Flat per-particle arrays. Velocities are the leap-frog half-step ones, v(t - dt/2).
 struct Particles {
-  std::vector<double> x, y;      // m, centre
-  std::vector<double> vx, vy;    // m/s
-  std::vector<double> w;         // rad/s, counter-clockwise
-  std::vector<double> r;         // m
-  std::vector<double> m;         // kg, rho pi r^2 l
-  std::vector<double> inv_m;     // 1/kg
-  std::vector<double> inv_i;     // 1/(kg m^2), 0: rotation locked
-  std::vector<double> density;   // kg/m^3 (for buoyancy and reports)
+  std::vector<double> x, y;     // m, centre
+  std::vector<double> vx, vy;   // m/s
+  std::vector<double> w;        // rad/s, counter-clockwise
+  std::vector<double> r;        // m
+  std::vector<double> m;        // kg, rho pi r^2 l
+  std::vector<double> inv_m;    // 1/kg
+  std::vector<double> inv_i;    // 1/(kg m^2), 0: rotation locked
+  std::vector<double> density;  // kg/m^3 (for buoyancy and reports)
 
   [[nodiscard]] std::size_t size() const { return x.size(); }
   // Appends a disc of radius r (m), density rho (kg/m^3), thickness l (m) at rest at (x, y).
@@ -80,9 +80,9 @@ struct WallDrive {
 
 struct EngineConfig {
   ContactLaw law;
-  double dt = 1e-6;          // s
-  double thickness = 2e-4;   // m, l
-  double gravity = 9.81;     // m/s^2, along -y
+  double dt = 1e-6;                   // s
+  double thickness = 2e-4;            // m, l
+  double gravity = 9.81;              // m/s^2, along -y
   std::optional<double> water_level;  // m; none: dry
   double fluid_density = 1000.0;      // kg/m^3
   Box box;
@@ -166,10 +166,10 @@ class Engine {
   // Verlet list, sorted by (i, j), with each pair's tangential spring.
   std::vector<std::uint32_t> pair_i_, pair_j_;
   std::vector<double> pair_xi_;
-  std::vector<Trapezoid> pair_trap_;  // each pair's dashpot factors (contact.hpp), set at rebuilds
+  std::vector<Trapezoid> pair_trap_;      // each pair's dashpot factors (contact.hpp), set at rebuilds
   std::vector<std::uint8_t> pair_touch_;  // 1 while in contact (for counts)
   // Wall contacts: tangential springs per particle for left, right and floor.
-  std::vector<double> wall_xi_;  // 3 per particle
+  std::vector<double> wall_xi_;           // 3 per particle
   std::vector<std::uint8_t> wall_touch_;  // bit w set while touching wall w (for counts)
   std::vector<Trapezoid> wall_trap_;      // per particle, its dashpot factors against a wall
   // The factors depend only on masses, radii and dt: recomputed (never saved) whenever the

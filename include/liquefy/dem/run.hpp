@@ -51,20 +51,20 @@ struct RestState {
 // velocity sampled every `sample_interval` of shaking, differenced over `window`; the same
 // for the sensitivity windows (5, 10, 15, 20 ms) alongside.
 struct AccelSummary {
-  double sd = 0.0;               // m/s^2, over dem.accel_window: the G.E.L. criterion
-  double window = 0.0;           // s, dem.accel_window rounded to whole samples
-  double sample_interval = 0.0;  // s, accel_sample_interval rounded to whole steps
-  long accelerations = 0;        // differences in sd (0: shaking shorter than the window)
+  double sd = 0.0;                   // m/s^2, over dem.accel_window: the G.E.L. criterion
+  double window = 0.0;               // s, dem.accel_window rounded to whole samples
+  double sample_interval = 0.0;      // s, accel_sample_interval rounded to whole steps
+  long accelerations = 0;            // differences in sd (0: shaking shorter than the window)
   std::vector<double> windows, sds;  // s and m/s^2, accel_sensitivity_windows
 };
 
 // What the run measured; its regime is for the analysis module to tell (cli does).
 struct DemSummary {
-  double chi_final = 1.0;  // 1
-  double h0 = 0.0;         // m, immersed depth at rest before shaking, below the surface beside it
-  double h_final = 0.0;    // m, the same at the end
+  double chi_final = 1.0;                      // 1
+  double h0 = 0.0;                             // m, immersed depth at rest before shaking, below the surface beside it
+  double h_final = 0.0;                        // m, the same at the end
   double h0_level = 0.0, h_final_level = 0.0;  // m, the same two below the fixed water level
-  std::optional<double> h_iso;  // m, isostatic depth in the bed's effective density
+  std::optional<double> h_iso;                 // m, isostatic depth in the bed's effective density
   std::optional<double> h_final_over_iso;
   double porosity = 0.0, water_level = 0.0, rho_eff = 0.0;
   double gamma = 0.0, pgv = 0.0;
@@ -109,8 +109,8 @@ class DemRun {
   ShakeSpec shake_;
   Engine engine_;
   double water_level_ = 0.0, porosity_ = 0.0;
-  double h0_ = 0.0;        // m, below the surface beside the intruder
-  long shake_step0_ = 0;   // engine step at which shaking started
+  double h0_ = 0.0;       // m, below the surface beside the intruder
+  long shake_step0_ = 0;  // engine step at which shaking started
   long steps_per_row_ = 1;
   long steps_per_sample_ = 1;  // steps between the acceleration statistic's velocity samples
   AccelSampler accel_;         // window 0: dem.accel_window; then accel_sensitivity_windows

@@ -17,20 +17,20 @@
 namespace liquefy::fit {
 
 struct SeedBootstrapOptions {
-  int resamples = 200;                  // refits; 200 resolve a 95 % interval's ends to a few %
-  std::uint64_t rng_seed = 20261217;    // fixed: the same interval every time for the same runs
-  double level = 0.95;                  // the percentile interval's coverage
+  int resamples = 200;                // refits; 200 resolve a 95 % interval's ends to a few %
+  std::uint64_t rng_seed = 20261217;  // fixed: the same interval every time for the same runs
+  double level = 0.95;                // the percentile interval's coverage
   // Called after each refit with (done, resamples); may throw to stop (the exception propagates).
   std::function<void(int, int)> progress;
   [[nodiscard]] Problems problems() const;
 };
 
 struct SeedBootstrap {
-  int resamples = 0;        // refits that converged (a refit that does not is left out, counted below)
+  int resamples = 0;  // refits that converged (a refit that does not is left out, counted below)
   int not_converged = 0;
-  long points = 0;          // grid points among the runs
-  long points_with_seeds = 0;  // of them, with >= 2 runs: the ones resampled
-  double median = 0.0;      // m, of the refitted C
+  long points = 0;              // grid points among the runs
+  long points_with_seeds = 0;   // of them, with >= 2 runs: the ones resampled
+  double median = 0.0;          // m, of the refitted C
   analysis::Interval interval;  // m, percentile interval of the refitted C at `level`
   double level = 0.95;
   std::uint64_t rng_seed = 0;

@@ -74,7 +74,8 @@ struct ModelResponse {
   long solves = 0;
 };
 ModelResponse model_response(const ReferenceRun& run, const DragModel& drag, sinking::Model model,
-                             const DragModel& reference, const sinking::IntegratorOptions& integrator = {1e-9, 0.0, 100000});
+                             const DragModel& reference,
+                             const sinking::IntegratorOptions& integrator = {1e-9, 0.0, 100000});
 
 enum class Parameter { constant, pgv_exponent, final_depth_factor };
 inline constexpr auto parameter_names =
@@ -93,7 +94,8 @@ struct ParameterRange {
 // How the fit minimizes: Levenberg–Marquardt on the exact Jacobian (GSL, the default), or any
 // NLopt algorithm on the objective alone (FitOptions::optimizer).
 enum class FitMethod { lm, nlopt };
-inline constexpr auto fit_method_names = make_names(std::pair{FitMethod::lm, "lm"}, std::pair{FitMethod::nlopt, "nlopt"});
+inline constexpr auto fit_method_names =
+    make_names(std::pair{FitMethod::lm, "lm"}, std::pair{FitMethod::nlopt, "nlopt"});
 
 // Where a fit is, for a progress line: the stage ("fit", "leave-one-out 3/13"), the objective
 // evaluations of that stage, its best objective so far and the runs it sums over.
@@ -123,9 +125,9 @@ struct FitOptions {
   bool depth_factor_per_run = false;
   // m: C. From 0.1 mm to 10 m: t_half from milliseconds to hours at centimetre-per-second PGVs.
   ParameterRange constant{0.02, 1e-4, 10.0};
-  ParameterRange pgv_exponent{1.0, 0.1, 5.0};  // 1: the scene reader's range (0, 5]
+  ParameterRange pgv_exponent{1.0, 0.1, 5.0};        // 1: the scene reader's range (0, 5]
   ParameterRange final_depth_factor{1.0, 0.5, 1.5};  // 1: the paper's G.E.L. range 0.7-1, widened
-  double pgv_reference = 0.01;  // m/s, where t_half = C / PGV whatever n
+  double pgv_reference = 0.01;                       // m/s, where t_half = C / PGV whatever n
   // 5000 evaluations, not the minimizer's 2000: with a factor per run k = R + 1 (+ n), BOBYQA
   // needs 2k + 1 just for its first quadratic model, and on the DEM runs (plateau mismatch,
   // correlated factors) it took ~100-135 k to converge (926 for k = 9, 1339 for k = 10), so
@@ -156,28 +158,28 @@ struct FitOptions {
 
 struct ParameterEstimate {
   Parameter parameter = Parameter::constant;
-  double value = 0.0;         // parameter_unit
-  bool fitted = false;        // false: held at its initial value
-  std::optional<double> se;   // standard error; none when not fitted or not identifiable
-  bool identifiable = true;   // false: the data cannot tell it apart (J^T J singular along it)
+  double value = 0.0;        // parameter_unit
+  bool fitted = false;       // false: held at its initial value
+  std::optional<double> se;  // standard error; none when not fitted or not identifiable
+  bool identifiable = true;  // false: the data cannot tell it apart (J^T J singular along it)
 };
 
 struct RunFit {
   std::string name;
-  double pgv = 0.0;                // m/s
-  long points = 0;                 // fitted points
-  double rms_misfit = 0.0;         // 1, sqrt(mean (chi_model - chi)^2) over the run
+  double pgv = 0.0;         // m/s
+  long points = 0;          // fitted points
+  double rms_misfit = 0.0;  // 1, sqrt(mean (chi_model - chi)^2) over the run
   // 1, h_inf / h_iso the run was modelled with: its own fitted one with depth_factor_per_run,
   // else the shared one.
   double final_depth_factor = 1.0;
   std::optional<double> final_depth_factor_se;  // 1; only with depth_factor_per_run, when identifiable
-  std::vector<double> t, chi, chi_model;  // s, 1, 1
+  std::vector<double> t, chi, chi_model;        // s, 1, 1
 };
 
 struct LeaveOneOut {
-  std::string held_out;            // the run left out
-  double constant = 0.0;           // m, C fitted without it
-  double held_out_rms = 0.0;       // 1, rms misfit of that fit on the held-out run
+  std::string held_out;       // the run left out
+  double constant = 0.0;      // m, C fitted without it
+  double held_out_rms = 0.0;  // 1, rms misfit of that fit on the held-out run
   // 1, with depth_factor_per_run: the held-out run's own factor, fitted alone with C and n held
   // at the fit without it (the run's plateau is not predictable from the others', its time
   // scale is what is tested).
@@ -188,7 +190,7 @@ struct LeaveOneOut {
 struct FitResult {
   sinking::Model model = sinking::Model::inertial;
   FitMethod method = FitMethod::lm;
-  OptimizeResult optimizer;        // status, evaluations, the backend's code, algorithm
+  OptimizeResult optimizer;  // status, evaluations, the backend's code, algorithm
   // The fitted values (held parameters at their initial value); with depth_factor_per_run its
   // final_depth_factor is the median of the runs' factors (RunFit::final_depth_factor).
   DragModel drag;
@@ -197,11 +199,11 @@ struct FitResult {
   // The objective: sum over runs of the mean squared misfit, (1/N_r) sum_i (chi_model - chi)^2,
   // so that a long run does not outweigh a short one.
   double objective = 0.0;
-  double rss = 0.0;                // 1, unweighted sum of squares over all points
-  long points = 0;                 // n, all fitted points
-  int free_parameters = 0;         // k (with a factor per run: R of them among these)
-  double aic = 0.0;                // n ln(RSS / n) + 2 k
-  double rms_misfit = 0.0;         // 1, sqrt(objective / runs): the typical run's rms misfit
+  double rss = 0.0;         // 1, unweighted sum of squares over all points
+  long points = 0;          // n, all fitted points
+  int free_parameters = 0;  // k (with a factor per run: R of them among these)
+  double aic = 0.0;         // n ln(RSS / n) + 2 k
+  double rms_misfit = 0.0;  // 1, sqrt(objective / runs): the typical run's rms misfit
   std::vector<RunFit> runs;
   std::vector<LeaveOneOut> leave_one_out;  // empty unless asked and at least two runs
   // m, median over runs with a measured half-life of t_half x PGV: C for n = 1.
@@ -233,17 +235,17 @@ FitResult fit_drag(const std::vector<ReferenceRun>& runs, const FitOptions& opti
 struct ModelScore {
   sinking::Model model = sinking::Model::inertial;
   FitMethod method = FitMethod::lm;
-  int evaluations = 0;       // objective (residual) evaluations
-  double cpu_seconds = 0.0;  // s, process CPU time of the fit
+  int evaluations = 0;        // objective (residual) evaluations
+  double cpu_seconds = 0.0;   // s, process CPU time of the fit
   bool from_optimum = false;  // NLopt started at the model's Levenberg–Marquardt optimum
-  double constant = 0.0;     // m, fitted C
-  double rms_misfit = 0.0;   // 1
-  double rss = 0.0;          // 1
+  double constant = 0.0;      // m, fitted C
+  double rms_misfit = 0.0;    // 1
+  double rss = 0.0;           // 1
   long points = 0;
   int free_parameters = 0;
-  double aic = 0.0;          // lower is better; differences above ~10 are decisive
+  double aic = 0.0;  // lower is better; differences above ~10 are decisive
   OptimizeStatus status = OptimizeStatus::failed;
-  std::string error;         // why the model could not be fitted ("" when it was)
+  std::string error;  // why the model could not be fitted ("" when it was)
 };
 std::vector<ModelScore> compare_models(const std::vector<ReferenceRun>& runs, const FitOptions& options);
 // A table of the scores, best AIC marked.

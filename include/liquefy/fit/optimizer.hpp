@@ -50,10 +50,9 @@ struct OptimizerOptions {
 };
 
 enum class OptimizeStatus { converged, max_evaluations, failed };
-inline constexpr auto optimize_status_names =
-    make_names(std::pair{OptimizeStatus::converged, "converged"},
-               std::pair{OptimizeStatus::max_evaluations, "max_evaluations"},
-               std::pair{OptimizeStatus::failed, "failed"});
+inline constexpr auto optimize_status_names = make_names(std::pair{OptimizeStatus::converged, "converged"},
+                                                         std::pair{OptimizeStatus::max_evaluations, "max_evaluations"},
+                                                         std::pair{OptimizeStatus::failed, "failed"});
 
 struct OptimizeResult {
   std::vector<double> x;  // the best point found (the initial point if none was evaluated)

@@ -13,8 +13,8 @@
 namespace liquefy::io {
 
 struct AnalyzedRuns {
-  std::vector<analysis::RunAnalysis> runs;           // in the order of the files
-  std::vector<analysis::Trajectory> trajectories;    // the same runs' trajectories
+  std::vector<analysis::RunAnalysis> runs;         // in the order of the files
+  std::vector<analysis::Trajectory> trajectories;  // the same runs' trajectories
 };
 
 // Reads and analyses each of `paths` (expand_run_paths' output). Every file's problems are

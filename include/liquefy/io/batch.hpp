@@ -26,8 +26,8 @@ namespace liquefy::io {
 
 // One input column: which scene field it sets.
 struct BatchColumn {
-  std::string name;            // as in the header, e.g. "shaking.amplitude_m"
-  int field = 0;               // internal index of the scene field
+  std::string name;  // as in the header, e.g. "shaking.amplitude_m"
+  int field = 0;     // internal index of the scene field
 };
 
 // The columns a batch over this scene accepts, as they are spelled in a header.
@@ -68,12 +68,12 @@ class BatchEngine {
   std::vector<BatchColumn> columns_;
   double base_fraction_ = 0;  // 1, V_im(h0) / V of the scene, kept when a row resizes the intruder
   bool sets_depth_ = false;
-  bool sets_constant_ = false;  // a drag.constant_m column
+  bool sets_constant_ = false;            // a drag.constant_m column
   std::vector<std::size_t> passthrough_;  // indices into columns_ of the copied columns
   // Records named by a shaking.record column, read once each (rows run in threads).
   struct RecordCache;
   std::shared_ptr<RecordCache> records_;
-  std::string base_source_;     // default | scene | calibration: where the scene's C came from
+  std::string base_source_;  // default | scene | calibration: where the scene's C came from
   struct Block {
     std::string out;
     std::vector<ConfigProblem> problems;
@@ -90,7 +90,7 @@ inline constexpr std::size_t max_copied_columns = 64;
 
 struct BatchOptions {
   int threads = 1;
-  std::string id_column;  // --id-column: a column that must exist, copied to the output
+  std::string id_column;           // --id-column: a column that must exist, copied to the output
   std::size_t chunk_rows = 65536;  // rows read, evaluated and written at a time: bounds memory
   // Called after each chunk with the rows done so far.
   std::function<void(std::size_t rows_done)> progress;

@@ -17,8 +17,8 @@
 namespace liquefy::io {
 
 struct CalibrationRun {
-  std::string file;     // path as given to `liquefy fit`
-  std::string fnv1a64;  // "0x" + 16 hex digits: FNV-1a 64 of the file's bytes
+  std::string file;         // path as given to `liquefy fit`
+  std::string fnv1a64;      // "0x" + 16 hex digits: FNV-1a 64 of the file's bytes
   double rms_misfit = 0.0;  // 1, chi
   double pgv_m_s = 0.0;     // m/s
   // 1, h_inf / h_iso fitted for this run alone (`fit --depth-factor-per-run`); absent: the
@@ -28,16 +28,16 @@ struct CalibrationRun {
 };
 
 struct Calibration {
-  physics::DragLaw drag;                          // law, constant (m), pgv_exponent (1), pgv_reference (m/s)
-  std::optional<double> constant_se;              // m; absent: not estimated
-  std::optional<double> pgv_exponent_se;          // 1; absent: n held
-  double final_depth_factor = 1.0;                // 1, h_inf / h_iso
-  std::optional<double> final_depth_factor_se;    // 1; absent: held
+  physics::DragLaw drag;                        // law, constant (m), pgv_exponent (1), pgv_reference (m/s)
+  std::optional<double> constant_se;            // m; absent: not estimated
+  std::optional<double> pgv_exponent_se;        // 1; absent: n held
+  double final_depth_factor = 1.0;              // 1, h_inf / h_iso
+  std::optional<double> final_depth_factor_se;  // 1; absent: held
   // [fit]: all optional in a hand-written file.
   std::string model, algorithm, status, program_version, date;
   long evaluations = 0;
   long points = 0;
-  double rms_misfit = 0.0;  // 1
+  double rms_misfit = 0.0;    // 1
   std::optional<double> aic;  // 1
   // "sound" | "weak" (fit::FitResult::quality), "" when not recorded; a weak fit's reasons.
   std::string quality;

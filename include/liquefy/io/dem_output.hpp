@@ -15,7 +15,8 @@ namespace liquefy::io {
 // bed surface beside the intruder, h_level_m below the fixed water level; files written before
 // h_level_m existed have h_m from the water level); `header` lines are written after '# '
 // before the units line.
-void write_dem_csv(const std::string& path, const std::vector<dem::DemRow>& rows, const std::vector<std::string>& header);
+void write_dem_csv(const std::string& path, const std::vector<dem::DemRow>& rows,
+                   const std::vector<std::string>& header);
 
 // grains_NNNNN.vtk (points with radius, velocity, omega, contact count) and walls_NNNNN.vtk
 // (the floor and the two lateral walls at their current position) in `dir`.

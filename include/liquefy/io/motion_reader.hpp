@@ -26,27 +26,28 @@
 namespace liquefy::io {
 
 enum class MotionFormat { at2, csv, two_column };
-inline constexpr auto motion_format_names = make_names(std::pair{MotionFormat::at2, "at2"},
-                                                       std::pair{MotionFormat::csv, "csv"},
-                                                       std::pair{MotionFormat::two_column, "two-column"});
+inline constexpr auto motion_format_names =
+    make_names(std::pair{MotionFormat::at2, "at2"}, std::pair{MotionFormat::csv, "csv"},
+               std::pair{MotionFormat::two_column, "two-column"});
 
 // m/s^2 per unit of "g" (9.81), "m/s^2" (1), "cm/s^2" or "gal" (0.01); nullopt for another name.
 std::optional<double> acceleration_unit(const std::string& name);
 inline constexpr const char* acceleration_unit_choices = "g | m/s^2 | cm/s^2 | gal";
 
 struct MotionReadOptions {
-  std::optional<MotionFormat> format;  // absent: detected (NPTS in the first 4 lines: at2; a t_s column: csv; else two-column)
-  std::optional<double> dt;            // s, two-column only: the sample interval (else its `# dt =` comment)
-  std::optional<std::string> units;    // two-column: the values' units; a format that states its own refuses another
-  bool resample = true;                // csv: resample an uneven time column (false: refuse it)
+  std::optional<MotionFormat>
+      format;                // absent: detected (NPTS in the first 4 lines: at2; a t_s column: csv; else two-column)
+  std::optional<double> dt;  // s, two-column only: the sample interval (else its `# dt =` comment)
+  std::optional<std::string> units;  // two-column: the values' units; a format that states its own refuses another
+  bool resample = true;              // csv: resample an uneven time column (false: refuse it)
 };
 
 struct LoadedMotion {
-  motion::GroundMotion motion;         // m/s^2, t0 = the file's first time (0 for AT2)
+  motion::GroundMotion motion;  // m/s^2, t0 = the file's first time (0 for AT2)
   MotionFormat format = MotionFormat::at2;
-  std::string units;                   // the units the file's values were in
-  std::string source;                  // the path, for reports
-  std::vector<std::string> header;     // AT2: header lines 1-3; csv, two-column: the comment lines
+  std::string units;                     // the units the file's values were in
+  std::string source;                    // the path, for reports
+  std::vector<std::string> header;       // AT2: header lines 1-3; csv, two-column: the comment lines
   std::optional<std::string> resampled;  // csv: how an uneven time column was resampled
 };
 

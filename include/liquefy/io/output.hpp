@@ -46,12 +46,12 @@ struct XYSeries {
   std::string title;  // in the key; empty: not in the key
   std::vector<double> x, y;
   SeriesStyle style = SeriesStyle::line;
-  int look = -1;        // chart_style::series_look index (colour, dash, point); -1: the panel's next
-  int point_type = 0;   // gnuplot pt instead of the look's; 0: the look's
-  bool dashed = false;  // dashed in its look's colour (a model drawn over its data)
-  int dash = 0;         // gnuplot dt instead of the look's (3: dotted guide lines); 0: the look's
-  std::vector<double> y_high;  // band: the upper edge
-  std::string rgb;             // "#rrggbb" instead of the look's colour (a band's fill)
+  int look = -1;                // chart_style::series_look index (colour, dash, point); -1: the panel's next
+  int point_type = 0;           // gnuplot pt instead of the look's; 0: the look's
+  bool dashed = false;          // dashed in its look's colour (a model drawn over its data)
+  int dash = 0;                 // gnuplot dt instead of the look's (3: dotted guide lines); 0: the look's
+  std::vector<double> y_high;   // band: the upper edge
+  std::string rgb;              // "#rrggbb" instead of the look's colour (a band's fill)
   std::optional<double> order;  // position on the panel's colour scale: coloured by it (ordered series)
 };
 inline XYSeries make_series(std::string title, std::vector<double> x, std::vector<double> y,
@@ -91,7 +91,7 @@ struct XYChart {
   KeyPlace key = KeyPlace::right;
   bool log_x = false, log_y = false;
   std::optional<std::pair<double, double>> x_range, y_range;  // default: the data's, padded
-  std::vector<std::pair<double, std::string>> y_categories;  // a categorical y axis: value, name
+  std::vector<std::pair<double, std::string>> y_categories;   // a categorical y axis: value, name
   std::vector<XYSeries> series;
   std::vector<HLine> hlines;
   std::vector<HBand> hbands;

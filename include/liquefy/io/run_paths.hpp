@@ -15,7 +15,8 @@ bool same_file(const std::string& a, const std::string& b);
 // analyze's and phase's rule: files as given, directories as every *.csv in them except
 // index.csv (the sweep's), sorted; paths in `skip` (the command's outputs) are left out. A
 // path that does not exist, or a directory without runs, is a ConfigError (key PATH).
-std::vector<std::string> expand_run_paths(const std::vector<std::string>& paths, const std::vector<std::string>& skip = {});
+std::vector<std::string> expand_run_paths(const std::vector<std::string>& paths,
+                                          const std::vector<std::string>& skip = {});
 
 // fit's rule: the same, with the problems under the key `paths` and any existing
 // non-directory taken as a file only when it is a regular file.

@@ -62,7 +62,7 @@ struct Limit {
 // kg/m^3: grains, pore fluid, intruder; from a light gas to four times osmium. At 0+ the
 // buoyancy ratio rho_w / rho_B overflows and the drag (proportional to rho_eff) vanishes.
 inline constexpr Limit density{1e-3, 1e5, false, false};
-inline constexpr Limit friction{0.0, 10.0, true, false};       // 1: tan of a repose angle up to 84 degrees
+inline constexpr Limit friction{0.0, 10.0, true, false};  // 1: tan of a repose angle up to 84 degrees
 // m: from a micrometre-scale grain to a kilometre-scale structure. Beyond them
 // V = 4/3 pi r^3 and the waterline areas under- or overflow into 0, inf or NaN.
 inline constexpr Limit dimension{1e-9, 1e6, false, false};
@@ -70,7 +70,7 @@ inline constexpr Limit dimension{1e-9, 1e6, false, false};
 // PGV power stay finite (at 0+ they overflow into an infinite drag).
 inline constexpr Limit amplitude{1e-12, 1e3, false, false};
 inline constexpr Limit frequency{1e-3, 1e4, false, false};
-inline constexpr double gamma_max = 1e3;                       // 1: Gamma = A (2 pi f)^2 / g
+inline constexpr double gamma_max = 1e3;  // 1: Gamma = A (2 pi f)^2 / g
 // s: up to about four months, so that run lengths and output counts stay finite; from a
 // microsecond, below which the intruder moves nothing and CVODE cannot take a first step.
 inline constexpr Limit duration{1e-6, 1e7, false, false};
@@ -84,7 +84,6 @@ inline constexpr double max_friction_angle_deg = 84.0;
 inline constexpr Range limit(scene_limits::Limit l) { return {l.lo, l.hi, l.lo_open, l.hi_open}; }
 inline constexpr Range dimension = limit(scene_limits::dimension);      // m, intruder sizes
 inline constexpr Range duration_range = limit(scene_limits::duration);  // s, shaking durations
-
 
 // What a key holds, as TOML types it.
 enum class KeyType { number, integer, boolean, string };
@@ -102,7 +101,7 @@ struct KeyInfo {
   KeyType type = KeyType::number;
   std::string_view unit = {};  // "kg/m^3", "1" for a pure number, "" for a boolean or a string
   Range range = {};            // numbers, and integers (closed ends); intruder.initial_depth: see initial_depth_range()
-  bool required = false;        // missing is a problem (for the shapes it fits)
+  bool required = false;       // missing is a problem (for the shapes it fits)
   ShapeFit shapes = ShapeFit::any;
   // The key given in its place: then a required key is not read, and an optional one given
   // as well is refused ("and medium.friction both given: give one").
@@ -154,7 +153,7 @@ std::vector<KeyProblem> relation_problems(const physics::Medium& medium, double 
 std::optional<KeyProblem> buoyancy_problem(const physics::Medium& medium, const physics::Intruder& intruder);
 // Values allowed but plausible only in another unit: a density below 100 kg/m^3 (g/cm^3?),
 // a frequency above 50 Hz (rad/s?), an amplitude above 1 m (mm?). Each: key, "= value ...".
-inline constexpr double min_plausible_density = 100.0;  // kg/m^3
+inline constexpr double min_plausible_density = 100.0;   // kg/m^3
 inline constexpr double max_plausible_frequency = 50.0;  // Hz
 inline constexpr double max_plausible_amplitude = 1.0;   // m
 std::optional<std::string> unit_warning(std::string_view table, std::string_view key, double x);

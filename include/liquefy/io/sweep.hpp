@@ -28,10 +28,10 @@ struct Shard {
 Shard parse_shard(const std::string& spec);
 
 struct SweepPoint {
-  std::string name;     // file stem: sat_g0.1_f12, dry_a0.0005_f7; with seeds sat_g0.1_f12_s3
+  std::string name;  // file stem: sat_g0.1_f12, dry_a0.0005_f7; with seeds sat_g0.1_f12_s3
   bool saturated = true;
   dem::ShakeSpec shake;
-  double gamma = 0.0;   // 1, A w^2 / g
+  double gamma = 0.0;  // 1, A w^2 / g
   // The realization's packing seed (replaces the scene's [dem] seed); none: the scene's, and
   // the name as without seeds.
   std::optional<std::uint64_t> seed;
@@ -47,8 +47,9 @@ int parse_seeds(const std::string& spec);
 
 // The grid in a stable order (medium, then frequency, then Gamma or amplitude); with
 // `by_gamma` the values are Gamma (1), else amplitudes (m).
-std::vector<SweepPoint> plan_sweep(const std::vector<double>& values, bool by_gamma, const std::vector<double>& frequencies,
-                                   const std::vector<bool>& saturated, double duration);
+std::vector<SweepPoint> plan_sweep(const std::vector<double>& values, bool by_gamma,
+                                   const std::vector<double>& frequencies, const std::vector<bool>& saturated,
+                                   double duration);
 // Each point once per seed first_seed, first_seed + 1, ..., first_seed + count - 1, the seeds
 // of a point next to each other; the names get `_s<seed>`.
 std::vector<SweepPoint> with_seeds(const std::vector<SweepPoint>& plan, std::uint64_t first_seed, int count);
@@ -86,7 +87,7 @@ struct IndexRow {
   double accel_sd = 0, dt = 0;
   long particle_steps = 0;
   double wall_s = 0;
-  std::uint64_t seed = 1;  // the packing seed of the run's bed
+  std::uint64_t seed = 1;                     // the packing seed of the run's bed
   std::optional<analysis::RunMotion> motion;  // a run under a record
   [[nodiscard]] std::string csv() const;
 };

@@ -58,8 +58,8 @@ struct MotionCut {
 };
 struct PreparedMotion {
   GroundMotion motion;
-  double factor = 1.0;               // the scale applied (target_pga: target / PGA of the window)
-  std::string window = "none";       // none | start-end | d5-95
+  double factor = 1.0;          // the scale applied (target_pga: target / PGA of the window)
+  std::string window = "none";  // none | start-end | d5-95
 };
 PreparedMotion prepare(const GroundMotion& m, const MotionCut& cut);
 

@@ -48,20 +48,20 @@ double mean_period(const FourierSpectrum& s);
 double predominant_frequency(const FourierSpectrum& s);
 
 struct IntensityMeasures {
-  double pga = 0.0;     // m/s^2, max |a| of the motion as given (not the corrected one)
-  double pga_g = 0.0;   // g
-  double t_pga = 0.0;   // s, when
-  double pgv = 0.0;     // m/s, max |v| of the baseline-corrected velocity
-  double t_pgv = 0.0;   // s
-  double pgd = 0.0;     // m, max |d| of the baseline-corrected displacement
-  double t_pgd = 0.0;   // s
-  double arias = 0.0;   // m/s, I_A over the whole motion
-  SignificantDuration d5_95;                   // s; zeros (not thrown) for a record of zeros
-  double cav = 0.0;                            // m/s
-  double mean_period = 0.0;                    // s, T_m (Rathje); NaN when undefined
-  double predominant_frequency = 0.0;          // Hz; NaN when undefined
-  double acceleration_offset = 0.0;            // m/s^2, the baseline correction's c1
-  double initial_velocity = 0.0;               // m/s, the corrected v(t0)
+  double pga = 0.0;                    // m/s^2, max |a| of the motion as given (not the corrected one)
+  double pga_g = 0.0;                  // g
+  double t_pga = 0.0;                  // s, when
+  double pgv = 0.0;                    // m/s, max |v| of the baseline-corrected velocity
+  double t_pgv = 0.0;                  // s
+  double pgd = 0.0;                    // m, max |d| of the baseline-corrected displacement
+  double t_pgd = 0.0;                  // s
+  double arias = 0.0;                  // m/s, I_A over the whole motion
+  SignificantDuration d5_95;           // s; zeros (not thrown) for a record of zeros
+  double cav = 0.0;                    // m/s
+  double mean_period = 0.0;            // s, T_m (Rathje); NaN when undefined
+  double predominant_frequency = 0.0;  // Hz; NaN when undefined
+  double acceleration_offset = 0.0;    // m/s^2, the baseline correction's c1
+  double initial_velocity = 0.0;       // m/s, the corrected v(t0)
 };
 IntensityMeasures intensity_measures(const GroundMotion& m);
 // The same, reusing a correction already computed for m.

@@ -40,8 +40,8 @@ namespace liquefy::motion {
 
 // What a law may use besides the record.
 struct RecordLawInputs {
-  double gamma_hl = 0.0;     // 1, the scene's Gamma_HL (rigid | H.L.)
-  physics::DragLaw drag;     // n = pgv_exponent, C, pgv_reference
+  double gamma_hl = 0.0;  // 1, the scene's Gamma_HL (rigid | H.L.)
+  physics::DragLaw drag;  // n = pgv_exponent, C, pgv_reference
 };
 
 struct RecordLawInfo {

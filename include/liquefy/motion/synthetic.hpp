@@ -50,8 +50,8 @@ inline constexpr double clough_penzien_ratio = 0.1;  // w_f / w_g
 double kanai_tajimi_peak(double zeta);
 
 struct SyntheticMotion {
-  GroundMotion motion;               // m/s^2, from t = 0, PGA = pga_g g
-  std::vector<std::string> header;   // two lines: the method, and its parameters and seed
+  GroundMotion motion;              // m/s^2, from t = 0, PGA = pga_g g
+  std::vector<std::string> header;  // two lines: the method, and its parameters and seed
 };
 // Throws ConfigError (all problems) for bad options.
 SyntheticMotion synthesize(const SynthOptions& o);

@@ -24,10 +24,10 @@ inline constexpr double paper_drag_constant = 0.02;
 inline constexpr double paper_intruder_size_lo = 0.0024, paper_intruder_size_hi = 0.4;
 
 struct DragLaw {
-  std::string_view law = "pgv";   // registry name, see drag_laws()
+  std::string_view law = "pgv";           // registry name, see drag_laws()
   double constant = paper_drag_constant;  // m, C: t_half = C / PGV when pgv_exponent = 1
-  double pgv_exponent = 1.0;       // 1, n: t_half = (C / PGV) (PGV / pgv_reference)^(1 - n)
-  double pgv_reference = 0.01;     // m/s, where the law with n != 1 still gives C / PGV
+  double pgv_exponent = 1.0;              // 1, n: t_half = (C / PGV) (PGV / pgv_reference)^(1 - n)
+  double pgv_reference = 0.01;            // m/s, where the law with n != 1 still gives C / PGV
   // m, one standard error of C (scene drag.constant_se, or a calibration's); absent: unknown.
   // Given, sink reports a settlement interval at C -+ 2 s.e. Last, so that positional
   // initialization {law, constant, pgv_exponent, pgv_reference} keeps its meaning.

@@ -19,11 +19,11 @@
 namespace liquefy::physics {
 
 struct Mobility {
-  double t0 = 0.0;              // s, the record's first sample time
-  double dt = 0.0;              // s, its sample interval
-  std::vector<double> factor;   // 1, m_k on [t0 + k dt, t0 + (k + 1) dt]; size = samples - 1
-  std::string law;              // the record law's registry name, for reports
-  std::string source;           // the record (file), for reports
+  double t0 = 0.0;             // s, the record's first sample time
+  double dt = 0.0;             // s, its sample interval
+  std::vector<double> factor;  // 1, m_k on [t0 + k dt, t0 + (k + 1) dt]; size = samples - 1
+  std::string law;             // the record law's registry name, for reports
+  std::string source;          // the record (file), for reports
 
   [[nodiscard]] double duration() const { return dt * static_cast<double>(factor.size()); }
   // s, the time with m_k > 0 (the medium fluid, the intruder free to move).

@@ -12,7 +12,7 @@ namespace liquefy::physics {
 
 struct Intruder {
   Shape shape;
-  double density = 1030.0;    // kg/m^3, rho_B (bulk density of the building)
+  double density = 1030.0;     // kg/m^3, rho_B (bulk density of the building)
   double initial_depth = 0.0;  // m, h0: immersed depth at rest before shaking
 };
 

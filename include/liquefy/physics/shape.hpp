@@ -13,9 +13,8 @@
 namespace liquefy::physics {
 
 enum class ShapeKind { sphere, disc, box };
-inline constexpr auto shape_names =
-    make_names(std::pair{ShapeKind::sphere, "sphere"}, std::pair{ShapeKind::disc, "disc"},
-               std::pair{ShapeKind::box, "box"});
+inline constexpr auto shape_names = make_names(std::pair{ShapeKind::sphere, "sphere"},
+                                               std::pair{ShapeKind::disc, "disc"}, std::pair{ShapeKind::box, "box"});
 
 // A sphere (3D, radius), a disc (2D, radius, all volumes per unit thickness: m^2 for "V"),
 // or a box footing width x length x height (m).
@@ -32,9 +31,7 @@ struct Shape {
 };
 
 // Vertical extent (m): the depth at which the shape is fully immersed.
-inline double shape_height(const Shape& s) {
-  return s.kind == ShapeKind::box ? s.height : 2.0 * s.radius;
-}
+inline double shape_height(const Shape& s) { return s.kind == ShapeKind::box ? s.height : 2.0 * s.radius; }
 
 // Total volume V: m^3 (sphere, box) or m^2 per unit thickness (disc).
 inline double volume(const Shape& s) {
@@ -54,7 +51,7 @@ inline double immersed_volume(const Shape& s, double h) {
   const double r = s.radius;
   switch (s.kind) {
     case ShapeKind::sphere: return pi / 3.0 * (3.0 * r * h * h - h * h * h);  // spherical cap
-    case ShapeKind::disc:  // circular segment of height h
+    case ShapeKind::disc:                                                     // circular segment of height h
       return r * r * std::acos((r - h) / r) - (r - h) * std::sqrt(std::max(0.0, 2.0 * r * h - h * h));
     case ShapeKind::box: return s.width * s.length * h;
   }

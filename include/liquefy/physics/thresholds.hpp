@@ -12,8 +12,8 @@
 namespace liquefy::physics {
 
 enum class Regime { rigid, hl, gel };
-inline constexpr auto regime_names = make_names(
-    std::pair{Regime::rigid, "rigid"}, std::pair{Regime::hl, "hl"}, std::pair{Regime::gel, "gel"});
+inline constexpr auto regime_names =
+    make_names(std::pair{Regime::rigid, "rigid"}, std::pair{Regime::hl, "hl"}, std::pair{Regime::gel, "gel"});
 
 struct Thresholds {
   double rho_eff = 0.0;             // kg/m^3, effective density of the medium

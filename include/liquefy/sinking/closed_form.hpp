@@ -39,8 +39,8 @@ struct DampedOscillator {
 class ClosedFormCurve {
  public:
   ClosedFormCurve(const SinkingProblem& problem, const Schedule& schedule);
-  [[nodiscard]] double depth(double t) const;     // m
-  [[nodiscard]] double velocity(double t) const;  // m/s
+  [[nodiscard]] double depth(double t) const;              // m
+  [[nodiscard]] double velocity(double t) const;           // m/s
   [[nodiscard]] double t_stop() const { return t_stop_; }  // s
   [[nodiscard]] IntegrationStatus status() const { return status_; }
 
@@ -58,10 +58,8 @@ class ClosedFormIntegrator final : public Integrator {
  public:
   explicit ClosedFormIntegrator(const IntegratorOptions&) {}
   [[nodiscard]] std::string_view name() const override { return "closed-form"; }
-  [[nodiscard]] bool supports(const SinkingProblem& problem, const Schedule& schedule,
-                              std::string* why) const override;
-  void integrate(const SinkingProblem& problem, const Schedule& schedule,
-                 IntegrationResult& out) override;
+  [[nodiscard]] bool supports(const SinkingProblem& problem, const Schedule& schedule, std::string* why) const override;
+  void integrate(const SinkingProblem& problem, const Schedule& schedule, IntegrationResult& out) override;
   using Integrator::integrate;
 };
 

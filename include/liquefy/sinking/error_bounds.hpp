@@ -15,7 +15,7 @@ namespace liquefy::sinking {
 // A bound and, where it is infinite (the argument behind it does not hold), why.
 struct ErrorBound {
   double value = std::numeric_limits<double>::infinity();  // 1, of D
-  std::string why;  // what it is made of, or why it does not apply
+  std::string why;                                         // what it is made of, or why it does not apply
 };
 
 // m, the scale D errors are measured against: |h0 - h_eq|, or the intruder height H

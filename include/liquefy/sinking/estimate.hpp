@@ -29,13 +29,13 @@ enum class EstimatePath {
 struct SinkEstimate {
   EstimatePath path = EstimatePath::needs_integration;
   physics::Regime regime = physics::Regime::rigid;
-  double gamma = 0, pgv = 0;     // 1, m/s
-  double h0 = 0;                 // m
-  std::optional<double> h_eq;    // m, isostatic depth (saturated and rho_B <= rho_eff)
-  std::optional<double> t_half;  // s, linearized half-life (needs h_eq)
+  double gamma = 0, pgv = 0;                      // 1, m/s
+  double h0 = 0;                                  // m
+  std::optional<double> h_eq;                     // m, isostatic depth (saturated and rho_B <= rho_eff)
+  std::optional<double> t_half;                   // s, linearized half-life (needs h_eq)
   double h_final = 0, settlement = 0, t_end = 0;  // m, m, s
-  std::optional<Model> model;    // closed_form: overdamped (= linear for a box), inertial or linear
-  std::string_view integrator;   // what answered: "closed-form" or "exact-overdamped"; empty: none
+  std::optional<Model> model;                     // closed_form: overdamped (= linear for a box), inertial or linear
+  std::string_view integrator;                    // what answered: "closed-form" or "exact-overdamped"; empty: none
   IntegrationStatus status = IntegrationStatus::reached_end;
 };
 

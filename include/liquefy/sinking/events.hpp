@@ -68,10 +68,10 @@ class ScheduleEvents {
 // time_from_h0(h) (s) to any depth on the path: the first event that ends the run, else
 // t_end; and the full immersion met on the way.
 struct PathStop {
-  double t = 0.0;                              // s
-  double h = 0.0;                              // m, the event's depth; NaN: t_end, to evaluate
-  std::optional<Event> event;                  // none: the schedule's end
-  std::optional<double> t_full_immersion;      // s
+  double t = 0.0;                          // s
+  double h = 0.0;                          // m, the event's depth; NaN: t_end, to evaluate
+  std::optional<Event> event;              // none: the schedule's end
+  std::optional<double> t_full_immersion;  // s
 };
 
 template <class TimeFromH0>

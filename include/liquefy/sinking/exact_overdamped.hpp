@@ -17,10 +17,8 @@ class ExactOverdampedIntegrator final : public Integrator {
  public:
   explicit ExactOverdampedIntegrator(const IntegratorOptions&) {}
   [[nodiscard]] std::string_view name() const override { return "exact-overdamped"; }
-  [[nodiscard]] bool supports(const SinkingProblem& problem, const Schedule& schedule,
-                              std::string* why) const override;
-  void integrate(const SinkingProblem& problem, const Schedule& schedule,
-                 IntegrationResult& out) override;
+  [[nodiscard]] bool supports(const SinkingProblem& problem, const Schedule& schedule, std::string* why) const override;
+  void integrate(const SinkingProblem& problem, const Schedule& schedule, IntegrationResult& out) override;
   using Integrator::integrate;
 };
 

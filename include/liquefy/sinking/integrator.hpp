@@ -20,8 +20,8 @@
 namespace liquefy::sinking {
 
 struct IntegratorOptions {
-  double rtol = 1e-8;    // 1, relative tolerance: tighter costs more steps
-  double atol = 0.0;     // m, absolute tolerance on h; 0: rtol x intruder height
+  double rtol = 1e-8;       // 1, relative tolerance: tighter costs more steps
+  double atol = 0.0;        // m, absolute tolerance on h; 0: rtol x intruder height
   long max_steps = 100000;  // internal steps per trajectory before giving up (a status)
   // s, the step of the fixed-step methods (euler, rk4); 0: a tenth of the output interval.
   // Smaller is more accurate and costs proportionally more; adaptive methods ignore it.
@@ -33,9 +33,9 @@ struct IntegratorOptions {
 
 // The span to integrate and the events that end or mark it.
 struct Schedule {
-  double h0 = 0.0;        // m, initial immersed depth
-  double v0 = 0.0;        // m/s, initial velocity (inertial model; the paper starts at rest)
-  double t_end = 0.0;     // s, hard end: the shaking duration or a safety cap
+  double h0 = 0.0;     // m, initial immersed depth
+  double v0 = 0.0;     // m/s, initial velocity (inertial model; the paper starts at rest)
+  double t_end = 0.0;  // s, hard end: the shaking duration or a safety cap
   // t_end is a safety cap, not the end of shaking: reaching it is status time_cap (the
   // intruder had not settled), not reached_end.
   bool t_end_is_cap = false;
@@ -45,7 +45,7 @@ struct Schedule {
   // intruder passes h_eq fast and is not settled. The first-order models' h' is a function
   // of h, so the distance alone decides.
   std::optional<double> settle_tolerance;
-  std::optional<double> bottom_depth;  // m, stop when h reaches the layer bottom
+  std::optional<double> bottom_depth;   // m, stop when h reaches the layer bottom
   bool stop_at_full_immersion = false;  // else full immersion is recorded and passed
 };
 
@@ -60,13 +60,10 @@ void check_schedule(const Schedule& s);
 
 enum class IntegrationStatus { reached_end, time_cap, settled, reached_bottom, fully_immersed, step_limit, failed };
 inline constexpr auto status_names = make_names(
-    std::pair{IntegrationStatus::reached_end, "reached_end"},
-    std::pair{IntegrationStatus::time_cap, "time_cap"},
-    std::pair{IntegrationStatus::settled, "settled"},
-    std::pair{IntegrationStatus::reached_bottom, "reached_bottom"},
+    std::pair{IntegrationStatus::reached_end, "reached_end"}, std::pair{IntegrationStatus::time_cap, "time_cap"},
+    std::pair{IntegrationStatus::settled, "settled"}, std::pair{IntegrationStatus::reached_bottom, "reached_bottom"},
     std::pair{IntegrationStatus::fully_immersed, "fully_immersed"},
-    std::pair{IntegrationStatus::step_limit, "step_limit"},
-    std::pair{IntegrationStatus::failed, "failed"});
+    std::pair{IntegrationStatus::step_limit, "step_limit"}, std::pair{IntegrationStatus::failed, "failed"});
 
 // time_cap is a success: the integration is correct up to the cap, which the report states.
 inline bool is_success(IntegrationStatus s) {
@@ -82,9 +79,9 @@ struct IntegratorStats {
 };
 
 struct IntegrationResult {
-  std::vector<double> t, h, v;  // s, m, m/s at the output points (and the stop time)
-  IntegrationStatus status = IntegrationStatus::failed;  // reached_end or time_cap: no event
-  double t_reached = 0.0;  // s
+  std::vector<double> t, h, v;                                  // s, m, m/s at the output points (and the stop time)
+  IntegrationStatus status = IntegrationStatus::failed;         // reached_end or time_cap: no event
+  double t_reached = 0.0;                                       // s
   std::optional<double> t_settled, t_full_immersion, t_bottom;  // s, events met
   IntegratorStats stats;
   std::string message;  // why it failed, when it did
@@ -100,8 +97,7 @@ class Integrator {
   [[nodiscard]] virtual bool supports(const SinkingProblem& problem, const Schedule& schedule,
                                       std::string* why) const = 0;
   // Integrates into `out`, reusing its storage and the integrator's own workspace.
-  virtual void integrate(const SinkingProblem& problem, const Schedule& schedule,
-                         IntegrationResult& out) = 0;
+  virtual void integrate(const SinkingProblem& problem, const Schedule& schedule, IntegrationResult& out) = 0;
 
   IntegrationResult integrate(const SinkingProblem& problem, const Schedule& schedule) {
     IntegrationResult r;

@@ -25,17 +25,17 @@ inline int model_dimension(Model m) { return m == Model::inertial ? 2 : 1; }
 // Everything a right-hand side needs, derived once from a scene.
 struct SinkingParameters {
   physics::Shape shape;
-  double volume = 0.0;   // m^3 (m^2 per unit thickness for a disc)
-  double mass = 0.0;     // kg, rho_B V
-  double rho_eff = 0.0;  // kg/m^3
-  double alpha = 0.0;    // kg/s, drag coefficient
+  double volume = 0.0;          // m^3 (m^2 per unit thickness for a disc)
+  double mass = 0.0;            // kg, rho_B V
+  double rho_eff = 0.0;         // kg/m^3
+  double alpha = 0.0;           // kg/s, drag coefficient
   double g = standard_gravity;  // m/s^2
   // m, isostatic depth; absent without an equilibrium (rho_B > rho_eff, or a dry medium).
   std::optional<double> h_eq;
   // m^2, S(h_eq) (the waterline just below it), or the largest cross-section without
   // equilibrium; never below a floor where the waterline closes (see make_parameters).
   double beta = 0.0;
-  double tau = 0.0;      // s, alpha / (beta g rho_eff): relaxation time of the linear model
+  double tau = 0.0;  // s, alpha / (beta g rho_eff): relaxation time of the linear model
 };
 
 struct SinkingProblem {

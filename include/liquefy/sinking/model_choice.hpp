@@ -19,16 +19,16 @@ namespace liquefy::sinking {
 
 // The rungs of --model auto's ladder, in order of cost.
 enum class Rung { threshold_only, exact_overdamped, linear, overdamped_ode, inertial_ode };
-inline constexpr auto rung_names = make_names(
-    std::pair{Rung::threshold_only, "threshold-only"}, std::pair{Rung::exact_overdamped, "exact-overdamped"},
-    std::pair{Rung::linear, "linear"}, std::pair{Rung::overdamped_ode, "overdamped-ode"},
-    std::pair{Rung::inertial_ode, "inertial-ode"});
+inline constexpr auto rung_names =
+    make_names(std::pair{Rung::threshold_only, "threshold-only"}, std::pair{Rung::exact_overdamped, "exact-overdamped"},
+               std::pair{Rung::linear, "linear"}, std::pair{Rung::overdamped_ode, "overdamped-ode"},
+               std::pair{Rung::inertial_ode, "inertial-ode"});
 
 // What --integrator auto runs a model with: its closed form where that is exact and supports
 // the schedule, else CVODE's BDF. The names are the registry's (registry.cpp).
 enum class AutoIntegrator { closed_form, cvode_bdf };
-inline constexpr auto auto_integrator_names =
-    make_names(std::pair{AutoIntegrator::closed_form, "closed-form"}, std::pair{AutoIntegrator::cvode_bdf, "cvode-bdf"});
+inline constexpr auto auto_integrator_names = make_names(std::pair{AutoIntegrator::closed_form, "closed-form"},
+                                                         std::pair{AutoIntegrator::cvode_bdf, "cvode-bdf"});
 
 struct IntegratorPick {
   AutoIntegrator integrator = AutoIntegrator::cvode_bdf;

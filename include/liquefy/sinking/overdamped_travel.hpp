@@ -47,16 +47,16 @@ class OverdampedTravel {
   struct Eval {
     double t = 0.0, rate = 0.0, curvature = 0.0;  // s: t, dt/ds and d2t/ds2 (0: not known)
   };
-  [[nodiscard]] Eval eval(double s) const;         // at ln(|u0| / |u|) = s
-  [[nodiscard]] double time_of_u(double u) const;  // sphere: u = x - e; disc: u = phi - phi_eq
+  [[nodiscard]] Eval eval(double s) const;                 // at ln(|u0| / |u|) = s
+  [[nodiscard]] double time_of_u(double u) const;          // sphere: u = x - e; disc: u = phi - phi_eq
   [[nodiscard]] double series_integral(double phi) const;  // disc: integral of the fit from phi0
   [[nodiscard]] double series_value(double phi) const;     // disc: the fit itself
 
   Kind kind_ = Kind::none;
   double h0_ = 0.0, h_eq_ = 0.0, r_ = 0.0;  // m
-  double scale_ = 0.0;   // s: t = scale_ * (dimensionless integral)
-  double tau_ = 0.0;     // s, dt/ds at h_eq
-  double u0_ = 0.0;      // h0 - h_eq in the shape's variable (x = h / r, phi, or h for a box)
+  double scale_ = 0.0;                      // s: t = scale_ * (dimensionless integral)
+  double tau_ = 0.0;                        // s, dt/ds at h_eq
+  double u0_ = 0.0;                         // h0 - h_eq in the shape's variable (x = h / r, phi, or h for a box)
   // sphere: e - x1, x3 - e and the residues of 1/p at x1 and x3.
   double d1_ = 0.0, d3_ = 0.0, a1_ = 0.0, a3_ = 0.0, g1_0_ = 0.0, g3_0_ = 0.0;
   // disc: phi_eq, the pole's residue c = 1 / (2 sin(phi_eq / 2)), the fit's interval

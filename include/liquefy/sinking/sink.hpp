@@ -52,8 +52,8 @@ inline constexpr double min_interval_drag_constant = 1e-9;
 physics::Scene drag_interval_scene(const physics::Scene& scene, double sign);
 
 struct SinkOptions {
-  std::string model = "auto";       // auto | inertial | overdamped | linear
-  std::string integrator = "auto";  // auto: closed-form where it is exact, else cvode-bdf
+  std::string model = "auto";                               // auto | inertial | overdamped | linear
+  std::string integrator = "auto";                          // auto: closed-form where it is exact, else cvode-bdf
   OptionOrigin model_origin{"", "solver.model"};            // where `model` was set
   OptionOrigin integrator_origin{"", "solver.integrator"};  // where `integrator` was set
   IntegratorOptions integrator_options;
@@ -96,14 +96,14 @@ struct RungVerdict {
   Rung rung = Rung::threshold_only;
   std::optional<double> bound;  // 1, its error bound (SinkOptions::tolerance's E); none: no bound
   bool accepted = false;
-  bool applies = true;          // false: the rung cannot answer this scene at all (n/a)
-  std::string why;              // what the bound is made of, or why it does not apply
+  bool applies = true;  // false: the rung cannot answer this scene at all (n/a)
+  std::string why;      // what the bound is made of, or why it does not apply
 };
 
 // What --model auto (or the user) picked, and why.
 struct ModelChoice {
-  std::optional<Model> model;  // none: the answer needs no integration
-  std::string integrator;      // registry name, or "none"
+  std::optional<Model> model;    // none: the answer needs no integration
+  std::string integrator;        // registry name, or "none"
   std::optional<Method> method;  // the integrator's kind (its registry row); none: "none"
   std::string reason;
   // Under --model auto: the rung picked, the bound that justified it (<= tolerance), and
@@ -131,10 +131,10 @@ ModelChoice choose_model(const physics::Scene& scene, physics::Regime regime, co
 
 // A run under a recorded motion (run_sink with a mobility): what drove it.
 struct RecordRun {
-  std::string source, law;           // the record, the record law's name
-  double duration = 0, dt = 0;       // s, the record's length and sample interval (the output grid)
-  double fluid_time = 0;             // s, with mobility > 0
-  long segments = 0;                 // stretches of constant drag integrated one after another
+  std::string source, law;                    // the record, the record law's name
+  double duration = 0, dt = 0;                // s, the record's length and sample interval (the output grid)
+  double fluid_time = 0;                      // s, with mobility > 0
+  long segments = 0;                          // stretches of constant drag integrated one after another
   double mobility_min = 0, mobility_max = 0;  // 1, the factor's range (alpha = alpha_0 / m)
 };
 
@@ -155,7 +155,7 @@ struct SinkReport {
   // m and s: the deepest point of the run and when it was first reached (the recorded points,
   // refined on the cubic Hermite interpolant of (h, v) between them); h0 at 0 without motion.
   double h_max = 0, t_h_max = 0;
-  double height = 0;                   // m, the intruder's height (full immersion at h = height)
+  double height = 0;  // m, the intruder's height (full immersion at h = height)
   // The drag constant C (m) of the run, its standard error (m) and where it came from: source
   // "default" (physics::paper_drag_constant), "scene", "calibration" (`sink --batch`: also
   // "column"), origin the file:line, --set flag or calibration file. run_sink sets the value
@@ -165,16 +165,16 @@ struct SinkReport {
   std::string drag_source = "default", drag_origin;
   // m, with drag_constant_se: min and max of the settlement at C -+ drag_interval_se s.e. and C.
   std::optional<double> settlement_low, settlement_high;
-  bool sinks_through = false;          // no equilibrium: rho_B > rho_eff
-  bool saturated = true;               // false: dry medium, no isostasy
+  bool sinks_through = false;  // no equilibrium: rho_B > rho_eff
+  bool saturated = true;       // false: dry medium, no isostasy
   bool integrated = false;
   ModelChoice choice;
-  IntegrationResult result;            // trajectory (t, h, v), events, statistics
-  std::vector<double> chi;             // 1, normalized emerged volume at each output point
-  double t_end = 0;                    // s, when the sinking stopped
+  IntegrationResult result;  // trajectory (t, h, v), events, statistics
+  std::vector<double> chi;   // 1, normalized emerged volume at each output point
+  double t_end = 0;          // s, when the sinking stopped
   std::string stop_reason;
-  std::vector<std::string> notes;      // warnings and context for the user
-  std::optional<RecordRun> record;     // a run under a record; absent for a sine
+  std::vector<std::string> notes;   // warnings and context for the user
+  std::optional<RecordRun> record;  // a run under a record; absent for a sine
 
   [[nodiscard]] std::string brief() const;    // one line
   [[nodiscard]] std::string summary() const;  // the full human-readable report

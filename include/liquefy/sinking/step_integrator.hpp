@@ -23,8 +23,7 @@ class StepIntegrator final : public Integrator {
 
   [[nodiscard]] std::string_view name() const override;
   [[nodiscard]] bool supports(const SinkingProblem&, const Schedule&, std::string*) const override;
-  void integrate(const SinkingProblem& problem, const Schedule& schedule,
-                 IntegrationResult& out) override;
+  void integrate(const SinkingProblem& problem, const Schedule& schedule, IntegrationResult& out) override;
   using Integrator::integrate;
 
  private:

@@ -18,16 +18,14 @@ enum class SundialsMethod { cvode_bdf, cvode_adams, arkode_erk, arkode_dirk };
 
 class SundialsIntegrator final : public Integrator {
  public:
-  explicit SundialsIntegrator(const IntegratorOptions& options,
-                           SundialsMethod method = SundialsMethod::cvode_bdf);
+  explicit SundialsIntegrator(const IntegratorOptions& options, SundialsMethod method = SundialsMethod::cvode_bdf);
   ~SundialsIntegrator() override;
   SundialsIntegrator(const SundialsIntegrator&) = delete;
   SundialsIntegrator& operator=(const SundialsIntegrator&) = delete;
 
   [[nodiscard]] std::string_view name() const override;
   [[nodiscard]] bool supports(const SinkingProblem&, const Schedule&, std::string*) const override;
-  void integrate(const SinkingProblem& problem, const Schedule& schedule,
-                 IntegrationResult& out) override;
+  void integrate(const SinkingProblem& problem, const Schedule& schedule, IntegrationResult& out) override;
   using Integrator::integrate;
 
  private:

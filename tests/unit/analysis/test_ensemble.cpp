@@ -92,8 +92,12 @@ TEST(Ensemble, HalfSettlementTimeInterpolates) {
 
 TEST(Ensemble, RealizationsShareAKeyWhateverTheirSeedAndPacking) {
   Trajectory a;
-  a.meta = {{"scene", "m.toml"}, {"seed", "1"}, {"shaking.amplitude_m", "0.001"}, {"shaking.frequency_Hz", "12"},
-            {"bed.porosity", "0.2"}, {"intruder.h0_m", "0.008"}};
+  a.meta = {{"scene", "m.toml"},
+            {"seed", "1"},
+            {"shaking.amplitude_m", "0.001"},
+            {"shaking.frequency_Hz", "12"},
+            {"bed.porosity", "0.2"},
+            {"intruder.h0_m", "0.008"}};
   Trajectory b = a;
   b.meta["seed"] = "2";
   b.meta["bed.porosity"] = "0.21";

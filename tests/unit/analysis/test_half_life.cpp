@@ -61,7 +61,8 @@ TEST(HalfLife, RecoversTheHalfLifeAndTheOffsetHInfFromANoisyExponential) {
   // noise's error, not the grid's. t_half = 1.7 s (the paper's T0), 10 s at 1 kHz.
   const double h_inf = grid_point(10), t_half = 1.7, lambda = std::log(2.0) / t_half;
   const double noise = 5e-5;  // m: 0.5 % of h_inf - h0 = 0.0104 m
-  const auto s = make(10.0, [&](double t) { return h_inf - (h_inf - h0) * std::exp(-lambda * t); }, noise, 0.0);
+  const auto s = make(
+      10.0, [&](double t) { return h_inf - (h_inf - h0) * std::exp(-lambda * t); }, noise, 0.0);
   const auto r = fit_half_life(s.t, s.h, h0, h_iso);
   ASSERT_TRUE(r.ok()) << r.summary();
   EXPECT_DOUBLE_EQ(r.h_inf, h_inf) << r.summary();
@@ -84,7 +85,8 @@ TEST(HalfLife, OffGridHInfCostsAtMostTheGridsResolution) {
   // 10 % bounds it; a window that ran into the levelled-off tail gave +27 % before the
   // halves criterion, so this test fails if that criterion is lost.
   const double h_inf = 1.05 * h_iso, t_half = 1.7, lambda = std::log(2.0) / t_half;
-  const auto s = make(10.0, [&](double t) { return h_inf - (h_inf - h0) * std::exp(-lambda * t); }, 5e-5, 0.0);
+  const auto s = make(
+      10.0, [&](double t) { return h_inf - (h_inf - h0) * std::exp(-lambda * t); }, 5e-5, 0.0);
   const auto r = fit_half_life(s.t, s.h, h0, h_iso);
   ASSERT_TRUE(r.ok()) << r.summary();
   EXPECT_NEAR(r.t_half, t_half, 0.10 * t_half) << r.summary();
@@ -93,7 +95,8 @@ TEST(HalfLife, OffGridHInfCostsAtMostTheGridsResolution) {
 
 TEST(HalfLife, NoiseFreeExponentialAtHIsoIsExact) {
   const double lambda = std::log(2.0) / 0.9;
-  const auto s = make(8.0, [&](double t) { return h_iso - (h_iso - h0) * std::exp(-lambda * t); }, 0.0, 0.0);
+  const auto s = make(
+      8.0, [&](double t) { return h_iso - (h_iso - h0) * std::exp(-lambda * t); }, 0.0, 0.0);
   const auto r = fit_half_life(s.t, s.h, h0, h_iso);
   ASSERT_TRUE(r.ok()) << r.summary();
   EXPECT_DOUBLE_EQ(r.h_inf, grid_point(7));  // the grid's centre is h_iso itself
@@ -101,18 +104,21 @@ TEST(HalfLife, NoiseFreeExponentialAtHIsoIsExact) {
 }
 
 TEST(HalfLife, RunShorterThanTheWindowIsTooShortNotACrash) {
-  const auto s = make(2.0, [](double t) { return h0 + 0.004 * t; }, 0.0, 0.0);
+  const auto s = make(
+      2.0, [](double t) { return h0 + 0.004 * t; }, 0.0, 0.0);
   const auto r = fit_half_life(s.t, s.h, h0, h_iso);
   EXPECT_EQ(r.status, HalfLifeStatus::too_short);
   EXPECT_NE(r.summary().find("shorter than the 3 s window"), std::string::npos) << r.summary();
   EXPECT_EQ(fit_half_life(std::vector<double>{}, std::vector<double>{}, h0, h_iso).status, HalfLifeStatus::too_short);
-  EXPECT_EQ(fit_half_life(std::vector<double>{0.0}, std::vector<double>{h0}, h0, h_iso).status, HalfLifeStatus::too_short);
+  EXPECT_EQ(fit_half_life(std::vector<double>{0.0}, std::vector<double>{h0}, h0, h_iso).status,
+            HalfLifeStatus::too_short);
 }
 
 // Bad options are the caller's error: every one is a ConfigError keyed half_life.<field>, not
 // the run's status (they once came back as not_straight, as if the run were to blame).
 TEST(HalfLife, BadOptionsAreAConfigErrorNamingEachFieldNotARunStatus) {
-  const auto s = make(5.0, [](double t) { return h_iso - (h_iso - h0) * std::exp(-t); }, 0.0, 0.0);
+  const auto s = make(
+      5.0, [](double t) { return h_iso - (h_iso - h0) * std::exp(-t); }, 0.0, 0.0);
   HalfLifeOptions o;
   o.min_window = -1;
   o.h_inf_count = 0;
@@ -132,7 +138,8 @@ TEST(HalfLife, BadOptionsAreAConfigErrorNamingEachFieldNotARunStatus) {
 }
 
 TEST(HalfLife, StillIntruderIsNotSinking) {
-  const auto s = make(5.0, [](double) { return h0; }, 1e-5, 0.0);
+  const auto s = make(
+      5.0, [](double) { return h0; }, 1e-5, 0.0);
   const auto r = fit_half_life(s.t, s.h, h0, h_iso);
   EXPECT_EQ(r.status, HalfLifeStatus::not_sinking) << r.summary();
   EXPECT_EQ(fit_half_life(s.t, s.h, h0, h0 * 0.9).status, HalfLifeStatus::not_sinking);  // h_iso above h0
@@ -141,7 +148,8 @@ TEST(HalfLife, StillIntruderIsNotSinking) {
 TEST(Laws, LogarithmicCreepFitsTheLogarithmBetterAndIsSlowLiquefaction) {
   // h = h0 + b ln(1 + t / 0.5 s), 30 % of the way to h_iso after 10 s; noise as above.
   const double b = 0.3 * (h_iso - h0) / std::log(21.0);
-  const auto s = make(10.0, [&](double t) { return h0 + b * std::log1p(t / 0.5); }, 5e-5, 0.2);
+  const auto s = make(
+      10.0, [&](double t) { return h0 + b * std::log1p(t / 0.5); }, 5e-5, 0.2);
   const auto c = compare_laws(s.t, s.h);
   ASSERT_TRUE(c.fitted);
   EXPECT_EQ(c.better, Law::logarithmic) << c.summary();
@@ -153,7 +161,8 @@ TEST(Laws, LogarithmicCreepFitsTheLogarithmBetterAndIsSlowLiquefaction) {
 
 TEST(Laws, ExponentialSinkingFitsTheExponentialBetter) {
   const double lambda = std::log(2.0) / 1.7;
-  const auto s = make(10.0, [&](double t) { return h_iso - (h_iso - h0) * std::exp(-lambda * t); }, 5e-5, 0.2);
+  const auto s = make(
+      10.0, [&](double t) { return h_iso - (h_iso - h0) * std::exp(-lambda * t); }, 5e-5, 0.2);
   const auto c = compare_laws(s.t, s.h);
   ASSERT_TRUE(c.fitted);
   EXPECT_EQ(c.better, Law::exponential) << c.summary();
@@ -165,7 +174,8 @@ TEST(RunAnalysis, ClassifiesSyntheticRigidHlAndGelRuns) {
   const double lambda = std::log(2.0) / 1.7;
   const auto sinking = [&](double t) { return h_iso - (h_iso - h0) * std::exp(-lambda * t); };
   // Rigid: chi drops 2 % (< 5 %); H.L.: sinks, ay s.d. 0.2 m/s^2 (< 0.6); G.E.L.: ay s.d. 1.5.
-  const auto rigid = analyze_trajectory(trajectory_of(make(5.0, [](double t) { return h0 + 0.0002 * t / 5.0; }, 0.0, 0.2)));
+  const auto rigid = analyze_trajectory(trajectory_of(make(
+      5.0, [](double t) { return h0 + 0.0002 * t / 5.0; }, 0.0, 0.2)));
   EXPECT_EQ(rigid.cls.regime, Regime::rigid);
   EXPECT_EQ(rigid.half_life.status, HalfLifeStatus::not_sinking);
   EXPECT_FALSE(rigid.t_half_pgv);
@@ -181,7 +191,8 @@ TEST(RunAnalysis, ClassifiesSyntheticRigidHlAndGelRuns) {
 
 TEST(RunAnalysis, ExperimentThresholdIsTenPercent) {
   // chi drops 7 %: liquefied for a simulation (5 %), rigid for an experiment (10 %).
-  const auto s = make(5.0, [](double t) { return h0 + 0.07 * (h_iso - h0) * t / 5.0; }, 0.0, 0.1);
+  const auto s = make(
+      5.0, [](double t) { return h0 + 0.07 * (h_iso - h0) * t / 5.0; }, 0.0, 0.1);
   EXPECT_EQ(analyze_trajectory(trajectory_of(s)).cls.regime, Regime::hl);
   AnalysisOptions exp;
   exp.criteria = regime_criteria(DataKind::experiment);
@@ -189,7 +200,8 @@ TEST(RunAnalysis, ExperimentThresholdIsTenPercent) {
 }
 
 TEST(RunAnalysis, MissingMetadataNamesTheFileAndEveryKey) {
-  auto t = trajectory_of(make(1.0, [](double) { return h0; }, 0.0, 0.1));
+  auto t = trajectory_of(make(
+      1.0, [](double) { return h0; }, 0.0, 0.1));
   t.header.pgv.reset();
   t.header.gamma.reset();
   try {
@@ -203,9 +215,14 @@ TEST(RunAnalysis, MissingMetadataNamesTheFileAndEveryKey) {
   }
   // A sinking run needs h_iso; a rigid one does not.
   const double lambda = std::log(2.0) / 1.7;
-  const auto sinks = trajectory_of(make(5.0, [&](double x) { return h_iso - (h_iso - h0) * std::exp(-lambda * x); }, 0.0, 0.1), false);
+  const auto sinks =
+      trajectory_of(make(
+                        5.0, [&](double x) { return h_iso - (h_iso - h0) * std::exp(-lambda * x); }, 0.0, 0.1),
+                    false);
   EXPECT_THROW(analyze_trajectory(sinks), liquefy::ConfigError);
-  EXPECT_NO_THROW(analyze_trajectory(trajectory_of(make(5.0, [](double) { return h0; }, 0.0, 0.1), false)));
+  EXPECT_NO_THROW(analyze_trajectory(trajectory_of(make(
+                                                       5.0, [](double) { return h0; }, 0.0, 0.1),
+                                                   false)));
 }
 
 TEST(Spread, MedianQuartilesAndExtremes) {
@@ -226,10 +243,12 @@ TEST(RunAnalysis, AnIntruderStoppingShortOfIsostasyNeedsTheGridAroundItsFinalDep
   // on the final depth (6 s = 5 half-lives: 3 % short of the plateau, inside the grid's
   // step) the half-life comes back within the off-grid bound of the test above (10 %).
   const double h_inf = 0.7 * h_iso, t_half = 1.2, lambda = std::log(2.0) / t_half;
-  const auto s = make(6.0, [&](double t) { return h_inf - (h_inf - h0) * std::exp(-lambda * t); }, 2e-5, 0.0);
+  const auto s = make(
+      6.0, [&](double t) { return h_inf - (h_inf - h0) * std::exp(-lambda * t); }, 2e-5, 0.0);
   const Trajectory t = trajectory_of(s);
   const auto paper = analyze_trajectory(t);
-  EXPECT_FALSE(paper.half_life.ok() && std::abs(paper.half_life.t_half - t_half) < 0.1 * t_half) << paper.half_life.summary();
+  EXPECT_FALSE(paper.half_life.ok() && std::abs(paper.half_life.t_half - t_half) < 0.1 * t_half)
+      << paper.half_life.summary();
   AnalysisOptions o;
   o.h_inf_from_final = true;
   const auto centred = analyze_trajectory(t, o);

@@ -34,12 +34,14 @@ namespace {
 // An options struct keys its problems by its own fields; prefixed() names them as the caller
 // knows them, and gives a place only to the problems that have none.
 TEST(ConfigProblem, PrefixedKeysNestedProblemsUnderTheirCallersName) {
-  const Problems ps = prefixed({{"", "tolerance", "= 3 violates 1e-8 <= tolerance < 1"}, {"--set", "rtol", "= 0 violates 0 < rtol < 1"}},
-                               "solver.", "models/a.toml");
+  const Problems ps = prefixed(
+      {{"", "tolerance", "= 3 violates 1e-8 <= tolerance < 1"}, {"--set", "rtol", "= 0 violates 0 < rtol < 1"}},
+      "solver.", "models/a.toml");
   ASSERT_EQ(ps.size(), 2u);
   EXPECT_EQ(ps[0].str(), "models/a.toml: solver.tolerance = 3 violates 1e-8 <= tolerance < 1");
   EXPECT_EQ(ps[1].str(), "--set: solver.rtol = 0 violates 0 < rtol < 1");
-  EXPECT_EQ(ConfigError(prefixed({{"", "dt", "= 1 violates 0 < dt <= 0.05 (s)"}}, "--")).what(), std::string("--dt = 1 violates 0 < dt <= 0.05 (s)"));
+  EXPECT_EQ(ConfigError(prefixed({{"", "dt", "= 1 violates 0 < dt <= 0.05 (s)"}}, "--")).what(),
+            std::string("--dt = 1 violates 0 < dt <= 0.05 (s)"));
 }
 
 }  // namespace

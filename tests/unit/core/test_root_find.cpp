@@ -12,8 +12,8 @@
 #include "liquefy/core/root_find.hpp"
 
 using liquefy::ConfigError;
-using liquefy::NumericalError;
 using liquefy::find_root;
+using liquefy::NumericalError;
 
 namespace {
 
@@ -36,7 +36,8 @@ TEST(RootFind, AnErrorInsideTheFunctionSurfacesAsItsOriginalTypeAndMessage) {
   // (calls 3, 4) and each gsl_root_fsolver_iterate once (calls 5, ...): a throw at call n >= 3
   // is from inside GSL, with GSL's frames between it and the catch below.
   int solve_calls = 0;
-  EXPECT_NEAR(find_root([&](double x) { return ++solve_calls, std::exp(x) - 2.0; }, 0.0, 1.0, 1e-12), std::log(2.0), 1e-11);
+  EXPECT_NEAR(find_root([&](double x) { return ++solve_calls, std::exp(x) - 2.0; }, 0.0, 1.0, 1e-12), std::log(2.0),
+              1e-11);
   ASSERT_GT(solve_calls, 8) << "the solve ends before the last throw below is reached";
   for (int thrower : {3, 4, 5, 8}) {
     const HandlerGuard guard;
@@ -94,8 +95,12 @@ TEST(RootFind, ANestedRootFinderFailureKeepsItsMessageByteForByte) {
 
 TEST(RootFind, AfterAThrowTheNextCallSolvesNormally) {
   // Nothing of the failed call is left behind: the next one converges on the root.
-  EXPECT_THROW(find_root([](double x) -> double { if (x > 0.0 && x < 1.0) throw std::runtime_error("inner"); return x - 0.25; },
-                         0.0, 1.0, 1e-12),
+  EXPECT_THROW(find_root(
+                   [](double x) -> double {
+                     if (x > 0.0 && x < 1.0) throw std::runtime_error("inner");
+                     return x - 0.25;
+                   },
+                   0.0, 1.0, 1e-12),
                std::runtime_error);
   EXPECT_NEAR(find_root([](double x) { return x - 0.25; }, 0.0, 1.0, 1e-14), 0.25, 1e-13);
 }

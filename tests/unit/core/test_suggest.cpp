@@ -12,7 +12,7 @@ TEST(Suggest, EditDistanceByHand) {
   EXPECT_EQ(edit_distance("porosty", "porosity"), 1u);     // one insertion
   EXPECT_EQ(edit_distance("frequnecy", "frequency"), 1u);  // one swap of neighbours
   EXPECT_EQ(edit_distance("kitten", "sitting"), 3u);       // the textbook case: 2 substitutions, 1 insertion
-  EXPECT_EQ(edit_distance("ca", "abc"), 3u);  // optimal string alignment: no edit of a swapped pair
+  EXPECT_EQ(edit_distance("ca", "abc"), 3u);               // optimal string alignment: no edit of a swapped pair
   EXPECT_EQ(edit_distance("--outt", "--out"), 1u);
 }
 

@@ -39,7 +39,9 @@ TEST(AccelSampler, SineVelocityGivesTheAnalyticSdOfItsDifferencedAcceleration) {
     EXPECT_NEAR(one.stats(0).mean, 0.0, 1e-12);
     EXPECT_NEAR(one.sd(0), expected, 1e-10 * expected) << "window " << W;
     // The longer the window, the more the shaking-frequency signal is averaged away.
-    if (k > 0) EXPECT_LT(one.sd(0), previous);
+    if (k > 0) {
+      EXPECT_LT(one.sd(0), previous);
+    }
     previous = one.sd(0);
   }
   // All four windows in one pass: each from its own first whole window.

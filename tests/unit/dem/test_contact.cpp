@@ -177,7 +177,7 @@ TEST(ContactKernel, SwappingTheBodiesGivesTheOppositeForceAndTheSameTorque) {
   };
   const double s = std::sqrt(0.5);
   const Case cases[] = {
-      {0.6, 0.8, 1e-5, 0.01, -0.02, 0.005, 0.0},     // below the cap
+      {0.6, 0.8, 1e-5, 0.01, -0.02, 0.005, 0.0},    // below the cap
       {-s, s, 2e-5, 0.3, 0.1, -0.2, 1e-6},          // at the cap
       {0.28, -0.96, 1e-6, 0.05, 0.4, 0.01, -2e-6},  // would pull: no force
   };

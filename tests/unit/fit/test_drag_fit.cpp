@@ -40,7 +40,8 @@ ReferenceRun synthetic_run(const DragModel& truth, double pgv, sinking::Model mo
   analysis::Trajectory t;
   t.source = "synthetic_pgv_" + fmt(pgv) + ".csv";
   t.header.pgv = pgv, t.header.frequency = 2.0, t.header.porosity = 0.355, t.header.h0 = 0.0086;
-  const double t_half = physics::half_life({"pgv", truth.constant, truth.pgv_exponent, truth.pgv_reference, std::nullopt}, pgv);
+  const double t_half =
+      physics::half_life({"pgv", truth.constant, truth.pgv_exponent, truth.pgv_reference, std::nullopt}, pgv);
   const double span = duration > 0.0 ? duration : 6.0 * t_half;
   for (int i = 0; i < points; ++i) t.t.push_back(span * i / (points - 1));
   auto run = make_reference_run(lab_base(), t);
@@ -52,7 +53,8 @@ ReferenceRun synthetic_run(const DragModel& truth, double pgv, sinking::Model mo
   return run;
 }
 
-std::vector<ReferenceRun> synthetic_runs(const DragModel& truth, sinking::Model model, std::vector<double> pgvs = {0.02, 0.035, 0.06, 0.1}) {
+std::vector<ReferenceRun> synthetic_runs(const DragModel& truth, sinking::Model model,
+                                         std::vector<double> pgvs = {0.02, 0.035, 0.06, 0.1}) {
   std::vector<ReferenceRun> runs;
   std::uint64_t seed = 42;
   for (double pgv : pgvs) runs.push_back(synthetic_run(truth, pgv, model, seed++));
@@ -102,10 +104,11 @@ TEST_P(Recovery, RecoversKnownParametersFromNoisySyntheticRuns) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Fit, Recovery,
-                         ::testing::Values(Combination{false, false}, Combination{true, false}, Combination{false, true},
-                                           Combination{true, true}),
+                         ::testing::Values(Combination{false, false}, Combination{true, false},
+                                           Combination{false, true}, Combination{true, true}),
                          [](const auto& param_info) {
-                           return std::string("C") + (param_info.param.exponent ? "_n" : "") + (param_info.param.factor ? "_factor" : "");
+                           return std::string("C") + (param_info.param.exponent ? "_n" : "") +
+                                  (param_info.param.factor ? "_factor" : "");
                          });
 
 TEST(Fit, StandardErrorScalesWithTheNoise) {
@@ -265,8 +268,9 @@ TEST(Fit, RunSceneNamesTheFileAndKeyOfMissingMetadata) {
   // A porosity out of range is the reader's problem (io/run_header.hpp), at its header line:
   // the range is checked once, where the header is read.
   {
-    std::istringstream in("# liquefy 0.1.0 dem trajectory of the intruder\n"
-                          "# shaking: frequency_Hz = 2, pgv_m_s = 0.03\n# bed: porosity = 1.2\nt_s,h_m,chi\n0,0.0086,1\n");
+    std::istringstream in(
+        "# liquefy 0.1.0 dem trajectory of the intruder\n"
+        "# shaking: frequency_Hz = 2, pgv_m_s = 0.03\n# bed: porosity = 1.2\nt_s,h_m,chi\n0,0.0086,1\n");
     try {
       io::parse_trajectory_csv(in, "runs/a.csv");
       FAIL() << "no error";
@@ -312,7 +316,8 @@ namespace {
 // Runs that level off at different depths, as the DEM runs do (the plateau depends on the
 // shaking): run i has final-depth factor factors[i], all the same C.
 std::vector<ReferenceRun> runs_with_factors(double constant, const std::vector<double>& pgvs,
-                                            const std::vector<double>& factors, sinking::Model model, int points = 201) {
+                                            const std::vector<double>& factors, sinking::Model model,
+                                            int points = 201) {
   std::vector<ReferenceRun> runs;
   for (std::size_t i = 0; i < pgvs.size(); ++i) {
     DragModel truth;
@@ -347,7 +352,8 @@ TEST(Fit, DepthFactorPerRunRecoversCAndEachRunsFactor) {
     EXPECT_LT(std::abs(rf.final_depth_factor - factors[i]), 0.01 * factors[i]) << rf.name << "\n" << r.summary();
     ASSERT_TRUE(rf.final_depth_factor_se) << r.summary();
     EXPECT_GT(*rf.final_depth_factor_se, 0.0);
-    EXPECT_LT(std::abs(rf.final_depth_factor - factors[i]), 3.0 * *rf.final_depth_factor_se) << rf.name << "\n" << r.summary();
+    EXPECT_LT(std::abs(rf.final_depth_factor - factors[i]), 3.0 * *rf.final_depth_factor_se) << rf.name << "\n"
+                                                                                             << r.summary();
   }
   EXPECT_DOUBLE_EQ(r.drag.final_depth_factor, r.runs[1].final_depth_factor);  // the median of three
   EXPECT_NEAR(r.rms_misfit, noise_sd, 0.1 * noise_sd) << r.summary();
@@ -446,11 +452,14 @@ TEST(Fit, RescaledSolveEqualsDirectSolves) {
           // One reference solve answers every C and n whose run end falls within its span (1.5
           // times the run at the reference time scale, re-solved when it would be coarser than
           // a sixth of it): here C from 0.02 to 0.05 m at n = 1.
-          if (n == 1.0 && c <= 0.05) EXPECT_EQ(fast.solves, 1) << "C " << c;
-          else EXPECT_LE(fast.solves, 2) << "C " << c << " n " << n;
+          if (n == 1.0 && c <= 0.05)
+            EXPECT_EQ(fast.solves, 1) << "C " << c;
+          else
+            EXPECT_LE(fast.solves, 2) << "C " << c << " n " << n;
           double worst = 0.0;
           for (std::size_t q = 0; q < direct.size(); ++q) worst = std::max(worst, std::abs(fast.chi[q] - direct[q]));
-          EXPECT_LT(worst, 1e-6) << sinking::model_names.name(model) << " factor " << factor << " C " << c << " n " << n;
+          EXPECT_LT(worst, 1e-6) << sinking::model_names.name(model) << " factor " << factor << " C " << c << " n "
+                                 << n;
         }
       }
     }
@@ -531,7 +540,8 @@ TEST(Fit, ThinDataMakeAWeakFitWithItsReasons) {
   std::vector<ReferenceRun> thin;
   // 0.5 s each, t_half = 50 s and 33 s: chi drops a few per cent (the lab sphere starts far
   // above its equilibrium, so it drops faster at first than the linearized t_half says).
-  for (double pgv : {0.02, 0.03}) thin.push_back(synthetic_run(truth, pgv, sinking::Model::overdamped, 9, 0.002, 101, 0.5));
+  for (double pgv : {0.02, 0.03})
+    thin.push_back(synthetic_run(truth, pgv, sinking::Model::overdamped, 9, 0.002, 101, 0.5));
   FitOptions o;
   o.model = sinking::Model::overdamped;
   const auto r = fit_drag(thin, o);
@@ -597,7 +607,8 @@ std::vector<ReferenceRun> seeded_runs(const std::vector<double>& constants) {
       DragModel truth;
       truth.constant = constants[k];
       auto run = synthetic_run(truth, pgv, sinking::Model::overdamped, noise_seed++);
-      run.trajectory.meta = {{"scene", "synthetic.toml"}, {"seed", std::to_string(k + 1)}, {"shaking.amplitude_m", fmt(pgv)}};
+      run.trajectory.meta = {
+          {"scene", "synthetic.toml"}, {"seed", std::to_string(k + 1)}, {"shaking.amplitude_m", fmt(pgv)}};
       runs.push_back(std::move(run));
     }
   return runs;

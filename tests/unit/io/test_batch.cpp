@@ -66,15 +66,15 @@ TEST(Batch, RowsAgreeWithRunSinkOnTheSameScene) {
   const std::string header =
       "shaking.amplitude_m,shaking.frequency_Hz,intruder.density_kg_m3,intruder.initial_depth_m,medium.saturated,drag.constant_m";
   const std::vector<std::vector<std::string>> values = {
-      {"0.005", "1.5", "400", "1.5", "true", "2"},    // Gamma 0.045: rigid
-      {"0.0442", "1.5", "400", "1.5", "true", "2"},   // the scene: H.L., closed form
-      {"0.0442", "1.5", "300", "0.5", "true", "20"},  // lighter, shallower, more drag
-      {"0.1", "1.5", "450", "1.5", "true", "2"},      // Gamma 0.9: G.E.L.
-      {"0.0442", "1.5", "400", "1.5", "false", "2"},  // dry
+      {"0.005", "1.5", "400", "1.5", "true", "2"},      // Gamma 0.045: rigid
+      {"0.0442", "1.5", "400", "1.5", "true", "2"},     // the scene: H.L., closed form
+      {"0.0442", "1.5", "300", "0.5", "true", "20"},    // lighter, shallower, more drag
+      {"0.1", "1.5", "450", "1.5", "true", "2"},        // Gamma 0.9: G.E.L.
+      {"0.0442", "1.5", "400", "1.5", "false", "2"},    // dry
       {"0.0442", "1.5", "400", "1.5", "true", "0.02"},  // little drag: underdamped, CVODE
   };
-  const char* keys[] = {"shaking.amplitude", "shaking.frequency", "intruder.density", "intruder.initial_depth",
-                        "medium.saturated", "drag.constant"};
+  const char* keys[] = {"shaking.amplitude",      "shaking.frequency", "intruder.density",
+                        "intruder.initial_depth", "medium.saturated",  "drag.constant"};
   std::string text = header + "\n";
   for (const auto& v : values) text += v[0] + "," + v[1] + "," + v[2] + "," + v[3] + "," + v[4] + "," + v[5] + "\n";
   TempFile in("agree.csv", text);
@@ -93,7 +93,7 @@ TEST(Batch, RowsAgreeWithRunSinkOnTheSameScene) {
     const auto scene = liquefy::io::load_scene(footing, sets);
     const auto r = liquefy::sinking::run_sink(scene.scene, scene.solver);
     const auto& row = rows[i];
-    ASSERT_EQ(row.size(), 18u);  // the columns of BatchEngine::output_columns()
+    ASSERT_EQ(row.size(), 18u);                // the columns of BatchEngine::output_columns()
     EXPECT_EQ(row[0], std::to_string(i + 2));  // line numbers: the header is line 1
     EXPECT_EQ(row[1], liquefy::physics::regime_names.name(r.regime));
     const bool ode = row[8].find("cvode") != std::string::npos;
@@ -182,7 +182,8 @@ TEST(Batch, RelationsBetweenKeysAreCheckedPerRow) {
     EXPECT_EQ(e.problems()[0].key, "medium.fluid_density");
     EXPECT_NE(e.problems()[0].message.find("violates fluid_density < grain_density = 2650"), std::string::npos);
     EXPECT_EQ(e.problems()[1].where, in.path.string() + ":4");
-    EXPECT_NE(e.problems()[1].message.find("= 1.5 m violates initial_depth < medium.layer_thickness = 1 m"), std::string::npos)
+    EXPECT_NE(e.problems()[1].message.find("= 1.5 m violates initial_depth < medium.layer_thickness = 1 m"),
+              std::string::npos)
         << e.what();
   }
 }
@@ -206,7 +207,8 @@ std::string batch_text(const std::string& name, const std::string& text, liquefy
 // Columns that name no scene table (a site id, a comment) are copied to the end of each
 // result row under their own names; a column that names a table but no key is still refused.
 TEST(Batch, ColumnsThatAreNotSceneKeysAreCopied) {
-  const std::string text = batch_text("copy.csv", "site,shaking.amplitude_m,comment\nA-1,0.0442,north\nB-2,0.005,south\n");
+  const std::string text =
+      batch_text("copy.csv", "site,shaking.amplitude_m,comment\nA-1,0.0442,north\nB-2,0.005,south\n");
   EXPECT_NE(text.find(",notes,site,comment\n"), std::string::npos) << text;
   const auto rows = result_rows(text);
   ASSERT_EQ(rows.size(), 2u);
@@ -246,8 +248,9 @@ TEST(Batch, AByteOrderMarkIsSkipped) {
 // is labelled uplift, a rigid row has none; and the provenance columns say C and where from.
 TEST(Batch, RowsKeepTheirNotesAndTheDragProvenance) {
   // Gamma 0.9 with a light building deeply embedded: G.E.L., rises to h_eq < h0.
-  const std::string text = batch_text("notes.csv", "intruder.density_kg_m3,intruder.initial_depth_m,shaking.amplitude_m\n"
-                                                   "300,4,0.1\n400,1.5,0.005\n");
+  const std::string text = batch_text("notes.csv",
+                                      "intruder.density_kg_m3,intruder.initial_depth_m,shaking.amplitude_m\n"
+                                      "300,4,0.1\n400,1.5,0.005\n");
   const auto rows = result_rows(text);
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[0][1], "gel");
@@ -255,8 +258,8 @@ TEST(Batch, RowsKeepTheirNotesAndTheDragProvenance) {
   EXPECT_EQ(rows[0][17], "G.E.L.: outside the calibrated range; uplift: settlement < 0 (the intruder rose)");
   EXPECT_EQ(rows[1][1], "rigid");
   EXPECT_EQ(rows[1][17], "");
-  EXPECT_EQ(rows[0][13], "2");       // drag_constant_m: the scene's
-  EXPECT_EQ(rows[0][14], "scene");   // drag_constant_source
+  EXPECT_EQ(rows[0][13], "2");      // drag_constant_m: the scene's
+  EXPECT_EQ(rows[0][14], "scene");  // drag_constant_source
   EXPECT_NE(text.find("# drag: C from scene (" + footing + ":41:12)"), std::string::npos) << text;
   // h_max of a rising intruder is h0, at t = 0.
   EXPECT_EQ(rows[0][10], "4");
@@ -274,7 +277,8 @@ TEST(Batch, AStandardErrorColumnGivesASettlementInterval) {
   EXPECT_GT(hi, s);
   EXPECT_EQ(rows[0][14], "column");
   EXPECT_EQ(rows[1][15], rows[1][7]);  // s.e. 0: the interval is the value
-  EXPECT_NE(rows[1][17].find("C is the paper's 0.02 m: intruder outside its calibrated scale"), std::string::npos) << rows[1][17];
+  EXPECT_NE(rows[1][17].find("C is the paper's 0.02 m: intruder outside its calibrated scale"), std::string::npos)
+      << rows[1][17];
   // Without a s.e. the interval columns are empty.
   EXPECT_EQ(result_rows(batch_text("nose.csv", "drag.constant_m\n2\n"))[0][15], "");
 }

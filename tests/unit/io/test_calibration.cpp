@@ -33,7 +33,8 @@ io::Calibration sample() {
   c.aic = -8514.13;
   c.program_version = "0.1.0";
   c.date = "2024-05-01T12:00:00Z";
-  c.runs = {{"fits/dem/run \"a\".csv", "0x0123456789abcdef", 0.0054, 0.02, {}, {}}, {"b.csv", "0xffffffffffffffff", 0.0051, 0.035, {}, {}}};
+  c.runs = {{"fits/dem/run \"a\".csv", "0x0123456789abcdef", 0.0054, 0.02, {}, {}},
+            {"b.csv", "0xffffffffffffffff", 0.0051, 0.035, {}, {}}};
   return c;
 }
 
@@ -110,9 +111,11 @@ TEST(Calibration, RoundTripsPerRunFactors) {
   const auto p = io::read_calibration(path);
   fs::remove(path);
   EXPECT_FALSE(p.runs[0].final_depth_factor);
-  const std::string run = "[drag]\nconstant = 0.02\n[[runs]]\nfile = \"a.csv\"\nfnv1a64 = \"0x0123456789abcdef\"\npgv_m_s = 0.1\n";
+  const std::string run =
+      "[drag]\nconstant = 0.02\n[[runs]]\nfile = \"a.csv\"\nfnv1a64 = \"0x0123456789abcdef\"\npgv_m_s = 0.1\n";
   EXPECT_EQ(problems_of(run + "final_depth_factor = 0.8\nfinal_depth_factor_se = 0.01\n"), "");
-  EXPECT_NE(problems_of(run + "final_depth_factor = 12\n").find("runs[0].final_depth_factor = 12 violates 0 < final_depth_factor <= 10"),
+  EXPECT_NE(problems_of(run + "final_depth_factor = 12\n")
+                .find("runs[0].final_depth_factor = 12 violates 0 < final_depth_factor <= 10"),
             std::string::npos)
       << problems_of(run + "final_depth_factor = 12\n");
   EXPECT_NE(problems_of(run + "final_depth_factor = 0.8\nfinal_depth_factor_se = -1\n")
@@ -145,10 +148,12 @@ TEST(Calibration, HashIsFnv1a64OfTheBytes) {
 
 TEST(Calibration, BadInputNamesFileLineKeyAndRange) {
   EXPECT_EQ(problems_of("[drag]\nconstant = 0.02\n"), "");
-  EXPECT_NE(problems_of("[drag]\nconstant = -0.02\n").find("cal.toml:2:12: drag.constant = -0.02 violates 1e-09 <= constant"),
-            std::string::npos)
+  EXPECT_NE(
+      problems_of("[drag]\nconstant = -0.02\n").find("cal.toml:2:12: drag.constant = -0.02 violates 1e-09 <= constant"),
+      std::string::npos)
       << problems_of("[drag]\nconstant = -0.02\n");
-  EXPECT_NE(problems_of("[drag]\nconstant = 0.02\nconstnat = 1\n").find("drag.constnat is not a known key"), std::string::npos);
+  EXPECT_NE(problems_of("[drag]\nconstant = 0.02\nconstnat = 1\n").find("drag.constnat is not a known key"),
+            std::string::npos);
   EXPECT_NE(problems_of("[drag]\nconstant = 0.02\npgv_exponent = 7\n").find("violates 0 < pgv_exponent <= 5"),
             std::string::npos);
   EXPECT_NE(problems_of("[drag]\nconstant = 0.02\nlaw = \"stokes\"\n").find("drag.law = 'stokes' is not a drag law"),
@@ -184,12 +189,14 @@ TEST(Calibration, AppliedItCarriesItsProvenanceAndPgvRange) {
   EXPECT_EQ(scene.scene.drag.constant, c.drag.constant);
   EXPECT_EQ(scene.scene.drag.constant_se, c.constant_se);
   EXPECT_TRUE(scene.drag_from_calibration);
-  EXPECT_EQ(scene.drag_origin,
-            "fits/x/drag.toml: fit status converged, s.e. of C 6.49e-05 m, 2 runs at PGV 0.02 .. 0.035 m/s; no grain size recorded");
+  EXPECT_EQ(
+      scene.drag_origin,
+      "fits/x/drag.toml: fit status converged, s.e. of C 6.49e-05 m, 2 runs at PGV 0.02 .. 0.035 m/s; no grain size recorded");
   EXPECT_EQ(scene.drag_pgv_min, 0.02);
   EXPECT_EQ(scene.drag_pgv_max, 0.035);
   EXPECT_FALSE(io::calibration_range_note(c, 0.03));
   const auto note = io::calibration_range_note(c, 0.5);
   ASSERT_TRUE(note);
-  EXPECT_EQ(*note, "PGV = 0.5 m/s is outside the PGV range of fits/x/drag.toml's runs, 0.02 .. 0.035 m/s: C is extrapolated");
+  EXPECT_EQ(*note,
+            "PGV = 0.5 m/s is outside the PGV range of fits/x/drag.toml's runs, 0.02 .. 0.035 m/s: C is extrapolated");
 }

@@ -36,7 +36,8 @@ TEST(ChartStyle, LogTicsLabelDecadesAndLinearTicsNiceSteps) {
   for (const char* label : {"\"0.05\" 0.05", "\"0.1\" 0.1", "\"0.2\" 0.2", "\"0.5\" 0.5"})
     EXPECT_NE(short_log.find(label), std::string::npos) << label << " in " << short_log;
   const std::string lin = cs::tics(-0.004, 0.041, false);
-  for (const char* label : {"\"0\" 0", "\"0.01\" 0.01", "\"0.04\" 0.04"}) EXPECT_NE(lin.find(label), std::string::npos) << label << " in " << lin;
+  for (const char* label : {"\"0\" 0", "\"0.01\" 0.01", "\"0.04\" 0.04"})
+    EXPECT_NE(lin.find(label), std::string::npos) << label << " in " << lin;
   EXPECT_EQ(lin.find("0.05"), std::string::npos) << "no tic beyond the axis";
   // One notation along an axis: 0.005 beside 0.01 stays plain; small values share an exponent.
   const std::string mixed = cs::tics(-0.012, 0.018, false);
@@ -72,7 +73,8 @@ TEST(ChartStyle, TwelveColoursThenDashesKeepFortyEightSeriesApart) {
 TEST(ChartStyle, ScriptNamesEverySeriesOnceAndDrawsBandsAndScales) {
   io::XYChart c;
   c.log_y = true;
-  for (int i = 0; i < 14; ++i) c.series.push_back(io::make_series("run " + std::to_string(i), {1, 2, 3}, {0.1, 0.2 * (i + 1), 0.3}));
+  for (int i = 0; i < 14; ++i)
+    c.series.push_back(io::make_series("run " + std::to_string(i), {1, 2, 3}, {0.1, 0.2 * (i + 1), 0.3}));
   c.series.push_back(io::make_series("off the log axis", {1}, {-1.0}));  // kept in the key, no data
   c.hbands = {{"rigid", -INFINITY, 0.05, cs::rigid_fill}};
   c.hlines = {{"boundary", 0.05}};

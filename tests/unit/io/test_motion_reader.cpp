@@ -31,7 +31,8 @@ std::string error_of(const std::string& text, const io::MotionReadOptions& o = {
   return "(no error)";
 }
 
-const std::string at2_head = "PEER NGA STRONG MOTION DATABASE RECORD\nTEST 1999, STATION, 090\nACCELERATION TIME SERIES IN UNITS OF G\n";
+const std::string at2_head =
+    "PEER NGA STRONG MOTION DATABASE RECORD\nTEST 1999, STATION, 090\nACCELERATION TIME SERIES IN UNITS OF G\n";
 
 }  // namespace
 
@@ -53,7 +54,9 @@ TEST(MotionReader, AcceptsAByteOrderMarkAndCrlf) {
   EXPECT_EQ(r.format, MotionFormat::csv);
   ASSERT_EQ(r.motion.size(), 3u);
   EXPECT_DOUBLE_EQ(r.motion.a[2], -0.1 * standard_gravity);
-  const auto at2 = parse("\xEF\xBB\xBF" "a\r\nb\r\nc\r\nNPTS= 2, DT= 0.01 SEC\r\n 0.1 0.2\r\n");
+  const auto at2 = parse(
+      "\xEF\xBB\xBF"
+      "a\r\nb\r\nc\r\nNPTS= 2, DT= 0.01 SEC\r\n 0.1 0.2\r\n");
   EXPECT_EQ(at2.format, MotionFormat::at2);
   EXPECT_DOUBLE_EQ(at2.motion.a[1], 0.2 * standard_gravity);
 }
@@ -103,8 +106,10 @@ TEST(MotionReader, DefectsNameTheLineAndWhatWasExpected) {
   for (const auto& c : std::vector<Case>{
            {"", "rec: is empty"},
            {"\xEF\xBB\xBF\r\n  \r\n", "rec: is empty"},
-           {at2_head + "NPTS= 4, DT= 0.01 SEC\n0.1 0.2 0.3\n", "rec:5: NPTS the header (line 4) says NPTS = 4, but the file ends after 3 values"},
-           {at2_head + "NPTS= 2, DT= 0.01 SEC\n0.1 0.2\n0.3\n", "rec:6: NPTS the header (line 4) says NPTS = 2, but value 3 is here"},
+           {at2_head + "NPTS= 4, DT= 0.01 SEC\n0.1 0.2 0.3\n",
+            "rec:5: NPTS the header (line 4) says NPTS = 4, but the file ends after 3 values"},
+           {at2_head + "NPTS= 2, DT= 0.01 SEC\n0.1 0.2\n0.3\n",
+            "rec:6: NPTS the header (line 4) says NPTS = 2, but value 3 is here"},
            {at2_head + "NPTS= 3, DT= 0.01 SEC\n0.1 x 0.3\n", "rec:5: value 2 = 'x' is not a number"},
            {at2_head + "NPTS= 3, DT= 0.01 SEC\n0.1 nan 0.3\n", "rec:5: value 2 = nan is not finite"},
            {at2_head + "NPTS= 3, DT= 0 SEC\n0.1 0.2 0.3\n", "rec:4: DT = 0 violates DT > 0"},
@@ -119,7 +124,8 @@ TEST(MotionReader, DefectsNameTheLineAndWhatWasExpected) {
            {"# dt = 0.1\n0 1\n0.1 inf\n", "rec:3: acceleration = inf is not finite"},
            {"# dt = 0.1\n0 1\n0.1 2\n0.25 3\n", "rec:4: t = 0.25 is not t0 + 2 dt = 0.2"},
        }) {
-    EXPECT_NE(error_of(c.text).find(c.want), std::string::npos) << "input:\n" << c.text << "\ngot: " << error_of(c.text);
+    EXPECT_NE(error_of(c.text).find(c.want), std::string::npos) << "input:\n"
+                                                                << c.text << "\ngot: " << error_of(c.text);
   }
 }
 

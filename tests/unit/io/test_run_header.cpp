@@ -122,7 +122,9 @@ TEST(RunHeader, AnEditedEffectiveSceneIsRefusedAtItsLine) {
   const auto at = text.find("# | count = 150");
   ASSERT_NE(at, std::string::npos);
   text.replace(at, 15, "# | count = 999");
-  const int line = static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(text.find("# effective_scene")), '\n')) + 1;
+  const int line = static_cast<int>(std::count(
+                       text.begin(), text.begin() + static_cast<long>(text.find("# effective_scene")), '\n')) +
+                   1;
   try {
     parse(text);
     FAIL() << "an edited block was read";
@@ -140,14 +142,15 @@ TEST(RunHeader, AnEditedEffectiveSceneIsRefusedAtItsLine) {
 
 TEST(RunHeader, AnOldHeaderWithoutTheBlockStillReads) {
   // fits/dt_study's format: no h0_level, no rest, no accel line, no effective scene.
-  const auto t = parse("# liquefy 0.1.0 dem trajectory of the intruder\n# scene: models/paper_dem.toml\n# seed: 1\n"
-                       "# shaking: amplitude_m = 0.000345125282, frequency_Hz = 12, duration_s = 2, gamma = 0.2, "
-                       "pgv_m_s = 0.0260218\n"
-                       "# bed: count = 1000, porosity = 0.195642, water_level_m = 0.0999074218, saturated = true\n"
-                       "# intruder: radius_m = 0.012, density_kg_m3 = 1000, h0_m = 0.00929238851, h_iso_m = none\n"
-                       "# floor_moves: false (lateral walls only)\n"
-                       "# dt_s = 1.39e-06, output_interval_s = 0.001, accel_window_s = 0.01\n"
-                       "t_s,h_m,chi\n0,0.0093,1\n2,0.0094,0.99\n");
+  const auto t = parse(
+      "# liquefy 0.1.0 dem trajectory of the intruder\n# scene: models/paper_dem.toml\n# seed: 1\n"
+      "# shaking: amplitude_m = 0.000345125282, frequency_Hz = 12, duration_s = 2, gamma = 0.2, "
+      "pgv_m_s = 0.0260218\n"
+      "# bed: count = 1000, porosity = 0.195642, water_level_m = 0.0999074218, saturated = true\n"
+      "# intruder: radius_m = 0.012, density_kg_m3 = 1000, h0_m = 0.00929238851, h_iso_m = none\n"
+      "# floor_moves: false (lateral walls only)\n"
+      "# dt_s = 1.39e-06, output_interval_s = 0.001, accel_window_s = 0.01\n"
+      "t_s,h_m,chi\n0,0.0093,1\n2,0.0094,0.99\n");
   const auto& h = t.header;
   EXPECT_EQ(h.scene, "models/paper_dem.toml");
   EXPECT_EQ(h.floor_moves, false);
@@ -162,18 +165,19 @@ TEST(RunHeader, AnOldHeaderWithoutTheBlockStillReads) {
 
 TEST(RunHeader, BadValuesAreNamedAtTheirLineWithKeyAndRange) {
   try {
-    parse("# liquefy 0.1.0 dem trajectory of the intruder\n# shaking: frequency_Hz = 0, gamma = abc, pgv_m_s = 0.01\n"
-          "# bed: count = 1.5, porosity = 1, saturated = yes\n# seed: -1\nt_s,h_m,chi\n0,0,1\n");
+    parse(
+        "# liquefy 0.1.0 dem trajectory of the intruder\n# shaking: frequency_Hz = 0, gamma = abc, pgv_m_s = 0.01\n"
+        "# bed: count = 1.5, porosity = 1, saturated = yes\n# seed: -1\nt_s,h_m,chi\n0,0,1\n");
     FAIL() << "no error";
   } catch (const ConfigError& e) {
     std::string all;
     for (const auto& p : e.problems()) all += p.str() + "\n";
-    for (const char* part : {"runs/a.csv:2: shaking.frequency_Hz = 0 violates 0 < shaking.frequency_Hz",
-                             "runs/a.csv:2: shaking.gamma = 'abc' is not a number (0 <= shaking.gamma)",
-                             "runs/a.csv:3: bed.count = '1.5' is not an integer >= 0",
-                             "runs/a.csv:3: bed.porosity = 1 violates 0 < bed.porosity < 1",
-                             "runs/a.csv:3: bed.saturated = 'yes' is not true | false",
-                             "runs/a.csv:4: seed = '-1' is not a seed"})
+    for (const char* part :
+         {"runs/a.csv:2: shaking.frequency_Hz = 0 violates 0 < shaking.frequency_Hz",
+          "runs/a.csv:2: shaking.gamma = 'abc' is not a number (0 <= shaking.gamma)",
+          "runs/a.csv:3: bed.count = '1.5' is not an integer >= 0",
+          "runs/a.csv:3: bed.porosity = 1 violates 0 < bed.porosity < 1",
+          "runs/a.csv:3: bed.saturated = 'yes' is not true | false", "runs/a.csv:4: seed = '-1' is not a seed"})
       EXPECT_NE(all.find(part), std::string::npos) << part << " in\n" << all;
   }
 }
@@ -181,10 +185,11 @@ TEST(RunHeader, BadValuesAreNamedAtTheirLineWithKeyAndRange) {
 TEST(RunHeader, ARunShorterThanOnePeriodIsTooShortNotRigid) {
   // Gamma = 0.5 at 5 Hz for 0.05 s (a quarter period; issue 13 item 8): chi barely moves, which
   // the criteria alone would call rigid.
-  const auto t = parse("# liquefy 0.1.0 dem trajectory of the intruder\n"
-                       "# shaking: amplitude_m = 0.00497, frequency_Hz = 5, duration_s = 0.05, gamma = 0.5, pgv_m_s = 0.156\n"
-                       "# bed: porosity = 0.2, saturated = true\n# intruder: h0_m = 0.006, h_iso_m = 0.022\n"
-                       "# accel: sd_m_s2 = 0.1\nt_s,h_m,chi\n0,0.006,1\n0.025,0.006,0.999\n0.05,0.006,0.998\n");
+  const auto t = parse(
+      "# liquefy 0.1.0 dem trajectory of the intruder\n"
+      "# shaking: amplitude_m = 0.00497, frequency_Hz = 5, duration_s = 0.05, gamma = 0.5, pgv_m_s = 0.156\n"
+      "# bed: porosity = 0.2, saturated = true\n# intruder: h0_m = 0.006, h_iso_m = 0.022\n"
+      "# accel: sd_m_s2 = 0.1\nt_s,h_m,chi\n0,0.006,1\n0.025,0.006,0.999\n0.05,0.006,0.998\n");
   const auto c = analysis::classify_trajectory(t);
   EXPECT_TRUE(c.too_short);
   EXPECT_EQ(c.label(), "too_short");

@@ -48,16 +48,21 @@ TEST(SceneKeys, TheReadmeTableNamesEveryKeyAndNoOther) {
   std::set<std::string> keys;
   for (const KeyInfo* k : all_keys()) {
     keys.insert(name(*k));
-    EXPECT_TRUE(documented.count(name(*k))) << name(*k) << " is a scene key the README's Scene files table does not list";
+    EXPECT_TRUE(documented.count(name(*k)))
+        << name(*k) << " is a scene key the README's Scene files table does not list";
   }
-  for (const auto& d : documented) EXPECT_TRUE(keys.count(d)) << d << " is in the README's Scene files table, not a scene key";
+  for (const auto& d : documented)
+    EXPECT_TRUE(keys.count(d)) << d << " is in the README's Scene files table, not a scene key";
 }
 
 // A setter's argument is the key's type, so the reader reads each key as what it stores.
 TEST(SceneKeys, EachSetterTakesItsKeysType) {
   const auto check = [](const auto& keys) {
     for (const auto& k : keys) {
-      const std::size_t want = k.type == KeyType::number ? 1 : k.type == KeyType::integer ? 2 : k.type == KeyType::boolean ? 3 : 0;
+      const std::size_t want = k.type == KeyType::number    ? 1
+                               : k.type == KeyType::integer ? 2
+                               : k.type == KeyType::boolean ? 3
+                                                            : 0;
       EXPECT_TRUE(k.set.index() == 0 || k.set.index() == want) << name(k);
       EXPECT_TRUE(k.type != KeyType::string || k.set.index() == 0) << name(k) << ": strings are read by hand";
     }
@@ -105,9 +110,10 @@ radius = 0.012
 density = 2000.0
 [dem]
 )";
-  const auto s = parse_scene(scene, "scene.toml",
-                             {"dem.count=321", "dem.seed=9007199254740993", "dem.stiffness=12345", "dem.floor_moves=false",
-                              "dem.thickness=0.0003", "solver.rtol=1e-6", "solver.max_steps=777", "solver.output_points=55"});
+  const auto s =
+      parse_scene(scene, "scene.toml",
+                  {"dem.count=321", "dem.seed=9007199254740993", "dem.stiffness=12345", "dem.floor_moves=false",
+                   "dem.thickness=0.0003", "solver.rtol=1e-6", "solver.max_steps=777", "solver.output_points=55"});
   ASSERT_TRUE(s.dem);
   EXPECT_EQ(s.dem->count, 321);
   EXPECT_EQ(s.dem->seed, 9007199254740993ull) << "an integer is stored as read, not through a double";

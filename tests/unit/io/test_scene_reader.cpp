@@ -44,12 +44,14 @@ TEST(SceneReader, MinimalSceneTakesDefaultsAndConvertsTheImmersedFraction) {
   EXPECT_DOUBLE_EQ(s.scene.medium.fluid_density, 1000.0);
   EXPECT_FALSE(s.scene.shaking);
   const auto& in = s.scene.intruder;
-  EXPECT_NEAR(liquefy::physics::immersed_volume(in.shape, in.initial_depth) / liquefy::physics::volume(in.shape), 0.12, 1e-12);
+  EXPECT_NEAR(liquefy::physics::immersed_volume(in.shape, in.initial_depth) / liquefy::physics::volume(in.shape), 0.12,
+              1e-12);
   EXPECT_EQ(s.solver.model, "auto");
 }
 
 TEST(SceneReader, OverridesAreValidatedLikeTheFile) {
-  const auto s = parse_scene(minimal, "scene.toml", {"shaking.amplitude=0.0035", "shaking.frequency=1.6", "intruder.shape=sphere"});
+  const auto s = parse_scene(minimal, "scene.toml",
+                             {"shaking.amplitude=0.0035", "shaking.frequency=1.6", "intruder.shape=sphere"});
   ASSERT_TRUE(s.scene.shaking);
   EXPECT_DOUBLE_EQ(s.scene.shaking->frequency, 1.6);
   const auto ps = problems_of(minimal, {"medium.porosity=1.3"});
@@ -123,9 +125,10 @@ TEST(SceneReader, IntruderDimensionsOutsideTheirRangeAreRefused) {
     EXPECT_EQ(ps[0].key, "intruder.radius");
     EXPECT_NE(ps[0].message.find("1e-09 <= radius <= 1e+06"), std::string::npos) << ps[0].str();
   }
-  for (const char* r : {"1e-9", "1e6"}) EXPECT_TRUE(problems_of(minimal, {std::string("intruder.radius=") + r}).empty()) << r;
-  const auto ps = problems_of(minimal, {"intruder.shape=box", "intruder.width=1e300", "intruder.length=1",
-                                        "intruder.height=1e-300"});
+  for (const char* r : {"1e-9", "1e6"})
+    EXPECT_TRUE(problems_of(minimal, {std::string("intruder.radius=") + r}).empty()) << r;
+  const auto ps = problems_of(
+      minimal, {"intruder.shape=box", "intruder.width=1e300", "intruder.length=1", "intruder.height=1e-300"});
   std::vector<std::string> keys;
   for (const auto& p : ps) keys.push_back(p.key);
   EXPECT_NE(std::find(keys.begin(), keys.end(), "intruder.width"), keys.end());
@@ -147,19 +150,21 @@ TEST(SceneReader, RunSizesAreBounded) {
     const char* key;
     const char* range;
   };
-  for (const Case& c : {Case{"solver.output_points=10000000000", "solver.output_points", "2 <= output_points <= 1000000"},
-                        Case{"solver.output_points=1000001", "solver.output_points", "<= 1000000"},
-                        Case{"solver.max_time_factor=1e300", "solver.max_time_factor", "max_time_factor <= 1e+06"},
-                        Case{"solver.max_time_factor=1e-300", "solver.max_time_factor", "1 <= max_time_factor"},
-                        Case{"shaking.duration=1e300", "shaking.duration", "duration <= 1e+07"},
-                        Case{"shaking.duration=1e-300", "shaking.duration", "1e-06 <= duration"}}) {
+  for (const Case& c :
+       {Case{"solver.output_points=10000000000", "solver.output_points", "2 <= output_points <= 1000000"},
+        Case{"solver.output_points=1000001", "solver.output_points", "<= 1000000"},
+        Case{"solver.max_time_factor=1e300", "solver.max_time_factor", "max_time_factor <= 1e+06"},
+        Case{"solver.max_time_factor=1e-300", "solver.max_time_factor", "1 <= max_time_factor"},
+        Case{"shaking.duration=1e300", "shaking.duration", "duration <= 1e+07"},
+        Case{"shaking.duration=1e-300", "shaking.duration", "1e-06 <= duration"}}) {
     const auto ps = problems_of(minimal, {"shaking.amplitude=0.0035", "shaking.frequency=1.6", c.set});
     ASSERT_EQ(ps.size(), 1u) << c.set;
     EXPECT_EQ(ps[0].key, c.key) << c.set;
     EXPECT_NE(ps[0].message.find(c.range), std::string::npos) << ps[0].str();
   }
-  const auto s = parse_scene(minimal, "scene.toml", {"solver.output_points=1000000", "solver.max_time_factor=1e6",
-                                                     "shaking.amplitude=0.0035", "shaking.frequency=1.6", "shaking.duration=1e7"});
+  const auto s = parse_scene(minimal, "scene.toml",
+                             {"solver.output_points=1000000", "solver.max_time_factor=1e6", "shaking.amplitude=0.0035",
+                              "shaking.frequency=1.6", "shaking.duration=1e7"});
   EXPECT_EQ(s.solver.output_points, 1000000);
   EXPECT_EQ(s.solver.max_time_factor, 1e6);
 }
@@ -187,12 +192,14 @@ TEST(SceneReader, ANegativeGammaGelImmersedIsRefusedSayingWhy) {
   ASSERT_EQ(ps.size(), 1u);
   EXPECT_EQ(ps[0].key, "intruder.density");
   EXPECT_EQ(ps[0].where.rfind("scene.toml:", 0), 0u) << ps[0].where;
-  EXPECT_NE(ps[0].message.find("gives Gamma_GEL_im = mu (1 - V_im(h0) rho_w / (V rho_B)) = -"), std::string::npos) << ps[0].message;
+  EXPECT_NE(ps[0].message.find("gives Gamma_GEL_im = mu (1 - V_im(h0) rho_w / (V rho_B)) = -"), std::string::npos)
+      << ps[0].message;
   EXPECT_NE(ps[0].message.find("kg/m^3: a value in g/cm^3?"), std::string::npos) << ps[0].message;
   // Resting on the surface there is no immersed part: allowed (and warned as a unit slip).
   const auto s = parse_scene(text, "scene.toml", {"intruder.immersed_fraction=0"});
   ASSERT_EQ(s.warnings.size(), 1u);
-  EXPECT_NE(s.warnings[0].find("intruder.density = 0.3 kg/m^3 is below 100 kg/m^3"), std::string::npos) << s.warnings[0];
+  EXPECT_NE(s.warnings[0].find("intruder.density = 0.3 kg/m^3 is below 100 kg/m^3"), std::string::npos)
+      << s.warnings[0];
   // A dry medium has no pore fluid to float in.
   EXPECT_NO_THROW(parse_scene(text, "scene.toml", {"medium.saturated=false"}));
 }
@@ -203,12 +210,15 @@ TEST(SceneReader, ANegativeGammaGelImmersedIsRefusedSayingWhy) {
 TEST(SceneReader, UnitSlipsAreWarnedButAllowed) {
   const std::string shaken = std::string(minimal) + "[shaking]\namplitude = 2.0\nfrequency = 0.3\n";
   std::string all;
-  for (const auto& w : parse_scene(shaken, "scene.toml", {"medium.grain_density=2.65", "medium.saturated=false",
-                                                          "medium.fluid_density=1.2"}).warnings)
+  for (const auto& w : parse_scene(shaken, "scene.toml",
+                                   {"medium.grain_density=2.65", "medium.saturated=false", "medium.fluid_density=1.2"})
+                           .warnings)
     all += w + "\n";
   for (const auto& w : parse_scene(shaken, "scene.toml", {"shaking.amplitude=1e-5", "shaking.frequency=60"}).warnings)
     all += w + "\n";
-  EXPECT_NE(all.find("--set medium.grain_density=2.65: medium.grain_density = 2.65 kg/m^3 is below 100 kg/m^3"), std::string::npos) << all;
+  EXPECT_NE(all.find("--set medium.grain_density=2.65: medium.grain_density = 2.65 kg/m^3 is below 100 kg/m^3"),
+            std::string::npos)
+      << all;
   EXPECT_NE(all.find("shaking.frequency = 60 Hz is above 50 Hz"), std::string::npos) << all;
   EXPECT_NE(all.find("rad/s"), std::string::npos) << all;
   EXPECT_NE(all.find("shaking.amplitude = 2 m is above 1 m"), std::string::npos) << all;

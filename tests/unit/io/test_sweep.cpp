@@ -64,7 +64,8 @@ TEST(SweepPlan, ShardsPartitionThePlan) {
     for (const auto& p : select_shard(plan, parse_shard(std::to_string(i) + "/4"))) seen.insert(p.name);
   ASSERT_EQ(seen.size(), plan.size());
   for (const auto& p : plan) EXPECT_EQ(seen.count(p.name), 1u) << p.name;
-  for (const char* bad : {"0/4", "5/4", "1/0", "1", "a/b", "1/2/3", "1.5/4"}) EXPECT_THROW(parse_shard(bad), ConfigError) << bad;
+  for (const char* bad : {"0/4", "5/4", "1/0", "1", "a/b", "1/2/3", "1.5/4"})
+    EXPECT_THROW(parse_shard(bad), ConfigError) << bad;
 }
 
 TEST(SweepPlan, SeedsRepeatEachPointAndShardsSplitThePairs) {

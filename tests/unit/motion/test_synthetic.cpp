@@ -31,7 +31,8 @@ double smoothed_peak(const motion::GroundMotion& m, double f0) {
   const auto s = motion::fourier_amplitudes(m);
   const auto half = static_cast<std::size_t>(std::ceil(0.5 * f0 / s.df));
   double best = -1.0, at = 0.0;
-  for (std::size_t k = static_cast<std::size_t>(0.25 * f0 / s.df); k * s.df <= 3.0 * f0 && k + half < s.amplitude.size(); ++k) {
+  for (std::size_t k = static_cast<std::size_t>(0.25 * f0 / s.df);
+       k * s.df <= 3.0 * f0 && k + half < s.amplitude.size(); ++k) {
     double sum = 0.0;
     for (std::size_t j = k - std::min(k, half); j <= k + half; ++j) sum += s.amplitude[j] * s.amplitude[j];
     if (sum > best) best = sum, at = static_cast<double>(k) * s.df;
@@ -77,7 +78,8 @@ TEST(Synthetic, BadOptionsAreRefusedWithTheirRanges) {
 
 TEST(Synthetic, SmoothedPeakOverSeeds) {
   // The scatter the tolerance above is set from (printed, and bounded by it).
-  for (const auto& [f0, zeta, duration] : {std::tuple{1.5, 0.4, 30.0}, std::tuple{3.0, 0.3, 15.0}, std::tuple{6.0, 0.3, 8.0}}) {
+  for (const auto& [f0, zeta, duration] :
+       {std::tuple{1.5, 0.4, 30.0}, std::tuple{3.0, 0.3, 15.0}, std::tuple{6.0, 0.3, 8.0}}) {
     double lo = 1e9, hi = 0.0;
     for (std::uint64_t seed = 1; seed <= 20; ++seed) {
       motion::SynthOptions o;
@@ -85,7 +87,8 @@ TEST(Synthetic, SmoothedPeakOverSeeds) {
       const double r = smoothed_peak(motion::synthesize(o).motion, f0) / (motion::kanai_tajimi_peak(zeta) * f0);
       lo = std::min(lo, r), hi = std::max(hi, r);
     }
-    std::printf("f0 = %g Hz, zeta = %g, %g s: smoothed peak / (r_p f0) in %.3f .. %.3f over 20 seeds\n", f0, zeta, duration, lo, hi);
+    std::printf("f0 = %g Hz, zeta = %g, %g s: smoothed peak / (r_p f0) in %.3f .. %.3f over 20 seeds\n", f0, zeta,
+                duration, lo, hi);
     EXPECT_GT(lo, 0.65);
     EXPECT_LT(hi, 1.35);
   }
@@ -114,7 +117,8 @@ TEST(Synthetic, TheBundledRecordsAreWhatTheirHeadersSay) {
     const auto again = motion::synthesize(o);
     ASSERT_EQ(again.motion.size(), loaded.motion.size());
     double worst = 0.0;
-    for (std::size_t i = 0; i < again.motion.size(); ++i) worst = std::max(worst, std::abs(again.motion.a[i] - loaded.motion.a[i]));
+    for (std::size_t i = 0; i < again.motion.size(); ++i)
+      worst = std::max(worst, std::abs(again.motion.a[i] - loaded.motion.a[i]));
     EXPECT_LE(worst, 1e-9 * o.pga_g * standard_gravity) << "regenerated from the header's parameters";
     const double peak = smoothed_peak(loaded.motion, o.f0), want = motion::kanai_tajimi_peak(o.zeta) * o.f0;
     EXPECT_NEAR(peak, want, 0.35 * want) << "smoothed spectral peak";

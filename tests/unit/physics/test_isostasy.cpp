@@ -36,7 +36,9 @@ TEST(Isostasy, SphereCardanoRootMatchesBrentAtTheDoubleRootsToo) {
         liquefy::find_root([&](double x) { return immersed_volume(s, x) - target; }, 0.0, 2.0 * r, 1e-15 * r);
     const double slope = 1.0 / std::max(waterline_area(s, h), 1e-300);
     EXPECT_NEAR(h, brent, 1e-14 * V * slope + 4e-15 * r) << "f = " << f;
-    if (f < 1e-9) EXPECT_NEAR(h, std::sqrt(target / (liquefy::pi * r)) * (1.0 + h / (6.0 * r)), 1e-9 * h) << "f = " << f;
+    if (f < 1e-9) {
+      EXPECT_NEAR(h, std::sqrt(target / (liquefy::pi * r)) * (1.0 + h / (6.0 * r)), 1e-9 * h) << "f = " << f;
+    }
   }
 }
 

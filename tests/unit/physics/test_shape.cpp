@@ -9,9 +9,7 @@ using namespace liquefy::physics;
 
 namespace {
 
-std::vector<Shape> all_shapes() {
-  return {Shape::sphere(0.02), Shape::disc(0.012), Shape::box(12.0, 20.0, 14.0)};
-}
+std::vector<Shape> all_shapes() { return {Shape::sphere(0.02), Shape::disc(0.012), Shape::box(12.0, 20.0, 14.0)}; }
 
 }  // namespace
 

@@ -87,8 +87,9 @@ TEST(Registry, ChoicesListEveryRegisteredNameOnce) {
   std::string expected;
   for (const auto& e : integrator_registry()) expected += (expected.empty() ? "" : " | ") + std::string(e.name);
   EXPECT_EQ(choices, expected);
-  EXPECT_EQ(choices, "cvode-bdf | cvode-adams | arkode-erk | arkode-dirk | gsl-rk8pd | gsl-rkf45 | gsl-msbdf | euler | "
-                     "rk4 | exact-overdamped | closed-form");
+  EXPECT_EQ(choices,
+            "cvode-bdf | cvode-adams | arkode-erk | arkode-dirk | gsl-rk8pd | gsl-rkf45 | gsl-msbdf | euler | "
+            "rk4 | exact-overdamped | closed-form");
   // SinkOptions quotes the same list after "auto".
   liquefy::sinking::SinkOptions o;
   o.integrator = "rk99";
@@ -143,7 +144,8 @@ TEST(Schedule, EveryIntegratorRefusesAZeroOutputInterval) {
   const SinkingProblem prob = linear_box_problem();
   Schedule s;  // output_interval = 0: would divide by zero
   s.t_end = 1.0;
-  for (const auto& e : integrator_registry()) EXPECT_THROW(e.make({})->integrate(prob, s), liquefy::ConfigError) << e.name;
+  for (const auto& e : integrator_registry())
+    EXPECT_THROW(e.make({})->integrate(prob, s), liquefy::ConfigError) << e.name;
 }
 
 TEST(Schedule, EveryIntegratorRefusesMoreOutputPointsThanALongCanCount) {
@@ -152,10 +154,12 @@ TEST(Schedule, EveryIntegratorRefusesMoreOutputPointsThanALongCanCount) {
   Schedule s;
   s.t_end = 1e300;
   s.output_interval = 1.0;
-  for (const auto& e : integrator_registry()) EXPECT_THROW(e.make({})->integrate(prob, s), liquefy::ConfigError) << e.name;
+  for (const auto& e : integrator_registry())
+    EXPECT_THROW(e.make({})->integrate(prob, s), liquefy::ConfigError) << e.name;
   s.t_end = 1e5;
   s.output_interval = 1e-5;  // 1e10 points: over max_schedule_points
-  for (const auto& e : integrator_registry()) EXPECT_THROW(e.make({})->integrate(prob, s), liquefy::ConfigError) << e.name;
+  for (const auto& e : integrator_registry())
+    EXPECT_THROW(e.make({})->integrate(prob, s), liquefy::ConfigError) << e.name;
   s.output_interval = 1.0;
   for (const auto& e : integrator_registry()) EXPECT_NO_THROW(e.make({})->integrate(prob, s)) << e.name;
 }

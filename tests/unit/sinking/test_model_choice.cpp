@@ -13,13 +13,13 @@
 #include <random>
 #include <utility>
 
+#include "draw.hpp"
 #include "liquefy/physics/isostasy.hpp"
 #include "liquefy/physics/thresholds.hpp"
 #include "liquefy/sinking/error_bounds.hpp"
 #include "liquefy/sinking/estimate.hpp"
 #include "liquefy/sinking/model_choice.hpp"
 #include "liquefy/sinking/sink.hpp"
-#include "draw.hpp"
 
 using namespace liquefy;
 using namespace liquefy::sinking;
@@ -43,8 +43,9 @@ physics::Scene random_scene(Draw& d, physics::ShapeKind kind, Band band) {
   s.medium.saturated = !d.chance(0.05);
   const double r = d.log_uniform(1e-3, 1.0);
   s.intruder.shape = kind == physics::ShapeKind::sphere ? physics::Shape::sphere(r)
-                     : kind == physics::ShapeKind::disc ? physics::Shape::disc(r)
-                                                        : physics::Shape::box(r, r * d.uniform(1.0, 4.0), r * d.uniform(0.2, 2.0));
+                     : kind == physics::ShapeKind::disc
+                         ? physics::Shape::disc(r)
+                         : physics::Shape::box(r, r * d.uniform(1.0, 4.0), r * d.uniform(0.2, 2.0));
   const double rho_eff = physics::effective_density(s.medium);
   // Mostly floating (rho_B < rho_eff), sometimes sinking through.
   s.intruder.density = rho_eff * (d.chance(0.1) ? d.uniform(1.02, 1.5) : d.uniform(0.1, 0.95));
@@ -120,7 +121,8 @@ TEST(ModelChoice, BatchEstimateTakesSinksDecisionOnRandomScenes) {
   for (EstimatePath path : {EstimatePath::rigid, EstimatePath::dry, EstimatePath::closed_form,
                             EstimatePath::overdamped_travel, EstimatePath::needs_integration})
     EXPECT_GE(paths[path], 10) << static_cast<int>(path);
-  for (Rung rung : {Rung::threshold_only, Rung::exact_overdamped, Rung::linear, Rung::overdamped_ode, Rung::inertial_ode})
+  for (Rung rung :
+       {Rung::threshold_only, Rung::exact_overdamped, Rung::linear, Rung::overdamped_ode, Rung::inertial_ode})
     EXPECT_GE(rungs[rung], 10) << rung_names.name(rung);
 }
 
@@ -136,8 +138,9 @@ TEST(ModelChoice, DecisionStopsAtTheFirstRungWithinTheTolerance) {
     SinkOptions o;
     const Schedule s = make_schedule(sc, p, o);
     const double tol = d.log_uniform(1e-6, 0.5);
-    const auto regime = physics::classify(sc.shaking->gamma(), physics::compute_thresholds(sc.medium, sc.intruder.shape,
-                                                                                         sc.intruder.density, sc.intruder.initial_depth));
+    const auto regime = physics::classify(
+        sc.shaking->gamma(),
+        physics::compute_thresholds(sc.medium, sc.intruder.shape, sc.intruder.density, sc.intruder.initial_depth));
     const LadderDecision dec = decide_ladder(sc.medium.saturated, regime, p, s, tol, o.integrator_options.rtol);
     const auto rs = dec.rungs();
     ASSERT_FALSE(rs.empty()) << k;

@@ -77,7 +77,8 @@ TEST(OverdampedTravel, SlopeIsAlphaOverGFNearTheDoubleRoots) {
       for (double frac : {0.2, 0.6, 0.99}) {
         const double h = frac * tr.h_end(), d = 1e-5 * (tr.h_end() - h);
         const double fd = (tr.time_to(h + d) - tr.time_to(h - d)) / (2.0 * d);
-        EXPECT_NEAR(fd / slope(p, h), 1.0, 1e-7) << physics::shape_names.name(kind) << " ratio " << ratio << " frac " << frac;
+        EXPECT_NEAR(fd / slope(p, h), 1.0, 1e-7)
+            << physics::shape_names.name(kind) << " ratio " << ratio << " frac " << frac;
       }
     }
 }
