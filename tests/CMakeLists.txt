@@ -143,3 +143,8 @@ set_tests_properties(lesson_browser PROPERTIES LABELS browser SKIP_RETURN_CODE 7
 add_test(NAME slurm_job_array COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/single_host_slurm.sh
          $<TARGET_FILE:liquefy> ${PROJECT_SOURCE_DIR})
 set_tests_properties(slurm_job_array PROPERTIES LABELS "slurm;slow" SKIP_RETURN_CODE 77 TIMEOUT 900)
+
+# The house style: every C++ file as clang-format 14 lays it out (.clang-format); skipped
+# without that version.
+add_test(NAME style_clang_format COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/style/check_format.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(style_clang_format PROPERTIES LABELS style SKIP_RETURN_CODE 77 TIMEOUT 300)
