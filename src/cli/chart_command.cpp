@@ -25,20 +25,23 @@ void setup_chart(CLI::App& app, ChartCommandOptions& opts) {
   cmd->add_option("--out", opts.out_csv, "write the chart's CSV");
   cmd->add_option("--plot", opts.plot_png, "write the chart's PNG (needs gnuplot)");
   cmd->add_option("--repeats", opts.repeats, "timed solves per point, the median is reported (1..100, default 3)");
+  auto& d = opts.dem_cost;
   auto dem_only = [&](const char* flag, auto& value, const char* help) {
     cmd->add_option(flag, value, std::string("dem-cost: ") + help);
   };
-  dem_only("--dt", opts.dt, "time steps (s): 5e-7,1e-6 | lo:hi:logN (default: 0.5, 1, 1.5 x the scene's)");
-  dem_only("--grains", opts.grains, "grain counts at the scene's width (default: 1/4, 1/2, 1 x the scene's)");
-  dem_only("--width", opts.width, "box widths (m), grains scaled to keep the bed depth (default: 1/2, 1 x)");
-  dem_only("--gamma", opts.gamma, "shaking Gamma = A w^2 / g (1, default 0.15: H.L.)");
-  dem_only("--frequency", opts.frequency, "shaking frequency (Hz, default [shaking] frequency)");
-  dem_only("--duration", opts.duration, "shaking duration (s, default [shaking] duration)");
-  dem_only("--runs", opts.runs_dir, "directory that keeps the runs (required; reused: finished runs are not rerun)");
-  dem_only("--jobs", opts.jobs, "runs side by side, one thread each (default: the machine's cores)");
-  dem_only("--bed-cache", opts.bed_cache,
-           "directory of cached packed beds (default $LIQUEFY_CACHE or ~/.cache/liquefy)");
-  cmd->add_flag("--no-progress", opts.no_progress, "dem-cost: no progress bar even on a terminal");
+  dem_only("--dt", d.dt, "time steps (s): 5e-7,1e-6 | lo:hi:logN (default: 0.5, 1, 1.5 x the scene's)");
+  dem_only("--grains", d.grains, "grain counts at the scene's width (default: 1/4, 1/2, 1 x the scene's)");
+  dem_only("--width", d.width, "box widths (m), grains scaled to keep the bed depth (default: 1/2, 1 x)");
+  dem_only("--gamma", d.gamma, "shaking Gamma = A w^2 / g (1, default 0.15: H.L.)");
+  dem_only("--frequency", d.frequency, "shaking frequency (Hz, default [shaking] frequency)");
+  dem_only("--duration", d.duration, "shaking duration (s, default [shaking] duration)");
+  dem_only("--seeds", d.seeds,
+           "realizations per point: beds packed from [dem] seed, seed + 1, ... (1..64, default 1); the chart "
+           "reports their mean and the error's standard error");
+  dem_only("--runs", d.runs_dir, "directory that keeps the runs (required; reused: finished runs are not rerun)");
+  dem_only("--jobs", d.jobs, "runs side by side, one thread each (default: the machine's cores)");
+  dem_only("--bed-cache", d.bed_cache, "directory of cached packed beds (default $LIQUEFY_CACHE or ~/.cache/liquefy)");
+  cmd->add_flag("--no-progress", d.no_progress, "dem-cost: no progress bar even on a terminal");
 }
 
 namespace {
@@ -335,13 +338,8 @@ int run_chart(const ChartCommandOptions& opts, std::ostream& out) {
     problems.push_back(
         {"", "kind", "= '" + opts.kind + "' is not a chart: one of work-precision | stiffness | dem-cost"});
   if (opts.kind != "dem-cost")
-    for (const auto& [flag, given] : {std::pair{"--dt", !opts.dt.empty()},
-                                      {"--grains", !opts.grains.empty()},
-                                      {"--width", !opts.width.empty()},
-                                      {"--runs", !opts.runs_dir.empty()},
-                                      {"--frequency", opts.frequency.has_value()},
-                                      {"--duration", opts.duration.has_value()}})
-      if (given) problems.push_back({"", flag, "is a dem-cost option: not used by the " + opts.kind + " chart"});
+    for (const auto& flag : opts.dem_cost.given_flags())
+      problems.push_back({"", flag, "is a dem-cost option: not used by the " + opts.kind + " chart"});
   if (opts.repeats < 1 || opts.repeats > 100)
     problems.push_back({"", "--repeats", "= " + std::to_string(opts.repeats) + " violates 1 <= repeats <= 100"});
   const auto clashes = output_clashes(opts.scene.scene, {{"--out", opts.out_csv}, {"--plot", opts.plot_png}});

@@ -169,21 +169,32 @@ struct PhaseOptions {
 };
 void setup_phase(CLI::App& app, PhaseOptions& opts);
 int run_phase(const PhaseOptions& opts, std::ostream& out);
+// `chart dem-cost`'s own options: the axes (io::parse_grid specs; empty: around the scene's own
+// values), the shaking, the realizations per point, where the runs are kept, and how many run
+// side by side. problems() checks what needs no scene; the grids are checked against it.
+struct DemCostOptions {
+  std::string dt, grains, width, runs_dir, bed_cache;
+  double gamma = 0.15;                        // 1, in the H.L. band of the bundled scenes
+  std::optional<double> frequency, duration;  // Hz, s; default [shaking]
+  int seeds = 1;                              // packed beds per point: seeds s, s+1, ... of [dem] seed
+  int jobs = 0;                               // 0: the machine's cores
+  bool no_progress = false;
+  // Keys are the flags ("--gamma").
+  std::vector<ConfigProblem> problems() const;
+  // The flags given that differ from the defaults: refused by the other charts.
+  std::vector<std::string> given_flags() const;
+};
+
 struct ChartCommandOptions {
   std::string kind;  // work-precision | stiffness | dem-cost
   SceneArgs scene;
   std::string out_csv, plot_png;
-  int repeats = 3;  // timed solves per point (median)
-  // dem-cost only: the axes (io::parse_grid specs; empty: around the scene's own values),
-  // the shaking, where the runs are kept, and how many run side by side.
-  std::string dt, grains, width, runs_dir, bed_cache;
-  double gamma = 0.15;                        // 1, in the H.L. band of the bundled scenes
-  std::optional<double> frequency, duration;  // Hz, s; default [shaking]
-  int jobs = 0;                               // 0: the machine's cores
-  bool no_progress = false;
+  int repeats = 3;  // timed solves per point (median); not dem-cost's
+  DemCostOptions dem_cost;
 };
 void setup_chart(CLI::App& app, ChartCommandOptions& opts);
 int run_chart(const ChartCommandOptions& opts, std::ostream& out);
+// The dem-cost chart: `opts.dem_cost` with the chart's scene and outputs.
 int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out);
 
 struct MotionCommandOptions {

@@ -1,8 +1,11 @@
 // `liquefy chart dem-cost SCENE`: which DEM scene is enough. One H.L. shaking run at a few
 // time steps, grain counts and box widths around the scene's own, each analysed like a
 // measured run (regime, t_half, the time to half the final settlement, final depth over
-// isostasy) and charted against its cost; each series' reference is its most refined run. Runs are kept in --runs DIR
-// (one CSV each, written atomically), so an interrupted chart resumes and a finished one is redrawn without running
+// isostasy) and charted against its cost; each series' reference is its most refined point.
+// With --seeds N every point is run on N packed beds and reported as their mean, its error
+// against the reference with a standard error from the seed-to-seed scatter: one realization
+// measures nothing finer than its chaos. Runs are kept in --runs DIR (one CSV each, written
+// atomically), so an interrupted chart resumes and a finished one is redrawn without running
 // anything.
 #include <algorithm>
 #include <chrono>
@@ -32,12 +35,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// One run of the chart: which series it belongs to and the scene it runs.
+// One run of the chart: which series and point it belongs to, its seed, and the scene it runs.
 struct Variant {
   std::string series;  // dt | grains | width
-  std::string name;    // file stem
+  std::string point;   // the setting, seed aside: dt<dt>_n<count>_w<width>
+  std::string name;    // file stem: the point, with _s<seed> when the chart has several seeds
   dem::DemScene scene;
-  bool shares_base_bed = false;  // dt variants shake the base scene's bed: only dt differs
+  bool shares_base_bed = false;  // dt variants shake the base scene's bed of their seed: only dt differs
   std::string refused;           // why the scene cannot run (dt past the stability limit)
 };
 
@@ -45,13 +49,19 @@ std::string variant_name(const dem::DemScene& s) {
   return "dt" + fmt(s.dt(), 3) + "_n" + std::to_string(s.count) + "_w" + fmt(s.box_width, 4);
 }
 
+// Every point once per seed, the seeds of a point next to each other.
 std::vector<Variant> plan_variants(const dem::DemScene& base, const std::vector<double>& dts,
-                                   const std::vector<double>& grains, const std::vector<double>& widths) {
+                                   const std::vector<double>& grains, const std::vector<double>& widths, int seeds) {
   std::vector<Variant> out;
   auto add = [&](const std::string& series, dem::DemScene s, bool shared) {
-    Variant v{series, variant_name(s), s, shared, ""};
-    if (auto ps = s.problems(); !ps.empty()) v.refused = ps.front().str();
-    out.push_back(std::move(v));
+    for (int k = 0; k < seeds; ++k) {
+      dem::DemScene sk = s;
+      sk.seed = base.seed + static_cast<std::uint64_t>(k);
+      const std::string point = variant_name(sk);
+      Variant v{series, point, seeds > 1 ? point + "_s" + std::to_string(sk.seed) : point, sk, shared, ""};
+      if (auto ps = sk.problems(); !ps.empty()) v.refused = ps.front().str();
+      out.push_back(std::move(v));
+    }
   };
   for (double dt : dts) {
     dem::DemScene s = base;
@@ -150,13 +160,128 @@ std::string quoted(const std::string& s) {
   return q + "\"";
 }
 
-double relative(double x, double ref) {
-  return std::isfinite(x) && std::isfinite(ref) && ref != 0 ? std::abs(x / ref - 1.0) : NAN;
+// Mean and sample standard deviation of the finite values; sd NaN below two values.
+struct Stat {
+  int n = 0;
+  double mean = NAN, sd = NAN;
+  // The variance of the mean (sd^2 / n); NaN below two values.
+  double var_of_mean() const { return n > 1 ? sd * sd / n : NAN; }
+};
+Stat stat_of(const std::vector<double>& xs) {
+  Stat st;
+  double sum = 0.0;
+  for (double x : xs)
+    if (std::isfinite(x)) sum += x, ++st.n;
+  if (st.n == 0) return st;
+  st.mean = sum / st.n;
+  if (st.n < 2) return st;
+  double ss = 0.0;
+  for (double x : xs)
+    if (std::isfinite(x)) ss += (x - st.mean) * (x - st.mean);
+  st.sd = std::sqrt(ss / (st.n - 1));
+  return st;
+}
+
+// One point of the chart over its seeds: the statistics are over the seeds that ran and came
+// to rest ("ok"); a point is ok when all did, partial when some did (measured, never a
+// reference), else the first other seed's status.
+struct PointOutcome {
+  std::string series, point;
+  const Variant* first = nullptr;  // its first seed's variant (the scene, seed aside)
+  int seeds = 0, seeds_ok = 0;
+  std::string status, regime, why;
+  Stat cpu, wall, steps, t_half, t_50, h;
+};
+
+PointOutcome aggregate(const std::vector<const Variant*>& vs, const std::vector<const Outcome*>& os) {
+  PointOutcome p;
+  p.series = vs.front()->series, p.point = vs.front()->point, p.first = vs.front();
+  p.seeds = static_cast<int>(vs.size());
+  std::vector<double> cpu, wall, steps, t_half, t_50, h;
+  std::vector<std::string> regimes, notes;
+  std::string other;  // the first status that is not ok
+  for (std::size_t k = 0; k < os.size(); ++k) {
+    const Outcome& o = *os[k];
+    const std::string who = p.seeds > 1 ? "seed " + std::to_string(vs[k]->scene.seed) + ": " : "";
+    if (o.status != "ok") {
+      if (other.empty()) other = o.status;
+      // One seed: the note is the run's own, as its status already says what happened.
+      notes.push_back(p.seeds > 1 ? who + o.status + (o.why.empty() ? "" : ": " + o.why) : o.why);
+      continue;
+    }
+    ++p.seeds_ok;
+    cpu.push_back(o.cpu_s), wall.push_back(o.wall_s), steps.push_back(o.particle_steps);
+    t_half.push_back(o.t_half), t_50.push_back(o.t_50), h.push_back(o.h_over_iso);
+    regimes.push_back(o.regime);
+    if (p.seeds == 1 && !o.why.empty()) notes.push_back(o.why);
+  }
+  p.cpu = stat_of(cpu), p.wall = stat_of(wall), p.steps = stat_of(steps);
+  p.t_half = stat_of(t_half), p.t_50 = stat_of(t_50), p.h = stat_of(h);
+  p.status = p.seeds_ok == p.seeds ? "ok" : p.seeds_ok > 0 ? "partial" : other;
+  if (!regimes.empty()) {
+    const bool same = std::all_of(regimes.begin(), regimes.end(), [&](const auto& r) { return r == regimes[0]; });
+    p.regime = same ? regimes[0] : "mixed";
+    if (!same) {
+      std::string list;
+      for (const auto& r : regimes) list += (list.empty() ? "" : ", ") + r;
+      notes.push_back("regimes over the seeds: " + list);
+    }
+  }
+  for (const auto& [name, st] : {std::pair{"t_half", &p.t_half}, {"t_50", &p.t_50}})
+    if (p.seeds > 1 && p.seeds_ok > 0 && st->n < p.seeds_ok)
+      notes.push_back(st->n == 0 ? "no seed has a " + std::string(name)
+                                 : std::string(name) + " in " + std::to_string(st->n) + " of " +
+                                       std::to_string(p.seeds_ok) + " seeds (the mean is over those)");
+  for (const auto& n : notes) p.why += (p.why.empty() ? "" : "; ") + n;
+  return p;
+}
+
+// |x / ref - 1| of two means, and its standard error from both means' seed scatter (first
+// order: the two relative variances add; the seeds of a point and of its reference are
+// treated as independent, which overstates the error of the dt series' paired beds). NaN
+// where either is missing or below two seeds.
+struct Error {
+  double value = NAN, se = NAN;
+};
+Error relative(const Stat& x, const Stat& ref) {
+  if (!std::isfinite(x.mean) || !std::isfinite(ref.mean) || ref.mean == 0) return {};
+  const double q = x.mean / ref.mean;
+  const double rel_var =
+      (x.mean != 0 ? x.var_of_mean() / (x.mean * x.mean) : NAN) + ref.var_of_mean() / (ref.mean * ref.mean);
+  return {std::abs(q - 1.0), std::abs(q) * std::sqrt(rel_var)};
+}
+Error absolute(const Stat& x, const Stat& ref) {
+  if (!std::isfinite(x.mean) || !std::isfinite(ref.mean)) return {};
+  return {std::abs(x.mean - ref.mean), std::sqrt(x.var_of_mean() + ref.var_of_mean())};
 }
 
 }  // namespace
 
+std::vector<ConfigProblem> DemCostOptions::problems() const {
+  std::vector<ConfigProblem> out;
+  if (!(gamma > 0 && gamma <= 20)) out.push_back({"", "--gamma", "= " + fmt(gamma) + " violates 0 < gamma <= 20"});
+  if (seeds < 1 || seeds > 64)
+    out.push_back({"", "--seeds", "= " + std::to_string(seeds) + " violates 1 <= seeds <= 64"});
+  if (runs_dir.empty()) out.push_back({"", "--runs", "is required: the directory that keeps the chart's DEM runs"});
+  if (jobs < 0 || jobs > 256) out.push_back({"", "--jobs", "= " + std::to_string(jobs) + " violates 0 <= jobs <= 256"});
+  return out;
+}
+
+std::vector<std::string> DemCostOptions::given_flags() const {
+  std::vector<std::string> out;
+  for (const auto& [flag, given] : {std::pair{"--dt", !dt.empty()},
+                                    {"--grains", !grains.empty()},
+                                    {"--width", !width.empty()},
+                                    {"--runs", !runs_dir.empty()},
+                                    {"--frequency", frequency.has_value()},
+                                    {"--duration", duration.has_value()},
+                                    {"--seeds", seeds != 1}})
+    if (given) out.push_back(flag);
+  return out;
+}
+
 int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
+  const DemCostOptions& d = opts.dem_cost;
   const auto loaded = load(opts.scene);
   if (!loaded.dem)
     throw ConfigError(loaded.source, "dem", "table is missing: dem-cost needs [dem] (see models/paper_dem.toml)");
@@ -174,30 +299,26 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
     }
   };
   const double dt0 = base.dt();
-  // Default axes: half and 1.5 times the scene's step (the stability limit is near 1.5 dt on
+  // Default axes: half and 1.5 times the scene's step (the stability limit is near 1.6 dt on
   // the bundled scenes), a quarter and half the grains, half the box width.
-  const auto dts = grid("--dt", opts.dt, 1e-9, 1e-3, {dt0 / 2, dt0, 1.5 * dt0});
-  const auto grains = grid("--grains", opts.grains, 10, 1e6,
+  const auto dts = grid("--dt", d.dt, 1e-9, 1e-3, {dt0 / 2, dt0, 1.5 * dt0});
+  const auto grains = grid("--grains", d.grains, 10, 1e6,
                            {std::round(base.count / 4.0), std::round(base.count / 2.0), double(base.count)});
-  const auto widths = grid("--width", opts.width, 1e-3, 100, {base.box_width / 2, base.box_width});
-  const double frequency = opts.frequency.value_or(sh ? sh->frequency : 0.0);
-  const double duration = opts.duration.value_or(sh ? sh->duration.value_or(0.0) : 0.0);
+  const auto widths = grid("--width", d.width, 1e-3, 100, {base.box_width / 2, base.box_width});
+  const double frequency = d.frequency.value_or(sh ? sh->frequency : 0.0);
+  const double duration = d.duration.value_or(sh ? sh->duration.value_or(0.0) : 0.0);
   if (!(frequency > 0 && frequency <= 1e4))
     problems.push_back({"", "--frequency", "is required (Hz, 0 < f <= 1e4): give it or [shaking] frequency"});
   if (!(duration > 0 && duration <= 1e4))
     problems.push_back({"", "--duration", "is required (s, 0 < duration <= 1e4): give it or [shaking] duration"});
-  if (!(opts.gamma > 0 && opts.gamma <= 20))
-    problems.push_back({"", "--gamma", "= " + fmt(opts.gamma) + " violates 0 < gamma <= 20"});
-  if (opts.runs_dir.empty())
-    problems.push_back({"", "--runs", "is required: the directory that keeps the chart's DEM runs"});
-  if (opts.jobs < 0 || opts.jobs > 256)
-    problems.push_back({"", "--jobs", "= " + std::to_string(opts.jobs) + " violates 0 <= jobs <= 256"});
+  const auto own = d.problems();
+  problems.insert(problems.end(), own.begin(), own.end());
   if (!problems.empty()) throw ConfigError(std::move(problems));
 
   const double omega = 2 * pi * frequency;
-  const dem::ShakeSpec shake{opts.gamma * standard_gravity / (omega * omega), frequency, duration};
-  const auto variants = plan_variants(base, dts, grains, widths);
-  const fs::path dir = opts.runs_dir;
+  const dem::ShakeSpec shake{d.gamma * standard_gravity / (omega * omega), frequency, duration};
+  const auto variants = plan_variants(base, dts, grains, widths, d.seeds);
+  const fs::path dir = d.runs_dir;
   fs::create_directories(dir / "checkpoints");
   auto key_of = [&](const Variant& v) {
     return Fnv1a(io::sweep_key(v.scene, duration)).value(shake.amplitude).value(frequency).digest();
@@ -209,17 +330,17 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
     if (v.refused.empty() && !fs::exists(dir / (v.name + ".csv")) &&
         std::none_of(todo.begin(), todo.end(), [&](const Variant* t) { return t->name == v.name; }))
       todo.push_back(&v);
-  const int jobs = opts.jobs > 0 ? opts.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  std::cerr << "liquefy: dem-cost of " << variants.size() << " runs at Gamma = " << fmt(opts.gamma, 3) << ", "
-            << fmt(frequency, 3) << " Hz, " << fmt(duration, 3) << " s: " << todo.size() << " to run, " << jobs
-            << " side by side\n";
+  const int jobs = d.jobs > 0 ? d.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::cerr << "liquefy: dem-cost of " << variants.size() / d.seeds << " points x " << d.seeds
+            << " seed(s) at Gamma = " << fmt(d.gamma, 3) << ", " << fmt(frequency, 3) << " Hz, " << fmt(duration, 3)
+            << " s: " << todo.size() << " to run, " << jobs << " side by side\n";
 
   // Below 1000 grains a step is too short to share between threads (as `dem` and `sweep`).
   auto pack_threads = [&](const dem::DemScene& s) { return s.count < 1000 ? 1 : jobs; };
   // Runs side by side, one thread each (runs of a few thousand grains share cores badly).
-  ProgressBar bar(!opts.no_progress);
+  ProgressBar bar(!d.no_progress);
   std::mutex m;
-  std::optional<dem::Bed> base_bed;
+  std::map<std::uint64_t, dem::Bed> base_beds;  // by seed: the dt series shakes these
   auto work = [&](std::size_t i, std::size_t) {
     const Variant& v = *todo[i];
     const double cpu0 = thread_cpu_s();
@@ -255,16 +376,23 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
       const double c0 = thread_cpu_s();
       const auto w0 = std::chrono::steady_clock::now();
       std::lock_guard lock(m);  // one packing at a time: packing uses every core
-      if (!v.shares_base_bed) {
-        auto b = cached_or_packed_bed(v.scene, opts.bed_cache, pack_threads(v.scene), {});
-        bed_cpu = thread_cpu_s() - c0,
+      auto charge = [&] {
+        bed_cpu = thread_cpu_s() - c0;
         bed_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+      };
+      if (!v.shares_base_bed) {
+        auto b = cached_or_packed_bed(v.scene, d.bed_cache, pack_threads(v.scene), {});
+        charge();
         return b;
       }
-      if (!base_bed) base_bed = cached_or_packed_bed(base, opts.bed_cache, pack_threads(base), {});
-      bed_cpu = thread_cpu_s() - c0,
-      bed_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-      return *base_bed;
+      auto it = base_beds.find(v.scene.seed);
+      if (it == base_beds.end()) {
+        dem::DemScene b = base;
+        b.seed = v.scene.seed;
+        it = base_beds.emplace(v.scene.seed, cached_or_packed_bed(b, d.bed_cache, pack_threads(b), {})).first;
+      }
+      charge();
+      return it->second;
     };
     run_dem_job(job, bed, {});
   };
@@ -279,7 +407,8 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
   }
   bar.done();
 
-  // Every run's outcome from its file; each series against its most refined run.
+  // Every run's outcome from its file; then each point over its seeds (next to each other in
+  // the plan), and each series against its most refined point.
   std::vector<Outcome> outcomes;
   for (const auto& v : variants) {
     Outcome o;
@@ -289,66 +418,87 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
       o = read_outcome((dir / (v.name + ".csv")).string(), key_of(v));
     outcomes.push_back(o);
   }
-  auto refinement = [](const Variant& v) {
-    return v.series == "dt" ? -v.scene.dt() : v.series == "grains" ? double(v.scene.count) : v.scene.box_width;
+  std::vector<PointOutcome> points;
+  for (std::size_t i = 0; i < variants.size(); i += static_cast<std::size_t>(d.seeds)) {
+    std::vector<const Variant*> vs;
+    std::vector<const Outcome*> os;
+    for (std::size_t k = i; k < i + static_cast<std::size_t>(d.seeds); ++k)
+      vs.push_back(&variants[k]), os.push_back(&outcomes[k]);
+    points.push_back(aggregate(vs, os));
+  }
+  auto refinement = [](const PointOutcome& p) {
+    const auto& sc = p.first->scene;
+    return p.series == "dt" ? -sc.dt() : p.series == "grains" ? double(sc.count) : sc.box_width;
   };
   std::map<std::string, std::size_t> ref;
-  for (std::size_t i = 0; i < variants.size(); ++i) {
-    if (outcomes[i].status != "ok") continue;
-    const auto it = ref.find(variants[i].series);
-    if (it == ref.end() || refinement(variants[i]) > refinement(variants[it->second])) ref[variants[i].series] = i;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (points[i].status != "ok") continue;
+    const auto it = ref.find(points[i].series);
+    if (it == ref.end() || refinement(points[i]) > refinement(points[it->second])) ref[points[i].series] = i;
   }
   struct Row {
-    double t_err = NAN, t50_err = NAN, h_err = NAN;
+    Error t_half, t_50, h;
     bool regime_same = false;
   };
-  std::vector<Row> rows(variants.size());
-  for (std::size_t i = 0; i < variants.size(); ++i) {
-    const auto it = ref.find(variants[i].series);
-    if (it == ref.end() || outcomes[i].status != "ok") continue;
-    const auto& r = outcomes[it->second];
-    rows[i] = {relative(outcomes[i].t_half, r.t_half), relative(outcomes[i].t_50, r.t_50),
-               std::abs(outcomes[i].h_over_iso - r.h_over_iso), outcomes[i].regime == r.regime};
+  std::vector<Row> rows(points.size());
+  auto measured = [&](const PointOutcome& p) { return p.status == "ok" || p.status == "partial"; };
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto it = ref.find(points[i].series);
+    if (it == ref.end() || !measured(points[i])) continue;
+    const auto& r = points[it->second];
+    rows[i] = {relative(points[i].t_half, r.t_half), relative(points[i].t_50, r.t_50), absolute(points[i].h, r.h),
+               points[i].regime == r.regime};
+    if (it->second == i) rows[i].t_half.se = rows[i].t_50.se = rows[i].h.se = NAN;  // the reference itself
   }
 
-  const std::string title = loaded.source + ": DEM accuracy against cost, Gamma " + fmt(opts.gamma, 3) + " at " +
-                            fmt(frequency, 3) + " Hz for " + fmt(duration, 3) + " s";
+  const std::string seeds_text = d.seeds > 1 ? ", " + std::to_string(d.seeds) + " seeds per point" : "";
+  const std::string title = loaded.source + ": DEM accuracy against cost, Gamma " + fmt(d.gamma, 3) + " at " +
+                            fmt(frequency, 3) + " Hz for " + fmt(duration, 3) + " s" + seeds_text;
+  auto num = [](double x) { return std::isfinite(x) ? fmt(x, 8) : std::string(); };
   if (!opts.out_csv.empty())
     io::write_atomically(opts.out_csv, [&](std::ostream& os) {
       os << "# liquefy " << LIQUEFY_VERSION << " chart dem-cost\n# " << title
-         << "; reference: each series' most refined run\n";
-      os << "# units: dt_s (s), box_width_m (m), cpu_s one core's time for the run, settling and shaking, packing excluded (s), "
-            "wall_s its wall time (s), t_half_s the paper's half-life (s), t_50_s time to half the final settlement (s), "
-            "h_final_over_iso (1), *_rel_err |x / x_ref - 1| (1), h_final_over_iso_err |h/h_iso - ref| (1); empty: not available\n";
-      os << "series,run,dt_s,grains,box_width_m,status,regime,cpu_s,wall_s,particle_steps,t_half_s,t_50_s,h_final_over_iso,t_half_rel_err,"
-            "t_50_rel_err,h_final_over_iso_err,regime_as_reference,note\n";
-      auto num = [](double x) { return std::isfinite(x) ? fmt(x, 8) : std::string(); };
-      for (std::size_t i = 0; i < variants.size(); ++i) {
-        const auto& v = variants[i];
-        const auto& o = outcomes[i];
-        os << v.series << ',' << v.name << ',' << fmt(v.scene.dt(), 6) << ',' << v.scene.count << ','
-           << fmt(v.scene.box_width, 6) << ',' << o.status << ',' << o.regime << ',' << num(o.cpu_s) << ','
-           << num(o.wall_s) << ',' << num(o.particle_steps) << ',' << num(o.t_half) << ',' << num(o.t_50) << ','
-           << num(o.h_over_iso) << ',' << num(rows[i].t_err) << ',' << num(rows[i].t50_err) << ',' << num(rows[i].h_err)
-           << ',' << (o.status == "ok" ? (rows[i].regime_same ? "true" : "false") : "") << ',' << quoted(o.why) << '\n';
+         << "; reference: each series' most refined point whose seeds all came to rest\n";
+      os << "# units: dt_s (s), box_width_m (m), cpu_s one core's time for one run, settling and shaking, packing "
+            "excluded (s), wall_s its wall time (s), t_half_s the paper's half-life (s), t_50_s time to half the final "
+            "settlement (s), h_final_over_iso (1), *_sd the sample standard deviation over the seeds (same unit), "
+            "*_rel_err |x / x_ref - 1| of the means (1), h_final_over_iso_err |h/h_iso - ref| (1), *_err_se the "
+            "error's standard error from the seeds' scatter (same unit); values are means over the seeds that came "
+            "to rest (seeds_ok); empty: not available\n";
+      os << "series,run,dt_s,grains,box_width_m,seeds,seeds_ok,status,regime,cpu_s,wall_s,particle_steps,t_half_s,"
+            "t_50_s,t_50_sd_s,h_final_over_iso,h_final_over_iso_sd,t_half_rel_err,t_50_rel_err,t_50_rel_err_se,"
+            "h_final_over_iso_err,h_final_over_iso_err_se,regime_as_reference,note\n";
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        const auto& p = points[i];
+        const auto& sc = p.first->scene;
+        os << p.series << ',' << p.point << ',' << fmt(sc.dt(), 6) << ',' << sc.count << ',' << fmt(sc.box_width, 6)
+           << ',' << p.seeds << ',' << p.seeds_ok << ',' << p.status << ',' << p.regime << ',' << num(p.cpu.mean) << ','
+           << num(p.wall.mean) << ',' << num(p.steps.mean) << ',' << num(p.t_half.mean) << ',' << num(p.t_50.mean)
+           << ',' << num(p.t_50.sd) << ',' << num(p.h.mean) << ',' << num(p.h.sd) << ',' << num(rows[i].t_half.value)
+           << ',' << num(rows[i].t_50.value) << ',' << num(rows[i].t_50.se) << ',' << num(rows[i].h.value) << ','
+           << num(rows[i].h.se) << ','
+           << (measured(p) && ref.count(p.series) ? (rows[i].regime_same ? "true" : "false") : "") << ','
+           << quoted(p.why) << '\n';
       }
     });
-  // Two panels: each run's error against its cost (a reference has no error, so it is not
-  // on the log axis: drawing it at a made-up floor made every line plunge), and every run's
-  // cost, the references marked, one row per series.
+  // Two panels: each point's error against its cost, with its standard error over the seeds
+  // as a bar (a reference has no error, so it is not drawn: drawing it at a made-up floor made
+  // every line plunge), and every point's cost, the references marked, one row per series.
   if (!opts.plot_png.empty()) {
     io::XYChart err;
-    err.title = "error against the series' most refined run (references have none: see below)";
-    err.x_label = "cost of the run: one core's time, settling and shaking (s)";
+    err.title = d.seeds > 1 ? "error of the mean against the series' most refined point, bars: +-1 standard error "
+                              "over the seeds (references: see below)"
+                            : "error against the series' most refined run, one seed (references have none: see below)";
+    err.x_label = "cost of one run: one core's time, settling and shaking (s)";
     err.y_label = "error (1)";
-    err.log_x = err.log_y = true;
+    err.log_x = true;
     io::XYChart cost;
-    cost.title = "cost of every run (filled diamond: the series' reference)";
+    cost.title = "cost of every point (filled diamond: the series' reference)";
     cost.x_label = err.x_label;
     cost.key = io::KeyPlace::none;
     cost.log_x = true;
     const std::vector<std::string> series_names{"dt", "grains", "width"};
-    double c0 = INFINITY, c1 = -INFINITY;
+    double c0 = INFINITY, c1 = -INFINITY, e1 = 0.0;
     for (std::size_t k = 0; k < series_names.size(); ++k) {
       const std::string& series = series_names[k];
       const int look = static_cast<int>(k);
@@ -357,55 +507,94 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
       auto h = io::make_series(series + ": |h/h_iso - ref|", {}, {}, io::SeriesStyle::linespoints, look);
       h.point_type = 5;
       h.dashed = true;
-      auto runs = io::make_series(series + " runs", {}, {}, io::SeriesStyle::points, look);
+      auto runs = io::make_series(series + " points", {}, {}, io::SeriesStyle::points, look);
       runs.point_type = 6;
       auto refs = io::make_series(series + " reference", {}, {}, io::SeriesStyle::points, look);
       refs.point_type = 13;
+      std::vector<io::XYSeries> bars;  // one untitled segment per error with a standard error
+      auto bar_of = [&](double x, const Error& e, bool dashed) {
+        if (!std::isfinite(e.se)) return;
+        auto b =
+            io::make_series("", {x, x}, {std::max(0.0, e.value - e.se), e.value + e.se}, io::SeriesStyle::line, look);
+        b.dashed = dashed;
+        e1 = std::max(e1, e.value + e.se);
+        bars.push_back(std::move(b));
+      };
       const double row = static_cast<double>(series_names.size() - k);
       cost.y_categories.push_back({row, series});
-      for (std::size_t i = 0; i < variants.size(); ++i) {
-        if (variants[i].series != series || outcomes[i].status != "ok") continue;
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        const auto& p = points[i];
+        if (p.series != series || !measured(p)) continue;
         const bool is_ref = ref.count(series) && ref.at(series) == i;
-        // A run without the measure (no settlement, no final depth) is left out, not drawn as 100 %.
-        if (!is_ref && std::isfinite(rows[i].t50_err)) t.x.push_back(outcomes[i].cpu_s), t.y.push_back(rows[i].t50_err);
-        if (!is_ref && std::isfinite(rows[i].h_err)) h.x.push_back(outcomes[i].cpu_s), h.y.push_back(rows[i].h_err);
-        (is_ref ? refs : runs).x.push_back(outcomes[i].cpu_s);
+        const double x = p.cpu.mean;
+        // A point without the measure (no settlement, no final depth) is left out, not drawn as 100 %.
+        if (!is_ref && std::isfinite(rows[i].t_50.value)) {
+          t.x.push_back(x), t.y.push_back(rows[i].t_50.value), e1 = std::max(e1, rows[i].t_50.value);
+          bar_of(x, rows[i].t_50, false);
+        }
+        if (!is_ref && std::isfinite(rows[i].h.value)) {
+          h.x.push_back(x), h.y.push_back(rows[i].h.value), e1 = std::max(e1, rows[i].h.value);
+          bar_of(x, rows[i].h, true);
+        }
+        (is_ref ? refs : runs).x.push_back(x);
         (is_ref ? refs : runs).y.push_back(row);
-        const auto& sc = variants[i].scene;
+        const auto& sc = p.first->scene;
         const std::string what = series == "dt"       ? fmt(sc.dt(), 3) + " s"
                                  : series == "grains" ? std::to_string(sc.count) + " grains"
                                                       : fmt(sc.box_width, 3) + " m, " + std::to_string(sc.count);
-        cost.labels.push_back({what, outcomes[i].cpu_s, row + 0.22});
-        c0 = std::min(c0, outcomes[i].cpu_s), c1 = std::max(c1, outcomes[i].cpu_s);
+        cost.labels.push_back({what, x, row + 0.22});
+        c0 = std::min(c0, x), c1 = std::max(c1, x);
       }
       err.series.push_back(std::move(t));
       err.series.push_back(std::move(h));
+      for (auto& b : bars) err.series.push_back(std::move(b));
       if (!runs.x.empty()) cost.series.push_back(std::move(runs));
       if (!refs.x.empty()) cost.series.push_back(std::move(refs));
     }
     if (c0 <= c1) err.x_range = cost.x_range = std::pair{c0 / 1.6, c1 * 1.6};
+    if (e1 > 0) err.y_range = std::pair{0.0, 1.1 * e1};
     io::Figure figure{title, {err}, 1, 900, 480};
     if (!cost.series.empty()) figure.panels.push_back(std::move(cost));
     io::plot_figure(opts.plot_png, figure);
   }
   out << "dem-cost     " << loaded.source << " (runs in " << dir.string() << ")\n";
-  for (std::size_t i = 0; i < variants.size(); ++i) {
-    const auto& o = outcomes[i];
-    out << "  " << variants[i].series << "  " << variants[i].name << "  ";
-    if (o.status != "ok") {
-      out << o.status << (o.why.empty() ? "" : ": " + o.why) << "\n";
+  // "0.81 s", or "0.81 +- 0.2 s (sd, 3 seeds)"
+  auto value = [&](const Stat& st, int digits, const std::string& unit) {
+    if (!std::isfinite(st.mean)) return std::string("none");
+    return fmt(st.mean, digits) + unit + (std::isfinite(st.sd) ? " (sd " + fmt(st.sd, 2) + unit + ")" : "");
+  };
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto& p = points[i];
+    out << "  " << p.series << "  " << p.point << "  ";
+    if (d.seeds > 1) out << p.seeds_ok << "/" << p.seeds << " seeds  ";
+    if (!measured(p)) {
+      out << p.status << (p.why.empty() ? "" : ": " + p.why) << "\n";
       continue;
     }
-    out << o.regime << ", cpu " << fmt(o.cpu_s, 3) << " s, t_50 "
-        << (std::isfinite(o.t_50) ? fmt(o.t_50, 3) + " s" : "none") << ", t_half "
-        << (std::isfinite(o.t_half) ? fmt(o.t_half, 3) + " s" : "none") << ", h/h_iso " << fmt(o.h_over_iso, 3);
+    out << p.regime << (p.status == "partial" ? " (partial)" : "") << ", cpu " << fmt(p.cpu.mean, 3) << " s, t_50 "
+        << value(p.t_50, 3, " s") << ", t_half " << value(p.t_half, 3, " s") << ", h/h_iso " << value(p.h, 3, "");
+    if (ref.count(p.series) && ref.at(p.series) == i) {
+      out << "  (the series' reference)\n";
+      continue;
+    }
     std::vector<std::string> against;  // against the series' reference
-    if (std::isfinite(rows[i].t50_err)) against.push_back("t_50 off by " + fmt(100 * rows[i].t50_err, 2) + " %");
-    if (std::isfinite(rows[i].t_err)) against.push_back("t_half off by " + fmt(100 * rows[i].t_err, 2) + " %");
-    if (std::isfinite(rows[i].h_err)) against.push_back("h/h_iso off by " + fmt(rows[i].h_err, 2));
-    if (!rows[i].regime_same) against.push_back("regime differs");
+    // "off by 12 %", or "off by 12 +- 15 % (not resolved)": within two standard errors of none
+    auto off = [&](const char* what, const Error& e, double scale, const std::string& unit) {
+      if (!std::isfinite(e.value)) return;
+      std::string text = std::string(what) + " off by " + fmt(scale * e.value, 2);
+      if (std::isfinite(e.se))
+        text += " +- " + fmt(scale * e.se, 2) + unit + (e.value > 2 * e.se ? "" : " (not resolved)");
+      else
+        text += unit;
+      against.push_back(text);
+    };
+    off("t_50", rows[i].t_50, 100, " %");
+    off("t_half", rows[i].t_half, 100, " %");
+    off("h/h_iso", rows[i].h, 1, "");
+    if (ref.count(p.series) && !rows[i].regime_same) against.push_back("regime differs");
     std::string text;
     for (const auto& a : against) text += (text.empty() ? "" : ", ") + a;
+    if (p.seeds > 1 && !p.why.empty()) text += (text.empty() ? "" : "; ") + p.why;
     out << (text.empty() ? "" : "  (" + text + ")") << "\n";
   }
   for (const auto* path : {&opts.out_csv, &opts.plot_png})

@@ -1,8 +1,10 @@
 // The chart commands and the fixed-step failure path through the real binary.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <set>
+#include <sstream>
 #include <string>
 
 #include "chart_check.hpp"
@@ -104,10 +106,10 @@ TEST(ChartCli, DemCostRunsResumesAndRefuses) {
     EXPECT_GT(liquefy::test::png_stats(dir / "cost.png").ink, 0.01);
   }
   const std::string csv = slurp(dir / "cost.csv");
-  EXPECT_NE(csv.find("dt,dt4e-06_n60_w0.05,4e-06,60,0.05,refused"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("dt,dt4e-06_n60_w0.05,4e-06,60,0.05,1,0,refused"), std::string::npos) << csv;
   EXPECT_NE(csv.find("stability limit"), std::string::npos) << csv;
   // The dt series' reference is its finest step: zero error against itself.
-  EXPECT_NE(csv.find("dt,dt5e-07_n60_w0.05,5e-07,60,0.05,ok"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("dt,dt5e-07_n60_w0.05,5e-07,60,0.05,1,1,ok"), std::string::npos) << csv;
   for (const char* bad : {"nan", "inf"}) EXPECT_EQ(csv.find(bad), std::string::npos) << csv;
   EXPECT_GT(std::filesystem::file_size(dir / "cost.png"), 1000u);
   EXPECT_NE(r.err.find("3 to run"), std::string::npos) << r.err;  // the scene's own run once, not per series
@@ -124,4 +126,83 @@ TEST(ChartCli, DemCostRunsResumesAndRefuses) {
   r = run_liquefy("chart work-precision models/lab_experiment.toml --dt 1e-6");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--dt"), std::string::npos) << r.err;
+}
+
+namespace {
+// A number from a run CSV's `# dem_cost:` header line (`key = value, ...`).
+double dem_cost_field(const std::string& csv, const std::string& key) {
+  const std::string text = slurp(csv);
+  const auto line = text.find("# dem_cost: ");
+  const auto at = text.find(key + " = ", line);
+  if (line == std::string::npos || at == std::string::npos) return NAN;
+  return std::stod(text.substr(at + key.size() + 3));
+}
+// Field `column` (0-based) of the CSV row that starts with `prefix`.
+std::string csv_field(const std::string& csv, const std::string& prefix, std::size_t column) {
+  const auto at = csv.find("\n" + prefix);
+  if (at == std::string::npos) return "<no row " + prefix + ">";
+  std::stringstream row(csv.substr(at + 1, csv.find('\n', at + 1) - at - 1));
+  std::string cell;
+  for (std::size_t k = 0; k <= column && std::getline(row, cell, ','); ++k) {
+  }
+  return cell;
+}
+}  // namespace
+
+// --seeds 2 on the 60-grain bed: each point runs on two packed beds (seed 1 and 2 of the
+// scene's), and the chart reports their mean and sample s.d., and the error of the means
+// with its standard error, recomputed here from the runs' own headers.
+TEST(ChartCli, DemCostOverSeedsReportsTheMeanAndTheErrorsStandardError) {
+  liquefy::test::TempDir dir;
+  const std::string args =
+      "chart dem-cost models/paper_dem.toml --set dem.count=60 --set dem.box_width=0.05 --duration 0.05 "
+      "--dt 5e-7,1e-6 --grains 60 --width 0.05 --jobs 2 --no-progress --runs '" +
+      dir / "runs" + "' --bed-cache '" + dir / "beds" + "' --out '" + dir / "cost.csv" + "' --plot '" +
+      dir / "cost.png" + "'";
+  const auto r = liquefy::test::run_prefixed("LIQUEFY_PLOT_SCRIPT=1", args + " --seeds 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("4 points x 2 seed(s)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("4 to run"), std::string::npos) << r.err;  // the scene's own point once per seed
+  const std::string runs = dir / "runs/";
+  for (const char* seed : {"1", "2"}) {
+    EXPECT_TRUE(
+        liquefy::test::has(slurp(runs + "dt5e-07_n60_w0.05_s" + seed + ".csv"), "# seed: " + std::string(seed)));
+  }
+  // Two beds, two outcomes: the seeds are realizations, not copies.
+  const double a = dem_cost_field(runs + "dt1e-06_n60_w0.05_s1.csv", "h_final_over_iso");
+  const double b = dem_cost_field(runs + "dt1e-06_n60_w0.05_s2.csv", "h_final_over_iso");
+  const double a0 = dem_cost_field(runs + "dt5e-07_n60_w0.05_s1.csv", "h_final_over_iso");
+  const double b0 = dem_cost_field(runs + "dt5e-07_n60_w0.05_s2.csv", "h_final_over_iso");
+  ASSERT_TRUE(std::isfinite(a) && std::isfinite(b) && std::isfinite(a0) && std::isfinite(b0));
+  EXPECT_NE(a, b);
+
+  const std::string csv = slurp(dir / "cost.csv");
+  // Columns: 5 seeds, 6 seeds_ok, 7 status, 15 h_final_over_iso, 16 its sd, 20 the error, 21 its se.
+  const std::string row = "dt,dt1e-06_n60_w0.05,";
+  EXPECT_EQ(csv_field(csv, row, 5), "2") << csv;
+  EXPECT_EQ(csv_field(csv, row, 6), "2") << csv;
+  EXPECT_EQ(csv_field(csv, row, 7), "ok") << csv;
+  const double mean = (a + b) / 2, sd = std::abs(a - b) / std::sqrt(2.0);
+  const double mean0 = (a0 + b0) / 2, sd0 = std::abs(a0 - b0) / std::sqrt(2.0);
+  // The headers carry 8 digits: the recomputed values agree to that.
+  EXPECT_NEAR(std::stod(csv_field(csv, row, 15)), mean, 1e-7) << csv;
+  EXPECT_NEAR(std::stod(csv_field(csv, row, 16)), sd, 1e-7) << csv;
+  EXPECT_NEAR(std::stod(csv_field(csv, row, 20)), std::abs(mean - mean0), 1e-7) << csv;
+  EXPECT_NEAR(std::stod(csv_field(csv, row, 21)), std::sqrt(sd * sd / 2 + sd0 * sd0 / 2), 1e-7) << csv;
+  // The reference (the finest step) has no error of its own to give a standard error.
+  EXPECT_EQ(csv_field(csv, "dt,dt5e-07_n60_w0.05,", 20), "0") << csv;
+  EXPECT_EQ(csv_field(csv, "dt,dt5e-07_n60_w0.05,", 21), "") << csv;
+  for (const char* bad : {"nan", "inf"}) EXPECT_EQ(csv.find(bad), std::string::npos) << csv;
+  EXPECT_NE(r.out.find("2/2 seeds"), std::string::npos) << r.out;
+  EXPECT_GT(liquefy::test::png_stats(dir / "cost.png").ink, 0.01);
+  EXPECT_EQ(liquefy::test::most_repeated_title(slurp(dir / "cost.png.gp")), 1);
+
+  for (const std::string bad : {" --seeds 0", " --seeds 65"}) {
+    const auto e = run_liquefy(args + bad);
+    EXPECT_EQ(e.code, 2) << bad;
+    EXPECT_NE(e.err.find("--seeds"), std::string::npos) << e.err;
+  }
+  const auto e = run_liquefy("chart stiffness models/lab_experiment.toml --seeds 3");
+  EXPECT_EQ(e.code, 2);
+  EXPECT_NE(e.err.find("--seeds"), std::string::npos) << e.err;
 }

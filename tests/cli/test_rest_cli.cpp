@@ -140,7 +140,7 @@ TEST(RestCli, DemCostListsAnUnrestedRunWithoutMeasuringIt) {
       d / "runs" + "' --bed-cache '" + d / "beds" + "' --out '" + d / "cost.csv" + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string csv = slurp(d / "cost.csv");
-  EXPECT_TRUE(has(csv, "dt,dt1e-06_n60_w0.05,1e-06,60,0.05,unrested,")) << csv;
+  EXPECT_TRUE(has(csv, "dt,dt1e-06_n60_w0.05,1e-06,60,0.05,1,0,unrested,")) << csv;
   EXPECT_TRUE(has(csv, "not at rest when shaking began")) << csv;
   EXPECT_FALSE(has(csv, ",ok,")) << csv;  // never a measured run, nor a reference
   EXPECT_TRUE(has(r.out, "unrested: the intruder was not at rest")) << r.out;
