@@ -37,6 +37,57 @@ Interval bootstrap_median_interval(const std::vector<double>& values, double lev
   return {quantile(medians, tail), quantile(medians, 1.0 - tail)};
 }
 
+namespace {
+// The least-squares slope of ln y on ln x; NaN with fewer than two distinct x.
+double log_log_slope(const std::vector<std::pair<double, double>>& xy) {
+  if (xy.size() < 2) return NAN;
+  double mx = 0, my = 0;
+  for (const auto& [x, y] : xy) mx += std::log(x), my += std::log(y);
+  mx /= static_cast<double>(xy.size()), my /= static_cast<double>(xy.size());
+  double sxx = 0, sxy = 0;
+  for (const auto& [x, y] : xy) {
+    const double dx = std::log(x) - mx;
+    sxx += dx * dx, sxy += dx * (std::log(y) - my);
+  }
+  // Distinct x spread ln x by far more than rounding: a zero (or rounding-sized) spread is one x.
+  return sxx > 1e-24 * static_cast<double>(xy.size()) ? sxy / sxx : NAN;
+}
+}  // namespace
+
+PowerLaw power_law_exponent(const std::vector<std::vector<std::pair<double, double>>>& groups, double level,
+                            int resamples, std::uint64_t rng_seed) {
+  std::vector<std::vector<std::pair<double, double>>> usable;
+  PowerLaw out;
+  for (const auto& g : groups) {
+    std::vector<std::pair<double, double>> kept;
+    for (const auto& [x, y] : g)
+      if (std::isfinite(x) && std::isfinite(y) && x > 0 && y > 0) kept.emplace_back(x, y);
+    if (kept.empty()) continue;
+    out.samples += static_cast<long>(kept.size());
+    usable.push_back(std::move(kept));
+  }
+  out.groups = static_cast<long>(usable.size());
+  std::vector<std::pair<double, double>> all;
+  for (const auto& g : usable) all.insert(all.end(), g.begin(), g.end());
+  out.exponent = log_log_slope(all);
+  if (!std::isfinite(out.exponent) || resamples < 1) return out;
+  std::mt19937_64 rng(rng_seed);
+  std::vector<double> slopes;
+  slopes.reserve(static_cast<std::size_t>(resamples));
+  for (int b = 0; b < resamples; ++b) {
+    all.clear();
+    for (const auto& g : usable) {
+      const auto n = static_cast<u128>(g.size());
+      for (std::size_t k = 0; k < g.size(); ++k)
+        all.push_back(g[static_cast<std::size_t>((static_cast<u128>(rng()) * n) >> 64)]);
+    }
+    if (const double s = log_log_slope(all); std::isfinite(s)) slopes.push_back(s);
+  }
+  const double tail = 0.5 * (1.0 - level);
+  out.ci = {quantile(slopes, tail), quantile(slopes, 1.0 - tail)};
+  return out;
+}
+
 double half_settlement_time(const Trajectory& t) {
   if (t.h.size() < 2 || t.t.size() != t.h.size()) return NAN;
   const double h0 = t.h.front(), half = h0 + 0.5 * (t.h.back() - h0);

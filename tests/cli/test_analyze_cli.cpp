@@ -410,3 +410,40 @@ TEST(PhaseCli, SeedsOfOneGridPointGiveTheShareOfEachRegime) {
 }
 
 }  // namespace
+
+// t_50 against PGV over the H.L. runs: three grid points of two seeds each with t_half =
+// 0.02 m / PGV (1, 0.5, 0.25 s; the seeds 5 % either side), sinking for 10 s, so t_50 is
+// t_half to 0.2 % (1 - 2^-(10 / t_half) of the settlement is done by the end): the exponent is
+// -1, the interval holds it. A G.E.L. run and a rigid one at other PGVs are not H.L. runs and
+// would move it if counted; two grid points alone give no line.
+TEST(AnalyzeCli, TheExponentOfT50AgainstPgvOverTheHlSeeds) {
+  Dir d("t50_pgv");
+  fs::create_directories(d.path / "runs");
+  const double pgvs[] = {0.02, 0.04, 0.08};
+  for (int p = 0; p < 3; ++p)
+    for (int k = 0; k < 2; ++k) {
+      const std::string file = d / ("runs/sat_p" + std::to_string(p) + "_s" + std::to_string(k + 1) + ".csv");
+      write_run(file, {"", 0.1 * (p + 1), pgvs[p], true, 0.02 / pgvs[p] * (k ? 1.05 : 0.95), 0.2, k + 1});
+      // Each point its own amplitude, so the points are not seeds of one another.
+      auto text = slurp(file);
+      text.replace(text.find("amplitude_m = 0.0005"), 20, "amplitude_m = 0.000" + std::to_string(p + 1));
+      std::ofstream(file) << text;
+    }
+  write_run(d / "runs/gel.csv", {"", 0.5, 0.16, true, 3.0, 1.5});
+  write_run(d / "runs/rigid.csv", {"", 0.01, 0.01, true, 0.0, 0.05});
+  const auto r = run_liquefy("analyze '" + d / "runs" + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(json_number(r.out, "t_50_pgv_points"), 3) << r.out;
+  EXPECT_EQ(json_number(r.out, "t_50_pgv_runs"), 6) << r.out;
+  EXPECT_NEAR(json_number(r.out, "t_50_pgv_exponent"), -1.0, 0.01) << r.out;
+  EXPECT_LE(json_number(r.out, "t_50_pgv_exponent_ci_lo"), -1.0) << r.out;
+  EXPECT_GE(json_number(r.out, "t_50_pgv_exponent_ci_hi"), -1.0) << r.out;
+  EXPECT_GT(json_number(r.out, "t_50_pgv_exponent_ci_hi"), json_number(r.out, "t_50_pgv_exponent_ci_lo"));
+  const auto text = run_liquefy("analyze '" + d / "runs" + "'");
+  EXPECT_TRUE(has(text.out, "t_50 ~ PGV^b over 6 H.L. run(s) at 3 grid points: b = -1")) << text.out;
+
+  fs::remove(d / "runs/sat_p2_s1.csv"), fs::remove(d / "runs/sat_p2_s2.csv");
+  const auto two = run_liquefy("analyze '" + d / "runs" + "' --json");
+  ASSERT_EQ(two.code, 0) << two.err;
+  EXPECT_TRUE(has(two.out, "\"t_50_pgv_exponent\": null")) << two.out;
+}

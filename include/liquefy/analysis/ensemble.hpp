@@ -2,9 +2,11 @@
 // statistics reported over them (the median and a percentile-bootstrap interval). Pure.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "liquefy/analysis/trajectory.hpp"
@@ -30,6 +32,21 @@ inline constexpr int default_resamples = 2000;
 inline constexpr std::uint64_t default_bootstrap_seed = 20240611;
 Interval bootstrap_median_interval(const std::vector<double>& values, double level = 0.95,
                                    int resamples = default_resamples, std::uint64_t rng_seed = default_bootstrap_seed);
+
+// The exponent b of y = a x^b, by least squares on (ln x, ln y) over every sample of every
+// group (a group: the realizations of one grid point), and its percentile-bootstrap interval
+// over the realizations: each resample draws, within each group, as many samples as it has,
+// with replacement (the seeds are the unit of chance; the grid points stay as they are).
+// Samples with a non-finite or non-positive x or y are left out. The exponent and interval
+// are NaN with fewer than two distinct x; resamples with fewer are dropped. Same RNG
+// conventions as bootstrap_median_interval.
+struct PowerLaw {
+  double exponent = NAN;
+  Interval ci{NAN, NAN};
+  long groups = 0, samples = 0;  // those with a usable sample, and the samples used
+};
+PowerLaw power_law_exponent(const std::vector<std::vector<std::pair<double, double>>>& groups, double level = 0.95,
+                            int resamples = default_resamples, std::uint64_t rng_seed = default_bootstrap_seed);
 
 // s, t_50: when the intruder first got half way from its first sampled depth to its last
 // (linear interpolation between samples); NaN when it did not sink. Model-free, unlike the

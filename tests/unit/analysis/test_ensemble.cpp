@@ -130,3 +130,59 @@ TEST(Ensemble, TheEffectiveSceneButItsSeedAndPorosityDecides) {
 }
 
 }  // namespace
+
+namespace {
+using Groups = std::vector<std::vector<std::pair<double, double>>>;
+}
+
+// y = 3 / x exactly, three equal seeds at each of four points: the slope is -1 and every
+// resample gives it, so the interval is the point.
+TEST(Ensemble, AnExactPowerLawGivesItsExponentAndAPointInterval) {
+  Groups g;
+  for (double x : {1.0, 2.0, 4.0, 8.0}) g.push_back({{x, 3 / x}, {x, 3 / x}, {x, 3 / x}});
+  const auto p = power_law_exponent(g);
+  EXPECT_NEAR(p.exponent, -1.0, 1e-12);
+  EXPECT_NEAR(p.ci.lo, -1.0, 1e-12);
+  EXPECT_NEAR(p.ci.hi, -1.0, 1e-12);
+  EXPECT_EQ(p.groups, 4);
+  EXPECT_EQ(p.samples, 12);
+}
+
+// What the log axis cannot take is left out; one x left has no slope.
+TEST(Ensemble, APowerLawNeedsTwoDistinctPositiveX) {
+  const auto one = power_law_exponent({{{2.0, 1.0}, {2.0, 3.0}}, {{4.0, 0.0}, {NAN, 1.0}, {4.0, -1.0}}});
+  EXPECT_TRUE(std::isnan(one.exponent) && std::isnan(one.ci.lo) && std::isnan(one.ci.hi));
+  EXPECT_EQ(one.groups, 1);
+  EXPECT_EQ(one.samples, 2);
+  const auto two = power_law_exponent({{{2.0, 1.0}}, {{4.0, 0.5}, {4.0, 0.0}}});
+  EXPECT_NEAR(two.exponent, -1.0, 1e-12);
+  EXPECT_EQ(two.samples, 2);
+}
+
+// y = 2 x^-0.5 e^eps, eps ~ N(0, 0.3^2), 3 seeds at 9 points spanning x 1..100: over 200
+// such data sets the slope is unbiased (mean within 4 standard errors of -0.5) and the 95 %
+// interval covers -0.5 about as often as a resampling of 3 per point can: its variance is
+// (n-1)/n = 2/3 of the slope's, so it covers P(|Z| < 1.96 sqrt(2/3)) = 89 % of the time
+// (binomial s.d. over 200 sets: 2.2 %); [80, 97] % is four of those either side.
+TEST(Ensemble, ThePowerLawIntervalCoversTheTrueExponentAsOftenAsThreeSeedsAllow) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> eps(0.0, 0.3);
+  const int sets = 200;
+  int covered = 0;
+  double sum = 0, sum2 = 0;
+  for (int k = 0; k < sets; ++k) {
+    Groups g;
+    for (int j = 0; j < 9; ++j) {
+      const double x = std::pow(10.0, j / 4.0);
+      g.emplace_back();
+      for (int s = 0; s < 3; ++s) g.back().push_back({x, 2 * std::pow(x, -0.5) * std::exp(eps(rng))});
+    }
+    const auto p = power_law_exponent(g, 0.95, 400, 1000 + k);
+    sum += p.exponent, sum2 += p.exponent * p.exponent;
+    if (p.ci.lo <= -0.5 && -0.5 <= p.ci.hi) ++covered;
+  }
+  const double mean = sum / sets, sd = std::sqrt(sum2 / sets - mean * mean);
+  EXPECT_NEAR(mean, -0.5, 4 * sd / std::sqrt(double(sets)));
+  EXPECT_GE(covered, 160) << covered << " of " << sets;
+  EXPECT_LE(covered, 194) << covered << " of " << sets;
+}
