@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <set>
 
 #include "liquefy/core/error.hpp"
 #include "liquefy/core/units.hpp"
@@ -132,6 +134,31 @@ RunsSummary summarize_runs(const std::vector<RunAnalysis>& runs) {
     if (counts_as_hl(a) && a.t_half_pgv) products.push_back(*a.t_half_pgv);
   }
   s.t_half_pgv = spread_of(products);
+  return s;
+}
+
+RunsSummary summarize_runs(const std::vector<RunAnalysis>& runs, const std::vector<Trajectory>& trajectories) {
+  RunsSummary s = summarize_runs(runs);
+  // The H.L. sine runs grouped by grid point (ensemble_key; a run without one is a point of
+  // its own), each seed once: a run copied into two directories is one realization.
+  std::map<std::string, std::size_t> group_of_key;
+  std::set<std::pair<std::string, std::string>> seen;  // (key, seed)
+  std::vector<std::vector<std::pair<double, double>>> groups;
+  for (std::size_t i = 0; i < runs.size() && i < trajectories.size(); ++i) {
+    const auto& t = trajectories[i];
+    if (!counts_as_hl(runs[i]) || t.header.motion) continue;
+    const std::pair xy{runs[i].conditions.pgv, half_settlement_time(t)};
+    const auto key = ensemble_key(t);
+    if (key.empty()) {
+      groups.push_back({xy});
+      continue;
+    }
+    if (!seen.emplace(key, t.meta.at("seed")).second) continue;
+    const auto [it, fresh] = group_of_key.emplace(key, groups.size());
+    if (fresh) groups.emplace_back();
+    groups[it->second].push_back(xy);
+  }
+  s.t_50_pgv = power_law_exponent(groups);
   return s;
 }
 

@@ -270,7 +270,7 @@ int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
   auto analyzed = io::analyze_run_files(paths, options, o.allow_unrested);
   const auto& runs = analyzed.runs;
   const auto& trajectories = analyzed.trajectories;
-  const auto s = analysis::summarize_runs(runs);
+  const auto s = analysis::summarize_runs(runs, trajectories);
   std::vector<Ensemble> ensembles;
   const auto ensemble_of = group_ensembles(runs, trajectories, ensembles);
   if (!o.master_png.empty() && std::none_of(runs.begin(), runs.end(), counts_as_hl))
@@ -296,28 +296,6 @@ int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
   if (!o.master_png.empty()) plot_master_curve(o.master_png, runs, trajectories);
   if (!o.half_life_png.empty()) plot_half_lives(o.half_life_png, runs, calibration);
 
-  // How t_50 scales with PGV over the H.L. sine runs, the seeds of a grid point resampled
-  // together: the drag law's time scale C / PGV says an exponent of -1.
-  analysis::PowerLaw t50_pgv;
-  {
-    std::map<std::size_t, std::size_t> group_of_ensemble;
-    std::vector<std::vector<std::pair<double, double>>> groups;
-    for (std::size_t i = 0; i < runs.size(); ++i) {
-      if (!counts_as_hl(runs[i]) || trajectories[i].header.motion) continue;
-      const std::pair xy{runs[i].conditions.pgv, analysis::half_settlement_time(trajectories[i])};
-      if (!ensemble_of[i]) {
-        groups.push_back({xy});
-        continue;
-      }
-      const auto [it, fresh] = group_of_ensemble.emplace(*ensemble_of[i], groups.size());
-      if (fresh) groups.emplace_back();
-      groups[it->second].push_back(xy);
-    }
-    t50_pgv = analysis::power_law_exponent(groups);
-  }
-  // Said only where the runs span at least three grid points (two give a line, not a test).
-  const bool scaling = std::isfinite(t50_pgv.exponent) && t50_pgv.groups >= 3;
-
   const auto& sp = s.t_half_pgv;
   if (o.json) {
     std::string array = "[";
@@ -342,11 +320,11 @@ int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
         .add("t_half_pgv_q3_m", when(sp.q3))
         .add("t_half_pgv_min_m", when(sp.min))
         .add("t_half_pgv_max_m", when(sp.max))
-        .add("t_50_pgv_exponent", scaling ? std::optional(t50_pgv.exponent) : std::nullopt)
-        .add("t_50_pgv_exponent_ci_lo", scaling ? std::optional(t50_pgv.ci.lo) : std::nullopt)
-        .add("t_50_pgv_exponent_ci_hi", scaling ? std::optional(t50_pgv.ci.hi) : std::nullopt)
-        .add("t_50_pgv_points", t50_pgv.groups)
-        .add("t_50_pgv_runs", t50_pgv.samples);
+        .add("t_50_pgv_exponent", s.has_t_50_pgv() ? std::optional(s.t_50_pgv.exponent) : std::nullopt)
+        .add("t_50_pgv_exponent_ci_lo", s.has_t_50_pgv() ? std::optional(s.t_50_pgv.ci.lo) : std::nullopt)
+        .add("t_50_pgv_exponent_ci_hi", s.has_t_50_pgv() ? std::optional(s.t_50_pgv.ci.hi) : std::nullopt)
+        .add("t_50_pgv_points", s.t_50_pgv.groups)
+        .add("t_50_pgv_runs", s.t_50_pgv.samples);
     out << "{\"runs\": " << array << "], \"summary\": " << j.str() << "}\n";
     return 0;
   }
@@ -391,10 +369,9 @@ int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
         << fmt(sp.max, 4) << " m (paper: C = 0.02 m)\n";
   else
     out << "t_half*PGV   no H.L. run with a half-life\n";
-  if (scaling)
-    out << "t_50 ~ PGV^b over " << t50_pgv.samples << " H.L. run(s) at " << t50_pgv.groups
-        << " grid points: b = " << fmt(t50_pgv.exponent, 3) << " [95 % CI " << fmt(t50_pgv.ci.lo, 3) << ", "
-        << fmt(t50_pgv.ci.hi, 3)
+  if (const auto& b = s.t_50_pgv; s.has_t_50_pgv())
+    out << "t_50 ~ PGV^b over " << b.samples << " H.L. run(s) at " << b.groups
+        << " grid points: b = " << fmt(b.exponent, 3) << " [95 % CI " << fmt(b.ci.lo, 3) << ", " << fmt(b.ci.hi, 3)
         << "] (least squares on ln t_50, ln PGV; seeds resampled within their point); the drag law's t ~ C / PGV "
            "is b = -1\n";
   for (const auto& e : ensembles) {

@@ -13,6 +13,7 @@
 #include "liquefy/fit/bootstrap.hpp"
 #include "liquefy/fit/drag_fit.hpp"
 #include "liquefy/io/calibration.hpp"
+#include "liquefy/io/fit_request.hpp"
 #include "liquefy/io/output.hpp"
 #include "liquefy/io/reference_runs.hpp"
 #include "liquefy/io/run_header.hpp"
@@ -73,52 +74,29 @@ void setup_fit(CLI::App& app, FitCommandOptions& o) {
 
 namespace {
 
-void set_range(fit::ParameterRange& r, const std::vector<double>& v) {
-  if (v.size() == 2) r.lower = v[0], r.upper = v[1];
-}
-
-// The options struct of the fit from the flags (and --initial), validated by FitOptions::problems.
+// The fit's options from the flags, through the one translation the Python module shares;
+// problems are keyed by their flag (depth_factor_per_run -> --depth-factor-per-run).
 fit::FitOptions fit_options(const FitCommandOptions& o, std::vector<ConfigProblem>& problems) {
-  fit::FitOptions f;
-  if (auto m = sinking::model_names.parse(o.model))
-    f.model = *m;
-  else
-    problems.push_back({"", "--model", "= '" + o.model + "' is not a model: one of " + sinking::model_names.choices()});
-  if (auto m = fit::fit_method_names.parse(o.optimizer))
-    f.method = *m;
-  else
-    problems.push_back(
-        {"", "--optimizer", "= '" + o.optimizer + "' is not an optimizer: one of " + fit::fit_method_names.choices()});
-  f.fit_exponent = o.fit_exponent;
-  f.fit_depth_factor = o.fit_depth_factor;
-  f.depth_factor_per_run = o.depth_factor_per_run;
-  if (!o.initial.empty()) {
-    const auto c = io::read_calibration(o.initial);
-    f.constant.initial = c.drag.constant;
-    f.pgv_exponent.initial = c.drag.pgv_exponent;
-    f.pgv_reference = c.drag.pgv_reference;
-    f.final_depth_factor.initial = c.final_depth_factor;
-  }
-  if (o.constant) f.constant.initial = *o.constant;
-  if (o.exponent) f.pgv_exponent.initial = *o.exponent;
-  if (o.factor) f.final_depth_factor.initial = *o.factor;
-  set_range(f.constant, o.constant_range);
-  set_range(f.pgv_exponent, o.exponent_range);
-  set_range(f.final_depth_factor, o.factor_range);
-  f.optimizer.algorithm = o.algorithm;
-  f.optimizer.max_evaluations = o.max_evaluations;
-  f.least_squares.max_evaluations = o.max_evaluations;
-  f.optimizer.x_rel_tol = o.x_rel_tol;
-  f.optimizer.f_rel_tol = o.f_rel_tol;
-  f.leave_one_out = !o.no_leave_one_out;
-  f.compare_nlopt_from_start = o.compare_from_start;
-  for (auto& p : f.problems()) {
-    // The option's field name as its flag: depth_factor_per_run -> --depth-factor-per-run.
-    std::replace(p.key.begin(), p.key.end(), '_', '-');
-    p.key.insert(0, "--");
-    problems.push_back(std::move(p));
-  }
-  return f;
+  io::FitRequest q;
+  q.model = o.model, q.optimizer = o.optimizer, q.algorithm = o.algorithm;
+  if (!o.initial.empty()) q.initial = o.initial;
+  q.fit_exponent = o.fit_exponent, q.fit_depth_factor = o.fit_depth_factor;
+  q.depth_factor_per_run = o.depth_factor_per_run;
+  q.constant = o.constant, q.exponent = o.exponent, q.factor = o.factor;
+  auto range = [](const std::vector<double>& v) {
+    return v.size() == 2 ? std::optional(std::pair{v[0], v[1]}) : std::nullopt;
+  };
+  q.constant_range = range(o.constant_range), q.exponent_range = range(o.exponent_range);
+  q.factor_range = range(o.factor_range);
+  q.max_evaluations = o.max_evaluations, q.x_rel_tol = o.x_rel_tol, q.f_rel_tol = o.f_rel_tol;
+  q.leave_one_out = !o.no_leave_one_out;
+  q.compare_from_start = o.compare_from_start;
+  const auto flag = [](std::string_view field) {
+    std::string k = "--" + std::string(field);
+    std::replace(k.begin(), k.end(), '_', '-');
+    return k;
+  };
+  return io::fit_options(q, flag, problems);
 }
 
 std::map<std::string, double> half_life_flags(const std::vector<std::string>& flags,

@@ -35,6 +35,7 @@
 #include "liquefy/io/calibration.hpp"
 #include "liquefy/io/dem_output.hpp"
 #include "liquefy/io/dem_shaking.hpp"
+#include "liquefy/io/fit_request.hpp"
 #include "liquefy/io/output.hpp"
 #include "liquefy/io/reference_runs.hpp"
 #include "liquefy/io/run_paths.hpp"
@@ -506,7 +507,7 @@ py::dict analyze(const py::object& paths_arg, bool experiment, bool h_inf_from_f
     r["chi"] = array(trajectories[i].chi);
     out_runs.append(r);
   }
-  const auto sum = analysis::summarize_runs(runs);
+  const auto sum = analysis::summarize_runs(runs, trajectories);
   const auto& sp = sum.t_half_pgv;
   const auto when = [&](double x) { return sp.count ? opt(x) : py::object(py::none()); };
   py::dict s;
@@ -523,6 +524,12 @@ py::dict analyze(const py::object& paths_arg, bool experiment, bool h_inf_from_f
   s["t_half_pgv_q3_m"] = when(sp.q3);
   s["t_half_pgv_min_m"] = when(sp.min);
   s["t_half_pgv_max_m"] = when(sp.max);
+  const auto b = [&](double x) { return sum.has_t_50_pgv() ? opt(x) : py::object(py::none()); };
+  s["t_50_pgv_exponent"] = b(sum.t_50_pgv.exponent);
+  s["t_50_pgv_exponent_ci_lo"] = b(sum.t_50_pgv.ci.lo);
+  s["t_50_pgv_exponent_ci_hi"] = b(sum.t_50_pgv.ci.hi);
+  s["t_50_pgv_points"] = sum.t_50_pgv.groups;
+  s["t_50_pgv_runs"] = sum.t_50_pgv.samples;
   py::dict d;
   d["runs"] = out_runs;
   d["summary"] = s;
@@ -531,56 +538,18 @@ py::dict analyze(const py::object& paths_arg, bool experiment, bool h_inf_from_f
 
 // ---- fit -----------------------------------------------------------------------------------
 struct FitArgs {
-  std::optional<std::string> scene, initial, out;
-  std::string model = "inertial", optimizer = "lm", algorithm = "LN_BOBYQA";
-  bool fit_exponent = false, fit_depth_factor = false, depth_factor_per_run = false;
-  std::optional<double> constant, exponent, factor;
-  std::optional<std::pair<double, double>> constant_range, exponent_range, factor_range;
-  int max_evaluations = 5000;
-  double xtol = 1e-8, ftol = 1e-12;
+  std::optional<std::string> scene, out;
+  io::FitRequest request;  // the fit's own options (model, starts, ranges, tolerances, initial)
   std::map<std::string, double> half_lives;
-  bool leave_one_out = true, compare = true, compare_from_start = false, allow_unrested = false;
+  bool compare = true, allow_unrested = false;
 };
 
-// `liquefy fit`'s options from the keyword arguments, validated by FitOptions::problems and
-// reported against the argument's name (the CLI reports them against its flag).
+// `liquefy fit`'s options from the keyword arguments, through the one translation the CLI
+// shares; problems are keyed by the keyword (the CLI reports them against its flag).
 fit::FitOptions fit_options(const FitArgs& a) {
   std::vector<ConfigProblem> problems;
-  fit::FitOptions f;
-  if (auto m = sinking::model_names.parse(a.model))
-    f.model = *m;
-  else
-    problems.push_back({"", "model", "= '" + a.model + "' is not a model: one of " + sinking::model_names.choices()});
-  if (auto m = fit::fit_method_names.parse(a.optimizer))
-    f.method = *m;
-  else
-    problems.push_back(
-        {"", "optimizer", "= '" + a.optimizer + "' is not an optimizer: one of " + fit::fit_method_names.choices()});
-  f.fit_exponent = a.fit_exponent;
-  f.fit_depth_factor = a.fit_depth_factor;
-  f.depth_factor_per_run = a.depth_factor_per_run;
-  if (a.initial) {
-    const auto c = io::read_calibration(*a.initial);
-    f.constant.initial = c.drag.constant;
-    f.pgv_exponent.initial = c.drag.pgv_exponent;
-    f.pgv_reference = c.drag.pgv_reference;
-    f.final_depth_factor.initial = c.final_depth_factor;
-  }
-  if (a.constant) f.constant.initial = *a.constant;
-  if (a.exponent) f.pgv_exponent.initial = *a.exponent;
-  if (a.factor) f.final_depth_factor.initial = *a.factor;
-  if (a.constant_range) f.constant.lower = a.constant_range->first, f.constant.upper = a.constant_range->second;
-  if (a.exponent_range) f.pgv_exponent.lower = a.exponent_range->first, f.pgv_exponent.upper = a.exponent_range->second;
-  if (a.factor_range)
-    f.final_depth_factor.lower = a.factor_range->first, f.final_depth_factor.upper = a.factor_range->second;
-  f.optimizer.algorithm = a.algorithm;
-  f.optimizer.max_evaluations = a.max_evaluations;
-  f.least_squares.max_evaluations = a.max_evaluations;
-  f.optimizer.x_rel_tol = a.xtol;
-  f.optimizer.f_rel_tol = a.ftol;
-  f.leave_one_out = a.leave_one_out;
-  f.compare_nlopt_from_start = a.compare_from_start;
-  for (auto& p : f.problems()) problems.push_back(std::move(p));  // keyed by the field, as the keyword
+  auto f = io::fit_options(
+      a.request, [](std::string_view field) { return std::string(field); }, problems);
   for (const auto& [file, s] : a.half_lives)
     if (!(s > 0.0) || !std::isfinite(s))
       problems.push_back({"", "half_lives", "['" + file + "'] = " + fmt(s) + " violates seconds > 0"});
@@ -603,12 +572,13 @@ py::dict fit_call(const py::object& paths_arg, const FitArgs& a, const py::objec
     for (const auto& [file, s] : a.half_lives)
       ro.half_lives[std::filesystem::path(file).lexically_normal().string()] = s;
     ro.allow_unrested = a.allow_unrested;
-    ro.half_life_about_final_depth = a.depth_factor_per_run;
+    ro.half_life_about_final_depth = a.request.depth_factor_per_run;
     set = io::load_reference_runs(files, ro);
     // fraction: the share of the fit's stages begun (the fit, each leave-one-out refit, the
     // comparison's six fits); the stage names say which.
-    const double stages = 1.0 + (a.leave_one_out && set.runs.size() > 1 ? static_cast<double>(set.runs.size()) : 0.0) +
-                          (a.compare ? 6.0 : 0.0);
+    const double stages =
+        1.0 + (a.request.leave_one_out && set.runs.size() > 1 ? static_cast<double>(set.runs.size()) : 0.0) +
+        (a.compare ? 6.0 : 0.0);
     std::string last;
     double begun = 0.0;
     if (progress.enabled())
@@ -1001,16 +971,17 @@ PYBIND11_MODULE(liquefy, m) {
         FitArgs a;
         auto fspath = py::module_::import("os").attr("fspath");
         a.scene = scene;
-        a.model = model, a.optimizer = optimizer, a.algorithm = algorithm;
-        a.fit_exponent = fit_exponent, a.fit_depth_factor = fit_depth_factor,
-        a.depth_factor_per_run = depth_factor_per_run;
-        a.constant = constant, a.exponent = exponent, a.factor = factor;
-        a.constant_range = constant_range, a.exponent_range = exponent_range, a.factor_range = factor_range;
-        a.max_evaluations = max_evaluations, a.xtol = xtol, a.ftol = ftol;
+        auto& q = a.request;
+        q.model = model, q.optimizer = optimizer, q.algorithm = algorithm;
+        q.fit_exponent = fit_exponent, q.fit_depth_factor = fit_depth_factor;
+        q.depth_factor_per_run = depth_factor_per_run;
+        q.constant = constant, q.exponent = exponent, q.factor = factor;
+        q.constant_range = constant_range, q.exponent_range = exponent_range, q.factor_range = factor_range;
+        q.max_evaluations = max_evaluations, q.x_rel_tol = xtol, q.f_rel_tol = ftol;
         for (const auto& [k, v] : half_lives) a.half_lives[py::str(fspath(k)).cast<std::string>()] = v.cast<double>();
-        a.leave_one_out = leave_one_out, a.compare = compare, a.compare_from_start = compare_from_start;
+        q.leave_one_out = leave_one_out, a.compare = compare, q.compare_from_start = compare_from_start;
         a.allow_unrested = allow_unrested;
-        if (!initial.is_none()) a.initial = py::str(fspath(initial)).cast<std::string>();
+        if (!initial.is_none()) q.initial = py::str(fspath(initial)).cast<std::string>();
         if (!out.is_none()) a.out = py::str(fspath(out)).cast<std::string>();
         return fit_call(paths, a, progress);
       },

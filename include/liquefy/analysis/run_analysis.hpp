@@ -3,10 +3,12 @@
 // quantity that collapses all H.L. runs. Pure: the Trajectory comes from io's reader.
 #pragma once
 
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "liquefy/analysis/ensemble.hpp"
 #include "liquefy/analysis/half_life.hpp"
 #include "liquefy/analysis/regime.hpp"
 #include "liquefy/analysis/run_header.hpp"
@@ -84,10 +86,19 @@ bool counts_as_hl(const RunAnalysis& a);
 // What `liquefy analyze` (and the Python module's analyze) reports over a set of runs: the
 // count per regime (runs too short for one are counted apart), the dry runs, and the spread
 // of t_half * PGV over the runs that count as H.L. and have a half-life.
+// With the trajectories too: how t_50 scales with PGV over the H.L. sine runs (t_50 ~ PGV^b,
+// power_law_exponent over the runs grouped by ensemble_key, a seed counted once per point;
+// the drag law's time scale C / PGV says b = -1).
 struct RunsSummary {
   long rigid = 0, hl = 0, gel = 0, dry = 0, too_short = 0;
   Spread t_half_pgv;  // m
+  PowerLaw t_50_pgv;  // 1; NaN without trajectories or with fewer than two PGVs
+  // Whether t_50_pgv is worth saying: an exponent over three grid points or more (two give a
+  // line, not a test).
+  [[nodiscard]] bool has_t_50_pgv() const { return std::isfinite(t_50_pgv.exponent) && t_50_pgv.groups >= 3; }
 };
 RunsSummary summarize_runs(const std::vector<RunAnalysis>& runs);
+// `trajectories[i]` is the run `runs[i]` was analysed from.
+RunsSummary summarize_runs(const std::vector<RunAnalysis>& runs, const std::vector<Trajectory>& trajectories);
 
 }  // namespace liquefy::analysis
