@@ -50,6 +50,14 @@ void check_schedule(const Schedule& s) {
   if (!ps.empty()) throw ConfigError(std::move(ps));
 }
 
+bool Integrator::supports(const SinkingProblem& problem, const Schedule&, std::string* why) const {
+  if (problem.model == Model::linear && !problem.p.h_eq) {
+    if (why) *why = "the linear model needs an isostatic equilibrium (rho_B < rho_eff)";
+    return false;
+  }
+  return true;
+}
+
 void Integrator::begin(const SinkingProblem& problem, const Schedule& schedule, IntegrationResult& out) const {
   out.clear();
   check_schedule(schedule);

@@ -181,14 +181,6 @@ StepIntegrator::~StepIntegrator() = default;
 
 std::string_view StepIntegrator::name() const { return method_name(impl_->method); }
 
-bool StepIntegrator::supports(const SinkingProblem& problem, const Schedule&, std::string* why) const {
-  if (problem.model == Model::linear && !problem.p.h_eq) {
-    if (why) *why = "the linear model needs an isostatic equilibrium (rho_B < rho_eff)";
-    return false;
-  }
-  return true;
-}
-
 void StepIntegrator::integrate(const SinkingProblem& problem, const Schedule& schedule, IntegrationResult& out) {
   begin(problem, schedule, out);
   const std::string me(name());

@@ -366,14 +366,6 @@ std::unique_ptr<Integrator> make_arkode_dirk(const IntegratorOptions& o) {
   return std::make_unique<SundialsIntegrator>(o, SundialsMethod::arkode_dirk);
 }
 
-bool SundialsIntegrator::supports(const SinkingProblem& problem, const Schedule&, std::string* why) const {
-  if (problem.model == Model::linear && !problem.p.h_eq) {
-    if (why) *why = "the linear model needs an isostatic equilibrium (rho_B < rho_eff)";
-    return false;
-  }
-  return true;
-}
-
 void SundialsIntegrator::integrate(const SinkingProblem& problem, const Schedule& schedule, IntegrationResult& out) {
   begin(problem, schedule, out);
   const std::string me(name());

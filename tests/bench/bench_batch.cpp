@@ -31,6 +31,20 @@ std::string rows_text(int n) {
   return t;
 }
 
+// The timed loop of the estimate benchmarks: estimate_sink over 1024 scenes in turn, and the
+// fraction of them answered without an ODE.
+void time_estimates(benchmark::State& state, const std::vector<liquefy::physics::Scene>& scenes,
+                    const liquefy::sinking::SinkOptions& solver) {
+  std::size_t i = 0, analytic = 0;
+  for (auto _ : state) {
+    const auto e = liquefy::sinking::estimate_sink(scenes[i++ & 1023], solver);
+    analytic += e.path != liquefy::sinking::EstimatePath::needs_integration;
+    benchmark::DoNotOptimize(e.h_final);
+  }
+  state.counters["analytic_fraction"] = static_cast<double>(analytic) / static_cast<double>(state.iterations());
+  state.SetItemsProcessed(state.iterations());
+}
+
 void BM_EstimateSink(benchmark::State& state) {
   const auto& base = footing();
   std::vector<liquefy::physics::Scene> scenes(1024, base.scene);
@@ -38,14 +52,7 @@ void BM_EstimateSink(benchmark::State& state) {
     scenes[i].shaking->amplitude = 0.02 + 0.06 * static_cast<double>(i) / 1024.0;
     scenes[i].intruder.density = 250.0 + static_cast<double>(i % 300);
   }
-  std::size_t i = 0, analytic = 0;
-  for (auto _ : state) {
-    const auto e = liquefy::sinking::estimate_sink(scenes[i++ & 1023], base.solver);
-    analytic += e.path != liquefy::sinking::EstimatePath::needs_integration;
-    benchmark::DoNotOptimize(e.h_final);
-  }
-  state.counters["analytic_fraction"] = static_cast<double>(analytic) / static_cast<double>(state.iterations());
-  state.SetItemsProcessed(state.iterations());
+  time_estimates(state, scenes, base.solver);
 }
 BENCHMARK(BM_EstimateSink);
 
@@ -111,14 +118,7 @@ void BM_EstimateSinkSphere(benchmark::State& state) {
         in.shape, (0.05 + 0.3 * (i % 17) / 17.0) * liquefy::physics::volume(in.shape));
     scenes[i].shaking->duration = sphere_duration(static_cast<int>(i));
   }
-  std::size_t i = 0, analytic = 0;
-  for (auto _ : state) {
-    const auto e = liquefy::sinking::estimate_sink(scenes[i++ & 1023], base.solver);
-    analytic += e.path != liquefy::sinking::EstimatePath::needs_integration;
-    benchmark::DoNotOptimize(e.h_final);
-  }
-  state.counters["analytic_fraction"] = static_cast<double>(analytic) / static_cast<double>(state.iterations());
-  state.SetItemsProcessed(state.iterations());
+  time_estimates(state, scenes, base.solver);
 }
 BENCHMARK(BM_EstimateSinkSphere);
 
@@ -134,14 +134,7 @@ void BM_EstimateSinkDisc(benchmark::State& state) {
         in.shape, (0.2 + 0.3 * (i % 17) / 17.0) * liquefy::physics::volume(in.shape));
     scenes[i].shaking->duration = 0.5 + 5.0 * static_cast<double>(i % 101) / 101.0;
   }
-  std::size_t i = 0, analytic = 0;
-  for (auto _ : state) {
-    const auto e = liquefy::sinking::estimate_sink(scenes[i++ & 1023], base.solver);
-    analytic += e.path != liquefy::sinking::EstimatePath::needs_integration;
-    benchmark::DoNotOptimize(e.h_final);
-  }
-  state.counters["analytic_fraction"] = static_cast<double>(analytic) / static_cast<double>(state.iterations());
-  state.SetItemsProcessed(state.iterations());
+  time_estimates(state, scenes, base.solver);
 }
 BENCHMARK(BM_EstimateSinkDisc);
 

@@ -94,8 +94,9 @@ class Integrator {
   virtual ~Integrator() = default;
   [[nodiscard]] virtual std::string_view name() const = 0;
   // Whether this integrator can solve `problem` on `schedule`; if not, why (for messages).
-  [[nodiscard]] virtual bool supports(const SinkingProblem& problem, const Schedule& schedule,
-                                      std::string* why) const = 0;
+  // The default, for the general-purpose integrators: every model, but the linear one only
+  // about an isostatic equilibrium (it is linearized there).
+  [[nodiscard]] virtual bool supports(const SinkingProblem& problem, const Schedule& schedule, std::string* why) const;
   // Integrates into `out`, reusing its storage and the integrator's own workspace.
   virtual void integrate(const SinkingProblem& problem, const Schedule& schedule, IntegrationResult& out) = 0;
 

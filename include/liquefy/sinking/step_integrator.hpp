@@ -22,7 +22,6 @@ class StepIntegrator final : public Integrator {
   StepIntegrator& operator=(const StepIntegrator&) = delete;
 
   [[nodiscard]] std::string_view name() const override;
-  [[nodiscard]] bool supports(const SinkingProblem&, const Schedule&, std::string*) const override;
   void integrate(const SinkingProblem& problem, const Schedule& schedule, IntegrationResult& out) override;
   using Integrator::integrate;
 

@@ -24,7 +24,6 @@ class SundialsIntegrator final : public Integrator {
   SundialsIntegrator& operator=(const SundialsIntegrator&) = delete;
 
   [[nodiscard]] std::string_view name() const override;
-  [[nodiscard]] bool supports(const SinkingProblem&, const Schedule&, std::string*) const override;
   void integrate(const SinkingProblem& problem, const Schedule& schedule, IntegrationResult& out) override;
   using Integrator::integrate;
 
