@@ -38,50 +38,66 @@ Interval bootstrap_median_interval(const std::vector<double>& values, double lev
 }
 
 namespace {
-// The least-squares slope of ln y on ln x; NaN with fewer than two distinct x.
-double log_log_slope(const std::vector<std::pair<double, double>>& xy) {
-  if (xy.size() < 2) return NAN;
-  double mx = 0, my = 0;
-  for (const auto& [x, y] : xy) mx += std::log(x), my += std::log(y);
-  mx /= static_cast<double>(xy.size()), my /= static_cast<double>(xy.size());
-  double sxx = 0, sxy = 0;
-  for (const auto& [x, y] : xy) {
-    const double dx = std::log(x) - mx;
-    sxx += dx * dx, sxy += dx * (std::log(y) - my);
-  }
+// The least-squares slope of v on u; NaN with fewer than two distinct u.
+double slope(const std::vector<std::pair<double, double>>& uv) {
+  if (uv.size() < 2) return NAN;
+  double mu = 0, mv = 0;
+  for (const auto& [u, v] : uv) mu += u, mv += v;
+  mu /= static_cast<double>(uv.size()), mv /= static_cast<double>(uv.size());
+  double suu = 0, suv = 0;
+  for (const auto& [u, v] : uv) suu += (u - mu) * (u - mu), suv += (u - mu) * (v - mv);
   // Distinct x spread ln x by far more than rounding: a zero (or rounding-sized) spread is one x.
-  return sxx > 1e-24 * static_cast<double>(xy.size()) ? sxy / sxx : NAN;
+  return suu > 1e-24 * static_cast<double>(uv.size()) ? suv / suu : NAN;
 }
 }  // namespace
 
 PowerLaw power_law_exponent(const std::vector<std::vector<std::pair<double, double>>>& groups, double level,
                             int resamples, std::uint64_t rng_seed) {
-  std::vector<std::vector<std::pair<double, double>>> usable;
+  // (ln x, ln y) per group, what the log axes can take.
+  std::vector<std::vector<std::pair<double, double>>> logs;
   PowerLaw out;
+  std::vector<double> xs;
   for (const auto& g : groups) {
     std::vector<std::pair<double, double>> kept;
     for (const auto& [x, y] : g)
-      if (std::isfinite(x) && std::isfinite(y) && x > 0 && y > 0) kept.emplace_back(x, y);
+      if (std::isfinite(x) && std::isfinite(y) && x > 0 && y > 0)
+        kept.emplace_back(std::log(x), std::log(y)), xs.push_back(x);
     if (kept.empty()) continue;
     out.samples += static_cast<long>(kept.size());
-    usable.push_back(std::move(kept));
+    out.replicated += kept.size() > 1;
+    logs.push_back(std::move(kept));
   }
-  out.groups = static_cast<long>(usable.size());
+  out.groups = static_cast<long>(logs.size());
+  std::sort(xs.begin(), xs.end());
+  out.distinct_x = static_cast<long>(std::unique(xs.begin(), xs.end()) - xs.begin());
   std::vector<std::pair<double, double>> all;
-  for (const auto& g : usable) all.insert(all.end(), g.begin(), g.end());
-  out.exponent = log_log_slope(all);
-  if (!std::isfinite(out.exponent) || resamples < 1) return out;
+  for (const auto& g : logs) all.insert(all.end(), g.begin(), g.end());
+  out.exponent = slope(all);
+  // The interval needs the seeds' scatter at two points at least; a point of one sample is
+  // the same in every resample.
+  if (!std::isfinite(out.exponent) || resamples < 1 || out.replicated < 2) return out;
+  // Resampling n values with replacement has (n - 1) / n of their variance: each group's
+  // ln y spread about its mean is widened by sqrt(n / (n - 1)) first, so that three seeds per
+  // point give a 95 % interval, not an 89 % one (measured in the tests).
+  for (auto& g : logs) {
+    if (g.size() < 2) continue;
+    const double n = static_cast<double>(g.size());
+    double m = 0;
+    for (const auto& uv : g) m += uv.second;
+    m /= n;
+    for (auto& uv : g) uv.second = m + std::sqrt(n / (n - 1)) * (uv.second - m);
+  }
   std::mt19937_64 rng(rng_seed);
   std::vector<double> slopes;
   slopes.reserve(static_cast<std::size_t>(resamples));
   for (int b = 0; b < resamples; ++b) {
     all.clear();
-    for (const auto& g : usable) {
+    for (const auto& g : logs) {
       const auto n = static_cast<u128>(g.size());
       for (std::size_t k = 0; k < g.size(); ++k)
         all.push_back(g[static_cast<std::size_t>((static_cast<u128>(rng()) * n) >> 64)]);
     }
-    if (const double s = log_log_slope(all); std::isfinite(s)) slopes.push_back(s);
+    if (const double s = slope(all); std::isfinite(s)) slopes.push_back(s);
   }
   const double tail = 0.5 * (1.0 - level);
   out.ci = {quantile(slopes, tail), quantile(slopes, 1.0 - tail)};

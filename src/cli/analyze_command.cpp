@@ -371,8 +371,10 @@ int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
     out << "t_half*PGV   no H.L. run with a half-life\n";
   if (const auto& b = s.t_50_pgv; s.has_t_50_pgv())
     out << "t_50 ~ PGV^b over " << b.samples << " H.L. run(s) at " << b.groups
-        << " grid points: b = " << fmt(b.exponent, 3) << " [95 % CI " << fmt(b.ci.lo, 3) << ", " << fmt(b.ci.hi, 3)
-        << "] (least squares on ln t_50, ln PGV; seeds resampled within their point); the drag law's t ~ C / PGV "
+        << " grid points: b = " << fmt(b.exponent, 3)
+        << (std::isfinite(b.ci.lo) ? " [95 % CI " + fmt(b.ci.lo, 3) + ", " + fmt(b.ci.hi, 3) + "]"
+                                   : std::string(" (no interval: fewer than two points have two seeds or more)"))
+        << " (least squares on ln t_50, ln PGV; seeds resampled within their point); the drag law's t ~ C / PGV "
            "is b = -1\n";
   for (const auto& e : ensembles) {
     const auto& c = runs[e.members.front()].conditions;

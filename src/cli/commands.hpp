@@ -181,7 +181,8 @@ struct DemCostOptions {
   bool no_progress = false;
   // Keys are the flags ("--gamma").
   std::vector<ConfigProblem> problems() const;
-  // The flags given that differ from the defaults: refused by the other charts.
+  // The dem-cost flags that were given (those with no default to compare against, and
+  // --seeds other than 1): the other charts refuse them.
   std::vector<std::string> given_flags() const;
 };
 

@@ -463,8 +463,8 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
             "excluded (s), wall_s its wall time (s), t_half_s the paper's half-life (s), t_50_s time to half the final "
             "settlement (s), h_final_over_iso (1), *_sd the sample standard deviation over the seeds (same unit), "
             "*_rel_err |x / x_ref - 1| of the means (1), h_final_over_iso_err |h/h_iso - ref| (1), *_err_se the "
-            "error's standard error from the seeds' scatter (same unit); values are means over the seeds that came "
-            "to rest (seeds_ok); empty: not available\n";
+            "error's standard error from the seeds' scatter (same unit; t_50 and h only); values are means over the "
+            "seeds that came to rest (seeds_ok); empty: not available\n";
       os << "series,run,dt_s,grains,box_width_m,seeds,seeds_ok,status,regime,cpu_s,wall_s,particle_steps,t_half_s,"
             "t_50_s,t_50_sd_s,h_final_over_iso,h_final_over_iso_sd,t_half_rel_err,t_50_rel_err,t_50_rel_err_se,"
             "h_final_over_iso_err,h_final_over_iso_err_se,regime_as_reference,note\n";
@@ -584,8 +584,8 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
       std::string text = std::string(what) + " off by " + fmt(scale * e.value, 2);
       if (std::isfinite(e.se))
         text += " +- " + fmt(scale * e.se, 2) + unit + (e.value > 2 * e.se ? "" : " (not resolved)");
-      else
-        text += unit;
+      else  // with seeds, a missing standard error is a figure from one seed: no scatter to judge it by
+        text += unit + (d.seeds > 1 ? " (one seed has it: not resolved)" : "");
       against.push_back(text);
     };
     off("t_50", rows[i].t_50, 100, " %");

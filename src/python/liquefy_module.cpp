@@ -524,7 +524,7 @@ py::dict analyze(const py::object& paths_arg, bool experiment, bool h_inf_from_f
   s["t_half_pgv_q3_m"] = when(sp.q3);
   s["t_half_pgv_min_m"] = when(sp.min);
   s["t_half_pgv_max_m"] = when(sp.max);
-  const auto b = [&](double x) { return sum.has_t_50_pgv() ? opt(x) : py::object(py::none()); };
+  const auto b = [&](double x) { return sum.has_t_50_pgv() && std::isfinite(x) ? opt(x) : py::object(py::none()); };
   s["t_50_pgv_exponent"] = b(sum.t_50_pgv.exponent);
   s["t_50_pgv_exponent_ci_lo"] = b(sum.t_50_pgv.ci.lo);
   s["t_50_pgv_exponent_ci_hi"] = b(sum.t_50_pgv.ci.hi);

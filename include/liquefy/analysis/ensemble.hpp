@@ -36,14 +36,18 @@ Interval bootstrap_median_interval(const std::vector<double>& values, double lev
 // The exponent b of y = a x^b, by least squares on (ln x, ln y) over every sample of every
 // group (a group: the realizations of one grid point), and its percentile-bootstrap interval
 // over the realizations: each resample draws, within each group, as many samples as it has,
-// with replacement (the seeds are the unit of chance; the grid points stay as they are).
-// Samples with a non-finite or non-positive x or y are left out. The exponent and interval
-// are NaN with fewer than two distinct x; resamples with fewer are dropped. Same RNG
-// conventions as bootstrap_median_interval.
+// with replacement (the seeds are the unit of chance; the grid points stay as they are), after
+// widening each group's ln y about its mean by sqrt(n / (n - 1)) (resampling n values keeps
+// only (n - 1) / n of their variance). Samples with a non-finite or non-positive x or y are
+// left out. The exponent is NaN with fewer than two distinct x; the interval also with fewer
+// than two groups of two samples or more (the scatter is then unknown). Same RNG conventions
+// as bootstrap_median_interval.
 struct PowerLaw {
   double exponent = NAN;
   Interval ci{NAN, NAN};
   long groups = 0, samples = 0;  // those with a usable sample, and the samples used
+  long replicated = 0;           // groups with two samples or more
+  long distinct_x = 0;           // distinct x among the samples
 };
 PowerLaw power_law_exponent(const std::vector<std::vector<std::pair<double, double>>>& groups, double level = 0.95,
                             int resamples = default_resamples, std::uint64_t rng_seed = default_bootstrap_seed);

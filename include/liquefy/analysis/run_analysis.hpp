@@ -93,9 +93,9 @@ struct RunsSummary {
   long rigid = 0, hl = 0, gel = 0, dry = 0, too_short = 0;
   Spread t_half_pgv;  // m
   PowerLaw t_50_pgv;  // 1; NaN without trajectories or with fewer than two PGVs
-  // Whether t_50_pgv is worth saying: an exponent over three grid points or more (two give a
-  // line, not a test).
-  [[nodiscard]] bool has_t_50_pgv() const { return std::isfinite(t_50_pgv.exponent) && t_50_pgv.groups >= 3; }
+  // Whether t_50_pgv is worth saying: an exponent over three PGVs or more (two give a line,
+  // not a test). Its interval may still be NaN (no seeds to resample).
+  [[nodiscard]] bool has_t_50_pgv() const { return std::isfinite(t_50_pgv.exponent) && t_50_pgv.distinct_x >= 3; }
 };
 RunsSummary summarize_runs(const std::vector<RunAnalysis>& runs);
 // `trajectories[i]` is the run `runs[i]` was analysed from.

@@ -161,10 +161,13 @@ TEST(Ensemble, APowerLawNeedsTwoDistinctPositiveX) {
 
 // y = 2 x^-0.5 e^eps, eps ~ N(0, 0.3^2), 3 seeds at 9 points spanning x 1..100: over 200
 // such data sets the slope is unbiased (mean within 4 standard errors of -0.5) and the 95 %
-// interval covers -0.5 about as often as a resampling of 3 per point can: its variance is
-// (n-1)/n = 2/3 of the slope's, so it covers P(|Z| < 1.96 sqrt(2/3)) = 89 % of the time
-// (binomial s.d. over 200 sets: 2.2 %); [80, 97] % is four of those either side.
-TEST(Ensemble, ThePowerLawIntervalCoversTheTrueExponentAsOftenAsThreeSeedsAllow) {
+// interval covers -0.5 close to 95 % of the time. Without the sqrt(n / (n - 1)) widening a
+// resampling of 3 per point keeps 2/3 of the variance and covers P(|Z| < 1.96 sqrt(2/3)) =
+// 89 % (an independent resampling measured 87.5 %; with the widening 94.3 %). The binomial
+// s.d. over 200 sets is 1.5 % at 95 %: [89, 99] % is four of those either side, and excludes
+// the unwidened 89 % only just, so a lost widening is caught about half the time; the
+// interval test below catches it always.
+TEST(Ensemble, ThePowerLawIntervalCoversTheTrueExponentAbout95PercentOfTheTime) {
   std::mt19937_64 rng(7);
   std::normal_distribution<double> eps(0.0, 0.3);
   const int sets = 200;
@@ -183,6 +186,42 @@ TEST(Ensemble, ThePowerLawIntervalCoversTheTrueExponentAsOftenAsThreeSeedsAllow)
   }
   const double mean = sum / sets, sd = std::sqrt(sum2 / sets - mean * mean);
   EXPECT_NEAR(mean, -0.5, 4 * sd / std::sqrt(double(sets)));
-  EXPECT_GE(covered, 160) << covered << " of " << sets;
-  EXPECT_LE(covered, 194) << covered << " of " << sets;
+  EXPECT_GE(covered, 178) << covered << " of " << sets;
+  EXPECT_LE(covered, 198) << covered << " of " << sets;
+}
+
+// Two seeds at each of three points, ln y = -ln x + (+-d): the resamples' slopes are those of
+// the widened values m +- sqrt(2) d, so the interval reaches the slope the most extreme
+// resample gives, and the unwidened values could not reach it.
+TEST(Ensemble, ThePowerLawIntervalWidensEachPointsScatterBySqrtNOverNMinusOne) {
+  const double d = 0.1;
+  Groups g;
+  for (double x : {1.0, std::exp(1.0), std::exp(2.0)})
+    g.push_back({{x, std::exp(-std::log(x) + d)}, {x, std::exp(-std::log(x) - d)}});
+  const auto p = power_law_exponent(g, 0.95, 4000);
+  EXPECT_NEAR(p.exponent, -1.0, 1e-12);
+  EXPECT_EQ(p.replicated, 3);
+  // Extreme resamples: the first point both high, the last both low (or the reverse): slope
+  // -1 -+ sqrt(2) d (the points at ln x = 0, 2 move by sqrt(2) d each, over a run of 2). Each
+  // has probability 1/64, so the 2.5 % quantile lies beyond the next grid value,
+  // -1 - sqrt(2) d / 2, and within the extreme.
+  EXPECT_LT(p.ci.lo, -1.0 - std::sqrt(2.0) * d / 2 + 1e-12);
+  EXPECT_GE(p.ci.lo, -1.0 - std::sqrt(2.0) * d - 1e-12);
+  EXPECT_LT(p.ci.lo, -1.0 - d);  // beyond what the unwidened values could give
+  EXPECT_GT(p.ci.hi, -1.0 + d);
+}
+
+// One sample per point: every resample is the data, so there is no interval to give.
+TEST(Ensemble, ThePowerLawHasNoIntervalWithoutRepeatedSeeds) {
+  Groups g;
+  for (double x : {1.0, 2.0, 4.0}) g.push_back({{x, 3 / x * (x == 2.0 ? 1.1 : 1.0)}});
+  auto p = power_law_exponent(g);
+  EXPECT_TRUE(std::isfinite(p.exponent));
+  EXPECT_TRUE(std::isnan(p.ci.lo) && std::isnan(p.ci.hi));
+  EXPECT_EQ(p.replicated, 0);
+  EXPECT_EQ(p.distinct_x, 3);
+  g[0].push_back({1.0, 3.3});  // one point with two seeds: still no scatter to resample elsewhere
+  p = power_law_exponent(g);
+  EXPECT_TRUE(std::isnan(p.ci.lo));
+  EXPECT_EQ(p.replicated, 1);
 }
