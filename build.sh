@@ -28,6 +28,8 @@ packages=(g++ cmake make libsundials-dev libgsl-dev libeigen3-dev libnlopt-cxx-d
 # The SciPy comparison runs with the distribution's interpreter, the one that sees python3-scipy
 # (a pyenv, conda or venv `python3` on PATH may not).
 [ "${1:-run}" = bench ] && packages+=(python3-scipy)
+# The suite's style check (label style) holds the tree to clang-format 14, Debian 12's.
+[ "${1:-run}" = test ] && packages+=(clang-format)
 # The lesson page's tests drive a real headless browser.
 [ "${1:-run}" = browser ] && packages+=(chromium)
 # The job-array test starts its own munged, slurmctld and slurmd.
