@@ -21,7 +21,8 @@ std::string SeedBootstrap::summary() const {
   return "C over seeds: median " + fmt(median) + " m, " + fmt(100.0 * level, 3) + " % interval [" + fmt(interval.lo) +
          ", " + fmt(interval.hi) + "] m (" + std::to_string(resamples) +
          " refits on resamples of the seeds within each of " + std::to_string(points_with_seeds) + " of " +
-         std::to_string(points) + " grid points with >= 2 runs; RNG seed " + std::to_string(rng_seed) +
+         std::to_string(points) + " grid points with >= 2 runs; " + std::to_string(solves) + " ODE solves; RNG seed " +
+         std::to_string(rng_seed) +
          (not_converged ? "; " + std::to_string(not_converged) + " refits did not converge, left out" : "") + ")";
 }
 
@@ -69,15 +70,22 @@ SeedBootstrap bootstrap_over_seeds(const std::vector<ReferenceRun>& runs, FitOpt
   fit.constant.initial = start.drag.constant;
   fit.pgv_exponent.initial = start.drag.pgv_exponent;
   fit.final_depth_factor.initial = start.drag.final_depth_factor;
-  fit.initial_run_factors.clear();  // the resample's runs differ from the start's
+  // The full fit's factor of each run, where it has one per run (in the runs' order).
+  const bool warm = options.warm_run_factors && fit.depth_factor_per_run && start.runs.size() == runs.size();
   std::mt19937_64 rng(options.rng_seed);
   std::vector<double> constants;
   for (int b = 0; b < options.resamples; ++b) {
     std::vector<ReferenceRun> sample;
     sample.reserve(runs.size());
+    fit.initial_run_factors.clear();
     for (const auto& g : groups)
-      for (std::size_t k = 0; k < g.size(); ++k) sample.push_back(runs[g[g.size() >= 2 ? draw(rng, g.size()) : 0]]);
+      for (std::size_t k = 0; k < g.size(); ++k) {
+        const std::size_t i = g[g.size() >= 2 ? draw(rng, g.size()) : 0];
+        sample.push_back(runs[i]);
+        if (warm) fit.initial_run_factors.push_back(start.runs[i].final_depth_factor);
+      }
     const auto r = fit_drag(sample, fit);
+    out.solves += r.solves;
     if (r.converged())
       constants.push_back(r.drag.constant);
     else

@@ -20,6 +20,11 @@ struct SeedBootstrapOptions {
   int resamples = 200;                // refits; 200 resolve a 95 % interval's ends to a few %
   std::uint64_t rng_seed = 20261217;  // fixed: the same interval every time for the same runs
   double level = 0.95;                // the percentile interval's coverage
+  // With depth_factor_per_run: each refit's run factors start at the full fit's factor of the
+  // run drawn (a resample holds the same runs, some twice), so a refit begins near its
+  // optimum; false: at the options' start for every run, as a fit from scratch would. Both
+  // converge to the same optimum within the fit's tolerance (tested).
+  bool warm_run_factors = true;
   // Called after each refit with (done, resamples); may throw to stop (the exception propagates).
   std::function<void(int, int)> progress;
   [[nodiscard]] Problems problems() const;
@@ -30,6 +35,7 @@ struct SeedBootstrap {
   int not_converged = 0;
   long points = 0;              // grid points among the runs
   long points_with_seeds = 0;   // of them, with >= 2 runs: the ones resampled
+  long solves = 0;              // ODE solves over all refits (the bootstrap's cost)
   double median = 0.0;          // m, of the refitted C
   analysis::Interval interval;  // m, percentile interval of the refitted C at `level`
   double level = 0.95;

@@ -654,3 +654,36 @@ TEST(SeedBootstrap, MeasuresTheSpreadOfCOverSeedsThatTheStandardErrorMisses) {
   bo.resamples = 5;
   EXPECT_THROW(bootstrap_over_seeds(spread, o, fit, bo), ConfigError);
 }
+
+// With a factor per run, the refits start from the full fit's factors of the runs they draw:
+// the same optimum as a cold start (C to 1e-5 relative, LM's xtol 1e-8 on a well-conditioned
+// misfit) in fewer ODE solves. The seeded runs level off at 0.8 of isostasy, far from the
+// cold start's 1.
+TEST(SeedBootstrap, WarmRunFactorsReachTheColdStartsOptimum) {
+  FitOptions o;
+  o.model = sinking::Model::overdamped;
+  o.leave_one_out = false;
+  o.depth_factor_per_run = true;
+  o.final_depth_factor = {1.0, 0.3, 1.5};
+  auto runs = seeded_runs({0.024, 0.027, 0.030});
+  for (auto& r : runs) {
+    // Level each run off at 0.8 of its plateau (chi = 1 - 0.8 (1 - chi)), as the DEM's do.
+    for (auto& c : r.trajectory.chi) c = 1.0 - 0.8 * (1.0 - c);
+  }
+  const auto fit = fit_drag(runs, o);
+  ASSERT_TRUE(fit.converged()) << fit.summary();
+  SeedBootstrapOptions warm;
+  warm.resamples = 20;
+  auto cold = warm;
+  cold.warm_run_factors = false;
+  // The same resamples (the RNG seed), refitted both ways; the per-refit constants compared
+  // through the medians and ends of the two intervals.
+  const auto bw = bootstrap_over_seeds(runs, o, fit, warm);
+  const auto bc = bootstrap_over_seeds(runs, o, fit, cold);
+  ASSERT_EQ(bw.resamples, 20);
+  ASSERT_EQ(bc.resamples, 20);
+  EXPECT_NEAR(bw.median, bc.median, 1e-5 * bc.median);
+  EXPECT_NEAR(bw.interval.lo, bc.interval.lo, 1e-5 * bc.median);
+  EXPECT_NEAR(bw.interval.hi, bc.interval.hi, 1e-5 * bc.median);
+  EXPECT_LT(bw.solves, bc.solves) << "a warm start costs fewer solves";
+}
