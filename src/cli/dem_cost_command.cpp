@@ -528,13 +528,15 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
         const bool is_ref = ref.count(series) && ref.at(series) == i;
         const double x = p.cpu.mean;
         // A point without the measure (no settlement, no final depth) is left out, not drawn as 100 %.
+        // The two measures of a point sit 3 % either side of its cost (on the log axis), so
+        // that their bars do not overlap.
         if (!is_ref && std::isfinite(rows[i].t_50.value)) {
-          t.x.push_back(x), t.y.push_back(rows[i].t_50.value), e1 = std::max(e1, rows[i].t_50.value);
-          bar_of(x, rows[i].t_50, false);
+          t.x.push_back(x / 1.03), t.y.push_back(rows[i].t_50.value), e1 = std::max(e1, rows[i].t_50.value);
+          bar_of(x / 1.03, rows[i].t_50, false);
         }
         if (!is_ref && std::isfinite(rows[i].h.value)) {
-          h.x.push_back(x), h.y.push_back(rows[i].h.value), e1 = std::max(e1, rows[i].h.value);
-          bar_of(x, rows[i].h, true);
+          h.x.push_back(x * 1.03), h.y.push_back(rows[i].h.value), e1 = std::max(e1, rows[i].h.value);
+          bar_of(x * 1.03, rows[i].h, true);
         }
         (is_ref ? refs : runs).x.push_back(x);
         (is_ref ? refs : runs).y.push_back(row);
