@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <random>
 #include <sstream>
 
@@ -134,6 +135,27 @@ std::string ensemble_key(const Trajectory& t) {
     key += std::string(k) + "=" + (it == t.meta.end() ? std::string("?") : it->second) + ";";
   }
   return key;
+}
+
+Realizations realization_groups(const std::vector<Trajectory>& runs) {
+  Realizations out;
+  std::map<std::string, std::size_t> point_of_key;
+  std::map<std::pair<std::size_t, std::string>, std::size_t> first_of_seed;  // (point, seed) -> run
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const auto key = ensemble_key(runs[i]);
+    if (key.empty()) {
+      out.points.push_back({{i}, false});
+      continue;
+    }
+    const auto [it, fresh] = point_of_key.emplace(key, out.points.size());
+    if (fresh) out.points.push_back({{}, true});
+    const auto [seed, first] = first_of_seed.emplace(std::pair{it->second, runs[i].meta.at("seed")}, i);
+    if (first)
+      out.points[it->second].runs.push_back(i);
+    else
+      out.duplicates.push_back({i, seed->second, it->second});
+  }
+  return out;
 }
 
 }  // namespace liquefy::analysis

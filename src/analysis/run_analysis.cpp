@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
-#include <set>
 
 #include "liquefy/core/error.hpp"
 #include "liquefy/core/units.hpp"
@@ -139,24 +137,13 @@ RunsSummary summarize_runs(const std::vector<RunAnalysis>& runs) {
 
 RunsSummary summarize_runs(const std::vector<RunAnalysis>& runs, const std::vector<Trajectory>& trajectories) {
   RunsSummary s = summarize_runs(runs);
-  // The H.L. sine runs grouped by grid point (ensemble_key; a run without one is a point of
-  // its own), each seed once: a run copied into two directories is one realization.
-  std::map<std::string, std::size_t> group_of_key;
-  std::set<std::pair<std::string, std::string>> seen;  // (key, seed)
+  // The H.L. sine runs of each grid point, each seed once.
   std::vector<std::vector<std::pair<double, double>>> groups;
-  for (std::size_t i = 0; i < runs.size() && i < trajectories.size(); ++i) {
-    const auto& t = trajectories[i];
-    if (!counts_as_hl(runs[i]) || t.header.motion) continue;
-    const std::pair xy{runs[i].conditions.pgv, half_settlement_time(t)};
-    const auto key = ensemble_key(t);
-    if (key.empty()) {
-      groups.push_back({xy});
-      continue;
-    }
-    if (!seen.emplace(key, t.meta.at("seed")).second) continue;
-    const auto [it, fresh] = group_of_key.emplace(key, groups.size());
-    if (fresh) groups.emplace_back();
-    groups[it->second].push_back(xy);
+  for (const auto& point : realization_groups(trajectories).points) {
+    groups.emplace_back();
+    for (std::size_t i : point.runs)
+      if (i < runs.size() && counts_as_hl(runs[i]) && !trajectories[i].header.motion)
+        groups.back().emplace_back(runs[i].conditions.pgv, half_settlement_time(trajectories[i]));
   }
   s.t_50_pgv = power_law_exponent(groups);
   return s;

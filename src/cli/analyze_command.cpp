@@ -75,31 +75,23 @@ struct Ensemble {
   double share_rigid = 0, share_hl = 0, share_gel = 0;
 };
 
-// Per run, its ensemble (none when it is alone or all its runs have one seed).
+// Per run, its ensemble (none when it is alone or all its runs have one seed): the grid
+// points of analysis::realization_groups with two seeds or more; a duplicate run belongs to
+// its point's ensemble and is named, not counted.
 std::vector<std::optional<std::size_t>> group_ensembles(const std::vector<RunAnalysis>& runs,
                                                         const std::vector<analysis::Trajectory>& traj,
                                                         std::vector<Ensemble>& out) {
   std::vector<std::optional<std::size_t>> of(runs.size());
-  std::map<std::string, std::size_t> by_key;
-  std::vector<Ensemble> all;
-  for (std::size_t i = 0; i < runs.size(); ++i) {
-    const auto key = analysis::ensemble_key(traj[i]);
-    if (key.empty()) continue;
-    auto [it, fresh] = by_key.emplace(key, all.size());
-    if (fresh) all.emplace_back();
-    all[it->second].members.push_back(i);
-  }
-  for (auto& e : all) {
-    std::map<std::string, std::size_t> seeds;  // seed -> its first member
+  const auto groups = analysis::realization_groups(traj);
+  for (std::size_t k = 0; k < groups.points.size(); ++k) {
+    const auto& point = groups.points[k];
+    if (!point.keyed || point.runs.size() < 2) continue;
+    Ensemble e;
+    e.members = point.runs;
+    e.seeds = static_cast<long>(point.runs.size());
     std::vector<double> thp, t50, hiso;
-    long rigid = 0, hl = 0, gel = 0, counted = 0;
-    for (std::size_t i : e.members) {
-      const auto [first, fresh] = seeds.emplace(traj[i].meta.at("seed"), i);
-      if (!fresh) {
-        e.duplicates.push_back(runs[i].source + " (seed " + first->first + ", as " + runs[first->second].source + ")");
-        continue;
-      }
-      ++counted;
+    long rigid = 0, hl = 0, gel = 0;
+    for (std::size_t i : point.runs) {
       const auto& a = runs[i];
       thp.push_back(a.t_half_pgv.value_or(NAN));
       t50.push_back(analysis::half_settlement_time(traj[i]));
@@ -107,12 +99,16 @@ std::vector<std::optional<std::size_t>> group_ensembles(const std::vector<RunAna
       if (!a.cls.too_short)
         (a.cls.regime == physics::Regime::rigid ? rigid : a.cls.regime == physics::Regime::hl ? hl : gel)++;
     }
-    e.seeds = static_cast<long>(seeds.size());
-    if (e.seeds < 2) continue;
+    for (const auto& d : groups.duplicates)
+      if (d.point == k) {
+        e.members.push_back(d.run);
+        e.duplicates.push_back(runs[d.run].source + " (seed " + traj[d.run].meta.at("seed") + ", as " +
+                               runs[d.first].source + ")");
+      }
     e.t_half_pgv = stat_of(thp);
     e.t_50 = stat_of(t50);
     e.h_over_iso = stat_of(hiso);
-    const double n = static_cast<double>(counted);
+    const double n = static_cast<double>(e.seeds);
     e.share_rigid = rigid / n, e.share_hl = hl / n, e.share_gel = gel / n;
     for (std::size_t i : e.members) of[i] = out.size();
     out.push_back(std::move(e));

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -63,5 +64,23 @@ double half_settlement_time(const Trajectory& t);
 // their seed: the packing's porosity, water level and h0 differ per seed and are not compared.
 // Empty for a run without a `seed` header line (not a DEM run): it is an ensemble of its own.
 std::string ensemble_key(const Trajectory& t);
+
+// Runs grouped into grid points: the runs that share an ensemble_key are realizations of one
+// point, each seed once (a run copied into two directories is one realization: a later run
+// with a seed its point already has is listed as a duplicate of the first); a run without a
+// key is a point of its own. Points in the order of their first run, members in input order.
+struct Realizations {
+  struct Point {
+    std::vector<std::size_t> runs;  // indices into the trajectories, one per seed
+    bool keyed = false;             // false: a run without a seed line, alone
+  };
+  struct Duplicate {
+    std::size_t run = 0, first = 0;  // the repeated run and the earlier one with its seed
+    std::size_t point = 0;           // the point they belong to
+  };
+  std::vector<Point> points;
+  std::vector<Duplicate> duplicates;
+};
+Realizations realization_groups(const std::vector<Trajectory>& runs);
 
 }  // namespace liquefy::analysis

@@ -225,3 +225,24 @@ TEST(Ensemble, ThePowerLawHasNoIntervalWithoutRepeatedSeeds) {
   EXPECT_TRUE(std::isnan(p.ci.lo));
   EXPECT_EQ(p.replicated, 1);
 }
+
+// Grid points from keys: two seeds of one point and a copy of the first, another point, and a
+// run without a seed. The copy is a duplicate of the first run, not a third seed.
+TEST(Ensemble, RealizationGroupsCountASeedOnceAndLeaveAKeylessRunAlone) {
+  Trajectory a;
+  a.meta = {{"scene", "m.toml"}, {"seed", "1"}, {"shaking.amplitude_m", "0.001"}, {"shaking.frequency_Hz", "12"}};
+  Trajectory b = a, copy = a, other = a, keyless;
+  b.meta["seed"] = "2";
+  other.meta["shaking.frequency_Hz"] = "18";
+  const auto g = realization_groups({a, keyless, b, other, copy});
+  ASSERT_EQ(g.points.size(), 3u);
+  EXPECT_EQ(g.points[0].runs, (std::vector<std::size_t>{0, 2}));
+  EXPECT_TRUE(g.points[0].keyed);
+  EXPECT_EQ(g.points[1].runs, (std::vector<std::size_t>{1}));
+  EXPECT_FALSE(g.points[1].keyed);
+  EXPECT_EQ(g.points[2].runs, (std::vector<std::size_t>{3}));
+  ASSERT_EQ(g.duplicates.size(), 1u);
+  EXPECT_EQ(g.duplicates[0].run, 4u);
+  EXPECT_EQ(g.duplicates[0].first, 0u);
+  EXPECT_EQ(g.duplicates[0].point, 0u);
+}
