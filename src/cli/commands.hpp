@@ -12,6 +12,7 @@
 #include "liquefy/core/error.hpp"
 #include "liquefy/io/run_paths.hpp"
 #include "liquefy/io/scene_reader.hpp"
+#include "liquefy/motion/record_law.hpp"
 
 namespace liquefy::cli {
 
@@ -97,6 +98,7 @@ struct FitCommandOptions {
   std::vector<std::string> half_lives;  // FILE=SECONDS: measured half-lives (override the analysis)
   bool no_leave_one_out = false, no_compare = false;
   bool compare_from_start = false;  // the comparison's NLopt fits from the start values too
+  std::string record_law = std::string(motion::default_record_law);  // --record-law: record-driven runs' law
   bool json = false;
   bool no_progress = false;     // no progress line on a terminal
   bool allow_unrested = false;  // fit runs whose header says rest: rested = false

@@ -63,6 +63,10 @@ void setup_fit(CLI::App& app, FitCommandOptions& o) {
   cmd->add_flag(
       "--compare-from-start", o.compare_from_start,
       "the comparison's NLopt fits start from the start values, not the lm optimum (an independent search, slower)");
+  cmd->add_option("--record-law", o.record_law,
+                  "how a record-driven run's record drives the drag: " + motion::record_law_choices() + " (default " +
+                      std::string(motion::default_record_law) +
+                      "; the overdamped and linear models only; the comparison fits every law)");
   cmd->add_flag("--json", o.json, "print one JSON object instead of the report");
   cmd->add_flag("--no-progress", o.no_progress, "no progress line on stderr (shown only on a terminal)");
   cmd->add_flag("--allow-unrested", o.allow_unrested,
@@ -91,6 +95,7 @@ fit::FitOptions fit_options(const FitCommandOptions& o, std::vector<ConfigProble
   q.max_evaluations = o.max_evaluations, q.x_rel_tol = o.x_rel_tol, q.f_rel_tol = o.f_rel_tol;
   q.leave_one_out = !o.no_leave_one_out;
   q.compare_from_start = o.compare_from_start;
+  q.record_law = o.record_law;
   const auto flag = [](std::string_view field) {
     std::string k = "--" + std::string(field);
     std::replace(k.begin(), k.end(), '_', '-');
@@ -239,7 +244,9 @@ int run_fit(const FitCommandOptions& o, std::ostream& out) {
         .add("pgv_reference", result.drag.pgv_reference)
         .add("final_depth_factor", result.drag.final_depth_factor)
         .add("final_depth_factor_se", se(fit::Parameter::final_depth_factor))
-        .add("depth_factor_per_run", result.depth_factor_per_run);
+        .add("depth_factor_per_run", result.depth_factor_per_run)
+        .add("record_law", result.record_law)  // "" when no run was record-driven
+        .add("record_runs", static_cast<long>(result.record_runs));
     if (result.depth_factor_per_run) {
       // In the order of "runs"; the top-level final_depth_factor is their median.
       std::vector<std::optional<double>> f, f_se;
@@ -264,9 +271,7 @@ int run_fit(const FitCommandOptions& o, std::ostream& out) {
           .add("constant_bootstrap_lo", boot->interval.lo)
           .add("constant_bootstrap_hi", boot->interval.hi);
     for (const auto& s : scores) {
-      const std::string m(sinking::model_names.name(s.model));
-      // The Levenberg–Marquardt fit under the plain names, the NLopt one with a suffix.
-      const std::string k = m + (s.method == fit::FitMethod::lm ? "" : "_nlopt");
+      const std::string k = fit::score_key(s);
       if (s.error.empty())
         j.add("aic_" + k, s.aic)
             .add("rms_misfit_" + k, s.rms_misfit)

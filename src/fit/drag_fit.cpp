@@ -73,7 +73,7 @@ using detail::parameters_for;
 class Evaluator {
  public:
   Evaluator(const std::vector<const ReferenceRun*>& runs, sinking::Model model, const sinking::IntegratorOptions& io,
-            const DragModel& initial)
+            const DragModel& initial, std::string_view law)
       : runs_(runs), model_(model) {
     for (const auto* run : runs) {
       Slot s;
@@ -81,8 +81,18 @@ class Evaluator {
       s.schedule.h0 = run->scene.intruder.initial_depth;
       s.schedule.t_end = t.empty() ? 0.0 : t.back();
       if (!(s.schedule.t_end > 0.0)) throw ConfigError(run->name, "t_s", "has no point after t = 0 s: nothing to fit");
+      s.times = model_times(*run, model, law, initial);
+      // Under a record the model runs to the law's warped end; a law that never lets the
+      // medium flow leaves the model at rest (chi(h0): its misfit says what the law is worth).
+      if (s.times.back() > 0.0) s.schedule.t_end = s.times.back();
+      s.mobile = s.times.back() > 0.0;
+      // The warped times fall between the output points (a sine run's fall on them), so the
+      // Hermite interpolation's (dt / t_scale)^4 error shows: 4 x the points make it 256 x
+      // smaller (1e-5 -> 1e-7 in chi on a 4 s record's fast start, tests/unit/fit/test_record_fit.cpp).
+      const double density = run->record ? 4.0 : 1.0;
       const long positive = static_cast<long>(std::count_if(t.begin(), t.end(), [](double x) { return x > 0.0; }));
-      s.schedule.output_interval = s.schedule.t_end / static_cast<double>(std::min(positive, max_model_points));
+      s.schedule.output_interval =
+          s.schedule.t_end / (density * static_cast<double>(std::min(positive, max_model_points)));
       const auto p = parameters_for(*run, initial);
       sinking::SinkOptions so;
       so.model = std::string(sinking::model_names.name(model));
@@ -102,12 +112,16 @@ class Evaluator {
     auto& s = slots_[i];
     const auto& run = *runs_[i];
     const sinking::SinkingProblem problem{model_, parameters_for(run, d)};
-    s.integrator->integrate(problem, s.schedule, s.result);
-    if (!sinking::is_success(s.result.status))
-      throw NumericalError(std::string(s.integrator->name()), "integrate",
-                           std::string(sinking::status_names.name(s.result.status)), s.result.t_reached,
-                           s.result.message + " (run " + run.name + ", C = " + fmt(d.constant) + " m)");
-    interpolate(s.result, run.trajectory.t, s.schedule.h0, s.h);
+    if (s.mobile) {
+      s.integrator->integrate(problem, s.schedule, s.result);
+      if (!sinking::is_success(s.result.status))
+        throw NumericalError(std::string(s.integrator->name()), "integrate",
+                             std::string(sinking::status_names.name(s.result.status)), s.result.t_reached,
+                             s.result.message + " (run " + run.name + ", C = " + fmt(d.constant) + " m)");
+    } else {
+      s.result = {};
+    }
+    interpolate(s.result, s.times, s.schedule.h0, s.h);
     s.chi.resize(s.h.size());
     const auto& shape = run.scene.intruder.shape;
     for (std::size_t q = 0; q < s.h.size(); ++q)
@@ -121,6 +135,8 @@ class Evaluator {
     std::unique_ptr<sinking::Integrator> integrator;
     sinking::IntegrationResult result;
     std::vector<double> h, chi;
+    std::vector<double> times;  // model times at the run's times (model_times)
+    bool mobile = true;         // the model moves at all (false: a law that kept the medium rigid)
     double v_inf = 0.0, v0 = 0.0;
   };
   std::vector<const ReferenceRun*> runs_;
@@ -166,9 +182,10 @@ struct Pool {
   Pool(const std::vector<ReferenceRun>& runs, const FitOptions& o, const DragModel& initial) {
     std::vector<const ReferenceRun*> all;
     for (const auto& r : runs) all.push_back(&r);
-    const Evaluator check(all, o.model, o.integrator, initial);
+    const Evaluator check(all, o.model, o.integrator, initial, o.record_law);
     models.reserve(runs.size());
-    for (const auto& r : runs) models.emplace_back(r, o.model, o.integrator);
+    for (const auto& r : runs)
+      models.emplace_back(r, o.model, o.integrator, model_times(r, o.model, o.record_law, initial));
   }
   // The runs `which` (indices), as a fit sees them.
   Models view(const std::vector<ReferenceRun>& runs, const std::vector<std::size_t>& which) {
@@ -376,22 +393,12 @@ void check_runs(const std::vector<ReferenceRun>& runs) {
 
 }  // namespace
 
-std::optional<ConfigProblem> record_driven_problem(const analysis::RunHeader& h) {
-  namespace k = analysis::header_key;
-  if (!h.motion) return std::nullopt;
-  return ConfigProblem{h.where(k::motion_file), k::motion_file,
-                       "= " + h.motion->file +
-                           ": this run was driven by a record, and fit calibrates the sine drag "
-                           "on sine-driven runs only (record-driven runs are not fitted yet): leave it out"};
-}
-
 physics::Scene run_scene(const physics::Scene& base, const analysis::Trajectory& t) {
   // The header is typed and range-checked by io's reader (run_header.hpp); here what the
   // scene needs of it, and the checks that depend on the scene (PGV > 0, h0 within the intruder).
   namespace k = analysis::header_key;
   const analysis::RunHeader& h = t.header;
   const std::string need = "needed to rebuild the run's scene";
-  if (auto bad = record_driven_problem(h)) throw ConfigError({*bad});
   std::vector<ConfigProblem> problems;
   if (!h.pgv)
     problems.push_back(h.missing(k::pgv, "PGV > 0 m/s, " + need));
@@ -421,25 +428,46 @@ physics::Scene run_scene(const physics::Scene& base, const analysis::Trajectory&
 }
 
 ReferenceRun make_reference_run(const physics::Scene& base, analysis::Trajectory trajectory,
-                                std::optional<double> t_half) {
+                                std::optional<double> t_half, std::optional<motion::GroundMotion> record) {
   ReferenceRun r;
   r.name = trajectory.source;
   r.scene = run_scene(base, trajectory);
   r.trajectory = std::move(trajectory);
   r.t_half = t_half;
+  r.record = std::move(record);
   return r;
 }
 
+std::vector<double> model_times(const ReferenceRun& run, sinking::Model model, std::string_view law,
+                                const DragModel& drag) {
+  if (!run.record) return run.trajectory.t;
+  if (model == sinking::Model::inertial)
+    throw ConfigError(run.name, "model",
+                      "= inertial cannot fit this run: it was driven by a record, and under a record law only the "
+                      "overdamped and linear models are fitted (their drag only sets the time scale, so the law's "
+                      "mobility is a time warp; the inertial model's would need a solve per stretch): give "
+                      "model overdamped or linear");
+  const auto& s = run.scene;
+  const auto th = physics::compute_thresholds(s.medium, s.intruder.shape, s.intruder.density, s.intruder.initial_depth);
+  physics::DragLaw d = s.drag;
+  d.constant = drag.constant;
+  d.pgv_exponent = drag.pgv_exponent;
+  d.pgv_reference = drag.pgv_reference;
+  const auto mob = motion::record_mobility(law, *run.record, {th.gamma_hl, d});
+  return physics::mobile_times(mob, run.trajectory.t);
+}
+
 std::vector<double> model_chi(const ReferenceRun& run, const DragModel& drag, sinking::Model model,
-                              const sinking::IntegratorOptions& integrator) {
-  Evaluator ev({&run}, model, integrator, drag);
+                              const sinking::IntegratorOptions& integrator, std::string_view law) {
+  Evaluator ev({&run}, model, integrator, drag, law);
   return ev.chi(0, drag);
 }
 
 ModelResponse model_response(const ReferenceRun& run, const DragModel& drag, sinking::Model model,
-                             const DragModel& reference, const sinking::IntegratorOptions& integrator) {
-  const Evaluator check({&run}, model, integrator, reference);
-  detail::RunModel m(run, model, integrator);
+                             const DragModel& reference, const sinking::IntegratorOptions& integrator,
+                             std::string_view law) {
+  const Evaluator check({&run}, model, integrator, reference, law);
+  detail::RunModel m(run, model, integrator, model_times(run, model, law, reference));
   const unsigned all = detail::d_constant | detail::d_exponent | detail::d_factor;
   m.at(reference, all);
   const auto& r = m.at(drag, all);
@@ -463,6 +491,9 @@ Problems FitOptions::problems() const {
     out.push_back({"", "depth_factor_per_run",
                    "= true violates: exclusive with fit_depth_factor (one shared factor or one per run)"});
   for (auto& p : prefixed(least_squares.problems(), "least_squares.")) out.push_back(std::move(p));
+  if (!motion::find_record_law(record_law))
+    out.push_back(
+        {"", "record_law", "= '" + record_law + "' is not a record law: one of " + motion::record_law_choices()});
   return out;
 }
 
@@ -541,6 +572,13 @@ FitResult fit_drag(const std::vector<ReferenceRun>& runs, const FitOptions& o) {
     throw ConfigError(prefixed(std::move(ps), "fit."));
   }
   check_runs(runs);
+  const long record_runs = std::count_if(runs.begin(), runs.end(), [](const ReferenceRun& r) { return r.record; });
+  if (record_runs && o.fit_exponent && motion::find_record_law(o.record_law)->uses_exponent)
+    throw ConfigError("", "fit_exponent",
+                      "= true cannot be fitted with record-driven runs under record law " + o.record_law +
+                          ": its mobility depends on n, which is held at its start value there (give n with the "
+                          "exponent's start value, or use a law without n: " +
+                          motion::record_law_choices() + ")");
   const Layout layout(o, runs.size());
   Pool pool(runs, o, layout.base);
   std::vector<std::size_t> all(runs.size());
@@ -551,6 +589,8 @@ FitResult fit_drag(const std::vector<ReferenceRun>& runs, const FitOptions& o) {
   res.model = o.model;
   res.method = o.method;
   res.depth_factor_per_run = o.depth_factor_per_run;
+  res.record_runs = static_cast<int>(record_runs);
+  if (record_runs) res.record_law = o.record_law;
   res.optimizer = optimize(ev, layout, o, layout.point(layout.base, o.initial_run_factors), "fit", true);
   const auto& x = res.optimizer.x;
   res.drag = layout.drag(x);
@@ -734,6 +774,11 @@ std::string FitResult::summary() const {
     s << "\n";
   }
   s << "law          t_half = (C / PGV) (PGV / " << fmt(drag.pgv_reference) << " m/s)^(1 - n)\n";
+  if (record_runs) {
+    const auto* law = motion::find_record_law(record_law);
+    s << "record law   " << record_law << " for the " << record_runs
+      << " record-driven run(s) (PGV: the record's): " << (law ? law->equation : "") << "\n";
+  }
   s << "misfit       rms " << fmt(rms_misfit, 4)
     << " (objective: sum over runs of the mean squared misfit = " << fmt(objective, 4) << "), RSS " << fmt(rss, 4)
     << ", AIC " << fmt(aic, 6) << " (n = " << points << ", k = " << free_parameters << ")\n";
@@ -772,55 +817,72 @@ std::string FitResult::summary() const {
 
 std::vector<ModelScore> compare_models(const std::vector<ReferenceRun>& runs, const FitOptions& options) {
   std::vector<ModelScore> out;
-  for (auto m : {sinking::Model::inertial, sinking::Model::overdamped, sinking::Model::linear}) {
-    std::optional<FitResult> lm;  // the model's Levenberg–Marquardt fit, where NLopt starts
-    for (auto method : {FitMethod::lm, FitMethod::nlopt}) {
-      FitOptions o = options;
-      o.model = m;
-      o.method = method;
-      o.leave_one_out = false;
-      if (method == FitMethod::nlopt && lm && !options.compare_nlopt_from_start) {
-        // From the optimum, with steps of 1 % of it: BOBYQA builds its model there.
-        o.constant.initial = lm->drag.constant;
-        o.pgv_exponent.initial = lm->drag.pgv_exponent;
-        if (!lm->depth_factor_per_run) o.final_depth_factor.initial = lm->drag.final_depth_factor;
-        o.initial_run_factors.clear();
-        if (lm->depth_factor_per_run)
-          for (const auto& r : lm->runs) o.initial_run_factors.push_back(r.final_depth_factor);
-        o.initial_step_fraction = 0.01;
-      }
-      if (options.progress)
-        o.progress = [&](const FitProgress& p) {
-          options.progress({"compare " + std::string(sinking::model_names.name(m)) + " " +
-                                std::string(fit_method_names.name(method)),
-                            p.evaluations, p.best, p.runs});
-        };
-      ModelScore sc;
-      sc.model = m;
-      sc.method = method;
-      const std::clock_t start = std::clock();
-      sc.from_optimum = method == FitMethod::nlopt && lm && !options.compare_nlopt_from_start;
-      try {
-        const auto r = fit_drag(runs, o);
-        if (method == FitMethod::lm) lm = r;
-        sc.constant = r.drag.constant;
-        sc.rms_misfit = r.rms_misfit;
-        sc.rss = r.rss;
-        sc.points = r.points;
-        sc.free_parameters = r.free_parameters;
-        sc.aic = r.aic;
-        sc.status = r.optimizer.status;
-        sc.evaluations = r.optimizer.evaluations;
-      } catch (const Error& e) {
-        // A model that cannot solve the runs (the linear model without equilibrium, an
-        // integration failure) is reported in the table, not fatal for the comparison.
-        sc.error = e.what();
-      }
-      sc.cpu_seconds = static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
-      out.push_back(sc);
-    }
+  const bool records = std::any_of(runs.begin(), runs.end(), [](const ReferenceRun& r) { return r.record; });
+  std::vector<std::string> laws{options.record_law};
+  if (records) {
+    laws.clear();
+    for (const auto& l : motion::record_laws()) laws.emplace_back(l.name);
   }
+  for (const auto& law : laws)
+    for (auto m : {sinking::Model::inertial, sinking::Model::overdamped, sinking::Model::linear}) {
+      if (records && m == sinking::Model::inertial) continue;  // not fitted under a record law (model_times)
+      std::optional<FitResult> lm;  // the model's Levenberg–Marquardt fit, where NLopt starts
+      for (auto method : {FitMethod::lm, FitMethod::nlopt}) {
+        FitOptions o = options;
+        o.model = m;
+        o.method = method;
+        o.record_law = law;
+        o.leave_one_out = false;
+        if (method == FitMethod::nlopt && lm && !options.compare_nlopt_from_start) {
+          // From the optimum, with steps of 1 % of it: BOBYQA builds its model there.
+          o.constant.initial = lm->drag.constant;
+          o.pgv_exponent.initial = lm->drag.pgv_exponent;
+          if (!lm->depth_factor_per_run) o.final_depth_factor.initial = lm->drag.final_depth_factor;
+          o.initial_run_factors.clear();
+          if (lm->depth_factor_per_run)
+            for (const auto& r : lm->runs) o.initial_run_factors.push_back(r.final_depth_factor);
+          o.initial_step_fraction = 0.01;
+        }
+        if (options.progress)
+          o.progress = [&](const FitProgress& p) {
+            options.progress({"compare " + (records ? law + " " : std::string()) +
+                                  std::string(sinking::model_names.name(m)) + " " +
+                                  std::string(fit_method_names.name(method)),
+                              p.evaluations, p.best, p.runs});
+          };
+        ModelScore sc;
+        sc.model = m;
+        sc.method = method;
+        if (records) sc.record_law = law;
+        const std::clock_t start = std::clock();
+        sc.from_optimum = method == FitMethod::nlopt && lm && !options.compare_nlopt_from_start;
+        try {
+          const auto r = fit_drag(runs, o);
+          if (method == FitMethod::lm) lm = r;
+          sc.constant = r.drag.constant;
+          sc.rms_misfit = r.rms_misfit;
+          sc.rss = r.rss;
+          sc.points = r.points;
+          sc.free_parameters = r.free_parameters;
+          sc.aic = r.aic;
+          sc.status = r.optimizer.status;
+          sc.evaluations = r.optimizer.evaluations;
+        } catch (const Error& e) {
+          // A model that cannot solve the runs (the linear model without equilibrium, an
+          // integration failure) is reported in the table, not fatal for the comparison.
+          sc.error = e.what();
+        }
+        sc.cpu_seconds = static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
+        out.push_back(sc);
+      }
+    }
   return out;
+}
+
+std::string score_key(const ModelScore& s) {
+  std::string law = s.record_law.empty() ? "" : s.record_law + "_";
+  std::replace(law.begin(), law.end(), '-', '_');
+  return law + std::string(sinking::model_names.name(s.model)) + (s.method == FitMethod::lm ? "" : "_nlopt");
 }
 
 std::string comparison_table(const std::vector<ModelScore>& scores) {
@@ -828,12 +890,16 @@ std::string comparison_table(const std::vector<ModelScore>& scores) {
   const ModelScore* best = nullptr;
   for (const auto& sc : scores)
     if (sc.error.empty() && (!best || sc.aic < best->aic)) best = &sc;
-  s << "models       model       optimizer  C (m)       rms misfit  AIC          delta AIC  evaluations  CPU (s)\n";
+  const bool laws =
+      std::any_of(scores.begin(), scores.end(), [](const ModelScore& sc) { return !sc.record_law.empty(); });
+  s << "models       " << (laws ? "record law       " : "")
+    << "model       optimizer  C (m)       rms misfit  AIC          delta AIC  evaluations  CPU (s)\n";
   for (const auto& sc : scores) {
     auto col = [&](const std::string& v, std::size_t w) {
       s << v << std::string(v.size() < w ? w - v.size() : 1, ' ');
     };
     s << "  ";
+    if (laws) col(sc.record_law, 17);
     col(std::string(sinking::model_names.name(sc.model)), 12);
     col(std::string(fit_method_names.name(sc.method)) + (sc.from_optimum ? "*" : ""), 11);
     if (!sc.error.empty()) {
@@ -849,6 +915,9 @@ std::string comparison_table(const std::vector<ModelScore>& scores) {
       << (sc.status == OptimizeStatus::converged ? "" : " (" + std::string(optimize_status_names.name(sc.status)) + ")")
       << "\n";
   }
+  if (laws)
+    s << "  (under a record law the inertial model is not fitted: the law's mobility is a time warp only for a drag "
+         "that sets the time scale alone, the overdamped and linear models)\n";
   for (const auto& sc : scores)
     if (sc.from_optimum) {
       s << "  (nlopt*: the NLopt algorithm started at the lm optimum, a check that it finds no lower misfit there; "

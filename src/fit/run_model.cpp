@@ -68,8 +68,13 @@ ParameterMotion factor_motion(const ReferenceRun& run, const DragModel& d) {
 
 }  // namespace
 
-RunModel::RunModel(const ReferenceRun& run, sinking::Model model, const sinking::IntegratorOptions& integrator)
-    : run_(&run), model_(model), integrator_(integrator), pgv_(run.scene.shaking->pgv()) {
+RunModel::RunModel(const ReferenceRun& run, sinking::Model model, const sinking::IntegratorOptions& integrator,
+                   std::vector<double> times)
+    : run_(&run), model_(model), integrator_(integrator), pgv_(run.scene.shaking->pgv()), times_(std::move(times)) {
+  if (times_.size() != run.trajectory.t.size())
+    throw ConfigError(run.name, "t_s", "needs one model time per time (internal: fit::model_times)");
+  if (!rescaled() && times_ != run.trajectory.t)
+    throw ConfigError(run.name, "model", "= inertial cannot take a time warp (a record law): overdamped or linear");
   const auto& in = run.scene.intruder;
   h0_ = in.initial_depth;
   v_inf_ = physics::isostatic_volume(in.shape, in.density, physics::effective_density(run.scene.medium));
@@ -139,7 +144,15 @@ const Response& RunModel::at(const DragModel& d, unsigned derivatives) {
   if (rescaled()) {
     const double t_half = time_scale(d, pgv_);
     const bool want_factor = derivatives & d_factor;
-    const double t_end = t.empty() ? 0.0 : t.back();
+    // The model's time: the run's, or under a record the law's warp of it (non-decreasing).
+    const auto& tm = times_;
+    const double t_end = tm.empty() ? 0.0 : tm.back();
+    if (!(t_end > 0.0)) {
+      // Never mobile (a record law that kept the medium rigid throughout): chi(h0) at rest,
+      // and C, n and the factor change nothing.
+      for (std::size_t q = 0; q < nq; ++q) out_.chi[q] = chi_of(h0_);
+      return out_;
+    }
     // The run's end in the reference's time: t t_ref / t_half.
     const double needed = have_reference_ ? t_end * ref_t_half_ / t_half : 0.0;
     if (!have_reference_ || ref_factor_ != d.final_depth_factor || (want_factor && !ref_has_factor_) ||
@@ -149,11 +162,11 @@ const Response& RunModel::at(const DragModel& d, unsigned derivatives) {
     const double dt = ref_span_ / reference_points;
     const double l = std::log(pgv_ / d.pgv_reference);
     for (std::size_t q = 0; q < nq; ++q) {
-      if (t[q] <= 0.0) {
+      if (tm[q] <= 0.0) {
         out_.chi[q] = chi_of(h0_);
         continue;
       }
-      const double tau = t[q] * ratio;
+      const double tau = tm[q] * ratio;
       // Interval [tau_j, tau_j+1] of the reference grid.
       const double x = tau / dt;
       const auto j = static_cast<std::size_t>(std::clamp(std::floor(x), 0.0, reference_points - 1.0));

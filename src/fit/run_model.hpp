@@ -37,8 +37,11 @@ struct Response {
 
 class RunModel {
  public:
-  // `integrator`: its rtol and max_steps apply (FitOptions::integrator).
-  RunModel(const ReferenceRun& run, sinking::Model model, const sinking::IntegratorOptions& integrator);
+  // `integrator`: its rtol and max_steps apply (FitOptions::integrator). `times`: the model
+  // time of each of the run's times (fit::model_times: the record law's time warp for a
+  // record-driven run, the run's own times otherwise); rescaled models only when it differs.
+  RunModel(const ReferenceRun& run, sinking::Model model, const sinking::IntegratorOptions& integrator,
+           std::vector<double> times);
 
   // chi at the run's times under `d`, with the derivatives in `derivatives`. The reference is
   // valid until the next call.
@@ -65,6 +68,7 @@ class RunModel {
   double pgv_;  // m/s
   double v_inf_ = 0.0, v0_ = 0.0, h0_ = 0.0;
   long solves_ = 0;
+  std::vector<double> times_;       // model times at the run's times (rescaled models)
   std::vector<double> positive_t_;  // the run's times after 0 (the direct solve's outputs)
   Response out_;
 

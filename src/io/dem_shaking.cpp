@@ -1,11 +1,13 @@
 #include "liquefy/io/dem_shaking.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <memory>
 #include <utility>
 
 #include "liquefy/core/hash.hpp"
 #include "liquefy/core/units.hpp"
+#include "liquefy/io/motion_reader.hpp"
 #include "liquefy/motion/baseline.hpp"
 #include "liquefy/motion/intensity.hpp"
 #include "liquefy/physics/mobility.hpp"
@@ -44,6 +46,57 @@ analysis::RunMotion run_motion(const SceneRecord& rec) {
   out.dt = m.dt;
   out.pga = im.pga, out.pgv = im.pgv, out.arias = im.arias, out.d5_95 = im.d5_95.duration;
   return out;
+}
+
+motion::GroundMotion run_record(const analysis::RunHeader& h) {
+  namespace k = analysis::header_key;
+  if (!h.motion) throw ConfigError(h.source, k::motion_file, "is missing: the run was not driven by a record");
+  const analysis::RunMotion& m = *h.motion;
+  const std::string at = h.where(k::motion_file);
+  LoadedMotion loaded;
+  try {
+    loaded = read_motion(m.file);
+  } catch (const Error& e) {
+    const bool missing = !std::filesystem::exists(m.file);
+    throw ConfigError(at, k::motion_file,
+                      "= " + m.file + ": the record that drove the run cannot be read again (" + e.what() + ")" +
+                          (missing ? "; run from where the run was made, so that its path resolves" : ""));
+  }
+  motion::MotionCut cut;
+  if (m.window == "d5-95") {
+    cut.d5_95 = true;
+  } else if (m.window == "start-end") {
+    // Only the window's length is in the header: one that began at the first sample rebuilds.
+    cut.start = loaded.motion.t0;
+    cut.end = loaded.motion.t0 + static_cast<double>(m.samples - 1) * m.dt;
+  } else if (m.window != "none") {
+    throw ConfigError(h.where(k::motion_hash), "motion.window",
+                      "= " + m.window + " is not a window: none | start-end | d5-95");
+  }
+  cut.scale = m.factor;
+  motion::PreparedMotion p;
+  try {
+    p = motion::prepare(loaded.motion, cut);
+  } catch (const Error& e) {
+    throw ConfigError(at, k::motion_file, "= " + m.file + " cannot be cut as the run's header says: " + e.what());
+  }
+  const motion::GroundMotion& g = p.motion;
+  auto differs = [&](std::string what) {
+    return ConfigError(h.where(k::motion_hash), k::motion_hash,
+                       "= 0x" + hex16(m.fnv1a64) + ": " + m.file + " cut (" + m.window + ") and scaled (x " +
+                           fmt(m.factor, 9) + ") is not the record that drove the run: " + what +
+                           " (the file changed, or a start-end window began after its first sample)");
+  };
+  if (static_cast<long>(g.size()) != m.samples || std::abs(g.dt - m.dt) > 1e-9 * m.dt)
+    throw differs(std::to_string(g.size()) + " samples at dt = " + fmt(g.dt) + " s, the header's " +
+                  std::to_string(m.samples) + " at " + fmt(m.dt) + " s");
+  if (samples_hash(g) == m.fnv1a64) return g;
+  const auto im = motion::intensity_measures(g);
+  auto close = [](double a, double b) { return std::abs(a - b) <= 1e-6 * std::max(std::abs(b), 1e-300); };
+  if (!close(im.pga, m.pga) || !close(im.pgv, m.pgv))
+    throw differs("PGA " + fmt(im.pga, 9) + " m/s^2 and PGV " + fmt(im.pgv, 9) + " m/s, the header's " + fmt(m.pga, 9) +
+                  " and " + fmt(m.pgv, 9));
+  return g;
 }
 
 namespace {

@@ -46,6 +46,7 @@ fit::FitOptions fit_options(const FitRequest& q, const std::function<std::string
   f.optimizer.f_rel_tol = q.f_rel_tol;
   f.leave_one_out = q.leave_one_out;
   f.compare_nlopt_from_start = q.compare_from_start;
+  f.record_law = q.record_law;
   for (auto& p : f.problems()) {
     p.key = key(p.key);
     problems.push_back(std::move(p));

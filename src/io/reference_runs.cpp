@@ -5,6 +5,7 @@
 #include "liquefy/analysis/run_analysis.hpp"
 #include "liquefy/core/error.hpp"
 #include "liquefy/core/units.hpp"
+#include "liquefy/io/dem_shaking.hpp"
 #include "liquefy/io/run_header.hpp"
 #include "liquefy/io/trajectory_reader.hpp"
 
@@ -33,16 +34,22 @@ ReferenceRuns load_reference_runs(const std::vector<std::string>& files, const R
   std::vector<analysis::Trajectory> hl;
   std::vector<std::string> hl_files, skipped;
   std::vector<std::optional<double>> measured;
-  std::vector<ConfigProblem> unrested;  // every such run at once, with the record-driven ones
+  std::vector<ConfigProblem> unrested;  // every such run at once, with records that do not rebuild
+  std::vector<std::optional<motion::GroundMotion>> records;
   for (const auto& f : files) {
     auto t = io::read_trajectory_csv(f);
     if (auto bad = analysis::unrested_problem(t); bad && !options.allow_unrested) {
       unrested.push_back(*bad);
       continue;
     }
-    if (auto bad = fit::record_driven_problem(t.header)) {  // whatever its regime: say so, not "not H.L."
-      unrested.push_back(*bad);
-      continue;
+    std::optional<motion::GroundMotion> record;
+    if (t.header.motion) {
+      try {
+        record = run_record(t.header);
+      } catch (const ConfigError& e) {  // whatever its regime: say so, not "not H.L."
+        for (const auto& p : e.problems()) unrested.push_back(p);
+        continue;
+      }
     }
     const auto cond = analysis::run_conditions(t);
     const auto cls = analysis::classify_trajectory(t);
@@ -72,6 +79,7 @@ ReferenceRuns load_reference_runs(const std::vector<std::string>& files, const R
     hl.push_back(std::move(t));
     hl_files.push_back(f);
     measured.push_back(th);
+    records.push_back(std::move(record));
   }
   if (!unrested.empty()) throw ConfigError(std::move(unrested));
   if (hl.empty()) {
@@ -127,7 +135,7 @@ ReferenceRuns load_reference_runs(const std::vector<std::string>& files, const R
   }
   ReferenceRuns out;
   for (std::size_t i = 0; i < hl.size(); ++i)
-    out.runs.push_back(fit::make_reference_run(bases[i], std::move(hl[i]), measured[i]));
+    out.runs.push_back(fit::make_reference_run(bases[i], std::move(hl[i]), measured[i], std::move(records[i])));
   out.files = std::move(hl_files);
   out.skipped = std::move(skipped);
   out.scene = std::move(loaded);

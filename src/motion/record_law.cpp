@@ -51,11 +51,11 @@ constexpr std::array<RecordLawInfo, 2> laws{{
     {"pgv-envelope",
      "t_half(t) = (C / PGV_env(t)) (PGV_env / pgv_reference)^(1 - n), PGV_env(t) = max |v| over the dominant period "
      "around t; mobility m = (PGV_env / PGV)^n",
-     &pgv_envelope},
+     &pgv_envelope, true},
     {"threshold-gated",
      "fluid (t_half = C / PGV) while A_env(t) = max |a| over the dominant period around t exceeds Gamma_HL g, "
      "rigid (no sinking) otherwise; mobility m = 1 or 0",
-     &threshold_gated},
+     &threshold_gated, false},
 }};
 
 }  // namespace

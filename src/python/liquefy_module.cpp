@@ -616,6 +616,8 @@ py::dict fit_call(const py::object& paths_arg, const FitArgs& a, const py::objec
   j["final_depth_factor"] = result.drag.final_depth_factor;
   j["final_depth_factor_se"] = se(fit::Parameter::final_depth_factor);
   j["depth_factor_per_run"] = result.depth_factor_per_run;
+  j["record_law"] = result.record_law;  // "" when no run was record-driven
+  j["record_runs"] = static_cast<long>(result.record_runs);
   if (result.depth_factor_per_run) {
     std::vector<std::optional<double>> f, f_se;
     for (const auto& r : result.runs) f.emplace_back(r.final_depth_factor), f_se.push_back(r.final_depth_factor_se);
@@ -646,8 +648,7 @@ py::dict fit_call(const py::object& paths_arg, const FitArgs& a, const py::objec
   j["runs"] = set.files;
   j["skipped"] = set.skipped;
   for (const auto& s : scores) {
-    const std::string k =
-        std::string(sinking::model_names.name(s.model)) + (s.method == fit::FitMethod::lm ? "" : "_nlopt");
+    const std::string k = fit::score_key(s);
     if (s.error.empty()) {
       j[py::str("aic_" + k)] = s.aic;
       j[py::str("rms_misfit_" + k)] = s.rms_misfit;
@@ -967,7 +968,7 @@ PYBIND11_MODULE(liquefy, m) {
          std::optional<std::pair<double, double>> exponent_range, std::optional<std::pair<double, double>> factor_range,
          int max_evaluations, double xtol, double ftol, const py::dict& half_lives, bool leave_one_out, bool compare,
          bool compare_from_start, bool allow_unrested, const py::object& initial, const py::object& out,
-         const py::object& progress) {
+         const py::object& progress, std::string record_law) {
         FitArgs a;
         auto fspath = py::module_::import("os").attr("fspath");
         a.scene = scene;
@@ -981,6 +982,7 @@ PYBIND11_MODULE(liquefy, m) {
         for (const auto& [k, v] : half_lives) a.half_lives[py::str(fspath(k)).cast<std::string>()] = v.cast<double>();
         q.leave_one_out = leave_one_out, a.compare = compare, q.compare_from_start = compare_from_start;
         a.allow_unrested = allow_unrested;
+        q.record_law = record_law;
         if (!initial.is_none()) q.initial = py::str(fspath(initial)).cast<std::string>();
         if (!out.is_none()) a.out = py::str(fspath(out)).cast<std::string>();
         return fit_call(paths, a, progress);
@@ -993,7 +995,7 @@ PYBIND11_MODULE(liquefy, m) {
       py::arg("xtol") = 1e-8, py::arg("ftol") = 1e-12, py::arg("half_lives") = py::dict(),
       py::arg("leave_one_out") = true, py::arg("compare") = true, py::arg("compare_from_start") = false,
       py::arg("allow_unrested") = false, py::arg("initial") = py::none(), py::arg("out") = py::none(),
-      py::arg("progress") = py::none(),
+      py::arg("progress") = py::none(), py::arg("record_law") = std::string(motion::default_record_law),
       "`liquefy fit`: the drag law calibrated against the H.L. runs among paths. The keyword arguments are its "
       "flags (--no-leave-one-out: leave_one_out=False, --no-compare: compare=False, --half-life F=S: half_lives={F: S}, "
       "ranges as (lo, hi) tuples, out: the calibration TOML). Returns the keys of fit --json, plus leave_one_out, "

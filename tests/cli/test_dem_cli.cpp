@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "chart_check.hpp"
@@ -198,7 +199,7 @@ std::vector<double> csv_column(const std::string& text, const std::string& name)
 // is the corrected displacement `liquefy motion --out` writes for the same cut and scale (the
 // engine evaluates the record's exact double integral at every step, so they agree to
 // rounding). The header says which record, with its hash, scale and intensity measures;
-// analyze reads the run; fit refuses it (record-driven runs are not fitted yet).
+// analyze reads the run; fit rebuilds its record.
 TEST(DemCli, AMotionDrivesTheWallsAndTheHeaderSaysWhichRecord) {
   Dir d("motion");
   const std::string rec = "models/motions/kt_f6_8s.AT2";
@@ -238,9 +239,49 @@ TEST(DemCli, AMotionDrivesTheWallsAndTheHeaderSaysWhichRecord) {
   EXPECT_TRUE(has(r.out, "\"motion_file\": \"" + rec + "\"")) << r.out;
   r = run_liquefy("analyze '" + d / "t.csv" + "'");
   EXPECT_TRUE(has(r.out, "record       " + d / "t.csv" + ": the walls followed " + rec + " (x ")) << r.out;
-  r = run_liquefy("fit '" + d / "t.csv" + "'");
+  // fit rebuilds the record from the header and reads the run: 0.2 s at 0.1 g leaves this
+  // small bed rigid, so it is skipped as not H.L. (the record-driven fit itself:
+  // tests/unit/fit/test_record_fit.cpp).
+  r = run_liquefy("fit '" + d / "t.csv" + "' --model overdamped");
   EXPECT_EQ(r.code, 2) << r.out << r.err;
-  EXPECT_TRUE(has(r.err, "motion_file = models/motions/kt_f6_8s.AT2: this run was driven by a record")) << r.err;
+  EXPECT_TRUE(has(r.err, "t.csv: rigid")) << r.err;
+}
+
+// fit rebuilds a record-driven run's record from the file its header names: a file that
+// changed since the run, or is gone, is refused with the header line and what differs.
+TEST(DemCli, FitRefusesARunWhoseRecordChangedOrIsGone) {
+  Dir d("motion_changed");
+  const std::string rec = d / "rec.AT2";
+  fs::copy_file(std::string(LIQUEFY_SOURCE_DIR) + "/models/motions/kt_f6_8s.AT2", rec);
+  auto r = run_liquefy("dem " + small + " --motion '" + rec +
+                       "' --set shaking.target_pga=0.1 --set shaking.end=0.1 --bed-cache '" + d / "cache" +
+                       "' --out '" + d / "t.csv" + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run_liquefy("fit '" + d / "t.csv" + "' --model overdamped");
+  EXPECT_TRUE(has(r.err, "not H.L.")) << "the record rebuilds: " << r.err;
+  {
+    // The first value of line 6 (samples 5-9, inside the 0.1 s window) changed: as many
+    // samples, another record.
+    std::string text = slurp(rec);
+    const auto line6 = [&] {
+      std::size_t at = 0;
+      for (int i = 0; i < 5; ++i) at = text.find('\n', at) + 1;
+      return at;
+    }();
+    const auto first = text.find_first_not_of(' ', line6);
+    text.replace(first, text.find(' ', first) - first, "0.0123");
+    std::ofstream(rec, std::ios::trunc) << text;
+  }
+  r = run_liquefy("fit '" + d / "t.csv" + "' --model overdamped");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(has(r.err, "t.csv:13: motion.fnv1a64 = 0x")) << r.err;
+  EXPECT_TRUE(has(r.err, "is not the record that drove the run: PGA")) << r.err;
+  fs::remove(rec);
+  r = run_liquefy("fit '" + d / "t.csv" + "' --model overdamped");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(has(r.err, "t.csv:12: motion_file = " + rec + ": the record that drove the run cannot be read again"))
+      << r.err;
+  EXPECT_TRUE(has(r.err, "run from where the run was made")) << r.err;
 }
 
 TEST(DemCli, AMotionRefusesTheSinesFlags) {

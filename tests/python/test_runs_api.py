@@ -316,16 +316,17 @@ def test_fit_errors_are_the_cli_errors(tmp_path):
     assert str(e.value) == lines[0]
     # Options: the CLI's messages, each under the keyword's name instead of the flag's
     # (--max-evaluations -> max_evaluations).
-    lines, rc = cli_errors("fit", RUNS, "--model", "bogus", "--max-evaluations", "0")
-    assert rc == 2 and len(lines) == 3
+    lines, rc = cli_errors("fit", RUNS, "--model", "bogus", "--max-evaluations", "0", "--record-law", "bogus")
+    assert rc == 2 and len(lines) == 4
     with pytest.raises(liquefy.ConfigError) as e:
-        liquefy.fit(RUNS, model="bogus", max_evaluations=0)
+        liquefy.fit(RUNS, model="bogus", max_evaluations=0, record_law="bogus")
 
     def keyword(line):
         flag, rest = line.split(" ", 1)
         return flag[2:].replace("-", "_") + " " + rest
     assert str(e.value).split("\n") == [keyword(line) for line in lines]
     assert [p["key"] for p in e.value.problems][:2] == ["model", "max_evaluations"]
+    assert e.value.problems[-1]["key"] == "record_law"
     # Runs with no H.L. run among them.
     rigid = os.path.join(RUNS, "sat_g0.01_f12.csv")
     lines, rc = cli_errors("fit", rigid)

@@ -17,6 +17,8 @@
 
 #include "liquefy/analysis/trajectory.hpp"
 #include "liquefy/fit/optimizer.hpp"
+#include "liquefy/motion/ground_motion.hpp"
+#include "liquefy/motion/record_law.hpp"
 #include "liquefy/physics/scene.hpp"
 #include "liquefy/sinking/integrator.hpp"
 #include "liquefy/sinking/model.hpp"
@@ -27,8 +29,15 @@ namespace liquefy::fit {
 struct ReferenceRun {
   std::string name;                 // its file, for messages and the report
   analysis::Trajectory trajectory;  // t_s, chi (1) are fitted
-  physics::Scene scene;             // the run's porosity, shaking and h0; its [drag] is replaced
-  std::optional<double> t_half;     // s, a measured half-life (optional): the C cross-check
+  // The run's porosity, shaking and h0; its [drag] is replaced. Under a record its shaking
+  // is the record's equivalent sine (physics::implied_sine: the drag's PGV and alpha_0).
+  physics::Scene scene;
+  std::optional<double> t_half;  // s, a measured half-life (optional): the C cross-check
+  // A run driven by a record: the motion the walls followed, windowed and scaled as they
+  // had it, its first sample at the trajectory's t = 0 (io's loader rebuilds it from the
+  // header's `# motion:` lines). The fit drives the model with FitOptions::record_law's
+  // mobility of it (motion/record_law.hpp); none: a sine-driven run.
+  std::optional<motion::GroundMotion> record;
 };
 
 // A run's scene: `base` (intruder shape and density, grain and fluid densities, friction) with
@@ -36,15 +45,11 @@ struct ReferenceRun {
 // (amplitude PGV / (2 pi f), frequency f, or f from Gamma, no duration) and initial depth h0.
 // Throws ConfigError naming the trajectory's file, the key and its range.
 physics::Scene run_scene(const physics::Scene& base, const analysis::Trajectory& trajectory);
-// A run driven by a record (its header's `# motion:` lines) cannot be fitted: its `shaking:`
-// line is only the record's equivalent sine, and the fit models the sine's drag. The one
-// message for it (run_scene throws it; io's loader collects it for every such run); none for
-// a sine-driven run.
-std::optional<ConfigProblem> record_driven_problem(const analysis::RunHeader& header);
-
-// A reference run from a trajectory: run_scene, plus an optional measured half-life (s).
+// A reference run from a trajectory: run_scene, plus an optional measured half-life (s) and,
+// for a record-driven run, the record that drove it.
 ReferenceRun make_reference_run(const physics::Scene& base, analysis::Trajectory trajectory,
-                                std::optional<double> t_half = std::nullopt);
+                                std::optional<double> t_half = std::nullopt,
+                                std::optional<motion::GroundMotion> record = std::nullopt);
 
 // The values of the drag model. C and n define t_half = (C / PGV) (PGV / pgv_reference)^(1 - n);
 // final_depth_factor moves the model's equilibrium to factor x h_iso by the effective density
@@ -57,12 +62,24 @@ struct DragModel {
   double final_depth_factor = 1.0;  // 1, h_inf / h_iso
 };
 
+// A record-driven run's model times (physics::mobile_times of `law`'s mobility, with the
+// run's Gamma_HL and drag exponent n = drag.pgv_exponent), or the run's own times for a
+// sine-driven run. Under a record only the overdamped and linear models are fitted: their
+// drag only sets the time scale, so the law's mobility m(t) is exactly the time warp
+// tau(t) = integral of m dt, and one solve of the equivalent sine answers every C. The
+// inertial model's velocity would need a solve per stretch of constant mobility; model
+// `inertial` with a record-driven run is a ConfigError naming the run.
+std::vector<double> model_times(const ReferenceRun& run, sinking::Model model, std::string_view law,
+                                const DragModel& drag);
+
 // The model's chi at each of the run's times (chi(h0) for t <= 0: at rest before shaking),
 // integrated on the run's span with `model` through the sinking integrator registry (closed
-// form where it is exact, else cvode-bdf). Throws NumericalError when the integrator fails,
-// ConfigError when the model cannot solve the run (the linear model without equilibrium).
+// form where it is exact, else cvode-bdf); a record-driven run through `law` (model_times).
+// Throws NumericalError when the integrator fails, ConfigError when the model cannot solve
+// the run (the linear model without equilibrium, the inertial model under a record).
 std::vector<double> model_chi(const ReferenceRun& run, const DragModel& drag, sinking::Model model,
-                              const sinking::IntegratorOptions& integrator = {});
+                              const sinking::IntegratorOptions& integrator = {},
+                              std::string_view law = motion::default_record_law);
 
 // The model as the fit evaluates it: chi at the run's times and its exact derivatives
 // d chi / dC (1/m), d chi / dn, d chi / d factor. For the overdamped and linear models one solve
@@ -75,7 +92,8 @@ struct ModelResponse {
 };
 ModelResponse model_response(const ReferenceRun& run, const DragModel& drag, sinking::Model model,
                              const DragModel& reference,
-                             const sinking::IntegratorOptions& integrator = {1e-9, 0.0, 100000});
+                             const sinking::IntegratorOptions& integrator = {1e-9, 0.0, 100000},
+                             std::string_view law = motion::default_record_law);
 
 enum class Parameter { constant, pgv_exponent, final_depth_factor };
 inline constexpr auto parameter_names =
@@ -151,6 +169,9 @@ struct FitOptions {
   // that NLopt finds no lower misfit there, at a fraction of the cost), or, true, from the same
   // start as it (an independent search; on the DEM runs ~20 s CPU more).
   bool compare_nlopt_from_start = false;
+  // How a record-driven run's record drives the drag (motion/record_law.hpp's registry);
+  // sine-driven runs ignore it. compare_models fits every law when a run is record-driven.
+  std::string record_law = std::string(motion::default_record_law);
 
   // Problems with the options, one string each, "name = value violates constraint".
   [[nodiscard]] Problems problems() const;
@@ -190,6 +211,8 @@ struct LeaveOneOut {
 struct FitResult {
   sinking::Model model = sinking::Model::inertial;
   FitMethod method = FitMethod::lm;
+  std::string record_law;    // the law record-driven runs were fitted under; "" when none was
+  int record_runs = 0;       // how many of the runs were record-driven
   OptimizeResult optimizer;  // status, evaluations, the backend's code, algorithm
   // The fitted values (held parameters at their initial value); with depth_factor_per_run its
   // final_depth_factor is the median of the runs' factors (RunFit::final_depth_factor).
@@ -231,10 +254,12 @@ FitResult fit_drag(const std::vector<ReferenceRun>& runs, const FitOptions& opti
 
 // Which reduction the data supports: the same fit for each sinking model (no leave-one-out),
 // by each optimizer (Levenberg–Marquardt and the NLopt algorithm of the options), so that a
-// disagreement between them shows.
+// disagreement between them shows; with a record-driven run, for each record law too (the
+// laws share the data, so their AICs compare directly).
 struct ModelScore {
   sinking::Model model = sinking::Model::inertial;
   FitMethod method = FitMethod::lm;
+  std::string record_law;     // "" unless a run is record-driven
   int evaluations = 0;        // objective (residual) evaluations
   double cpu_seconds = 0.0;   // s, process CPU time of the fit
   bool from_optimum = false;  // NLopt started at the model's Levenberg–Marquardt optimum
@@ -248,6 +273,9 @@ struct ModelScore {
   std::string error;  // why the model could not be fitted ("" when it was)
 };
 std::vector<ModelScore> compare_models(const std::vector<ReferenceRun>& runs, const FitOptions& options);
+// A score's name in `fit --json` and Python's fit (aic_<name>, ...): [law_]model[_nlopt], the
+// law's '-' as '_' (threshold_gated_overdamped), the Levenberg–Marquardt fit without suffix.
+std::string score_key(const ModelScore& score);
 // A table of the scores, best AIC marked.
 std::string comparison_table(const std::vector<ModelScore>& scores);
 

@@ -38,4 +38,12 @@ dem::WallRecord wall_record(const motion::GroundMotion& prepared);
 // the samples' hash, the cut and the scale, and the intensity measures of the prepared motion.
 analysis::RunMotion run_motion(const SceneRecord& record);
 
+// The record that drove a run, rebuilt from its header (`# motion_file:`, `# motion:`) for
+// the fit: the file read again (its path as the run named it, relative to where the run was
+// made), cut as the header says (d5-95, or a start-end window that began at the file's first
+// sample) and scaled by the header's factor. It must match the header: the same sample count
+// and dt, and the same hash or, when the factor's 9 printed digits round the samples, PGA and
+// PGV within 1e-6. A ConfigError names the header line and what differs.
+motion::GroundMotion run_record(const analysis::RunHeader& header);
+
 }  // namespace liquefy::io

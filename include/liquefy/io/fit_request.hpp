@@ -28,6 +28,7 @@ struct FitRequest {
   double x_rel_tol = 1e-8, f_rel_tol = 1e-12;
   bool leave_one_out = true;
   bool compare_from_start = false;  // the comparison's NLopt fits from the start values too
+  std::string record_law = std::string(motion::default_record_law);  // record-driven runs' law
 };
 
 // The fit's options from a request (reading `initial`: an IoError or ConfigError of that file

@@ -48,6 +48,9 @@ struct RecordLawInfo {
   std::string_view name;
   std::string_view equation;  // one line, for --help, reports and the README
   physics::Mobility (*mobility)(const GroundMotion& m, const CorrectedMotion& c, const RecordLawInputs& in);
+  // The mobility depends on the drag's PGV exponent n (so a fit of n under this law would
+  // have to move the mobility with it: fit refuses --fit-exponent on record runs then).
+  bool uses_exponent = false;
 };
 
 inline constexpr std::string_view default_record_law = "pgv-envelope";

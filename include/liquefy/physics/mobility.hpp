@@ -10,6 +10,7 @@
 // record's velocity); this header is only what the sinking module consumes. SI units.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -33,6 +34,28 @@ struct Mobility {
     return t;
   }
 };
+
+// The time the drag lets pass by t_q: tau(t_q) = integral from 0 to t_q of m(t) dt, t measured
+// from the record's first sample (t0 is not subtracted: t_q is the time since shaking
+// started), m = 0 after the record. For a drag that only sets the time scale (the overdamped
+// and linear models: alpha_0 h' = m(t) F(h)), h under the record at t is h of the record's
+// equivalent sine at tau(t): dh / dtau = F(h) / alpha_0. `t` must be increasing; t <= 0 gives 0.
+inline std::vector<double> mobile_times(const Mobility& m, const std::vector<double>& t) {
+  std::vector<double> out;
+  out.reserve(t.size());
+  std::size_t k = 0;  // intervals summed into `done`
+  double done = 0.0;  // tau(k dt)
+  for (double tq : t) {
+    if (!(tq > 0.0)) {
+      out.push_back(0.0);
+      continue;
+    }
+    while (k < m.factor.size() && static_cast<double>(k + 1) * m.dt <= tq) done += m.factor[k++] * m.dt;
+    const double part = k < m.factor.size() ? m.factor[k] * (tq - static_cast<double>(k) * m.dt) : 0.0;
+    out.push_back(done + std::max(part, 0.0));
+  }
+  return out;
+}
 
 // The sine an engineer's two numbers imply: x = A sin(w t) with A w^2 = PGA and A w = PGV,
 // i.e. A = PGV^2 / PGA, w = PGA / PGV (f = w / 2 pi). PGA in m/s^2, PGV in m/s, both > 0.
