@@ -298,10 +298,17 @@ double objective(Models& ev, const Layout& layout, std::span<const double> x) {
 }
 
 // The same objective as least squares: r = (chi_model - chi) / sqrt(N_r), so sum r^2 is it, and
-// the exact Jacobian of r from each run's derivatives.
+// the exact Jacobian of r from each run's derivatives, stored in blocks' layout: per row the
+// shared parameters' columns, then (a factor per run) the row's own run's factor.
+JacobianBlocks jacobian_blocks(Models& ev, const Layout& layout) {
+  JacobianBlocks b{layout.free.size(), layout.per_run > 0, {}};
+  for (std::size_t i = 0; i < ev.size(); ++i) b.rows.push_back(ev.run(i).trajectory.chi.size());
+  return b;
+}
+
 void residuals(Models& ev, const Layout& layout, std::span<const double> x, std::span<double> r,
                std::span<double> jac) {
-  const std::size_t k = layout.size();
+  const std::size_t shared = layout.free.size(), width = shared + (layout.per_run ? 1 : 0);
   const unsigned mask = jac.empty() ? 0u : layout.derivatives();
   std::size_t row = 0;
   for (std::size_t i = 0; i < ev.size(); ++i) {
@@ -310,8 +317,9 @@ void residuals(Models& ev, const Layout& layout, std::span<const double> x, std:
     const double w = 1.0 / std::sqrt(static_cast<double>(data.size()));
     for (std::size_t q = 0; q < data.size(); ++q, ++row) {
       r[row] = w * (resp.chi[q] - data[q]);
-      if (!jac.empty())
-        for (std::size_t j = 0; j < k; ++j) jac[row * k + j] = w * layout.column(resp, j, i, q);
+      if (jac.empty()) continue;
+      for (std::size_t j = 0; j < shared; ++j) jac[row * width + j] = w * layout.column(resp, j, i, q);
+      if (layout.per_run) jac[row * width + shared] = w * resp.d[2][q];
     }
   }
 }
@@ -335,7 +343,7 @@ OptimizeResult optimize(Models& ev, const Layout& layout, const FitOptions& o, c
                      const std::vector<double>& l_hi) {
       return least_squares(
           [&](std::span<const double> x, std::span<double> r, std::span<double> jac) { residuals(ev, l, x, r, jac); },
-          static_cast<std::size_t>(ev.points()), start, l_lo, l_hi, o.least_squares, report);
+          static_cast<std::size_t>(ev.points()), start, l_lo, l_hi, o.least_squares, report, jacobian_blocks(ev, l));
     };
     if (!cold_start || !layout.per_run || layout.free.empty()) return solve(layout, x0, lo, hi);
     // A factor per run from a cold start: first each run's factor with C (and n) held, then all

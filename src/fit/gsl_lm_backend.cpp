@@ -1,5 +1,12 @@
-// The GSL backend of fit::least_squares: the only file that includes GSL's multifit_nlinear
-// (Levenberg–Marquardt in a trust region, Moré scaling, QR). GSL is C: the residual callback
+// The GSL backend of fit::least_squares: the only file that includes GSL's multilarge_nlinear
+// (Levenberg–Marquardt in a trust region, Moré scaling, Cholesky on the normal equations).
+// multilarge rather than multifit: it asks for J^T J and products with J, never the m x n
+// matrix, so the Jacobian's block structure (JacobianBlocks: a factor per run touches only its
+// run's rows) makes them O(m w^2) for w stored columns per row. On the 27-run ensemble fit
+// (270,027 rows, 28 parameters, w = 2) multifit's QR on the dense Jacobian took 75 % of the 44 s
+// of CPU. The normal equations square the condition number; Moré's scaling and the LM damping
+// keep them solvable, and the fit's standard errors come from its own Gauss-Newton step
+// (uncertainty.hpp), not from here. GSL is C: the residual callback
 // catches whatever the user's function throws, keeps the std::exception_ptr and returns
 // GSL_EBADFUNC, which stops the driver; least_squares rethrows the original afterwards.
 //
@@ -8,7 +15,7 @@
 // x - lo ~ e^u: the solver then steps in ln C, which suits a time scale.
 #include <gsl/gsl_blas.h>
 #include <gsl/gsl_errno.h>
-#include <gsl/gsl_multifit_nlinear.h>
+#include <gsl/gsl_multilarge_nlinear.h>
 
 #include <algorithm>
 #include <cmath>
@@ -42,6 +49,9 @@ double logistic(double u) { return 1.0 / (1.0 + std::exp(-u)); }
 struct Context {
   const Residuals* f = nullptr;
   std::size_t m = 0, n = 0;
+  JacobianBlocks blocks;                        // never empty here (dense: one block, shared = n)
+  std::size_t w = 0;                            // stored columns per row
+  std::vector<std::size_t> block_of_row_start;  // first row of each block
   std::vector<double> lower, upper;
   std::vector<double> x, r, jac;  // the last evaluation (x-space), its residuals and Jacobian
   std::vector<double> u_last;     // the u it was at
@@ -52,7 +62,6 @@ struct Context {
   int max_evaluations = 0;
   bool out_of_budget = false;
   std::exception_ptr error;
-  const LeastSquaresProgress* progress = nullptr;
 
   void to_x(const gsl_vector* u) {
     x.resize(n);
@@ -71,7 +80,7 @@ struct Context {
     try {
       to_x(u);
       r.assign(m, 0.0);
-      jac.assign(m * n, 0.0);
+      jac.assign(m * w, 0.0);
       (*f)(x, r, jac);
       ++evaluations;
       double cost = 0.0;
@@ -100,20 +109,61 @@ int f_fn(const gsl_vector* u, void* data, gsl_vector* out) {
   return GSL_SUCCESS;
 }
 
-int df_fn(const gsl_vector* u, void* data, gsl_matrix* out) {
+// What multilarge asks of the Jacobian J_u = J_x D at u (D = dx/du, the bound map's chain rule:
+// dx/du = (x - lo)(hi - x) / (hi - lo)): v = J_u a (NoTrans, m) or v = J_u^T a (Trans, n), either
+// when v is given, and J_u^T J_u (full n x n) when JTJ is given, all from the stored rows.
+int df_fn(CBLAS_TRANSPOSE_t trans, const gsl_vector* u, const gsl_vector* a, void* data, gsl_vector* v,
+          gsl_matrix* JTJ) {
   auto* c = static_cast<Context*>(data);
   if (c->error || !c->evaluate(u)) return failure(*c);
-  // Chain rule through the bound map: dx/du = (x - lo)(hi - x) / (hi - lo).
-  for (std::size_t j = 0; j < c->n; ++j) {
-    const double dxdu = (c->x[j] - c->lower[j]) * (c->upper[j] - c->x[j]) / (c->upper[j] - c->lower[j]);
-    for (std::size_t i = 0; i < c->m; ++i) gsl_matrix_set(out, i, j, c->jac[i * c->n + j] * dxdu);
+  const std::size_t n = c->n, w = c->w, shared = c->blocks.shared;
+  std::vector<double> d(n);
+  for (std::size_t j = 0; j < n; ++j)
+    d[j] = (c->x[j] - c->lower[j]) * (c->upper[j] - c->x[j]) / (c->upper[j] - c->lower[j]);
+  // Row i's stored column k is parameter col(b, k).
+  auto col = [&](std::size_t b, std::size_t k) { return k < shared ? k : shared + b; };
+  if (v && a) {
+    if (trans == CblasNoTrans) {
+      std::vector<double> ad(n);
+      for (std::size_t j = 0; j < n; ++j) ad[j] = gsl_vector_get(a, j) * d[j];
+      for (std::size_t b = 0, i = 0; b < c->blocks.rows.size(); ++b)
+        for (std::size_t e = i + c->blocks.rows[b]; i < e; ++i) {
+          double s = 0.0;
+          for (std::size_t k = 0; k < w; ++k) s += c->jac[i * w + k] * ad[col(b, k)];
+          gsl_vector_set(v, i, s);
+        }
+    } else {
+      std::vector<double> out(n, 0.0);
+      for (std::size_t b = 0, i = 0; b < c->blocks.rows.size(); ++b)
+        for (std::size_t e = i + c->blocks.rows[b]; i < e; ++i) {
+          const double ai = gsl_vector_get(a, i);
+          for (std::size_t k = 0; k < w; ++k) out[col(b, k)] += c->jac[i * w + k] * ai;
+        }
+      for (std::size_t j = 0; j < n; ++j) gsl_vector_set(v, j, out[j] * d[j]);
+    }
+  }
+  if (JTJ) {
+    // Each block's rows add to the shared x shared corner, its own column's products with the
+    // shared ones, and its own diagonal: blocks never meet in their own columns.
+    std::vector<double> m(n * n, 0.0);
+    for (std::size_t b = 0, i = 0; b < c->blocks.rows.size(); ++b)
+      for (std::size_t e = i + c->blocks.rows[b]; i < e; ++i) {
+        const double* g = &c->jac[i * w];
+        for (std::size_t k = 0; k < w; ++k) {
+          if (g[k] == 0.0) continue;
+          const std::size_t p = col(b, k);
+          for (std::size_t l = 0; l <= k; ++l) m[p * n + col(b, l)] += g[k] * g[l];
+        }
+      }
+    // m holds the lower triangle (p >= q): a row's stored columns are in increasing order.
+    for (std::size_t p = 0; p < n; ++p)
+      for (std::size_t q = 0; q <= p; ++q) {
+        const double x = m[p * n + q] * d[p] * d[q];
+        gsl_matrix_set(JTJ, p, q, x);
+        gsl_matrix_set(JTJ, q, p, x);
+      }
   }
   return GSL_SUCCESS;
-}
-
-void iteration_fn(const std::size_t, void* data, const gsl_multifit_nlinear_workspace*) {
-  auto* c = static_cast<Context*>(data);
-  if (c->progress && *c->progress && !c->error) (*c->progress)(c->evaluations, c->best_f);
 }
 
 // GSL's default error handler aborts: off for the duration of a solve (return codes are checked).
@@ -123,7 +173,7 @@ struct QuietGsl {
 };
 
 struct WorkspaceDeleter {
-  void operator()(gsl_multifit_nlinear_workspace* w) const { gsl_multifit_nlinear_free(w); }
+  void operator()(gsl_multilarge_nlinear_workspace* w) const { gsl_multilarge_nlinear_free(w); }
 };
 struct VectorDeleter {
   void operator()(gsl_vector* v) const { gsl_vector_free(v); }
@@ -133,7 +183,8 @@ struct VectorDeleter {
 
 OptimizeResult least_squares(const Residuals& f, std::size_t residuals, std::vector<double> x0,
                              const std::vector<double>& lower, const std::vector<double>& upper,
-                             const LeastSquaresOptions& options, const LeastSquaresProgress& progress) {
+                             const LeastSquaresOptions& options, const LeastSquaresProgress& progress,
+                             const JacobianBlocks& blocks) {
   if (auto ps = options.problems(); !ps.empty()) throw ConfigError(prefixed(std::move(ps), "fit.least_squares."));
   const std::size_t n = x0.size();
   if (n == 0 || lower.size() != n || upper.size() != n)
@@ -145,9 +196,18 @@ OptimizeResult least_squares(const Residuals& f, std::size_t residuals, std::vec
   c.f = &f;
   c.m = residuals;
   c.n = n;
+  c.blocks = blocks.rows.empty() ? JacobianBlocks{n, false, {residuals}} : blocks;
+  std::size_t rows = 0;
+  for (auto r : c.blocks.rows) rows += r;
+  const std::size_t columns = c.blocks.shared + (c.blocks.own ? c.blocks.rows.size() : 0);
+  if (rows != residuals || columns != n)
+    throw ConfigError("", "fit.jacobian",
+                      "blocks of " + std::to_string(rows) + " rows and " + std::to_string(columns) +
+                          " columns violate the problem's " + std::to_string(residuals) + " residuals and " +
+                          std::to_string(n) + " parameters");
+  c.w = c.blocks.width(n);
   c.lower = lower;
   c.upper = upper;
-  c.progress = &progress;
   c.max_evaluations = options.max_evaluations;
   const QuietGsl quiet;
   std::unique_ptr<gsl_vector, VectorDeleter> u(gsl_vector_alloc(n));
@@ -159,29 +219,29 @@ OptimizeResult least_squares(const Residuals& f, std::size_t residuals, std::vec
     const double s = std::clamp((x0[j] - lower[j]) / (upper[j] - lower[j]), 1e-9, 1.0 - 1e-9);
     gsl_vector_set(u.get(), j, std::log(s / (1.0 - s)));
   }
-  gsl_multifit_nlinear_fdf fdf{};
+  gsl_multilarge_nlinear_fdf fdf{};
   fdf.f = f_fn;
   fdf.df = df_fn;
   fdf.fvv = nullptr;
   fdf.n = residuals;
   fdf.p = n;
   fdf.params = &c;
-  gsl_multifit_nlinear_parameters params = gsl_multifit_nlinear_default_parameters();
-  params.trs = gsl_multifit_nlinear_trs_lm;
-  params.scale = gsl_multifit_nlinear_scale_more;
-  params.solver = gsl_multifit_nlinear_solver_qr;
-  std::unique_ptr<gsl_multifit_nlinear_workspace, WorkspaceDeleter> w(
-      gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &params, residuals, n));
-  if (!w) throw NumericalError("gsl", "gsl_multifit_nlinear_alloc", "NULL", "allocation failed");
+  gsl_multilarge_nlinear_parameters params = gsl_multilarge_nlinear_default_parameters();
+  params.trs = gsl_multilarge_nlinear_trs_lm;
+  params.scale = gsl_multilarge_nlinear_scale_more;
+  params.solver = gsl_multilarge_nlinear_solver_cholesky;
+  std::unique_ptr<gsl_multilarge_nlinear_workspace, WorkspaceDeleter> w(
+      gsl_multilarge_nlinear_alloc(gsl_multilarge_nlinear_trust, &params, residuals, n));
+  if (!w) throw NumericalError("gsl", "gsl_multilarge_nlinear_alloc", "NULL", "allocation failed");
 
   OptimizeResult out;
   out.algorithm = "GSL_LM";
-  // GSL's own driver, gsl_multifit_nlinear_driver, goes on iterating after a failed
+  // GSL's own driver, gsl_multilarge_nlinear_driver, goes on iterating after a failed
   // evaluation (it tests convergence whatever the iteration returned); this loop stops.
-  int status = gsl_multifit_nlinear_init(u.get(), &fdf, w.get());
+  int status = gsl_multilarge_nlinear_init(u.get(), &fdf, w.get());
   int info = 0;
   for (int iter = 0; status == GSL_SUCCESS || status == GSL_CONTINUE;) {
-    const int step = gsl_multifit_nlinear_iterate(w.get());
+    const int step = gsl_multilarge_nlinear_iterate(w.get());
     if (c.error || c.out_of_budget) {
       status = c.out_of_budget ? GSL_EMAXITER : GSL_EBADFUNC;
       break;
@@ -193,8 +253,8 @@ OptimizeResult least_squares(const Residuals& f, std::size_t residuals, std::vec
       break;
     }
     ++iter;
-    iteration_fn(static_cast<std::size_t>(iter), &c, w.get());
-    status = gsl_multifit_nlinear_test(options.x_rel_tol, options.g_tol, 0.0, &info, w.get());
+    if (progress && !c.error) progress(c.evaluations, c.best_f);
+    status = gsl_multilarge_nlinear_test(options.x_rel_tol, options.g_tol, 0.0, &info, w.get());
     // Converged to machine precision (tolerances finer than rounding): converged.
     if (status == GSL_ETOLF || status == GSL_ETOLX || status == GSL_ETOLG) status = GSL_SUCCESS;
     if (status == GSL_SUCCESS) break;
@@ -204,7 +264,7 @@ OptimizeResult least_squares(const Residuals& f, std::size_t residuals, std::vec
   out.x = c.best_x.empty() ? x0 : c.best_x;
   out.f = c.best_f;
   out.evaluations = c.evaluations;
-  out.iterations = static_cast<int>(gsl_multifit_nlinear_niter(w.get()));
+  out.iterations = static_cast<int>(gsl_multilarge_nlinear_niter(w.get()));
   switch (status) {
     case GSL_SUCCESS:
       out.status = OptimizeStatus::converged;

@@ -74,8 +74,24 @@ OptimizeResult minimize(const Objective& f, std::vector<double> x0, const std::v
                         const std::vector<double>& upper, const std::vector<double>& step,
                         const OptimizerOptions& options);
 
-// Least squares: fills r (m residuals) at x and, row-major m x n, jac[i n + j] = d r_i / d x_j.
-// The solver minimizes sum r_i^2.
+// The Jacobian's sparsity, for least squares over runs with parameters of their own: the rows
+// come in consecutive blocks (rows[b] each); the first `shared` parameters may move every row
+// and, with `own`, parameter shared + b moves only block b's rows. The Jacobian is stored by
+// row, its w = shared + own nonzero columns: jac[i w + j] = d r_i / d x_j for j < shared, and
+// (own) jac[i w + shared] = d r_i / d x_{shared + b} for row i in block b. The solver then forms
+// J^T J in O(m w^2), not O(m n^2): with a factor per run, n = runs + 1 but w = 2. Empty rows:
+// dense, one block of all m rows, shared = n.
+struct JacobianBlocks {
+  std::size_t shared = 0;
+  bool own = false;
+  std::vector<std::size_t> rows;
+
+  // w, the stored columns per row (n when dense).
+  [[nodiscard]] std::size_t width(std::size_t n) const { return rows.empty() ? n : shared + (own ? 1 : 0); }
+};
+
+// Least squares: fills r (m residuals) at x and the Jacobian (row-major, JacobianBlocks'
+// layout: dense, jac[i n + j] = d r_i / d x_j). The solver minimizes sum r_i^2.
 using Residuals = std::function<void(std::span<const double> x, std::span<double> r, std::span<double> jac)>;
 // Called after each iteration: evaluations so far and the best sum of squares.
 using LeastSquaresProgress = std::function<void(int evaluations, double best)>;
@@ -96,10 +112,12 @@ struct LeastSquaresOptions {
 };
 
 // Minimizes sum r_i(x)^2 over lower <= x <= upper from x0 (moved strictly inside the box) by
-// Levenberg–Marquardt on the Jacobian `f` supplies. Throws ConfigError for bad options or
+// Levenberg–Marquardt on the Jacobian `f` supplies, in `blocks`' layout (throws ConfigError when
+// its rows do not add up to `residuals` or its columns to x0's). Throws ConfigError for bad options or
 // bounds; rethrows what `f` threw. The result's evaluations count residual evaluations.
 OptimizeResult least_squares(const Residuals& f, std::size_t residuals, std::vector<double> x0,
                              const std::vector<double>& lower, const std::vector<double>& upper,
-                             const LeastSquaresOptions& options, const LeastSquaresProgress& progress = {});
+                             const LeastSquaresOptions& options, const LeastSquaresProgress& progress = {},
+                             const JacobianBlocks& blocks = {});
 
 }  // namespace liquefy::fit
