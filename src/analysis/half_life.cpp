@@ -1,5 +1,8 @@
 // The half-life procedure and the law comparison (half_life.hpp states the criteria). GSL
-// does every regression; this file only chooses what to regress.
+// does the regressions of whole series; the search for the longest straight window (up to
+// candidate_ends windows per h_inf, 16 h_inf when the first is not straight) fits each window
+// from prefix sums in O(1) instead (WindowFits): GSL's pass per window made that search 52 % of
+// a 27-run `fit`'s CPU.
 #include "liquefy/analysis/half_life.hpp"
 
 #include <gsl/gsl_fit.h>
@@ -53,6 +56,49 @@ LogH log_h(std::span<const double> t, std::span<const double> h, double h0, doub
   return out;
 }
 
+// Least-squares lines over windows [a, b) of one series in O(1) each, from prefix sums of
+// x, y, x^2, y^2 and x y taken about the series' first point (x - x_0, y - y_0, so the sums'
+// rounding stays near that of the centred sums GSL forms: a window's variance is never below
+// 1/30 of its mean square here, runs starting at t = 0 and ln H at 0). The same LineFit as
+// fit_line to about 1e-13 relative.
+class WindowFits {
+ public:
+  explicit WindowFits(const LogH& lh) : x0_(lh.t.empty() ? 0.0 : lh.t[0]), y0_(lh.ln_h.empty() ? 0.0 : lh.ln_h[0]) {
+    const std::size_t n = lh.t.size();
+    s_.assign(n + 1, {});
+    for (std::size_t i = 0; i < n; ++i) {
+      const double x = lh.t[i] - x0_, y = lh.ln_h[i] - y0_;
+      const Sums& p = s_[i];
+      s_[i + 1] = {p.x + x, p.y + y, p.xx + x * x, p.yy + y * y, p.xy + x * y};
+    }
+  }
+  [[nodiscard]] LineFit fit(std::size_t a, std::size_t b, bool with_r = true) const {
+    LineFit f;
+    if (b < a + 3) return f;
+    const double n = static_cast<double>(b - a);
+    const Sums& lo = s_[a];
+    const Sums& hi = s_[b];
+    const double mx = (hi.x - lo.x) / n, my = (hi.y - lo.y) / n;
+    const double sxx = (hi.xx - lo.xx) - n * mx * mx, syy = (hi.yy - lo.yy) - n * my * my;
+    const double sxy = (hi.xy - lo.xy) - n * mx * my;
+    if (!(sxx > 0.0)) return f;
+    f.c1 = sxy / sxx;
+    f.c0 = (my + y0_) - f.c1 * (mx + x0_);
+    f.sumsq = std::max(0.0, syy - f.c1 * sxy);
+    f.sd_c1 = std::sqrt(f.sumsq / (n - 2.0) / sxx);
+    f.r = with_r ? (syy > 0.0 ? sxy / std::sqrt(sxx * syy) : 0.0) : 0.0;
+    f.ok = std::isfinite(f.c0) && std::isfinite(f.c1) && std::isfinite(f.r) && std::isfinite(f.sumsq);
+    return f;
+  }
+
+ private:
+  struct Sums {
+    double x = 0, y = 0, xx = 0, yy = 0, xy = 0;
+  };
+  double x0_, y0_;
+  std::vector<Sums> s_;
+};
+
 // Number of leading samples with H > 0 for this h_inf: the window cannot run past the first
 // sample at or beyond h_inf (ln H does not exist there, and noise around h_inf is not a law).
 std::size_t positive_prefix(std::span<const double> h, double h0, double h_inf) {
@@ -64,13 +110,13 @@ std::size_t positive_prefix(std::span<const double> h, double h0, double h_inf) 
 // Criterion 2b: the slopes of the window's first and second halves (in time) agree within
 // max_slope_change. A correlation alone accepts a long window whose tail has flattened (h_inf
 // too deep: ln H levels off at ln(eps)) because the straight start dominates r.
-bool halves_agree(const LogH& lh, std::size_t end, const HalfLifeOptions& o) {
+bool halves_agree(const LogH& lh, const WindowFits& fits, std::size_t end, const HalfLifeOptions& o) {
   const double mid_t = 0.5 * (lh.t[0] + lh.t[end - 1]);
   const auto mid = static_cast<std::size_t>(
       std::lower_bound(lh.t.begin(), lh.t.begin() + static_cast<std::ptrdiff_t>(end), mid_t) - lh.t.begin());
   if (mid < 3 || end - mid < 3) return false;
-  const auto a = fit_line(std::span(lh.t).first(mid), std::span(lh.ln_h).first(mid), false);
-  const auto b = fit_line(std::span(lh.t).subspan(mid, end - mid), std::span(lh.ln_h).subspan(mid, end - mid), false);
+  const auto a = fits.fit(0, mid, false);
+  const auto b = fits.fit(mid, end, false);
   if (!a.ok || !b.ok || !(a.c1 < 0)) return false;
   return std::abs(b.c1 - a.c1) <= o.max_slope_change * std::abs(a.c1);
 }
@@ -81,7 +127,8 @@ std::size_t longest_straight_window(std::span<const double> t, std::span<const d
   const std::size_t m = positive_prefix(h, h0, h_inf);
   if (m < 3) return 0;
   const auto lh = log_h(t, h, h0, h_inf, m);  // all m samples: H > 0 on the prefix
-  std::size_t first = 2;                      // end index (exclusive) of the shortest window allowed
+  const WindowFits fits(lh);
+  std::size_t first = 2;  // end index (exclusive) of the shortest window allowed
   while (first < m && t[first] - t[0] < o.min_window) ++first;
   if (t[first < m ? first : m - 1] - t[0] < o.min_window) return 0;
   const std::size_t shortest = first + 1;
@@ -89,8 +136,8 @@ std::size_t longest_straight_window(std::span<const double> t, std::span<const d
   const int steps = std::max(1, o.candidate_ends - 1);
   for (int k = steps; k >= 0; --k) {
     const std::size_t end = shortest + span * static_cast<std::size_t>(k) / static_cast<std::size_t>(steps);
-    const auto f = fit_line(std::span(lh.t).first(end), std::span(lh.ln_h).first(end));
-    if (f.ok && f.c1 < 0 && std::abs(f.r) >= o.min_abs_r && halves_agree(lh, end, o)) return end;
+    const auto f = fits.fit(0, end);
+    if (f.ok && f.c1 < 0 && std::abs(f.r) >= o.min_abs_r && halves_agree(lh, fits, end, o)) return end;
     if (span == 0) break;
   }
   return 0;
