@@ -108,7 +108,7 @@ target_compile_options(liquefy_dem PRIVATE -fno-math-errno)
 # least squares and CVODES' sensitivities each stay behind one backend file, Eigen behind the
 # uncertainty estimate (all private).
 liquefy_module(fit)
-target_link_libraries(liquefy_fit PUBLIC liquefy_sinking liquefy_analysis liquefy_motion PRIVATE NLopt::nlopt Eigen3::Eigen
+target_link_libraries(liquefy_fit PUBLIC liquefy_sinking liquefy_analysis liquefy_motion PRIVATE OpenMP::OpenMP_CXX NLopt::nlopt Eigen3::Eigen
   SUNDIALS::cvodes_static SUNDIALS::nvecserial_static SUNDIALS::sunmatrixdense_static SUNDIALS::sunlinsoldense_static
   GSL::gsl)
 

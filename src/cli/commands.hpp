@@ -99,6 +99,7 @@ struct FitCommandOptions {
   bool no_leave_one_out = false, no_compare = false;
   bool compare_from_start = false;  // the comparison's NLopt fits from the start values too
   std::string record_law = std::string(motion::default_record_law);  // --record-law: record-driven runs' law
+  int threads = 0;                                                   // --threads: 0 = all cores
   bool json = false;
   bool no_progress = false;     // no progress line on a terminal
   bool allow_unrested = false;  // fit runs whose header says rest: rested = false

@@ -67,6 +67,9 @@ void setup_fit(CLI::App& app, FitCommandOptions& o) {
                   "how a record-driven run's record drives the drag: " + motion::record_law_choices() + " (default " +
                       std::string(motion::default_record_law) +
                       "; the overdamped and linear models only; the comparison fits every law)");
+  cmd->add_option("--threads", o.threads,
+                  "threads evaluating the runs' models side by side (default 0: all cores; the result does not "
+                  "depend on it)");
   cmd->add_flag("--json", o.json, "print one JSON object instead of the report");
   cmd->add_flag("--no-progress", o.no_progress, "no progress line on stderr (shown only on a terminal)");
   cmd->add_flag("--allow-unrested", o.allow_unrested,
@@ -96,6 +99,7 @@ fit::FitOptions fit_options(const FitCommandOptions& o, std::vector<ConfigProble
   q.leave_one_out = !o.no_leave_one_out;
   q.compare_from_start = o.compare_from_start;
   q.record_law = o.record_law;
+  q.threads = o.threads;
   const auto flag = [](std::string_view field) {
     std::string k = "--" + std::string(field);
     std::replace(k.begin(), k.end(), '_', '-');

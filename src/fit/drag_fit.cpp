@@ -8,6 +8,8 @@
 #include <numeric>
 #include <sstream>
 
+#include <omp.h>
+
 #include "liquefy/core/error.hpp"
 #include "liquefy/physics/isostasy.hpp"
 #include "liquefy/physics/thresholds.hpp"
@@ -290,10 +292,36 @@ struct Layout {
   Layout() = default;
 };
 
-// The objective: sum over runs of the mean squared misfit, each run with its own model.
-double objective(Models& ev, const Layout& layout, std::span<const double> x) {
+// body(i) for every run i, side by side on `threads` threads (0: all cores). Each run's model
+// (its RunModel, its rows of the residuals) is touched by one thread only, so the result does
+// not depend on the count. The first exception a run throws is rethrown once all are done.
+template <class Body>
+void for_each_run(std::size_t runs, int threads, const Body& body) {
+  const int n = threads > 0 ? threads : omp_get_num_procs();
+  if (n <= 1 || runs <= 1) {
+    for (std::size_t i = 0; i < runs; ++i) body(i);
+    return;
+  }
+  std::exception_ptr error;
+#pragma omp parallel for schedule(dynamic) num_threads(n)
+  for (std::size_t i = 0; i < runs; ++i) {
+    try {
+      body(i);
+    } catch (...) {
+#pragma omp critical(liquefy_fit_error)
+      if (!error) error = std::current_exception();
+    }
+  }
+  if (error) std::rethrow_exception(error);
+}
+
+// The objective: sum over runs of the mean squared misfit, each run with its own model (summed
+// in run order whatever the threads).
+double objective(Models& ev, const Layout& layout, std::span<const double> x, int threads) {
+  std::vector<double> per_run(ev.size());
+  for_each_run(ev.size(), threads, [&](std::size_t i) { per_run[i] = ev.mean_square(i, layout.drag(x, i)); });
   double f = 0.0;
-  for (std::size_t i = 0; i < ev.size(); ++i) f += ev.mean_square(i, layout.drag(x, i));
+  for (double v : per_run) f += v;
   return f;
 }
 
@@ -306,22 +334,23 @@ JacobianBlocks jacobian_blocks(Models& ev, const Layout& layout) {
   return b;
 }
 
-void residuals(Models& ev, const Layout& layout, std::span<const double> x, std::span<double> r,
-               std::span<double> jac) {
+void residuals(Models& ev, const Layout& layout, std::span<const double> x, std::span<double> r, std::span<double> jac,
+               int threads) {
   const std::size_t shared = layout.free.size(), width = shared + (layout.per_run ? 1 : 0);
   const unsigned mask = jac.empty() ? 0u : layout.derivatives();
-  std::size_t row = 0;
-  for (std::size_t i = 0; i < ev.size(); ++i) {
+  std::vector<std::size_t> first_row(ev.size() + 1, 0);
+  for (std::size_t i = 0; i < ev.size(); ++i) first_row[i + 1] = first_row[i] + ev.run(i).trajectory.chi.size();
+  for_each_run(ev.size(), threads, [&](std::size_t i) {
     const auto& resp = ev.at(i, layout.drag(x, i), mask);
     const auto& data = ev.run(i).trajectory.chi;
     const double w = 1.0 / std::sqrt(static_cast<double>(data.size()));
-    for (std::size_t q = 0; q < data.size(); ++q, ++row) {
+    for (std::size_t q = 0, row = first_row[i]; q < data.size(); ++q, ++row) {
       r[row] = w * (resp.chi[q] - data[q]);
       if (jac.empty()) continue;
       for (std::size_t j = 0; j < shared; ++j) jac[row * width + j] = w * layout.column(resp, j, i, q);
       if (layout.per_run) jac[row * width + shared] = w * resp.d[2][q];
     }
-  }
+  });
 }
 
 // `cold_start`: x0 is a cold start (the options' initial values), not an optimum nearby.
@@ -341,9 +370,10 @@ OptimizeResult optimize(Models& ev, const Layout& layout, const FitOptions& o, c
   if (o.method == FitMethod::lm) {
     auto solve = [&](const Layout& l, const std::vector<double>& start, const std::vector<double>& l_lo,
                      const std::vector<double>& l_hi) {
-      return least_squares(
-          [&](std::span<const double> x, std::span<double> r, std::span<double> jac) { residuals(ev, l, x, r, jac); },
-          static_cast<std::size_t>(ev.points()), start, l_lo, l_hi, o.least_squares, report, jacobian_blocks(ev, l));
+      return least_squares([&](std::span<const double> x, std::span<double> r,
+                               std::span<double> jac) { residuals(ev, l, x, r, jac, o.threads); },
+                           static_cast<std::size_t>(ev.points()), start, l_lo, l_hi, o.least_squares, report,
+                           jacobian_blocks(ev, l));
     };
     if (!cold_start || !layout.per_run || layout.free.empty()) return solve(layout, x0, lo, hi);
     // A factor per run from a cold start: first each run's factor with C (and n) held, then all
@@ -366,7 +396,7 @@ OptimizeResult optimize(Models& ev, const Layout& layout, const FitOptions& o, c
   double best = std::numeric_limits<double>::infinity();
   return minimize(
       [&](std::span<const double> x) {
-        const double f = objective(ev, layout, x);
+        const double f = objective(ev, layout, x, o.threads);
         ++evaluations;
         if (f < best) best = f;
         // Every 50th: a terminal line need not redraw faster than that.
@@ -499,6 +529,7 @@ Problems FitOptions::problems() const {
     out.push_back({"", "depth_factor_per_run",
                    "= true violates: exclusive with fit_depth_factor (one shared factor or one per run)"});
   for (auto& p : prefixed(least_squares.problems(), "least_squares.")) out.push_back(std::move(p));
+  if (threads < 0) out.push_back({"", "threads", "= " + std::to_string(threads) + " violates threads >= 0"});
   if (!motion::find_record_law(record_law))
     out.push_back(
         {"", "record_law", "= '" + record_law + "' is not a record law: one of " + motion::record_law_choices()});

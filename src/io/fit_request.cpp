@@ -47,6 +47,7 @@ fit::FitOptions fit_options(const FitRequest& q, const std::function<std::string
   f.leave_one_out = q.leave_one_out;
   f.compare_nlopt_from_start = q.compare_from_start;
   f.record_law = q.record_law;
+  f.threads = q.threads;
   for (auto& p : f.problems()) {
     p.key = key(p.key);
     problems.push_back(std::move(p));

@@ -968,7 +968,7 @@ PYBIND11_MODULE(liquefy, m) {
          std::optional<std::pair<double, double>> exponent_range, std::optional<std::pair<double, double>> factor_range,
          int max_evaluations, double xtol, double ftol, const py::dict& half_lives, bool leave_one_out, bool compare,
          bool compare_from_start, bool allow_unrested, const py::object& initial, const py::object& out,
-         const py::object& progress, std::string record_law) {
+         const py::object& progress, std::string record_law, int threads) {
         FitArgs a;
         auto fspath = py::module_::import("os").attr("fspath");
         a.scene = scene;
@@ -983,6 +983,7 @@ PYBIND11_MODULE(liquefy, m) {
         q.leave_one_out = leave_one_out, a.compare = compare, q.compare_from_start = compare_from_start;
         a.allow_unrested = allow_unrested;
         q.record_law = record_law;
+        q.threads = threads;
         if (!initial.is_none()) q.initial = py::str(fspath(initial)).cast<std::string>();
         if (!out.is_none()) a.out = py::str(fspath(out)).cast<std::string>();
         return fit_call(paths, a, progress);
@@ -996,6 +997,7 @@ PYBIND11_MODULE(liquefy, m) {
       py::arg("leave_one_out") = true, py::arg("compare") = true, py::arg("compare_from_start") = false,
       py::arg("allow_unrested") = false, py::arg("initial") = py::none(), py::arg("out") = py::none(),
       py::arg("progress") = py::none(), py::arg("record_law") = std::string(motion::default_record_law),
+      py::arg("threads") = 0,
       "`liquefy fit`: the drag law calibrated against the H.L. runs among paths. The keyword arguments are its "
       "flags (--no-leave-one-out: leave_one_out=False, --no-compare: compare=False, --half-life F=S: half_lives={F: S}, "
       "ranges as (lo, hi) tuples, out: the calibration TOML). Returns the keys of fit --json, plus leave_one_out, "

@@ -172,6 +172,9 @@ struct FitOptions {
   // How a record-driven run's record drives the drag (motion/record_law.hpp's registry);
   // sine-driven runs ignore it. compare_models fits every law when a run is record-driven.
   std::string record_law = std::string(motion::default_record_law);
+  // Threads evaluating the runs' models side by side (each run's model is its own: the result
+  // does not depend on the count); 0: all cores.
+  int threads = 0;
 
   // Problems with the options, one string each, "name = value violates constraint".
   [[nodiscard]] Problems problems() const;

@@ -29,6 +29,7 @@ struct FitRequest {
   bool leave_one_out = true;
   bool compare_from_start = false;  // the comparison's NLopt fits from the start values too
   std::string record_law = std::string(motion::default_record_law);  // record-driven runs' law
+  int threads = 0;                                                   // runs evaluated side by side (0: all cores)
 };
 
 // The fit's options from a request (reading `initial`: an IoError or ConfigError of that file

@@ -378,6 +378,34 @@ TEST(Fit, DepthFactorPerRunRecoversCAndEachRunsFactor) {
   EXPECT_GT(s.rms_misfit, 2.0 * r.rms_misfit) << s.summary();
 }
 
+// The runs' models are evaluated side by side (FitOptions::threads); each run's state is its
+// own and the sums run in run order, so the fit is the same bit for bit at any thread count,
+// for Levenberg–Marquardt (residuals) and NLopt (the objective) alike.
+TEST(Fit, TheThreadCountDoesNotChangeTheFit) {
+  const auto runs =
+      runs_with_factors(0.027, {0.02, 0.035, 0.06, 0.1}, {0.6, 0.75, 0.9, 0.8}, sinking::Model::overdamped);
+  for (auto method : {FitMethod::lm, FitMethod::nlopt}) {
+    FitOptions o;
+    o.model = sinking::Model::overdamped;
+    o.depth_factor_per_run = true;
+    o.method = method;
+    o.threads = 1;
+    const auto one = fit_drag(runs, o);
+    o.threads = 3;
+    const auto three = fit_drag(runs, o);
+    SCOPED_TRACE(fit_method_names.name(method));
+    EXPECT_EQ(one.drag.constant, three.drag.constant);
+    EXPECT_EQ(one.objective, three.objective);
+    EXPECT_EQ(one.optimizer.evaluations, three.optimizer.evaluations);
+    ASSERT_EQ(one.leave_one_out.size(), three.leave_one_out.size());
+    for (std::size_t i = 0; i < one.leave_one_out.size(); ++i)
+      EXPECT_EQ(one.leave_one_out[i].constant, three.leave_one_out[i].constant);
+  }
+  FitOptions bad;
+  bad.threads = -1;
+  EXPECT_FALSE(bad.problems().empty());
+}
+
 // BOBYQA's budget: with 15 runs there are 16 parameters (2k + 1 = 33 evaluations before its
 // first step); the default max_evaluations must still end converged.
 TEST(Fit, DepthFactorPerRunConvergesForFifteenRunsWithinTheDefaultEvaluations) {
