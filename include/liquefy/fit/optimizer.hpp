@@ -1,7 +1,7 @@
 // A bound-constrained minimizer behind one interface (the NLopt backend, src/fit/nlopt_backend.cpp,
 // is the only file that includes NLopt), and a bound-constrained least-squares solver with
 // exact Jacobians (the GSL Levenberg–Marquardt backend, src/fit/gsl_lm_backend.cpp, the only
-// file that includes GSL's multifit_nlinear). What to minimize is a callable, how is an
+// file that includes GSL's multilarge_nlinear). What to minimize is a callable, how is an
 // OptimizerOptions, what happened is an OptimizeResult whose status says whether it converged:
 // running out of evaluations is a status, not an exception. An exception thrown by the
 // objective is rethrown, unchanged, after the optimizer has stopped.
