@@ -219,7 +219,8 @@ int run_fit(const FitCommandOptions& o, std::ostream& out) {
   }
   if (!o.out_toml.empty()) {
     try {
-      io::write_calibration(o.out_toml, io::calibration_from_fit(result, hl_files, io::utc_now()));
+      io::write_calibration(o.out_toml,
+                            io::calibration_from_fit(result, hl_files, io::utc_now(), boot ? &*boot : nullptr));
     } catch (const Error&) {
       std::error_code ec;
       if (!o.plot_png.empty()) fs::remove(o.plot_png, ec);

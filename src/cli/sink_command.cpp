@@ -83,6 +83,10 @@ std::string json_report(const sinking::SinkReport& r, const std::string& scene) 
       .add("height", r.height)
       .add("drag_constant", r.drag_constant)
       .add("drag_constant_se", r.drag_constant_se)
+      .add("drag_constant_lo",
+           r.drag_constant_interval ? std::optional(r.drag_constant_interval->first) : std::optional<double>{})
+      .add("drag_constant_hi",
+           r.drag_constant_interval ? std::optional(r.drag_constant_interval->second) : std::optional<double>{})
       .add("drag_constant_source", r.drag_source)
       .add("drag_constant_origin", r.drag_origin)
       .add("settlement_low", r.settlement_low)

@@ -573,11 +573,11 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
     res.h_max = std::max(e.h0, e.h_final);
     res.t_h_max = e.h_final > e.h0 ? e.t_end : 0.0;
     if (e.h0 >= height) res.t_full_immersion = 0.0;
-    if (sc.drag.constant_se) {
-      // The settlement at C -+ k s.e. through whichever path answers it.
+    if (sc.drag.uncertain()) {
+      // The settlement at the two ends of C's interval through whichever path answers it.
       double lo = e.settlement, hi = e.settlement;
       bool ok = true;
-      if (moves && *sc.drag.constant_se > 0.0)
+      if (moves && !sc.drag.exact())
         for (const double sign : {-1.0, 1.0}) {
           const physics::Scene other = sinking::drag_interval_scene(sc, sign);
           const auto o = sinking::estimate_sink(other, base_.solver);
@@ -607,7 +607,8 @@ void BatchEngine::run_row(std::string_view line, long line_no, Block& b) const {
   if (moves && base_.drag_pgv_min && !sets_constant_ &&
       (res.pgv < *base_.drag_pgv_min || res.pgv > *base_.drag_pgv_max))
     note("PGV outside the calibration's runs: C extrapolated");
-  if (sc.drag.constant_se && !res.settlement_low) note("no settlement interval: a run at C -+ 2 s.e. failed");
+  if (sc.drag.uncertain() && !res.settlement_low)
+    note("no settlement interval: a run at an end of C's interval failed");
   if (res.status == sinking::status_names.name(sinking::IntegrationStatus::time_cap)) note("time cap: not settled");
   append_row(b.out, line_no, res);
   for (std::size_t i = 0; i < copied_n; ++i) b.out.append(",").append(copied[i]);

@@ -106,7 +106,7 @@ std::string utc_now() {
 }
 
 Calibration calibration_from_fit(const fit::FitResult& f, const std::vector<std::string>& files,
-                                 const std::string& date) {
+                                 const std::string& date, const fit::SeedBootstrap* bootstrap) {
   Calibration c;
   c.drag.law = physics::drag_laws()[0].name;  // the fit calibrates the pgv law
   c.drag.constant = f.drag.constant;
@@ -118,6 +118,10 @@ Calibration calibration_from_fit(const fit::FitResult& f, const std::vector<std:
     return e ? e->se : std::nullopt;
   };
   c.constant_se = se(fit::Parameter::constant);
+  if (bootstrap && bootstrap->resamples > 0) {
+    c.constant_interval = std::pair{bootstrap->interval.lo, bootstrap->interval.hi};
+    c.constant_interval_resamples = bootstrap->resamples;
+  }
   c.pgv_exponent_se = se(fit::Parameter::pgv_exponent);
   c.final_depth_factor_se = se(fit::Parameter::final_depth_factor);
   c.model = sinking::model_names.name(f.model);
@@ -157,6 +161,9 @@ std::string calibration_provenance(const Calibration& c) {
   s += c.status.empty() ? "fit status not recorded" : "fit status " + c.status;
   if (c.quality == "weak") s += ", a WEAK fit (" + std::to_string(c.weak_reasons.size()) + " reason(s), see the note)";
   s += c.constant_se ? ", s.e. of C " + fmt(*c.constant_se) + " m" : ", no s.e. of C";
+  if (c.constant_interval)
+    s += ", C's 95 % interval over seeds [" + fmt(c.constant_interval->first) + ", " +
+         fmt(c.constant_interval->second) + "] m (" + std::to_string(c.constant_interval_resamples) + " refits)";
   if (const auto r = pgv_range(c))
     s +=
         ", " + std::to_string(c.runs.size()) + " runs at PGV " + fmt(r->first, 3) + " .. " + fmt(r->second, 3) + " m/s";
@@ -168,6 +175,7 @@ std::string calibration_provenance(const Calibration& c) {
 void apply_calibration(LoadedScene& scene, const Calibration& c) {
   scene.scene.drag = c.drag;
   scene.scene.drag.constant_se = c.constant_se;
+  scene.scene.drag.constant_interval = c.constant_interval;
   scene.drag_origin = calibration_provenance(c);
   scene.drag_from_calibration = true;
   if (const auto r = pgv_range(c)) scene.drag_pgv_min = r->first, scene.drag_pgv_max = r->second;
@@ -196,6 +204,11 @@ void write_calibration(const std::string& path, const Calibration& c) {
        << "law = " << quoted(std::string(c.drag.law)) << "\n"
        << "constant = " << num(c.drag.constant) << "  # m, C: t_half = (C / PGV) (PGV / pgv_reference)^(1 - n)\n";
     if (c.constant_se) os << "constant_se = " << num(*c.constant_se) << "  # m\n";
+    if (c.constant_interval)
+      os << "constant_lo = " << num(c.constant_interval->first) << "  # m, C's 95 % interval over seeds: its low end\n"
+         << "constant_hi = " << num(c.constant_interval->second) << "  # m, and its high end\n"
+         << "constant_interval_resamples = " << c.constant_interval_resamples
+         << "  # refits of fit --bootstrap, each on a resample of every grid point's seeds\n";
     os << "pgv_exponent = " << num(c.drag.pgv_exponent) << "  # 1, n\n";
     if (c.pgv_exponent_se) os << "pgv_exponent_se = " << num(*c.pgv_exponent_se) << "  # 1\n";
     bool per_run = false;
@@ -255,8 +268,8 @@ Calibration parse_calibration(std::string_view text, const std::string& source) 
               root.get("drag") ? "must be a table" : "is missing: a calibration needs a [drag] table");
   } else {
     r.allow_only(*drag, "drag.",
-                 {"law", "constant", "constant_se", "pgv_exponent", "pgv_exponent_se", "pgv_reference",
-                  "final_depth_factor", "final_depth_factor_se"});
+                 {"law", "constant", "constant_se", "constant_lo", "constant_hi", "constant_interval_resamples",
+                  "pgv_exponent", "pgv_exponent_se", "pgv_reference", "final_depth_factor", "final_depth_factor_se"});
     if (auto law = r.text(*drag, "drag.", "law", false)) {
       bool known = false;
       for (const auto& l : physics::drag_laws())
@@ -268,6 +281,22 @@ Calibration parse_calibration(std::string_view text, const std::string& source) 
     if (auto x = r.number(*drag, "drag.", "constant", lim::drag_constant.lo, lim::drag_constant.hi, true, true, "m"))
       c.drag.constant = *x;
     c.constant_se = r.number(*drag, "drag.", "constant_se", 0.0, inf, true, false, "m");
+    // C's interval over seeds: both ends or neither, 0 < lo <= hi within the scene's range of C.
+    const auto lo =
+        r.number(*drag, "drag.", "constant_lo", lim::drag_constant.lo, lim::drag_constant.hi, true, false, "m");
+    const auto hi =
+        r.number(*drag, "drag.", "constant_hi", lim::drag_constant.lo, lim::drag_constant.hi, true, false, "m");
+    if (lo.has_value() != hi.has_value())
+      r.problem(drag->get(lo ? "constant_lo" : "constant_hi"), lo ? "drag.constant_lo" : "drag.constant_hi",
+                "is given without " + std::string(lo ? "drag.constant_hi" : "drag.constant_lo") +
+                    ": C's interval needs both ends");
+    else if (lo && !(*lo <= *hi))
+      r.problem(drag->get("constant_lo"), "drag.constant_lo",
+                "= " + fmt(*lo) + " violates constant_lo <= constant_hi = " + fmt(*hi));
+    else if (lo)
+      c.constant_interval = std::pair{*lo, *hi};
+    if (auto n = r.number(*drag, "drag.", "constant_interval_resamples", 1.0, 1e9, true, false, "1"))
+      c.constant_interval_resamples = static_cast<long>(*n);
     if (auto x = r.number(*drag, "drag.", "pgv_exponent", 0.0, 5.0, false, false, "1")) c.drag.pgv_exponent = *x;
     c.pgv_exponent_se = r.number(*drag, "drag.", "pgv_exponent_se", 0.0, inf, true, false, "1");
     if (auto x =

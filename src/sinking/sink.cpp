@@ -262,6 +262,7 @@ SinkReport run_sink_once(const physics::Scene& scene, const SinkOptions& options
   r.pgv_exponent = scene.drag.pgv_exponent;
   r.drag_constant = scene.drag.constant;
   r.drag_constant_se = scene.drag.constant_se;
+  r.drag_constant_interval = scene.drag.constant_interval;
   r.height = physics::shape_height(in.shape);
   r.h_max = r.h0;
 
@@ -432,9 +433,12 @@ SinkReport run_sink_once(const physics::Scene& scene, const SinkOptions& options
 
 physics::Scene drag_interval_scene(const physics::Scene& scene, double sign) {
   physics::Scene other = scene;
+  const auto& d = scene.drag;
   other.drag.constant_se.reset();
-  other.drag.constant = std::clamp(scene.drag.constant + sign * drag_interval_se * scene.drag.constant_se.value_or(0.0),
-                                   min_interval_drag_constant, 1e6);
+  other.drag.constant_interval.reset();
+  const double c = d.constant_interval ? (sign < 0.0 ? d.constant_interval->first : d.constant_interval->second)
+                                       : d.constant + sign * drag_interval_se * d.constant_se.value_or(0.0);
+  other.drag.constant = std::clamp(c, min_interval_drag_constant, 1e6);
   return other;
 }
 
@@ -443,8 +447,8 @@ namespace {
 SinkReport run_sink_with(const physics::Scene& scene, const SinkOptions& options, const physics::Mobility* mobility) {
   SinkReport r = run_sink_once(scene, options, mobility);
   const auto& se = scene.drag.constant_se;
-  if (!se || !is_success(r.result.status)) return r;
-  if (!r.choice.model || *se == 0.0) {
+  if (!scene.drag.uncertain() || !is_success(r.result.status)) return r;
+  if (!r.choice.model || scene.drag.exact()) {
     // No motion (rigid, dry), or C exact: the interval is the value.
     r.settlement_low = r.settlement_high = r.settlement;
     return r;
@@ -469,7 +473,7 @@ SinkReport run_sink_with(const physics::Scene& scene, const SinkOptions& options
   }
   r.settlement_low = lo;
   r.settlement_high = hi;
-  if (c - drag_interval_se * *se < min_interval_drag_constant)
+  if (!scene.drag.constant_interval && c - drag_interval_se * *se < min_interval_drag_constant)
     r.notes.push_back("C - " + fmt(drag_interval_se) + " s.e. = " + fmt(c - drag_interval_se * *se) +
                       " m is not a drag constant: the interval's low end of C is taken at " +
                       fmt(min_interval_drag_constant) + " m");
@@ -532,12 +536,19 @@ std::string SinkReport::summary() const {
     os << "never fully immersed: H = " << fmt(height) << " m)\n";
   os << "settlement   " << fmt(settlement) << " m  (h_final - h0"
      << (settlement < 0.0 ? "; negative: uplift, the intruder rose" : "") << ")\n";
-  if (settlement_low && settlement_high)
+  if (settlement_low && settlement_high && drag_constant_interval)
+    os << "interval     settlement " << fmt(*settlement_low) << " .. " << fmt(*settlement_high)
+       << " m  (the smallest and largest at C = " << fmt(drag_constant_interval->first) << ", " << fmt(drag_constant)
+       << " and " << fmt(drag_constant_interval->second) << " m: C's 95 % interval over seeds)\n";
+  else if (settlement_low && settlement_high)
     os << "interval     settlement " << fmt(*settlement_low) << " .. " << fmt(*settlement_high) << " m  (C -+ "
        << fmt(drag_interval_se) << " s.e.: the smallest and largest at C - " << fmt(drag_interval_se)
        << " s.e., C, C + " << fmt(drag_interval_se) << " s.e.)\n";
   os << "drag         C = " << fmt(drag_constant) << " m";
   if (drag_constant_se) os << " +- " << fmt(*drag_constant_se) << " m (1 s.e.)";
+  if (drag_constant_interval)
+    os << " [" << fmt(drag_constant_interval->first) << ", " << fmt(drag_constant_interval->second)
+       << "] m (95 % over seeds)";
   os << ", " << drag_source;
   if (drag_source == "default") os << " (the paper's: its 2D DEM, a 12 mm disc on 2 mm grains)";
   if (!drag_origin.empty()) os << " (" << drag_origin << ")";

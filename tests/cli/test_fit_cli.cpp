@@ -452,3 +452,36 @@ TEST(FitCli, BootstrapNeedsSeedsAndARangeOfResamples) {
   EXPECT_TRUE(has(r.err, "--bootstrap needs a grid point with two seeds or more")) << r.err;
   EXPECT_TRUE(has(r.err, "sweep --seeds N")) << r.err;
 }
+
+// fit --bootstrap --out writes C's interval over seeds into the calibration, and sink
+// --calibration spans its settlement interval over it (not C -+ 2 s.e., some 50 s.e. narrower
+// on these runs), saying so. The committed kt_f6 record runs: two grid points of 3 seeds.
+TEST(FitCli, TheBootstrapIntervalReachesTheCalibrationAndSink) {
+  Dir d("fit_boot_cal");
+  const std::string runs =
+      "fits/paper_dem_records/runs/sat_kt_f6_8s_pga0.1_s1.csv "
+      "fits/paper_dem_records/runs/sat_kt_f6_8s_pga0.1_s2.csv "
+      "fits/paper_dem_records/runs/sat_kt_f6_8s_pga0.1_s3.csv "
+      "fits/paper_dem_records/runs/sat_kt_f6_8s_pga0.2_s1.csv "
+      "fits/paper_dem_records/runs/sat_kt_f6_8s_pga0.2_s2.csv "
+      "fits/paper_dem_records/runs/sat_kt_f6_8s_pga0.2_s3.csv";
+  auto r = run_liquefy("fit " + runs +
+                       " --model overdamped --depth-factor-per-run --no-compare --no-leave-one-out --bootstrap 20 "
+                       "--no-progress --json --out '" +
+                       d / "drag.toml" + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const double lo = json_number(r.out, "constant_bootstrap_lo"), hi = json_number(r.out, "constant_bootstrap_hi");
+  const double c = json_number(r.out, "constant"), se = json_number(r.out, "constant_se");
+  ASSERT_LT(lo, hi);
+  EXPECT_GT(hi - lo, 8.0 * se) << "the seeds' scatter is wider than the s.e.'s interval";
+  const std::string toml = liquefy::test::slurp(d / "drag.toml");
+  EXPECT_TRUE(has(toml, "constant_lo = ")) << toml;
+  EXPECT_TRUE(has(toml, "constant_interval_resamples = 20")) << toml;
+  r = run_liquefy("sink models/paper_dem.toml --calibration '" + d / "drag.toml" + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NEAR(json_number(r.out, "drag_constant"), c, 1e-12 * c);
+  EXPECT_NEAR(json_number(r.out, "drag_constant_lo"), lo, 1e-12 * lo);
+  EXPECT_NEAR(json_number(r.out, "drag_constant_hi"), hi, 1e-12 * hi);
+  r = run_liquefy("sink models/paper_dem.toml --calibration '" + d / "drag.toml" + "'");
+  EXPECT_TRUE(has(r.out, "C's 95 % interval over seeds)")) << r.out;
+}

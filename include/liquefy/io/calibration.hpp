@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "liquefy/fit/bootstrap.hpp"
 #include "liquefy/fit/drag_fit.hpp"
 #include "liquefy/io/scene_reader.hpp"
 #include "liquefy/physics/drag.hpp"
@@ -28,8 +29,13 @@ struct CalibrationRun {
 };
 
 struct Calibration {
-  physics::DragLaw drag;                        // law, constant (m), pgv_exponent (1), pgv_reference (m/s)
-  std::optional<double> constant_se;            // m; absent: not estimated
+  physics::DragLaw drag;              // law, constant (m), pgv_exponent (1), pgv_reference (m/s)
+  std::optional<double> constant_se;  // m; absent: not estimated
+  // m, C's 95 % interval over seeds (`fit --bootstrap N`: N refits on resamples of each grid
+  // point's seeds) and the refits it came from; absent: not measured. sink's settlement
+  // interval spans it when given (physics::DragLaw::constant_interval).
+  std::optional<std::pair<double, double>> constant_interval;
+  long constant_interval_resamples = 0;
   std::optional<double> pgv_exponent_se;        // 1; absent: n held
   double final_depth_factor = 1.0;              // 1, h_inf / h_iso
   std::optional<double> final_depth_factor_se;  // 1; absent: held
@@ -49,9 +55,10 @@ struct Calibration {
 // FNV-1a 64 of the file's bytes as "0x%016x". Throws IoError if it cannot be read.
 std::string fnv1a64_file(const std::string& path);
 
-// The calibration of a fit; `files[i]` is the file of fit.runs[i] (hashed here).
+// The calibration of a fit; `files[i]` is the file of fit.runs[i] (hashed here); with the
+// fit's bootstrap over seeds, its interval of C (SeedBootstrap's interval and resamples).
 Calibration calibration_from_fit(const fit::FitResult& fit, const std::vector<std::string>& files,
-                                 const std::string& date);
+                                 const std::string& date, const fit::SeedBootstrap* bootstrap = nullptr);
 
 // The current UTC time as ISO 8601, "2024-05-01T12:00:00Z".
 std::string utc_now();

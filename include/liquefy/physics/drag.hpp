@@ -8,6 +8,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "liquefy/core/units.hpp"
 #include "liquefy/physics/shape.hpp"
@@ -32,6 +33,17 @@ struct DragLaw {
   // Given, sink reports a settlement interval at C -+ 2 s.e. Last, so that positional
   // initialization {law, constant, pgv_exponent, pgv_reference} keeps its meaning.
   std::optional<double> constant_se;
+  // m, a measured 95 % interval of C, lo <= hi: a calibration's bootstrap over seeds, which
+  // holds the realizations' scatter that one fit's s.e. does not (on the DEM ensemble some 200
+  // s.e. wide). Given, sink's settlement interval spans it instead of C -+ 2 s.e.
+  std::optional<std::pair<double, double>> constant_interval;
+
+  // Whether sink reports a settlement interval: C has an s.e. or an interval.
+  [[nodiscard]] bool uncertain() const { return constant_se.has_value() || constant_interval.has_value(); }
+  // Whether that uncertainty is nil (an s.e. of 0, or an interval of one point): C exact.
+  [[nodiscard]] bool exact() const {
+    return constant_interval ? constant_interval->first == constant_interval->second : constant_se.value_or(0.0) == 0.0;
+  }
 };
 
 struct DragLawInfo {

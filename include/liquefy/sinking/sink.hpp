@@ -46,9 +46,10 @@ inline constexpr double min_tolerance = 1e-8;
 // floored at min_interval_drag_constant, the scene's lower limit of drag.constant).
 inline constexpr double drag_interval_se = 2.0;
 inline constexpr double min_interval_drag_constant = 1e-9;
-// The scene at one end of that interval: C + sign x drag_interval_se s.e., floored at
-// min_interval_drag_constant and capped at 1e6 m (the scene's range of drag.constant), with no
-// s.e. of its own. The one rule for sink and its batch.
+// The scene at one end of that interval: C + sign x drag_interval_se s.e. or, when the drag
+// has a measured interval (DragLaw::constant_interval), that interval's low (sign < 0) or high
+// end; floored at min_interval_drag_constant and capped at 1e6 m (the scene's range of
+// drag.constant), with no s.e. or interval of its own. The one rule for sink and its batch.
 physics::Scene drag_interval_scene(const physics::Scene& scene, double sign);
 
 struct SinkOptions {
@@ -162,8 +163,10 @@ struct SinkReport {
   // and the s.e.; the caller, which knows the files, the source and origin.
   double drag_constant = 0;
   std::optional<double> drag_constant_se;
+  std::optional<std::pair<double, double>> drag_constant_interval;  // m, DragLaw::constant_interval
   std::string drag_source = "default", drag_origin;
-  // m, with drag_constant_se: min and max of the settlement at C -+ drag_interval_se s.e. and C.
+  // m, with drag_constant_se: min and max of the settlement at C -+ drag_interval_se s.e. and C
+  // (with drag_constant_interval: at its two ends and C).
   std::optional<double> settlement_low, settlement_high;
   bool sinks_through = false;  // no equilibrium: rho_B > rho_eff
   bool saturated = true;       // false: dry medium, no isostasy

@@ -40,8 +40,8 @@ ReferenceRun synthetic_run(const DragModel& truth, double pgv, sinking::Model mo
   analysis::Trajectory t;
   t.source = "synthetic_pgv_" + fmt(pgv) + ".csv";
   t.header.pgv = pgv, t.header.frequency = 2.0, t.header.porosity = 0.355, t.header.h0 = 0.0086;
-  const double t_half =
-      physics::half_life({"pgv", truth.constant, truth.pgv_exponent, truth.pgv_reference, std::nullopt}, pgv);
+  const double t_half = physics::half_life(
+      {"pgv", truth.constant, truth.pgv_exponent, truth.pgv_reference, std::nullopt, std::nullopt}, pgv);
   const double span = duration > 0.0 ? duration : 6.0 * t_half;
   for (int i = 0; i < points; ++i) t.t.push_back(span * i / (points - 1));
   auto run = make_reference_run(lab_base(), t);

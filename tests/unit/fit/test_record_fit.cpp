@@ -71,7 +71,7 @@ ReferenceRun record_run(const motion::GroundMotion& rec, const std::string& name
 std::vector<double> sink_chi(const ReferenceRun& run, const DragModel& d, const std::string& model,
                              std::string_view law) {
   physics::Scene s = run.scene;
-  s.drag = {"pgv", d.constant, d.pgv_exponent, d.pgv_reference, std::nullopt};
+  s.drag = {"pgv", d.constant, d.pgv_exponent, d.pgv_reference, std::nullopt, std::nullopt};
   s.shaking->duration = run.record->duration();
   sinking::SinkOptions o;
   o.model = model;

@@ -84,6 +84,39 @@ TEST(Calibration, RoundTripsEveryField) {
   EXPECT_EQ(r.runs[1].rms_misfit, c.runs[1].rms_misfit);
 }
 
+// `fit --bootstrap N --out`: C's interval over seeds and its refits round-trip; without one the
+// file has none; one end without the other, or lo > hi, is refused naming the key.
+TEST(Calibration, RoundTripsTheIntervalOverSeedsAndRefusesAHalfOne) {
+  const std::string path = temp_path("interval.toml");
+  auto c = sample();
+  c.constant_interval = std::pair{0.0239123456789, 0.0436987654321};
+  c.constant_interval_resamples = 40;
+  io::write_calibration(path, c);
+  const auto r = io::read_calibration(path);
+  fs::remove(path);
+  EXPECT_EQ(r.constant_interval, c.constant_interval);  // 17 digits
+  EXPECT_EQ(r.constant_interval_resamples, 40);
+  EXPECT_FALSE(io::parse_calibration("[drag]\nconstant = 0.02\n", "cal.toml").constant_interval);
+  EXPECT_NE(problems_of("[drag]\nconstant = 0.02\nconstant_lo = 0.01\n")
+                .find("cal.toml:3:15: drag.constant_lo is given without drag.constant_hi"),
+            std::string::npos)
+      << problems_of("[drag]\nconstant = 0.02\nconstant_lo = 0.01\n");
+  EXPECT_NE(problems_of("[drag]\nconstant = 0.02\nconstant_lo = 0.03\nconstant_hi = 0.01\n")
+                .find("drag.constant_lo = 0.03 violates constant_lo <= constant_hi = 0.01"),
+            std::string::npos);
+  EXPECT_NE(problems_of("[drag]\nconstant = 0.02\nconstant_lo = -1\nconstant_hi = 0.01\n")
+                .find("violates 1e-09 <= constant_lo"),
+            std::string::npos);
+  // Applied, it reaches the scene's drag and the provenance.
+  io::LoadedScene scene;
+  c.source = "drag.toml";
+  io::apply_calibration(scene, c);
+  EXPECT_EQ(scene.scene.drag.constant_interval, c.constant_interval);
+  EXPECT_NE(scene.drag_origin.find("C's 95 % interval over seeds [0.0239123, 0.0436988] m (40 refits)"),
+            std::string::npos)
+      << scene.drag_origin;
+}
+
 // `fit --depth-factor-per-run`: each run's own h_inf / h_iso (and s.e.) round-trip, a run
 // without them stays without, and the comment says the drag's factor is their median.
 TEST(Calibration, RoundTripsPerRunFactors) {

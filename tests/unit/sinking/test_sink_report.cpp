@@ -3,6 +3,7 @@
 // the integrator and step that actually ran.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
 
 #include "liquefy/io/scene_reader.hpp"
@@ -74,6 +75,29 @@ TEST(SinkReport, AStandardErrorOfCGivesASettlementInterval) {
   const auto floored = run({"shaking.duration=0.5", "drag.constant_se=0.02"});
   EXPECT_TRUE(floored.settlement_low);
   EXPECT_TRUE(any_note(floored, "low end of C is taken at 1e-09 m"));
+}
+
+// A measured interval of C (a calibration's bootstrap over seeds) replaces C -+ 2 s.e.: the
+// settlement interval is the settlement at its two ends (runs at those C agree), even where an
+// s.e. is given too; the summary says which interval it is.
+TEST(SinkReport, AnIntervalOfCOverSeedsGivesTheSettlementInterval) {
+  auto s = liquefy::io::load_scene(lab, {"shaking.duration=0.5", "drag.constant_se=0.0001"});
+  s.scene.drag.constant_interval = std::pair{0.015, 0.03};
+  const auto r = liquefy::sinking::run_sink(s.scene, s.solver);
+  ASSERT_TRUE(r.settlement_low && r.settlement_high);
+  const auto at_lo = run({"shaking.duration=0.5", "drag.constant=0.015"});
+  const auto at_hi = run({"shaking.duration=0.5", "drag.constant=0.03"});
+  const double lo = std::min({at_lo.settlement, at_hi.settlement, r.settlement});
+  const double hi = std::max({at_lo.settlement, at_hi.settlement, r.settlement});
+  EXPECT_NEAR(*r.settlement_low, lo, 1e-12);
+  EXPECT_NEAR(*r.settlement_high, hi, 1e-12);
+  EXPECT_GT(hi - lo, 0.0);
+  EXPECT_NE(r.summary().find("C's 95 % interval over seeds"), std::string::npos) << r.summary();
+  EXPECT_NE(r.summary().find("[0.015, 0.03] m (95 % over seeds)"), std::string::npos) << r.summary();
+  // An interval of one point: C exact, the interval is the value.
+  s.scene.drag.constant_interval = std::pair{0.02, 0.02};
+  const auto exact = liquefy::sinking::run_sink(s.scene, s.solver);
+  EXPECT_EQ(exact.settlement_low, exact.settlement);
 }
 
 // Explicit Euler at a 0.1 s step on the lab sphere: the ladder's inertial-ode bound
