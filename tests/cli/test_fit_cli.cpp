@@ -485,3 +485,27 @@ TEST(FitCli, TheBootstrapIntervalReachesTheCalibrationAndSink) {
   r = run_liquefy("sink models/paper_dem.toml --calibration '" + d / "drag.toml" + "'");
   EXPECT_TRUE(has(r.out, "C's 95 % interval over seeds)")) << r.out;
 }
+
+// The researcher's quick start (README) fits the ensemble reference: the fit alone reproduces
+// the committed fits/paper_dem_ensemble/drag.toml (made by products.sh), C and n within 0.1 of
+// their standard errors (the optimizer stops within the flat valley of C, n and 27 factors;
+// measured: equal to all printed digits), on the same runs byte for byte.
+TEST(FitCli, TheQuickStartReproducesTheCommittedEnsembleCalibration) {
+  Dir d;
+  const auto r = run_liquefy(
+      "fit fits/paper_dem_ensemble/hl --model overdamped --depth-factor-per-run --factor-range 0.3 1.5 "
+      "--fit-exponent --no-compare --no-leave-one-out --no-progress --out '" +
+      d.file("drag.toml") + "'");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  const auto now = io::read_calibration(d.file("drag.toml"));
+  const auto committed = io::read_calibration(std::string(LIQUEFY_SOURCE_DIR) + "/fits/paper_dem_ensemble/drag.toml");
+  ASSERT_TRUE(committed.constant_se && committed.pgv_exponent_se && committed.constant_interval);
+  EXPECT_LT(std::abs(now.drag.constant - committed.drag.constant), 0.1 * *committed.constant_se);
+  EXPECT_LT(std::abs(now.drag.pgv_exponent - committed.drag.pgv_exponent), 0.1 * *committed.pgv_exponent_se);
+  ASSERT_EQ(now.runs.size(), 27u);
+  ASSERT_EQ(now.runs.size(), committed.runs.size());
+  for (std::size_t i = 0; i < now.runs.size(); ++i) EXPECT_EQ(now.runs[i].fnv1a64, committed.runs[i].fnv1a64);
+  // The committed one carries C's interval over seeds, and C lies in it.
+  EXPECT_LT(committed.constant_interval->first, committed.drag.constant);
+  EXPECT_GT(committed.constant_interval->second, committed.drag.constant);
+}

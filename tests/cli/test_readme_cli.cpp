@@ -62,14 +62,21 @@ TEST(ReadmeCli, ContentsLinksLeadToHeadings) {
 TEST(ReadmeCli, QuickStartCommandsRunAsPrinted) {
   const auto lines = readme_lines();
   std::vector<std::string> commands;
-  bool in_quick = false, fence = false;
+  bool in_quick = false, fence = false, continued = false;
   for (const auto& l : lines) {
     if (l.rfind("## ", 0) == 0) in_quick = l == "## Quick starts";
     if (!in_quick) continue;
-    if (l.rfind("```", 0) == 0)
+    if (continued) {  // the rest of a command broken over lines with a trailing backslash
+      commands.back().pop_back();
+      commands.back() += " " + l.substr(l.find_first_not_of(' '));
+    } else if (l.rfind("```", 0) == 0) {
       fence = !fence;
-    else if (fence && l.rfind("build/liquefy ", 0) == 0 && l.find(" sweep ") == std::string::npos)
+    } else if (fence && l.rfind("build/liquefy ", 0) == 0 && l.find(" sweep ") == std::string::npos) {
       commands.push_back(l);
+    } else {
+      continue;
+    }
+    continued = fence && !commands.empty() && !commands.back().empty() && commands.back().back() == '\\';
   }
   ASSERT_GE(commands.size(), 8u) << "the engineer's, the researcher's and the teacher's commands";
   TempDir d("readme_quick");
