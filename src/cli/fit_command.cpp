@@ -271,6 +271,7 @@ int run_fit(const FitCommandOptions& o, std::ostream& out) {
         .add("skipped", skipped);
     if (boot)
       j.add("bootstrap_resamples", static_cast<long>(boot->resamples))
+          .add("bootstrap_widening", boot->widening)
           .add("bootstrap_points_with_seeds", boot->points_with_seeds)
           .add("constant_bootstrap_median", boot->median)
           .add("constant_bootstrap_lo", boot->interval.lo)

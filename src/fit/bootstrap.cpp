@@ -1,5 +1,6 @@
 #include "liquefy/fit/bootstrap.hpp"
 
+#include <cmath>
 #include <map>
 #include <random>
 
@@ -21,7 +22,8 @@ std::string SeedBootstrap::summary() const {
   return "C over seeds: median " + fmt(median) + " m, " + fmt(100.0 * level, 3) + " % interval [" + fmt(interval.lo) +
          ", " + fmt(interval.hi) + "] m (" + std::to_string(resamples) +
          " refits on resamples of the seeds within each of " + std::to_string(points_with_seeds) + " of " +
-         std::to_string(points) + " grid points with >= 2 runs; " + std::to_string(solves) + " ODE solves; RNG seed " +
+         std::to_string(points) + " grid points with >= 2 runs, deviations from C widened x " + fmt(widening, 3) +
+         " for resampling's lost variance; " + std::to_string(solves) + " ODE solves; RNG seed " +
          std::to_string(rng_seed) +
          (not_converged ? "; " + std::to_string(not_converged) + " refits did not converge, left out" : "") + ")";
 }
@@ -94,6 +96,13 @@ SeedBootstrap bootstrap_over_seeds(const std::vector<ReferenceRun>& runs, FitOpt
   }
   out.resamples = static_cast<int>(constants.size());
   if (constants.empty()) throw ConfigError("", "--bootstrap", "no refit converged: the bootstrap has no interval");
+  if (options.widen) {
+    double ratio = 0.0;  // mean of n / (n - 1) over the points with seeds
+    for (const auto& g : groups)
+      if (g.size() >= 2) ratio += static_cast<double>(g.size()) / static_cast<double>(g.size() - 1);
+    out.widening = std::sqrt(ratio / static_cast<double>(out.points_with_seeds));
+    for (double& c : constants) c = start.drag.constant + out.widening * (c - start.drag.constant);
+  }
   out.median = analysis::median(constants);
   const double tail = 0.5 * (1.0 - options.level);
   out.interval = {analysis::quantile(constants, tail), analysis::quantile(constants, 1.0 - tail)};

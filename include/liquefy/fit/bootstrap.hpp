@@ -4,6 +4,14 @@
 // refits. The spread of the refitted C is the seed-to-seed uncertainty that the Gauss-Newton
 // standard error (the misfit's noise within each run) does not see. Points with one run stay
 // fixed, so a sweep of single realizations has no bootstrap (an error says so).
+//
+// Resampling n values with replacement keeps (n - 1) / n of their variance: with 3 seeds per
+// point a percentile interval of the raw refits covers about 89 % where it claims 95 %. So
+// the refits' deviations from the full fit's C are widened by w = sqrt(n / (n - 1)) first
+// (n / (n - 1) averaged over the points with seeds: 1.22 for 3 seeds each), the correction
+// analysis::power_law_exponent makes to the seeds' scatter, whose coverage on synthetic data
+// of this design is measured at 94 % (tests/unit/analysis/test_ensemble.cpp). For a C that is
+// nearly a weighted mean of per-run time scales, widening the refits is widening the scatter.
 #pragma once
 
 #include <cstdint>
@@ -25,6 +33,8 @@ struct SeedBootstrapOptions {
   // optimum; false: at the options' start for every run, as a fit from scratch would. Both
   // converge to the same optimum within the fit's tolerance (tested).
   bool warm_run_factors = true;
+  // Widen the refits' deviations by sqrt(n / (n - 1)) (above); false: the raw percentiles.
+  bool widen = true;
   // Called after each refit with (done, resamples); may throw to stop (the exception propagates).
   std::function<void(int, int)> progress;
   [[nodiscard]] Problems problems() const;
@@ -36,8 +46,9 @@ struct SeedBootstrap {
   long points = 0;              // grid points among the runs
   long points_with_seeds = 0;   // of them, with >= 2 runs: the ones resampled
   long solves = 0;              // ODE solves over all refits (the bootstrap's cost)
-  double median = 0.0;          // m, of the refitted C
-  analysis::Interval interval;  // m, percentile interval of the refitted C at `level`
+  double median = 0.0;          // m, of the refitted C (widened)
+  analysis::Interval interval;  // m, percentile interval of the refitted C at `level` (widened)
+  double widening = 1.0;        // 1, the factor w the refits' deviations were widened by
   double level = 0.95;
   std::uint64_t rng_seed = 0;
   [[nodiscard]] std::string summary() const;  // one line for the report

@@ -683,6 +683,29 @@ TEST(SeedBootstrap, MeasuresTheSpreadOfCOverSeedsThatTheStandardErrorMisses) {
   EXPECT_THROW(bootstrap_over_seeds(spread, o, fit, bo), ConfigError);
 }
 
+// The refits' deviations from the full fit's C are widened by sqrt(n / (n - 1)) for the
+// variance resampling n seeds loses: sqrt(3 / 2) with 3 seeds per point, the same refits
+// (the RNG seed fixes them) as the raw interval's, each end moved away from C by exactly w.
+TEST(SeedBootstrap, WidensTheRefitsForTheVarianceResamplingLoses) {
+  FitOptions o;
+  o.model = sinking::Model::overdamped;
+  o.leave_one_out = false;
+  const auto runs = seeded_runs({0.024, 0.027, 0.030});
+  const auto fit = fit_drag(runs, o);
+  SeedBootstrapOptions bo;
+  bo.resamples = 40;
+  const auto wide = bootstrap_over_seeds(runs, o, fit, bo);
+  bo.widen = false;
+  const auto raw = bootstrap_over_seeds(runs, o, fit, bo);
+  const double c = fit.drag.constant, w = std::sqrt(1.5);
+  EXPECT_DOUBLE_EQ(wide.widening, w);
+  EXPECT_EQ(raw.widening, 1.0);
+  EXPECT_NEAR(wide.interval.lo, c + w * (raw.interval.lo - c), 1e-15);
+  EXPECT_NEAR(wide.interval.hi, c + w * (raw.interval.hi - c), 1e-15);
+  EXPECT_GT(wide.interval.hi - wide.interval.lo, 1.2 * (raw.interval.hi - raw.interval.lo));
+  EXPECT_NE(wide.summary().find("widened x 1.22"), std::string::npos) << wide.summary();
+}
+
 // With a factor per run, the refits start from the full fit's factors of the runs they draw:
 // the same optimum as a cold start (C to 1e-5 relative, LM's xtol 1e-8 on a well-conditioned
 // misfit) in fewer ODE solves. The seeded runs level off at 0.8 of isostasy, far from the
