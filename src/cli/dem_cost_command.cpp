@@ -521,6 +521,7 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
         bars.push_back(std::move(b));
       };
       const double row = static_cast<double>(series_names.size() - k);
+      int labelled = 0;  // points of this series labelled so far
       cost.y_categories.push_back({row, series});
       for (std::size_t i = 0; i < points.size(); ++i) {
         const auto& p = points[i];
@@ -544,7 +545,9 @@ int run_dem_cost(const ChartCommandOptions& opts, std::ostream& out) {
         const std::string what = series == "dt"       ? fmt(sc.dt(), 3) + " s"
                                  : series == "grains" ? std::to_string(sc.count) + " grains"
                                                       : fmt(sc.box_width, 3) + " m, " + std::to_string(sc.count);
-        cost.labels.push_back({what, x, row + 0.22});
+        // Above and below the row in turn: neighbours on the cost axis (1e-6 and 1.5e-6 s cost
+        // about the same) would print over each other.
+        cost.labels.push_back({what, x, row + (labelled++ % 2 == 0 ? 0.22 : -0.3)});
         c0 = std::min(c0, x), c1 = std::max(c1, x);
       }
       err.series.push_back(std::move(t));
