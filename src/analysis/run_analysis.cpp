@@ -108,7 +108,7 @@ RunAnalysis analyze_trajectory(const Trajectory& t, const AnalysisOptions& o) {
     a.half_life = fit_half_life(t.t, t.h, c.h0, o.h_inf_from_final ? t.h.back() : *c.h_iso, o.half_life);
   }
   if (a.half_life.ok() && c.pgv > 0) a.t_half_pgv = a.half_life.t_half * c.pgv;
-  a.laws = compare_laws(t.t, t.h);
+  if (o.laws) a.laws = compare_laws(t.t, t.h);
   if (a.laws.fitted) {
     if (a.laws.better == Law::exponential)
       a.law = SinkingLaw::exp;

@@ -70,6 +70,7 @@ ReferenceRuns load_reference_runs(const std::vector<std::string>& files, const R
         // About isostasy, runs that level off short of it have no straight ln H and drop out.
         analysis::AnalysisOptions about;
         about.h_inf_from_final = options.half_life_about_final_depth;
+        about.laws = false;  // the cross-check needs the half-life alone
         const auto a = analysis::analyze_trajectory(t, about);
         if (a.half_life.ok()) th = a.half_life.t_half;
       } catch (const ConfigError&) {

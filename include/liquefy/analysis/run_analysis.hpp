@@ -54,6 +54,10 @@ struct AnalysisOptions {
   // depth, for runs that level off short of isostasy (the bundled DEM's stop near 0.7 h_iso,
   // outside the paper's +-15 % grid).
   bool h_inf_from_final = false;
+  // Compare the exponential and logarithmic laws (RunAnalysis::laws, law); false: leave them
+  // unfitted (law none), for a caller that needs only the half-life: the comparison is a grid
+  // of regressions over the whole run, most of the analysis' cost on a 10 s run.
+  bool laws = true;
 };
 
 // The sinking law of a run: exp, log, or slow (log fits better and the run is not rigid:

@@ -189,6 +189,24 @@ TEST(RunAnalysis, ClassifiesSyntheticRigidHlAndGelRuns) {
   EXPECT_NEAR(gel.cls.accel_sd, 1.5, 0.05);  // 10^4 samples: s.d. of the s.d. ~0.7 %
 }
 
+// Without the law comparison (AnalysisOptions::laws = false, the fit's cross-check) the
+// analysis is the same but for the laws, left unfitted.
+TEST(RunAnalysis, WithoutTheLawsTheHalfLifeIsTheSame) {
+  const double lambda = std::log(2.0) / 1.7;
+  const auto run = trajectory_of(make(
+      10.0, [&](double t) { return h_iso - (h_iso - h0) * std::exp(-lambda * t); }, 5e-5, 0.2));
+  AnalysisOptions o;
+  const auto full = analyze_trajectory(run, o);
+  o.laws = false;
+  const auto lean = analyze_trajectory(run, o);
+  ASSERT_TRUE(full.half_life.ok() && lean.half_life.ok());
+  EXPECT_EQ(lean.half_life.t_half, full.half_life.t_half);
+  EXPECT_EQ(lean.cls.regime, full.cls.regime);
+  EXPECT_EQ(full.law, SinkingLaw::exp);
+  EXPECT_EQ(lean.law, SinkingLaw::none);
+  EXPECT_FALSE(lean.laws.fitted);
+}
+
 TEST(RunAnalysis, ExperimentThresholdIsTenPercent) {
   // chi drops 7 %: liquefied for a simulation (5 %), rigid for an experiment (10 %).
   const auto s = make(
