@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "lab_scene.hpp"
 #include "liquefy/core/error.hpp"
 #include "liquefy/fit/bootstrap.hpp"
 #include "liquefy/fit/drag_fit.hpp"
@@ -21,15 +22,7 @@ using namespace liquefy::fit;
 
 namespace {
 
-// The lab scene (DESIGN.md: 40 mm sphere, rho_B = 1030, rho_s = 1050): inertia matters there
-// (m/alpha ~ 5 % of t_half), so the three models differ.
-physics::Scene lab_base() {
-  physics::Scene s;
-  s.medium = {1050.0, 1000.0, 0.355, 0.48, true, std::nullopt};
-  s.intruder.shape = physics::Shape::sphere(0.02);
-  s.intruder.density = 1030.0;
-  return s;
-}
+using liquefy::test::lab_base;
 
 constexpr double noise_sd = 0.005;  // 1, on chi: about a DEM run's scatter after smoothing
 

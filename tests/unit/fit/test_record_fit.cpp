@@ -11,6 +11,7 @@
 #include <cmath>
 #include <random>
 
+#include "lab_scene.hpp"
 #include "liquefy/core/error.hpp"
 #include "liquefy/fit/drag_fit.hpp"
 #include "liquefy/motion/baseline.hpp"
@@ -26,14 +27,7 @@ using namespace liquefy::fit;
 
 namespace {
 
-// The lab sphere of test_drag_fit.cpp (40 mm, rho_B = 1030 on rho_s = 1050 grains).
-physics::Scene lab_base() {
-  physics::Scene s;
-  s.medium = {1050.0, 1000.0, 0.355, 0.48, true, std::nullopt};
-  s.intruder.shape = physics::Shape::sphere(0.02);
-  s.intruder.density = 1030.0;
-  return s;
-}
+using liquefy::test::lab_base;
 
 double peak(const std::vector<double>& x) {
   double p = 0.0;
