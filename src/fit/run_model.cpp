@@ -81,6 +81,14 @@ RunModel::RunModel(const ReferenceRun& run, sinking::Model model, const sinking:
   v0_ = physics::immersed_volume(in.shape, h0_);
   for (double t : run.trajectory.t)
     if (t > 0.0) positive_t_.push_back(t);
+  if (!rescaled() && positive_t_.size() > 2u * static_cast<std::size_t>(inertial_grid_points)) {
+    const double t_end = positive_t_.back();
+    for (int j = 1; j <= inertial_grid_points; ++j) {
+      const double u = static_cast<double>(j) / inertial_grid_points;
+      grid_.push_back(t_end * u * u);
+    }
+    grid_.back() = t_end;
+  }
 }
 
 std::vector<ParameterMotion> RunModel::motions(const DragModel& d, unsigned derivatives) const {
@@ -193,7 +201,7 @@ const Response& RunModel::at(const DragModel& d, unsigned derivatives) {
                     (derivatives & ~last_derivatives_) == 0u;
   if (!same) {
     const sinking::SinkingProblem problem{model_, parameters_for(*run_, d)};
-    solve(problem, positive_t_, motions(d, derivatives), direct_, d);
+    solve(problem, grid_.empty() ? positive_t_ : grid_, motions(d, derivatives), direct_, d);
     ++solves_;
     have_last_ = true;
     last_ = d;
@@ -209,12 +217,30 @@ const Response& RunModel::at(const DragModel& d, unsigned derivatives) {
       out_.chi[q] = chi_of(h0_);
       continue;
     }
-    const double h = direct_.h[p];
+    if (grid_.empty()) {  // solved at the run's own times
+      const double h = direct_.h[p];
+      out_.chi[q] = chi_of(h);
+      const double g = dchi_dh(h);
+      for (std::size_t k = 0; k < 3; ++k)
+        if (derivatives & (1u << k)) out_.d[k][q] = g * direct_.s[static_cast<std::size_t>(column[k])][p];
+      ++p;
+      continue;
+    }
+    // On the grid: [grid_[p - 1], grid_[p]] holds t (p = 0: from rest at t = 0, where h' and
+    // the sensitivities and their slopes are 0).
+    while (p + 1 < grid_.size() && grid_[p] < t[q]) ++p;
+    const double a = p ? grid_[p - 1] : 0.0, b = grid_[p], dt = b - a;
+    const double s = std::clamp((t[q] - a) / dt, 0.0, 1.0);
+    const double ha = p ? direct_.h[p - 1] : h0_, da = p ? direct_.dh[p - 1] : 0.0;
+    const double h = hermite(ha, da, direct_.h[p], direct_.dh[p], dt, s);
     out_.chi[q] = chi_of(h);
     const double g = dchi_dh(h);
-    for (std::size_t k = 0; k < 3; ++k)
-      if (derivatives & (1u << k)) out_.d[k][q] = g * direct_.s[static_cast<std::size_t>(column[k])][p];
-    ++p;
+    for (std::size_t k = 0; k < 3; ++k) {
+      if (!(derivatives & (1u << k))) continue;
+      const auto c = static_cast<std::size_t>(column[k]);
+      const double sa = p ? direct_.s[c][p - 1] : 0.0, sda = p ? direct_.ds[c][p - 1] : 0.0;
+      out_.d[k][q] = g * hermite(sa, sda, direct_.s[c][p], direct_.ds[c][p], dt, s);
+    }
   }
   return out_;
 }

@@ -54,6 +54,8 @@ class RunModel {
   // / 384 of the sinking, ~1e-11 at dt = 6 ms, t_half = 0.7 s; each output point costs CVODE's
   // dense output, about half of a solve's time at the old 1000 points per run.
   static constexpr int reference_points = 1500;
+  // The inertial grid's size (grid_).
+  static constexpr int inertial_grid_points = 1500;
 
  private:
   bool rescaled() const { return model_ != sinking::Model::inertial; }
@@ -70,6 +72,12 @@ class RunModel {
   long solves_ = 0;
   std::vector<double> times_;       // model times at the run's times (rescaled models)
   std::vector<double> positive_t_;  // the run's times after 0 (the direct solve's outputs)
+  // Inertial, a long run (over 2 x reference_points times): the direct solve's outputs instead,
+  // reference_points times graded as t_end (j / N)^2, and the run's times by cubic Hermite from
+  // (h, h') and (s, s') there. CVODES's dense output per time was most of a solve at a DEM run's
+  // 10,001 rows; the graded grid is ~5 us apart at the start, where the inertial transient
+  // (m / alpha, milliseconds) is, and 2 t_end / N at the end, where the motion has slowed.
+  std::vector<double> grid_;
   Response out_;
 
   // Rescaled models: the reference solve.

@@ -491,41 +491,62 @@ TEST(Fit, RescaledSolveEqualsDirectSolves) {
 // inertial model) against central differences of direct solves. The differences' own error
 // is ~(step)^2 relative plus the integration noise over the step, ~1e-9 / 1e-4: 1e-4 of the
 // largest derivative bounds both and fails for a wrong sign, factor or chain rule.
+// 4001 points: a run long enough that the inertial model is solved on its graded grid and
+// interpolated (run_model.hpp). At every 4th time its chi is also the chi of a 1001-point run
+// of those times, which is solved at its own times: to 1e-9 (measured 2.6e-11). model_chi, the
+// registry's integrator at 1000 uniform outputs, is no reference there: its Hermite across the
+// first 5 ms misses the inertial start by 8e-6.
 TEST(Fit, SensitivitiesEqualCentralDifferencesOfDirectSolves) {
   const double pgv = 0.03;
-  for (auto model : {sinking::Model::inertial, sinking::Model::overdamped, sinking::Model::linear}) {
-    DragModel d;
-    d.constant = 0.027;
-    d.pgv_exponent = 1.2;
-    d.final_depth_factor = 0.85;
-    auto run = synthetic_run(d, pgv, model, 1, 0.0, 301);
-    const auto r = model_response(run, d, model, d);
-    sinking::IntegratorOptions tight{1e-11, 0.0, 1000000};
-    auto difference = [&](double DragModel::*field) {
-      const double h = 1e-4 * d.*field;
-      DragModel up = d, down = d;
-      up.*field += h;
-      down.*field -= h;
-      const auto a = model_chi(run, up, model, tight), b = model_chi(run, down, model, tight);
-      std::vector<double> out(a.size());
-      for (std::size_t q = 0; q < a.size(); ++q) out[q] = (a[q] - b[q]) / (2 * h);
-      return out;
-    };
-    auto compare = [&](const std::vector<double>& exact, const std::vector<double>& numeric, const char* what) {
-      ASSERT_EQ(exact.size(), numeric.size());
-      double scale = 0.0, worst = 0.0;
-      for (std::size_t q = 0; q < exact.size(); ++q) {
-        scale = std::max(scale, std::abs(numeric[q]));
-        worst = std::max(worst, std::abs(exact[q] - numeric[q]));
+  for (int points : {301, 4001})
+    for (auto model : {sinking::Model::inertial, sinking::Model::overdamped, sinking::Model::linear}) {
+      SCOPED_TRACE(std::to_string(points) + " points");
+      DragModel d;
+      d.constant = 0.027;
+      d.pgv_exponent = 1.2;
+      d.final_depth_factor = 0.85;
+      auto run = synthetic_run(d, pgv, model, 1, 0.0, points);
+      const auto r = model_response(run, d, model, d);
+      sinking::IntegratorOptions tight{1e-11, 0.0, 1000000};
+      if (points > 301) {
+        auto every4 = run;
+        every4.trajectory.t.clear();
+        every4.trajectory.chi.clear();
+        for (std::size_t q = 0; q < run.trajectory.t.size(); q += 4) {
+          every4.trajectory.t.push_back(run.trajectory.t[q]);
+          every4.trajectory.chi.push_back(run.trajectory.chi[q]);
+        }
+        const auto own = model_response(every4, d, model, d);
+        double chi_error = 0.0;
+        for (std::size_t k = 0; k < own.chi.size(); ++k)
+          chi_error = std::max(chi_error, std::abs(r.chi[4 * k] - own.chi[k]));
+        EXPECT_LT(chi_error, 1e-9) << sinking::model_names.name(model);
       }
-      EXPECT_GT(scale, 0.0) << what;
-      EXPECT_LT(worst, 1e-4 * scale) << sinking::model_names.name(model) << " d chi / d " << what << ": worst " << worst
-                                     << " of " << scale;
-    };
-    compare(r.d_constant, difference(&DragModel::constant), "C");
-    compare(r.d_exponent, difference(&DragModel::pgv_exponent), "n");
-    compare(r.d_factor, difference(&DragModel::final_depth_factor), "factor");
-  }
+      auto difference = [&](double DragModel::*field) {
+        const double h = 1e-4 * d.*field;
+        DragModel up = d, down = d;
+        up.*field += h;
+        down.*field -= h;
+        const auto a = model_chi(run, up, model, tight), b = model_chi(run, down, model, tight);
+        std::vector<double> out(a.size());
+        for (std::size_t q = 0; q < a.size(); ++q) out[q] = (a[q] - b[q]) / (2 * h);
+        return out;
+      };
+      auto compare = [&](const std::vector<double>& exact, const std::vector<double>& numeric, const char* what) {
+        ASSERT_EQ(exact.size(), numeric.size());
+        double scale = 0.0, worst = 0.0;
+        for (std::size_t q = 0; q < exact.size(); ++q) {
+          scale = std::max(scale, std::abs(numeric[q]));
+          worst = std::max(worst, std::abs(exact[q] - numeric[q]));
+        }
+        EXPECT_GT(scale, 0.0) << what;
+        EXPECT_LT(worst, 1e-4 * scale) << sinking::model_names.name(model) << " d chi / d " << what << ": worst "
+                                       << worst << " of " << scale;
+      };
+      compare(r.d_constant, difference(&DragModel::constant), "C");
+      compare(r.d_exponent, difference(&DragModel::pgv_exponent), "n");
+      compare(r.d_factor, difference(&DragModel::final_depth_factor), "factor");
+    }
 }
 
 // Levenberg–Marquardt and BOBYQA minimize the same objective: the same C to a small fraction
