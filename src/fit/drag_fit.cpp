@@ -109,6 +109,9 @@ class Evaluator {
     }
   }
 
+  // Run i's model times (model_times: under a record, the law's warp, computed once here).
+  [[nodiscard]] const std::vector<double>& times(std::size_t i) const { return slots_[i].times; }
+
   // The model's chi at run i's times.
   const std::vector<double>& chi(std::size_t i, const DragModel& d) {
     auto& s = slots_[i];
@@ -186,8 +189,7 @@ struct Pool {
     for (const auto& r : runs) all.push_back(&r);
     const Evaluator check(all, o.model, o.integrator, initial, o.record_law);
     models.reserve(runs.size());
-    for (const auto& r : runs)
-      models.emplace_back(r, o.model, o.integrator, model_times(r, o.model, o.record_law, initial));
+    for (std::size_t i = 0; i < runs.size(); ++i) models.emplace_back(runs[i], o.model, o.integrator, check.times(i));
   }
   // The runs `which` (indices), as a fit sees them.
   Models view(const std::vector<ReferenceRun>& runs, const std::vector<std::size_t>& which) {
@@ -505,7 +507,7 @@ ModelResponse model_response(const ReferenceRun& run, const DragModel& drag, sin
                              const DragModel& reference, const sinking::IntegratorOptions& integrator,
                              std::string_view law) {
   const Evaluator check({&run}, model, integrator, reference, law);
-  detail::RunModel m(run, model, integrator, model_times(run, model, law, reference));
+  detail::RunModel m(run, model, integrator, check.times(0));
   const unsigned all = detail::d_constant | detail::d_exponent | detail::d_factor;
   m.at(reference, all);
   const auto& r = m.at(drag, all);
