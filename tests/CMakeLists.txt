@@ -78,7 +78,7 @@ if(LIQUEFY_FUZZ)
     set_tests_properties(${name} PROPERTIES LABELS fuzz TIMEOUT 1200)
   endfunction()
   liquefy_fuzz_target(fuzz_scene ${PROJECT_SOURCE_DIR}/models)
-  liquefy_fuzz_target(fuzz_trajectory ${PROJECT_SOURCE_DIR}/fits/paper_dem/runs)
+  liquefy_fuzz_target(fuzz_trajectory ${PROJECT_SOURCE_DIR}/fits/paper_dem/rigid_gel)
   liquefy_fuzz_target(fuzz_calibration ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/seeds/fuzz_calibration)
 endif()
 

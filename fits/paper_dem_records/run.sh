@@ -4,7 +4,7 @@
 # Kanai-Tajimi noise under a Saragoni-Hart envelope at f0 = 6, 3 and 1.5 Hz), each cut to its
 # significant duration D5-95 (4.3, 7.5 and 15.8 s) and scaled to PGA 0.1 and 0.2 g, 3 seeds
 # each: 18 runs, 165 s of shaking, about 3.3e11 particle-steps (some 5 core-hours on one core).
-# Resumable as fits/paper_dem_ensemble/run.sh is: rerunning it goes on where it stopped. On a
+# Resumable as fits/paper_dem/run.sh is: rerunning it goes on where it stopped. On a
 # cluster, add --sbatch 18 to the sweep line and submit what it prints.
 #   fits/paper_dem_records/run.sh [LIQUEFY_BINARY]     (from the repository root)
 set -euo pipefail

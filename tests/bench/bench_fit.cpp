@@ -1,4 +1,4 @@
-// Cost of `liquefy fit` on the reference DEM runs (fits/paper_dem/runs, the 13 H.L. runs), the
+// Cost of `liquefy fit` on the ensemble reference's H.L. runs (fits/paper_dem/hl, 27 runs), the
 // README's command: overdamped model, a final-depth factor per run (range 0.3-1.5), with the
 // leave-one-out refits and the model comparison (each model by Levenberg–Marquardt and by
 // NLopt's BOBYQA), and the parts alone. CPU time is the measure (the machine may be shared);
@@ -28,7 +28,7 @@ namespace {
 const std::vector<lf::ReferenceRun>& reference_runs() {
   static const std::vector<lf::ReferenceRun> runs = [] {
     std::vector<std::string> files;
-    for (const auto& e : fs::directory_iterator(LIQUEFY_SOURCE_DIR "/fits/paper_dem/runs"))
+    for (const auto& e : fs::directory_iterator(LIQUEFY_SOURCE_DIR "/fits/paper_dem/hl"))
       if (e.path().extension() == ".csv" && e.path().filename() != "index.csv") files.push_back(e.path().string());
     std::sort(files.begin(), files.end());
     std::vector<lf::ReferenceRun> out;

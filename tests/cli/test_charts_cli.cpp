@@ -232,7 +232,9 @@ TEST(ChartsCli, SinkPlotPadsARigidTrajectoryOffTheFrame) {
 
 TEST(ChartsCli, PhaseMasterCurveAndHalfLifeFromTheCommittedRuns) {
   test::TempDir d("charts_phase");
-  auto r = run_prefixed(keep, "phase fits/paper_dem/runs --plot '" + d / "phase.png" + "'");
+  // The ensemble's rigid, H.L. (Gamma 0.5), G.E.L. (Gamma 0.7) and dry points.
+  auto r = run_prefixed(keep, "phase fits/paper_dem/rigid_gel fits/paper_dem/dry fits/paper_dem/gel_onset --plot '" +
+                                  d / "phase.png" + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   expect_readable_chart(d / "phase.png", 2);  // saturated and dry runs, side by side
   std::string script = slurp(d / "phase.png.gp");
@@ -247,7 +249,7 @@ TEST(ChartsCli, PhaseMasterCurveAndHalfLifeFromTheCommittedRuns) {
   ASSERT_TRUE(colour.count("Gamma_GEL") && colour.count("Gamma_GEL_im"));
   EXPECT_NE(colour["Gamma_GEL"], colour["Gamma_GEL_im"]);
 
-  r = run_prefixed(keep, "analyze fits/paper_dem/runs --h-inf-from-final --master-curve '" + d / "master.png" +
+  r = run_prefixed(keep, "analyze fits/paper_dem/hl --h-inf-from-final --master-curve '" + d / "master.png" +
                              "' --half-life-chart '" + d / "half.png" + "' --calibration fits/paper_dem/drag.toml");
   ASSERT_EQ(r.code, 0) << r.err;
   expect_readable_chart(d / "master.png", 1);

@@ -395,45 +395,17 @@ TEST(FitCli, OptimizerFlagChoosesTheBackendAndABadOneIsExit2) {
   EXPECT_NE(bad.err.find("--optimizer = 'fast' is not an optimizer: one of lm | nlopt"), std::string::npos) << bad.err;
 }
 
-// The committed reference calibration (fits/paper_dem/drag.toml) is what the README's command
-// gives: the same C to a small fraction of its standard error (Levenberg–Marquardt here,
-// BOBYQA when it was committed: the same minimum).
-TEST(FitCli, TheReadmeCommandReproducesTheCommittedReferenceCalibration) {
-  Dir d;
-  const auto r = run_liquefy(
-      "fit fits/paper_dem/runs --model overdamped --depth-factor-per-run --factor-range 0.3 1.5 "
-      "--no-compare --no-leave-one-out --out '" +
-      d.file("drag.toml") + "'");
-  ASSERT_EQ(r.code, 0) << r.out << r.err;
-  const auto now = io::read_calibration(d.file("drag.toml"));
-  const auto committed = io::read_calibration(std::string(LIQUEFY_SOURCE_DIR) + "/fits/paper_dem/drag.toml");
-  ASSERT_TRUE(committed.constant_se && now.constant_se);
-  // Measured: 0.023503 against 0.0234992, 0.045 s.e. (both optimizers stop within the flat valley
-  // of C and the 13 factors); 0.1 s.e. is far below what the README states (0.0235 +- 0.0001).
-  EXPECT_LT(std::abs(now.drag.constant - committed.drag.constant), 0.1 * *committed.constant_se)
-      << now.drag.constant << " vs " << committed.drag.constant;
-  EXPECT_NEAR(*now.constant_se, *committed.constant_se, 0.02 * *committed.constant_se);
-  ASSERT_EQ(now.runs.size(), committed.runs.size());
-  for (std::size_t i = 0; i < now.runs.size(); ++i) {
-    EXPECT_EQ(now.runs[i].fnv1a64, committed.runs[i].fnv1a64) << now.runs[i].file;
-    EXPECT_NEAR(*now.runs[i].final_depth_factor, *committed.runs[i].final_depth_factor,
-                0.05 * *committed.runs[i].final_depth_factor_se)
-        << now.runs[i].file;
-  }
-}
-
 // fit's cross-check median(t_half x PGV) is analyze's, over the same runs and with the same
 // half-life centring: about each run's final depth with a factor per run (analyze
-// --h-inf-from-final), about isostasy without. On the reference runs the two centrings give
-// 0.0144 m over 10 runs and 0.038 m over 3; the README once quoted one beside the other's C.
+// --h-inf-from-final), about isostasy without (the README once quoted one beside the other's C).
 TEST(FitCli, CrossCheckMedianIsAnalyzesOverTheSameRunsAndCentring) {
   for (const bool per_run : {true, false}) {
     const auto f =
-        run_liquefy(std::string("fit fits/paper_dem/runs --model overdamped --no-compare --no-leave-one-out --json") +
+        run_liquefy(std::string("fit fits/paper_dem/hl --model overdamped --no-compare --no-leave-one-out --json") +
                     (per_run ? " --depth-factor-per-run --factor-range 0.3 1.5" : ""));
     ASSERT_EQ(f.code, 0) << f.err;
     const auto a =
-        run_liquefy(std::string("analyze fits/paper_dem/runs --json") + (per_run ? " --h-inf-from-final" : ""));
+        run_liquefy(std::string("analyze fits/paper_dem/hl --json") + (per_run ? " --h-inf-from-final" : ""));
     ASSERT_EQ(a.code, 0) << a.err;
     EXPECT_EQ(json_number(f.out, "thalf_pgv_count"), json_number(a.out, "t_half_pgv_count")) << per_run;
     EXPECT_NEAR(json_number(f.out, "median_thalf_pgv"), json_number(a.out, "t_half_pgv_median_m"), 1e-12) << per_run;
@@ -441,13 +413,14 @@ TEST(FitCli, CrossCheckMedianIsAnalyzesOverTheSameRunsAndCentring) {
   }
 }
 
-// --bootstrap is refused before any fit when out of range, and on single realizations (the
-// reference runs have one seed per point) with the way to make seeds.
+// --bootstrap is refused before any fit when out of range, and on single realizations (one
+// seed of each of two grid points) with the way to make seeds.
 TEST(FitCli, BootstrapNeedsSeedsAndARangeOfResamples) {
-  auto r = run_liquefy("fit fits/paper_dem/runs --model overdamped --bootstrap 5");
+  const std::string single = "fits/paper_dem/hl/sat_g0.1_f12_s1.csv fits/paper_dem/hl/sat_g0.1_f7_s1.csv";
+  auto r = run_liquefy("fit " + single + " --model overdamped --bootstrap 5");
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_TRUE(has(r.err, "--bootstrap = 5 violates 20 <= resamples <= 100000")) << r.err;
-  r = run_liquefy("fit fits/paper_dem/runs --model overdamped --no-compare --no-leave-one-out --bootstrap 20");
+  r = run_liquefy("fit " + single + " --model overdamped --no-compare --no-leave-one-out --bootstrap 20");
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_TRUE(has(r.err, "--bootstrap needs a grid point with two seeds or more")) << r.err;
   EXPECT_TRUE(has(r.err, "sweep --seeds N")) << r.err;
@@ -487,18 +460,18 @@ TEST(FitCli, TheBootstrapIntervalReachesTheCalibrationAndSink) {
 }
 
 // The researcher's quick start (README) fits the ensemble reference: the fit alone reproduces
-// the committed fits/paper_dem_ensemble/drag.toml (made by products.sh), C and n within 0.1 of
+// the committed fits/paper_dem/drag.toml (made by products.sh), C and n within 0.1 of
 // their standard errors (the optimizer stops within the flat valley of C, n and 27 factors;
 // measured: equal to all printed digits), on the same runs byte for byte.
 TEST(FitCli, TheQuickStartReproducesTheCommittedEnsembleCalibration) {
   Dir d;
   const auto r = run_liquefy(
-      "fit fits/paper_dem_ensemble/hl --model overdamped --depth-factor-per-run --factor-range 0.3 1.5 "
+      "fit fits/paper_dem/hl --model overdamped --depth-factor-per-run --factor-range 0.3 1.5 "
       "--fit-exponent --no-compare --no-leave-one-out --no-progress --out '" +
       d.file("drag.toml") + "'");
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   const auto now = io::read_calibration(d.file("drag.toml"));
-  const auto committed = io::read_calibration(std::string(LIQUEFY_SOURCE_DIR) + "/fits/paper_dem_ensemble/drag.toml");
+  const auto committed = io::read_calibration(std::string(LIQUEFY_SOURCE_DIR) + "/fits/paper_dem/drag.toml");
   ASSERT_TRUE(committed.constant_se && committed.pgv_exponent_se && committed.constant_interval);
   EXPECT_LT(std::abs(now.drag.constant - committed.drag.constant), 0.1 * *committed.constant_se);
   EXPECT_LT(std::abs(now.drag.pgv_exponent - committed.drag.pgv_exponent), 0.1 * *committed.pgv_exponent_se);

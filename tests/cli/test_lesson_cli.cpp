@@ -60,7 +60,7 @@ TEST(LessonCli, AScenePathCannotEndTheScriptThatHoldsIt) {
 
 TEST(LessonCli, EmbedsADemRunsChiSubsampled) {
   Dir dir("dem");
-  const std::string run = "fits/paper_dem/runs/sat_g0.15_f12.csv";
+  const std::string run = "fits/paper_dem/hl/sat_g0.1_f12_s1.csv";
   const auto rows = [&] {
     std::ifstream in(std::string(LIQUEFY_SOURCE_DIR) + "/" + run);
     long n = -1;  // the column line is not a row

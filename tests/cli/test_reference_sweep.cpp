@@ -1,9 +1,8 @@
-// The reference sweep committed in fits/paper_dem: what `liquefy analyze` reads back from
-// each run's CSV must be what the DEM recorded in the sweep's index while the run was in
-// memory — the regime, chi at the end, the acceleration s.d. Two code paths (the DEM job's
-// classification of its rows at full precision, the analysis of the written CSV at six
-// digits), one answer: a change to either, or to the CSV format, that breaks this breaks
-// the committed calibration's provenance.
+// The ensemble reference sweep committed in fits/paper_dem (one directory per part): what `liquefy analyze` reads back
+// from each run's CSV must be what the DEM recorded in the sweep's index while the run was in memory — the regime, chi
+// at the end, the acceleration s.d. Two code paths (the DEM job's classification of its rows at full precision, the
+// analysis of the written CSV at six digits), one answer: a change to either, or to the CSV format, that breaks this
+// breaks the committed calibration's provenance.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -38,34 +37,45 @@ std::string json_field(const std::string& json, std::size_t from, const std::str
 }  // namespace
 
 TEST(ReferenceSweep, AnalyzeReadsBackWhatTheDemRecordedForEveryCommittedRun) {
-  std::ifstream index(LIQUEFY_SOURCE_DIR "/fits/paper_dem/runs/index.csv");
-  ASSERT_TRUE(index) << "fits/paper_dem/runs/index.csv is missing";
-  std::vector<std::vector<std::string>> rows;
-  std::vector<std::string> columns;
-  for (std::string line; std::getline(index, line);) {
-    if (line.empty() || line[0] == '#') continue;
-    if (columns.empty())
-      columns = split(line, ',');
-    else
-      rows.push_back(split(line, ','));
+  std::size_t checked = 0;
+  // The parts whose sweeps have finished (a sweep writes index.csv when it ends).
+  for (const std::string part : {"rigid_gel", "dry", "hl", "gel_onset"}) {
+    SCOPED_TRACE(part);
+    const std::string dir = "fits/paper_dem/" + part;
+    std::ifstream index(LIQUEFY_SOURCE_DIR "/" + dir + "/index.csv");
+    if (!index) {
+      ASSERT_EQ(part, "gel_onset") << dir << "/index.csv is missing";
+      continue;
+    }
+    std::vector<std::vector<std::string>> rows;
+    std::vector<std::string> columns;
+    for (std::string line; std::getline(index, line);) {
+      if (line.empty() || line[0] == '#') continue;
+      if (columns.empty())
+        columns = split(line, ',');
+      else
+        rows.push_back(split(line, ','));
+    }
+    auto col = [&](const std::string& name) {
+      for (std::size_t i = 0; i < columns.size(); ++i)
+        if (columns[i] == name) return i;
+      ADD_FAILURE() << "index.csv has no column " << name;
+      return std::size_t{0};
+    };
+    ASSERT_GE(rows.size(), 3u);
+    const auto r = run_liquefy("analyze " + dir + " --json");
+    ASSERT_EQ(r.code, 0) << r.err;
+    for (const auto& row : rows) {
+      const std::string file = row[col("file")];
+      const auto at = r.out.find("\"file\": \"" + dir + "/" + file + "\"");
+      ASSERT_NE(at, std::string::npos) << file << " not analysed";
+      EXPECT_EQ(json_field(r.out, at, "regime"), row[col("regime")]) << file;
+      // The CSV holds six significant digits: chi to 1e-6 of its range, the s.d. to 1e-5.
+      EXPECT_NEAR(std::stod(json_field(r.out, at, "chi_final")), std::stod(row[col("chi_final")]), 2e-6) << file;
+      const double sd = std::stod(row[col("accel_sd_m_s2")]);
+      EXPECT_NEAR(std::stod(json_field(r.out, at, "accel_sd_m_s2")), sd, 1e-4 * sd + 1e-6) << file;
+      ++checked;
+    }
   }
-  auto col = [&](const std::string& name) {
-    for (std::size_t i = 0; i < columns.size(); ++i)
-      if (columns[i] == name) return i;
-    ADD_FAILURE() << "index.csv has no column " << name;
-    return std::size_t{0};
-  };
-  ASSERT_GE(rows.size(), 12u);
-  const auto r = run_liquefy("analyze fits/paper_dem/runs --json");
-  ASSERT_EQ(r.code, 0) << r.err;
-  for (const auto& row : rows) {
-    const std::string file = row[col("file")];
-    const auto at = r.out.find("\"file\": \"fits/paper_dem/runs/" + file + "\"");
-    ASSERT_NE(at, std::string::npos) << file << " not analysed";
-    EXPECT_EQ(json_field(r.out, at, "regime"), row[col("regime")]) << file;
-    // The CSV holds six significant digits: chi to 1e-6 of its range, the s.d. to 1e-5.
-    EXPECT_NEAR(std::stod(json_field(r.out, at, "chi_final")), std::stod(row[col("chi_final")]), 2e-6) << file;
-    const double sd = std::stod(row[col("accel_sd_m_s2")]);
-    EXPECT_NEAR(std::stod(json_field(r.out, at, "accel_sd_m_s2")), sd, 1e-4 * sd + 1e-6) << file;
-  }
+  EXPECT_GE(checked, 36u) << "rigid, G.E.L., dry and the H.L. grid, 3 seeds each";
 }

@@ -45,7 +45,9 @@ TEST(ResultsCli, SinkSaysWhereTheDragConstantCameFrom) {
   EXPECT_TRUE(has(r.out, "drag         C = 2 m, scene (models/footing_on_sand.toml:41:12)")) << r.out;
   r = run_liquefy("sink " + lab + " --calibration " + calibration);
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_TRUE(has(r.out, "m (1 s.e.), calibration (fits/paper_dem/drag.toml: fit status converged, s.e. of C "))
+  EXPECT_TRUE(has(r.out, " m (1 s.e.) [")) << r.out;
+  EXPECT_TRUE(
+      has(r.out, "m (95 % over seeds), calibration (fits/paper_dem/drag.toml: fit status converged, s.e. of C "))
       << r.out;
   EXPECT_TRUE(has(r.out, "runs at PGV ")) << r.out;
   EXPECT_TRUE(has(r.out, "interval     settlement ")) << r.out;

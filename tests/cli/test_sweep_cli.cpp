@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -225,9 +226,20 @@ TEST(SweepCli, WithoutSeedsTheNamesAreTheGridsAndTheIndexRecordsTheScenesSeed) {
 TEST(SweepCli, ARunFromBeforeTheSeedColumnIsIndexedWithItsHeadersSeed) {
   Dir d("oldrow");
   fs::create_directories(d.path / "runs");
-  fs::copy_file(LIQUEFY_SOURCE_DIR "/fits/paper_dem/runs/sat_g0.1_f12.csv", d.path / "runs/sat_g0.1_f12.csv");
-  // A committed run of the reference sweep (made before the seed column; not a point of this
-  // sweep, so not refused): the index rebuilt by this sweep gives it its header's seed.
+  // A committed run of the reference sweep as it was written before the seed column: its
+  // `# index:` line without the last field (not a point of this sweep, so not refused). The
+  // index rebuilt by this sweep gives it its header's seed.
+  {
+    std::ifstream in(LIQUEFY_SOURCE_DIR "/fits/paper_dem/hl/sat_g0.1_f12_s1.csv");
+    std::ofstream out(d.path / "runs/sat_g0.1_f12_s1.csv");
+    bool cut = false;
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("# index: ", 0) == 0 && line.size() > 2 && line.substr(line.size() - 2) == ",1")
+        line.resize(line.size() - 2), cut = true;
+      out << line << '\n';
+    }
+    ASSERT_TRUE(cut) << "the committed run's index line should end in its seed, 1";
+  }
   ASSERT_EQ(
       run_liquefy("sweep " + d.small() + " --gamma 0.2 --frequency 12 --duration 0.01 --out '" + d / "runs" + "'").code,
       0);

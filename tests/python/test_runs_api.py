@@ -20,16 +20,17 @@ LAB = os.path.join(SOURCE, "models", "lab_experiment.toml")
 FOOTING = os.path.join(SOURCE, "models", "footing_on_sand.toml")
 SITES = os.path.join(SOURCE, "models", "sites_example.csv")
 PAPER_DEM = os.path.join(SOURCE, "models", "paper_dem.toml")
-RUNS = os.path.join(SOURCE, "fits", "paper_dem", "runs")
-# The reference calibration's options (README, "The reference sweep"), without the
-# leave-one-out and the comparison, which only add refits.
+# The ensemble reference's H.L. grid: 9 points x 3 seeds.
+RUNS = os.path.join(SOURCE, "fits", "paper_dem", "hl")
+# The reference calibration's options (README, "The ensemble sweep"), without the PGV
+# exponent, the leave-one-out and the comparison, which only add parameters and refits.
 FIT_FLAGS = ["--model", "overdamped", "--depth-factor-per-run", "--factor-range", "0.3", "1.5"]
 FIT_KW = dict(model="overdamped", depth_factor_per_run=True, factor_range=(0.3, 1.5))
 
 
 @pytest.fixture(autouse=True)
 def in_source_dir(monkeypatch):
-    """The committed runs name their scene relative to the repository (models/sweep_dem.toml),
+    """The committed runs name their scene relative to the repository (models/paper_dem.toml),
     as `liquefy fit` run from the root reads it: the CLI and the module both run there."""
     monkeypatch.chdir(SOURCE)
 
@@ -236,14 +237,14 @@ def test_analyze_matches_cli_on_the_reference_runs():
     ref = cli_json("analyze", RUNS, "--h-inf-from-final")
     seen = []
     got = liquefy.analyze(RUNS, h_inf_from_final=True, progress=lambda stage, f: seen.append(f))
-    assert len(got["runs"]) == len(ref["runs"]) == 24
+    assert len(got["runs"]) == len(ref["runs"]) == 27
     for g, w in zip(got["runs"], ref["runs"]):
         for k in w:
             same(g[k], w[k], f"{w['file']}: {k}")
         assert g["t"].shape == g["chi"].shape == g["h"].shape and g["chi"][-1] == pytest.approx(w["chi_final"], rel=1e-12)
     for k in ref["summary"]:
         same(got["summary"][k], ref["summary"][k], k)
-    assert seen == sorted(seen) and seen[-1] == 1.0 and len(seen) == 25
+    assert seen == sorted(seen) and seen[-1] == 1.0 and len(seen) == 28
 
 
 def test_analyze_missing_path_is_the_cli_error(tmp_path):
@@ -273,9 +274,9 @@ def test_fit_matches_cli_on_the_reference_runs():
     for k in ref:
         same(got[k], ref[k], k)
     assert got["quality"] in ("sound", "weak") and got["leave_one_out"] == []
-    assert 0.01 < got["constant"] < 0.05  # the README's 0.0235 m: a physical C, not the start 0.02
+    assert 0.01 < got["constant"] < 0.05  # the README's 0.032 m at n = 1: a physical C, not the start 0.02
     fits = got["run_fits"]
-    assert [f["name"] for f in fits] == ref["runs"] and len(fits) == 13
+    assert [f["name"] for f in fits] == ref["runs"] and len(fits) == 27
     for f, rms in zip(fits, ref["run_rms_misfit"]):
         assert f["t"].shape == f["chi"].shape == f["chi_model"].shape
         assert math.sqrt(np.mean((f["chi_model"] - f["chi"]) ** 2)) == pytest.approx(rms, rel=1e-9)
@@ -328,7 +329,7 @@ def test_fit_errors_are_the_cli_errors(tmp_path):
     assert [p["key"] for p in e.value.problems][:2] == ["model", "max_evaluations"]
     assert e.value.problems[-1]["key"] == "record_law"
     # Runs with no H.L. run among them.
-    rigid = os.path.join(RUNS, "sat_g0.01_f12.csv")
+    rigid = os.path.join(SOURCE, "fits", "paper_dem", "rigid_gel", "sat_g0.01_f12_s1.csv")
     lines, rc = cli_errors("fit", rigid)
     with pytest.raises(liquefy.ConfigError) as e:
         liquefy.fit(rigid)

@@ -9,10 +9,10 @@
 # so rerunning this script after a crash, a Ctrl-C or a reboot goes on where it stopped.
 # One sweep at a time (flock), one run at a time (--jobs 1); on a cluster, use
 # `sweep ... --sbatch N` instead (see README).
-#   fits/paper_dem_ensemble/run.sh [LIQUEFY_BINARY]     (from the repository root)
+#   fits/paper_dem/run.sh [LIQUEFY_BINARY]     (from the repository root)
 set -euo pipefail
 bin=${1:-build/liquefy}
-out=fits/paper_dem_ensemble
+out=fits/paper_dem
 exec 9> "$out/.run.lock"
 flock -n 9 || { echo "another run.sh holds $out/.run.lock" >&2; exit 1; }
 common=(--seeds 3 --jobs 1 --no-progress)

@@ -9,10 +9,10 @@
 #                       the charts, the half-life chart with the fitted law drawn;
 #   phase.csv, phase.png  measured against predicted regime over every run, seeds as shares.
 # A few minutes of CPU (the bootstrap's refits); it reads finished runs only.
-#   fits/paper_dem_ensemble/products.sh [LIQUEFY_BINARY]     (from the repository root)
+#   fits/paper_dem/products.sh [LIQUEFY_BINARY]     (from the repository root)
 set -euo pipefail
 bin=${1:-build/liquefy}
-out=fits/paper_dem_ensemble
+out=fits/paper_dem
 dirs=("$out/rigid_gel" "$out/dry" "$out/hl")
 [ -d "$out/gel_onset" ] && dirs+=("$out/gel_onset")
 "$bin" fit "$out/hl" --model overdamped --depth-factor-per-run --factor-range 0.3 1.5 --fit-exponent \
