@@ -167,7 +167,7 @@ int run_fit(const FitCommandOptions& o, std::ostream& out) {
   }
   const auto result = fit::fit_drag(runs, options);
   std::vector<fit::ModelScore> scores;
-  if (!o.no_compare) scores = fit::compare_models(runs, options);
+  if (!o.no_compare) scores = fit::compare_models(runs, options, &result);
   std::optional<fit::SeedBootstrap> boot;
   if (o.bootstrap) {
     if (progress.enabled())

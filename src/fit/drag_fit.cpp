@@ -67,6 +67,12 @@ void interpolate(const sinking::IntegrationResult& r, const std::vector<double>&
 // 10 s run is ~ (10 ms)^4 / t_half^4, far below any noise.
 constexpr long max_model_points = 1000;
 
+// The leave-one-out refits' step tolerance (see fit_drag).
+constexpr double leave_one_out_x_rel_tol = 1e-7;
+// The comparison's NLopt check from the Levenberg–Marquardt optimum (see compare_models).
+constexpr double check_x_rel_tol = 1e-6;
+constexpr double check_f_rel_tol = 1e-9;
+
 using detail::parameters_for;
 
 // The model of each run through the sinking integrator registry, as `sink` integrates it: what
@@ -645,10 +651,12 @@ FitResult fit_drag(const std::vector<ReferenceRun>& runs, const FitOptions& o) {
   // Residuals and the exact Jacobian at the optimum: per-run fits, RSS, AIC, standard errors.
   const std::size_t k = layout.size();
   const unsigned mask = layout.derivatives();
-  std::vector<double> residual_values, weights;
-  std::vector<std::vector<double>> jac(k);
   std::vector<double> scale(k);
   for (std::size_t j = 0; j < k; ++j) scale[j] = std::max(std::abs(x[j]), 1e-6);
+  detail::NormalMatrices normal(scale);
+  std::vector<std::size_t> cols;  // the columns a run's rows touch: the shared ones, its own factor
+  std::vector<double> values;
+  const bool loo = o.leave_one_out && runs.size() >= 2;
   for (std::size_t i = 0; i < ev.size(); ++i) {
     const auto& run = ev.run(i);
     const auto& resp = ev.at(i, layout.drag(x, i), mask);
@@ -661,20 +669,25 @@ FitResult fit_drag(const std::vector<ReferenceRun>& runs, const FitOptions& o) {
     rf.t = run.trajectory.t;
     rf.chi = run.trajectory.chi;
     rf.chi_model = m;
+    cols.clear();
+    for (std::size_t j = 0; j < k; ++j)
+      if (layout.affects(j, i)) cols.push_back(j);
+    values.resize(cols.size());
+    const double weight = 1.0 / static_cast<double>(m.size());
     double sum = 0.0;
+    const std::size_t w = cols.size();
     for (std::size_t q = 0; q < m.size(); ++q) {
       const double r = m[q] - rf.chi[q];
-      residual_values.push_back(r);
-      weights.push_back(1.0 / static_cast<double>(m.size()));
       sum += r * r;
-      for (std::size_t j = 0; j < k; ++j) jac[j].push_back(layout.column(resp, j, i, q));
+      for (std::size_t c = 0; c < w; ++c) values[c] = layout.column(resp, cols[c], i, q);
+      normal.add_row(cols, values, weight);
     }
+    res.points += static_cast<long>(m.size());
     rf.rms_misfit = std::sqrt(sum / static_cast<double>(m.size()));
     res.rss += sum;
     res.objective += sum / static_cast<double>(m.size());
     res.runs.push_back(std::move(rf));
   }
-  res.points = static_cast<long>(residual_values.size());
   res.rms_misfit = std::sqrt(res.objective / static_cast<double>(runs.size()));
   // A perfect fit (RSS = 0) would make ln(RSS/n) -inf: floor it at rounding level.
   const double n = static_cast<double>(res.points);
@@ -685,7 +698,7 @@ FitResult fit_drag(const std::vector<ReferenceRun>& runs, const FitOptions& o) {
   // runs they share it with).
   std::optional<detail::Uncertainty> u;
   if (res.points > res.free_parameters)
-    u = detail::gauss_newton(jac, weights, scale, res.rss / (n - res.free_parameters));
+    u = detail::gauss_newton(normal, res.rss / (n - res.free_parameters));
   else
     res.notes.push_back("no standard errors: " + std::to_string(res.points) + " points for " +
                         std::to_string(res.free_parameters) + " parameters");
@@ -734,8 +747,14 @@ FitResult fit_drag(const std::vector<ReferenceRun>& runs, const FitOptions& o) {
                         std::to_string(res.optimizer.evaluations) +
                         " evaluations): the values are its best point so far");
 
-  // Leave-one-run-out: refit without each run, from the full fit's optimum.
-  if (o.leave_one_out && runs.size() >= 2) {
+  // Leave-one-run-out: refit without each run, from the full fit's optimum. The refits stop at
+  // a step of 1e-7 of the parameters rather than the fit's 1e-10: what they report is the spread
+  // of C over runs left out (percent), which that tolerance moves by less than 1e-5 of itself,
+  // and Levenberg–Marquardt on these non-zero residuals converges only linearly, so the last
+  // three decades cost half of each refit's evaluations.
+  if (loo) {
+    FitOptions refit = o;
+    refit.least_squares.x_rel_tol = std::max(o.least_squares.x_rel_tol, leave_one_out_x_rel_tol);
     for (std::size_t r = 0; r < runs.size(); ++r) {
       std::vector<std::size_t> rest;
       std::vector<double> rest_factors;
@@ -744,17 +763,19 @@ FitResult fit_drag(const std::vector<ReferenceRun>& runs, const FitOptions& o) {
       const Layout sub_layout(o, rest.size());
       Models sub = pool.view(runs, rest);
       const std::string stage = "leave-one-out " + std::to_string(r + 1) + "/" + std::to_string(runs.size());
-      const auto opt = optimize(sub, sub_layout, o, sub_layout.point(res.drag, rest_factors), stage);
+      const auto opt = optimize(sub, sub_layout, refit, sub_layout.point(res.drag, rest_factors), stage);
       LeaveOneOut l;
       l.held_out = runs[r].name;
       DragModel d = sub_layout.drag(opt.x);
       l.constant = d.constant;
       l.status = opt.status;
+      l.evaluations = opt.evaluations;
       Models held = pool.view(runs, {r});
       if (layout.per_run) {
         // Its plateau is its own: fit only its factor, C and n held at the fit without it.
         const Layout own = Layout::factors_only(d, 1);
-        const auto f = optimize(held, own, o, {factors[r]}, stage);
+        const auto f = optimize(held, own, refit, {factors[r]}, stage);
+        l.evaluations += f.evaluations;
         d = own.drag(f.x, 0);
         l.held_out_factor = d.final_depth_factor;
         if (f.status != OptimizeStatus::converged) l.status = f.status;
@@ -835,9 +856,12 @@ std::string FitResult::summary() const {
   if (!leave_one_out.empty()) {
     double lo = leave_one_out.front().constant, hi = lo;
     for (const auto& l : leave_one_out) lo = std::min(lo, l.constant), hi = std::max(hi, l.constant);
+    int evaluations = 0;
+    for (const auto& l : leave_one_out) evaluations += l.evaluations;
     s << "leave-one-out C from " << fmt(lo) << " to " << fmt(hi) << " m (spread "
       << fmt(100.0 * (hi - lo) / drag.constant, 3) << " % of C)"
-      << (depth_factor_per_run ? "; the held-out run's own factor fitted with C, n held" : "") << "\n";
+      << (depth_factor_per_run ? "; the held-out run's own factor fitted with C, n held" : "") << "; "
+      << leave_one_out.size() << " refits, " << evaluations << " evaluations\n";
     for (const auto& l : leave_one_out)
       s << "  without " << l.held_out << ": C = " << fmt(l.constant) << " m, held-out rms misfit "
         << fmt(l.held_out_rms, 3) << (l.held_out_factor ? " (its factor " + fmt(*l.held_out_factor, 4) + ")" : "")
@@ -856,7 +880,8 @@ std::string FitResult::summary() const {
   return s.str();
 }
 
-std::vector<ModelScore> compare_models(const std::vector<ReferenceRun>& runs, const FitOptions& options) {
+std::vector<ModelScore> compare_models(const std::vector<ReferenceRun>& runs, const FitOptions& options,
+                                       const FitResult* fitted) {
   std::vector<ModelScore> out;
   const bool records = std::any_of(runs.begin(), runs.end(), [](const ReferenceRun& r) { return r.record; });
   std::vector<std::string> laws{options.record_law};
@@ -883,6 +908,12 @@ std::vector<ModelScore> compare_models(const std::vector<ReferenceRun>& runs, co
           if (lm->depth_factor_per_run)
             for (const auto& r : lm->runs) o.initial_run_factors.push_back(r.final_depth_factor);
           o.initial_step_fraction = 0.01;
+          // A check, not a fit: it stops once a step changes the misfit by under 1e-9 of it,
+          // an AIC change of n 1e-9 (3e-4 on the ensemble's 270,000 points), far below the
+          // differences of ~1 that mean anything, where the fit's 1e-12 made BOBYQA shrink its
+          // trust region for hundreds more evaluations without a lower misfit.
+          o.optimizer.x_rel_tol = std::max(o.optimizer.x_rel_tol, check_x_rel_tol);
+          o.optimizer.f_rel_tol = std::max(o.optimizer.f_rel_tol, check_f_rel_tol);
         }
         if (options.progress)
           o.progress = [&](const FitProgress& p) {
@@ -897,8 +928,11 @@ std::vector<ModelScore> compare_models(const std::vector<ReferenceRun>& runs, co
         if (records) sc.record_law = law;
         const std::clock_t start = std::clock();
         sc.from_optimum = method == FitMethod::nlopt && lm && !options.compare_nlopt_from_start;
+        // The caller's fit is this entry when it is the same model, law and optimizer.
+        sc.reused = fitted && method == FitMethod::lm && fitted->method == FitMethod::lm && fitted->model == m &&
+                    (!records || fitted->record_law == law);
         try {
-          const auto r = fit_drag(runs, o);
+          const auto r = sc.reused ? *fitted : fit_drag(runs, o);
           if (method == FitMethod::lm) lm = r;
           sc.constant = r.drag.constant;
           sc.rms_misfit = r.rms_misfit;
@@ -952,7 +986,7 @@ std::string comparison_table(const std::vector<ModelScore>& scores) {
     col(fmt(sc.aic, 7), 13);
     col(fmt(sc.aic - best->aic, 4), 11);
     col(std::to_string(sc.evaluations), 13);
-    s << fmt(sc.cpu_seconds, 3) << (&sc == best ? "  <- best" : "")
+    s << (sc.reused ? std::string("(the fit)") : fmt(sc.cpu_seconds, 3)) << (&sc == best ? "  <- best" : "")
       << (sc.status == OptimizeStatus::converged ? "" : " (" + std::string(optimize_status_names.name(sc.status)) + ")")
       << "\n";
   }

@@ -12,18 +12,25 @@ constexpr double null_eigenvalue_fraction = 1e-8;
 // A parameter with a component above this in a null direction is reported unidentifiable.
 constexpr double null_component = 0.1;
 
-Uncertainty gauss_newton(const std::vector<std::vector<double>>& jacobian, const std::vector<double>& weights,
-                         const std::vector<double>& scale, double sigma2) {
-  const auto k = static_cast<Eigen::Index>(jacobian.size());
-  const auto n = static_cast<Eigen::Index>(weights.size());
-  Eigen::MatrixXd J(n, k);
-  // Columns scaled by the parameters' sizes, so that the eigenvalue test compares like with like.
-  for (Eigen::Index j = 0; j < k; ++j)
-    for (Eigen::Index i = 0; i < n; ++i)
-      J(i, j) = jacobian[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)] * scale[static_cast<std::size_t>(j)];
-  const Eigen::VectorXd w = Eigen::Map<const Eigen::VectorXd>(weights.data(), n);
-  const Eigen::MatrixXd A = J.transpose() * w.asDiagonal() * J;
-  const Eigen::MatrixXd B = J.transpose() * w.cwiseProduct(w).asDiagonal() * J;
+void NormalMatrices::add_row(const std::vector<std::size_t>& cols, const std::vector<double>& values, double w) {
+  const std::size_t n = cols.size();
+  for (std::size_t c = 0; c < n; ++c) {
+    const double vc = values[c] * scale_[cols[c]];
+    if (vc == 0.0) continue;
+    for (std::size_t d = 0; d < n; ++d) {
+      const double p = vc * values[d] * scale_[cols[d]];
+      a_[cols[c] * k_ + cols[d]] += w * p;
+      b_[cols[c] * k_ + cols[d]] += w * w * p;
+    }
+  }
+}
+
+Uncertainty gauss_newton(const NormalMatrices& normal, double sigma2) {
+  const auto k = static_cast<Eigen::Index>(normal.size());
+  const Eigen::MatrixXd A =
+      Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(normal.a().data(), k, k);
+  const Eigen::MatrixXd B =
+      Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(normal.b().data(), k, k);
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(A);
   Uncertainty u;
   u.se.assign(static_cast<std::size_t>(k), std::nullopt);
@@ -48,7 +55,7 @@ Uncertainty gauss_newton(const std::vector<std::vector<double>>& jacobian, const
   const Eigen::MatrixXd cov = sigma2 * pinv * B * pinv;
   for (Eigen::Index j = 0; j < k; ++j) {
     const auto sj = static_cast<std::size_t>(j);
-    const double var = cov(j, j) * scale[sj] * scale[sj];
+    const double var = cov(j, j) * normal.scale()[sj] * normal.scale()[sj];
     if (u.identifiable[sj] && std::isfinite(var) && var >= 0.0)
       u.se[sj] = std::sqrt(var);
     else

@@ -588,7 +588,7 @@ py::dict fit_call(const py::object& paths_arg, const FitArgs& a, const py::objec
                  (begun - 1.0) / stages);
       };
     result = fit::fit_drag(set.runs, options);
-    if (a.compare) scores = fit::compare_models(set.runs, options);
+    if (a.compare) scores = fit::compare_models(set.runs, options, &result);
     if (a.out) io::write_calibration(*a.out, io::calibration_from_fit(result, set.files, io::utc_now()));
     progress("done", 1.0);
     return 0;
@@ -667,6 +667,7 @@ py::dict fit_call(const py::object& paths_arg, const FitArgs& a, const py::objec
     d["held_out_rms"] = l.held_out_rms;
     d["held_out_factor"] = opt(l.held_out_factor);
     d["status"] = std::string(fit::optimize_status_names.name(l.status));
+    d["evaluations"] = l.evaluations;
     loo.append(d);
   }
   j["leave_one_out"] = loo;

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iterator>
 #include <random>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <tuple>
@@ -142,8 +143,22 @@ TEST(FitCli, JsonCarriesTheFittedValuesAndTheModelComparison) {
   EXPECT_NE(r.out.find("\"status\": \"converged\""), std::string::npos) << r.out;
   // The data are inertial: the inertial model wins on AIC.
   EXPECT_LT(json_number(r.out, "aic_inertial"), json_number(r.out, "aic_overdamped"));
+  // The comparison's entry for the fit's own model and optimizer is the fit, not a refit.
+  EXPECT_EQ(json_number(r.out, "aic_overdamped"), json_number(r.out, "aic"));
+  EXPECT_EQ(json_number(r.out, "constant_overdamped"), json_number(r.out, "constant"));
   // The bad values the program must never print.
   EXPECT_EQ(r.out.find("nan"), std::string::npos);
+  // In the table it says so; fitted by NLopt instead, the fit is not that entry, which is fitted.
+  const std::string files =
+      "fit '" + d.file("a.csv") + "' '" + d.file("b.csv") + "' --model overdamped --no-leave-one-out";
+  const std::regex reused(R"(\n  overdamped  lm .*\(the fit\))");
+  const auto text = run_liquefy(files);
+  ASSERT_EQ(text.code, 0) << text.err;
+  EXPECT_TRUE(std::regex_search(text.out, reused)) << text.out;
+  const auto nlopt = run_liquefy(files + " --optimizer nlopt");
+  ASSERT_EQ(nlopt.code, 0) << nlopt.err;
+  EXPECT_FALSE(std::regex_search(nlopt.out, reused)) << nlopt.out;
+  EXPECT_NE(nlopt.out.find("\n  overdamped  lm "), std::string::npos) << nlopt.out;
 }
 
 TEST(FitCli, SinkWithACalibrationUsesItsConstant) {
@@ -477,7 +492,19 @@ TEST(FitCli, TheQuickStartReproducesTheCommittedEnsembleCalibration) {
   EXPECT_LT(std::abs(now.drag.pgv_exponent - committed.drag.pgv_exponent), 0.1 * *committed.pgv_exponent_se);
   ASSERT_EQ(now.runs.size(), 27u);
   ASSERT_EQ(now.runs.size(), committed.runs.size());
-  for (std::size_t i = 0; i < now.runs.size(); ++i) EXPECT_EQ(now.runs[i].fnv1a64, committed.runs[i].fnv1a64);
+  // The standard errors too: the committed ones came from a dense 270,027 x 28 J^T W J, these
+  // from the normal matrices accumulated over each row's nonzero columns (measured: equal to
+  // 2e-13); a cross term lost or doubled there moves them by far more than 1e-6.
+  ASSERT_TRUE(now.constant_se && now.pgv_exponent_se);
+  EXPECT_NEAR(*now.constant_se, *committed.constant_se, 1e-6 * *committed.constant_se);
+  EXPECT_NEAR(*now.pgv_exponent_se, *committed.pgv_exponent_se, 1e-6 * *committed.pgv_exponent_se);
+  for (std::size_t i = 0; i < now.runs.size(); ++i) {
+    EXPECT_EQ(now.runs[i].fnv1a64, committed.runs[i].fnv1a64);
+    ASSERT_TRUE(now.runs[i].final_depth_factor_se && committed.runs[i].final_depth_factor_se);
+    EXPECT_NEAR(*now.runs[i].final_depth_factor_se, *committed.runs[i].final_depth_factor_se,
+                1e-6 * *committed.runs[i].final_depth_factor_se)
+        << now.runs[i].file;
+  }
   // The committed one carries C's interval over seeds, and C lies in it.
   EXPECT_LT(committed.constant_interval->first, committed.drag.constant);
   EXPECT_GT(committed.constant_interval->second, committed.drag.constant);

@@ -209,6 +209,7 @@ struct LeaveOneOut {
   // scale is what is tested).
   std::optional<double> held_out_factor;
   OptimizeStatus status = OptimizeStatus::failed;
+  int evaluations = 0;  // of the refit (and the held-out run's factor fit)
 };
 
 struct FitResult {
@@ -266,6 +267,7 @@ struct ModelScore {
   int evaluations = 0;        // objective (residual) evaluations
   double cpu_seconds = 0.0;   // s, process CPU time of the fit
   bool from_optimum = false;  // NLopt started at the model's Levenberg–Marquardt optimum
+  bool reused = false;        // the caller's fit of these runs and options, not fitted again
   double constant = 0.0;      // m, fitted C
   double rms_misfit = 0.0;    // 1
   double rss = 0.0;           // 1
@@ -275,7 +277,10 @@ struct ModelScore {
   OptimizeStatus status = OptimizeStatus::failed;
   std::string error;  // why the model could not be fitted ("" when it was)
 };
-std::vector<ModelScore> compare_models(const std::vector<ReferenceRun>& runs, const FitOptions& options);
+// `fitted`, where given, is fit_drag(runs, options) already made: its model's
+// Levenberg–Marquardt entry is taken from it instead of fitted again.
+std::vector<ModelScore> compare_models(const std::vector<ReferenceRun>& runs, const FitOptions& options,
+                                       const FitResult* fitted = nullptr);
 // A score's name in `fit --json` and Python's fit (aic_<name>, ...): [law_]model[_nlopt], the
 // law's '-' as '_' (threshold_gated_overdamped), the Levenberg–Marquardt fit without suffix.
 std::string score_key(const ModelScore& score);
