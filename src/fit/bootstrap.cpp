@@ -1,5 +1,6 @@
 #include "liquefy/fit/bootstrap.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <random>
@@ -15,6 +16,10 @@ Problems SeedBootstrapOptions::problems() const {
                    "= " + std::to_string(resamples) +
                        " violates 20 <= resamples <= 100000 (fewer cannot place a 95 % interval's ends)"});
   if (!(level > 0.5 && level < 1.0)) out.push_back({"", "level", "= " + fmt(level) + " violates 0.5 < level < 1"});
+  if (!(refit_x_rel_tol > 0.0 && refit_x_rel_tol < 1e-3))
+    out.push_back(
+        {"", "refit_x_rel_tol",
+         "= " + fmt(refit_x_rel_tol) + " violates 0 < refit_x_rel_tol < 1e-3 (a looser one leaves C unconverged)"});
   return out;
 }
 
@@ -69,6 +74,7 @@ SeedBootstrap bootstrap_over_seeds(const std::vector<ReferenceRun>& runs, FitOpt
                           " runs are single realizations (make them with sweep --seeds N)");
   fit.leave_one_out = false;
   fit.progress = nullptr;
+  fit.least_squares.x_rel_tol = std::max(fit.least_squares.x_rel_tol, options.refit_x_rel_tol);
   fit.constant.initial = start.drag.constant;
   fit.pgv_exponent.initial = start.drag.pgv_exponent;
   fit.final_depth_factor.initial = start.drag.final_depth_factor;

@@ -35,6 +35,12 @@ struct SeedBootstrapOptions {
   bool warm_run_factors = true;
   // Widen the refits' deviations by sqrt(n / (n - 1)) (above); false: the raw percentiles.
   bool widen = true;
+  // The refits stop at a step of this fraction of the parameters (Levenberg–Marquardt's
+  // x_rel_tol), or the fit's own where that is coarser. The interval comes from the spread of
+  // the refits' C over resamples, some 100 standard errors wide on the ensemble: 1e-7 moves
+  // each refit's C by far less than a digit of it, and spares the last of each refit's
+  // linearly converging iterations (27,305 -> 17,556 solves for the quick start's 40).
+  double refit_x_rel_tol = 1e-7;
   // Called after each refit with (done, resamples); may throw to stop (the exception propagates).
   std::function<void(int, int)> progress;
   [[nodiscard]] Problems problems() const;

@@ -695,6 +695,11 @@ TEST(SeedBootstrap, MeasuresTheSpreadOfCOverSeedsThatTheStandardErrorMisses) {
   EXPECT_THROW(bootstrap_over_seeds(single, o, fit, bo), ConfigError);
   bo.resamples = 5;
   EXPECT_THROW(bootstrap_over_seeds(spread, o, fit, bo), ConfigError);
+  SeedBootstrapOptions loose;
+  loose.refit_x_rel_tol = 1e-2;
+  ASSERT_EQ(loose.problems().size(), 1u);
+  EXPECT_EQ(loose.problems()[0].key, "refit_x_rel_tol");
+  EXPECT_THROW(bootstrap_over_seeds(spread, o, fit, loose), ConfigError);
 }
 
 // The refits' deviations from the full fit's C are widened by sqrt(n / (n - 1)) for the
@@ -721,9 +726,11 @@ TEST(SeedBootstrap, WidensTheRefitsForTheVarianceResamplingLoses) {
 }
 
 // With a factor per run, the refits start from the full fit's factors of the runs they draw:
-// the same optimum as a cold start (C to 1e-5 relative, LM's xtol 1e-8 on a well-conditioned
-// misfit) in fewer ODE solves. The seeded runs level off at 0.8 of isostasy, far from the
-// cold start's 1.
+// the same optimum as a cold start (C to 1e-5 relative on a well-conditioned misfit) in fewer
+// ODE solves when both converge to the fit's own 1e-10 (at the default refit tolerance, 1e-7,
+// the cold starts stop sooner on these synthetic runs). The seeded runs level off at 0.8 of
+// isostasy, far from the cold start's 1. The default tolerance's interval is the same to
+// 1e-5 of C.
 TEST(SeedBootstrap, WarmRunFactorsReachTheColdStartsOptimum) {
   FitOptions o;
   o.model = sinking::Model::overdamped;
@@ -739,6 +746,8 @@ TEST(SeedBootstrap, WarmRunFactorsReachTheColdStartsOptimum) {
   ASSERT_TRUE(fit.converged()) << fit.summary();
   SeedBootstrapOptions warm;
   warm.resamples = 20;
+  const auto by_default = bootstrap_over_seeds(runs, o, fit, warm);
+  warm.refit_x_rel_tol = o.least_squares.x_rel_tol;
   auto cold = warm;
   cold.warm_run_factors = false;
   // The same resamples (the RNG seed), refitted both ways; the per-refit constants compared
@@ -751,4 +760,7 @@ TEST(SeedBootstrap, WarmRunFactorsReachTheColdStartsOptimum) {
   EXPECT_NEAR(bw.interval.lo, bc.interval.lo, 1e-5 * bc.median);
   EXPECT_NEAR(bw.interval.hi, bc.interval.hi, 1e-5 * bc.median);
   EXPECT_LT(bw.solves, bc.solves) << "a warm start costs fewer solves";
+  EXPECT_NEAR(by_default.interval.lo, bw.interval.lo, 1e-5 * bw.median);
+  EXPECT_NEAR(by_default.interval.hi, bw.interval.hi, 1e-5 * bw.median);
+  EXPECT_LT(by_default.solves, bw.solves) << "the coarser tolerance costs fewer solves";
 }
