@@ -4,7 +4,8 @@
 #   drag.toml, fit.png  the drag law the 27 H.L. runs support: the overdamped model, each run's
 #                       own plateau (--depth-factor-per-run, which raises rho_eff: to about
 #                       1475 kg/m^3 for a factor of 0.7), C and the PGV exponent n fitted, C's
-#                       95 % interval over seeds from 40 bootstrap refits (constant_lo/hi);
+#                       95 % interval over seeds from 200 bootstrap refits (constant_lo/hi;
+#                       on synthetic ensembles of this design it covers 91 %: README);
 #   analysis.csv, master_curve.png, half_life.png  every run's regime, half-life and law, and
 #                       the charts, the half-life chart with the fitted law drawn;
 #   phase.csv, phase.png  measured against predicted regime over every run, seeds as shares.
@@ -16,7 +17,7 @@ out=fits/paper_dem
 dirs=("$out/rigid_gel" "$out/dry" "$out/hl")
 [ -d "$out/gel_onset" ] && dirs+=("$out/gel_onset")
 "$bin" fit "$out/hl" --model overdamped --depth-factor-per-run --factor-range 0.3 1.5 --fit-exponent \
-  --no-compare --no-leave-one-out --bootstrap 40 --no-progress --out "$out/drag.toml" --plot "$out/fit.png"
+  --no-compare --no-leave-one-out --bootstrap 200 --no-progress --out "$out/drag.toml" --plot "$out/fit.png"
 "$bin" analyze "${dirs[@]}" --h-inf-from-final --out "$out/analysis.csv" --master-curve "$out/master_curve.png" \
   --half-life-chart "$out/half_life.png" --calibration "$out/drag.toml" > /dev/null
 "$bin" phase "${dirs[@]}" --plot "$out/phase.png" --out "$out/phase.csv"

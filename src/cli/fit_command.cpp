@@ -272,6 +272,8 @@ int run_fit(const FitCommandOptions& o, std::ostream& out) {
     if (boot)
       j.add("bootstrap_resamples", static_cast<long>(boot->resamples))
           .add("bootstrap_widening", boot->widening)
+          .add("bootstrap_t_factor", boot->t_factor)
+          .add("bootstrap_degrees_of_freedom", boot->degrees_of_freedom)
           .add("bootstrap_points_with_seeds", boot->points_with_seeds)
           .add("constant_bootstrap_median", boot->median)
           .add("constant_bootstrap_lo", boot->interval.lo)

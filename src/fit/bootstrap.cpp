@@ -1,5 +1,7 @@
 #include "liquefy/fit/bootstrap.hpp"
 
+#include <gsl/gsl_cdf.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -28,8 +30,9 @@ std::string SeedBootstrap::summary() const {
          ", " + fmt(interval.hi) + "] m (" + std::to_string(resamples) +
          " refits on resamples of the seeds within each of " + std::to_string(points_with_seeds) + " of " +
          std::to_string(points) + " grid points with >= 2 runs, deviations from C widened x " + fmt(widening, 3) +
-         " for resampling's lost variance; " + std::to_string(solves) + " ODE solves; RNG seed " +
-         std::to_string(rng_seed) +
+         " for resampling's lost variance and x " + fmt(t_factor, 3) + " for the scatter's " +
+         std::to_string(degrees_of_freedom) + " degrees of freedom (Student's t); " + std::to_string(solves) +
+         " ODE solves; RNG seed " + std::to_string(rng_seed) +
          (not_converged ? "; " + std::to_string(not_converged) + " refits did not converge, left out" : "") + ")";
 }
 
@@ -102,13 +105,20 @@ SeedBootstrap bootstrap_over_seeds(const std::vector<ReferenceRun>& runs, FitOpt
   }
   out.resamples = static_cast<int>(constants.size());
   if (constants.empty()) throw ConfigError("", "--bootstrap", "no refit converged: the bootstrap has no interval");
+  for (const auto& g : groups)
+    if (g.size() >= 2) out.degrees_of_freedom += static_cast<long>(g.size()) - 1;
   if (options.widen) {
     double ratio = 0.0;  // mean of n / (n - 1) over the points with seeds
     for (const auto& g : groups)
       if (g.size() >= 2) ratio += static_cast<double>(g.size()) / static_cast<double>(g.size() - 1);
     out.widening = std::sqrt(ratio / static_cast<double>(out.points_with_seeds));
-    for (double& c : constants) c = start.drag.constant + out.widening * (c - start.drag.constant);
   }
+  if (options.studentize) {
+    const double q = 0.5 * (1.0 + options.level);
+    out.t_factor = gsl_cdf_tdist_Pinv(q, static_cast<double>(out.degrees_of_freedom)) / gsl_cdf_ugaussian_Pinv(q);
+  }
+  const double stretch = out.widening * out.t_factor;
+  for (double& c : constants) c = start.drag.constant + stretch * (c - start.drag.constant);
   out.median = analysis::median(constants);
   const double tail = 0.5 * (1.0 - options.level);
   out.interval = {analysis::quantile(constants, tail), analysis::quantile(constants, 1.0 - tail)};

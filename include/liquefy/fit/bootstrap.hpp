@@ -5,13 +5,19 @@
 // standard error (the misfit's noise within each run) does not see. Points with one run stay
 // fixed, so a sweep of single realizations has no bootstrap (an error says so).
 //
-// Resampling n values with replacement keeps (n - 1) / n of their variance: with 3 seeds per
-// point a percentile interval of the raw refits covers about 89 % where it claims 95 %. So
-// the refits' deviations from the full fit's C are widened by w = sqrt(n / (n - 1)) first
-// (n / (n - 1) averaged over the points with seeds: 1.22 for 3 seeds each), the correction
-// analysis::power_law_exponent makes to the seeds' scatter, whose coverage on synthetic data
-// of this design is measured at 94 % (tests/unit/analysis/test_ensemble.cpp). For a C that is
-// nearly a weighted mean of per-run time scales, widening the refits is widening the scatter.
+// Resampling n values with replacement keeps (n - 1) / n of their variance, so the refits'
+// deviations from the full fit's C are widened by w = sqrt(n / (n - 1)) (n / (n - 1)
+// averaged over the points with seeds: 1.22 for 3 seeds each), the correction
+// analysis::power_law_exponent makes to the seeds' scatter. That fixes the variance, not its
+// uncertainty: the scatter is known from few seeds, df = sum over points of (n - 1) degrees of
+// freedom (18 for 9 points of 3), and an interval of z standard deviations from so few covers
+// less than it claims. So the deviations are widened once more, by Student's t_df / z at the
+// interval's level (1.07 for df = 18, 1.25 for 6), as a t-interval would be. Even so, on
+// synthetic ensembles of the reference's design (tests/slow/test_bootstrap_coverage.cpp: 9
+// points x 3 seeds, the seeds' C log-normal) the nominal 95 % interval covers the seeds' centre
+// 85 % of the time with 40 refits and 91 % with 200 (the 2.5 % and 97.5 % points of few refits
+// sit inside the distribution's): quote it as such. For a C that is nearly a weighted mean of per-run
+// time scales, widening the refits is widening the scatter.
 #pragma once
 
 #include <cstdint>
@@ -35,6 +41,8 @@ struct SeedBootstrapOptions {
   bool warm_run_factors = true;
   // Widen the refits' deviations by sqrt(n / (n - 1)) (above); false: the raw percentiles.
   bool widen = true;
+  // Widen them further by t_df / z (above); false: the variance correction alone.
+  bool studentize = true;
   // The refits stop at a step of this fraction of the parameters (Levenberg–Marquardt's
   // x_rel_tol), or the fit's own where that is coarser. The interval comes from the spread of
   // the refits' C over resamples, some 100 standard errors wide on the ensemble: 1e-7 moves
@@ -55,6 +63,8 @@ struct SeedBootstrap {
   double median = 0.0;          // m, of the refitted C (widened)
   analysis::Interval interval;  // m, percentile interval of the refitted C at `level` (widened)
   double widening = 1.0;        // 1, the factor w the refits' deviations were widened by
+  double t_factor = 1.0;        // 1, and t_df / z on top of it (1 when not studentized)
+  long degrees_of_freedom = 0;  // sum over the points with seeds of (runs - 1)
   double level = 0.95;
   std::uint64_t rng_seed = 0;
   [[nodiscard]] std::string summary() const;  // one line for the report

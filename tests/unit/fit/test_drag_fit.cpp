@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <random>
 #include <sstream>
@@ -703,9 +705,12 @@ TEST(SeedBootstrap, MeasuresTheSpreadOfCOverSeedsThatTheStandardErrorMisses) {
 }
 
 // The refits' deviations from the full fit's C are widened by sqrt(n / (n - 1)) for the
-// variance resampling n seeds loses: sqrt(3 / 2) with 3 seeds per point, the same refits
-// (the RNG seed fixes them) as the raw interval's, each end moved away from C by exactly w.
-TEST(SeedBootstrap, WidensTheRefitsForTheVarianceResamplingLoses) {
+// variance resampling n seeds loses (sqrt(3 / 2) with 3 seeds per point), then by Student's
+// t_df / z for the few seeds the scatter is known from: 2 points of 3 seeds, df = 4,
+// t_4(0.975) / z(0.975) = 2.776445 / 1.959964 = 1.416580 (tabled; scipy.stats gives
+// 1.4165796550845). The same refits (the RNG seed fixes them) as the raw interval's, each end
+// moved away from C by exactly the product.
+TEST(SeedBootstrap, WidensTheRefitsForTheVarianceResamplingLosesAndTheFewSeeds) {
   FitOptions o;
   o.model = sinking::Model::overdamped;
   o.leave_one_out = false;
@@ -714,15 +719,23 @@ TEST(SeedBootstrap, WidensTheRefitsForTheVarianceResamplingLoses) {
   SeedBootstrapOptions bo;
   bo.resamples = 40;
   const auto wide = bootstrap_over_seeds(runs, o, fit, bo);
+  bo.studentize = false;
+  const auto variance_only = bootstrap_over_seeds(runs, o, fit, bo);
   bo.widen = false;
   const auto raw = bootstrap_over_seeds(runs, o, fit, bo);
-  const double c = fit.drag.constant, w = std::sqrt(1.5);
+  const double c = fit.drag.constant, w = std::sqrt(1.5), t = 1.4165796550845;
+  EXPECT_EQ(wide.degrees_of_freedom, 4);
   EXPECT_DOUBLE_EQ(wide.widening, w);
+  EXPECT_NEAR(wide.t_factor, t, 1e-9);
+  EXPECT_EQ(variance_only.t_factor, 1.0);
   EXPECT_EQ(raw.widening, 1.0);
-  EXPECT_NEAR(wide.interval.lo, c + w * (raw.interval.lo - c), 1e-15);
-  EXPECT_NEAR(wide.interval.hi, c + w * (raw.interval.hi - c), 1e-15);
-  EXPECT_GT(wide.interval.hi - wide.interval.lo, 1.2 * (raw.interval.hi - raw.interval.lo));
+  EXPECT_NEAR(variance_only.interval.lo, c + w * (raw.interval.lo - c), 1e-15);
+  EXPECT_NEAR(variance_only.interval.hi, c + w * (raw.interval.hi - c), 1e-15);
+  EXPECT_NEAR(wide.interval.lo, c + w * t * (raw.interval.lo - c), 1e-15);
+  EXPECT_NEAR(wide.interval.hi, c + w * t * (raw.interval.hi - c), 1e-15);
+  EXPECT_GT(wide.interval.hi - wide.interval.lo, 1.7 * (raw.interval.hi - raw.interval.lo));
   EXPECT_NE(wide.summary().find("widened x 1.22"), std::string::npos) << wide.summary();
+  EXPECT_NE(wide.summary().find("x 1.42 for the scatter's 4 degrees of freedom"), std::string::npos) << wide.summary();
 }
 
 // With a factor per run, the refits start from the full fit's factors of the runs they draw:
