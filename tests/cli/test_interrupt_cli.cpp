@@ -1,8 +1,8 @@
 // Ctrl-C and SIGTERM (issue: "nothing lost on a crash or Ctrl-C"): `dem` and `sweep` stopped
 // by SIGINT/SIGTERM save what they have, say how to resume, exit 128 + signal, and the same
 // command then finishes the work. The signal comes from `timeout --preserve-status -s SIG`
-// a few seconds in, wherever the run then is (packing, settling or shaking); every stage
-// must honour it.
+// a few seconds in, wherever the run then is (packing, settling or shaking), or, for the
+// sweep, once its first run is done; every stage must honour it.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -47,8 +47,10 @@ TEST(InterruptCli, ASweepStoppedBySigtermWritesItsIndexAndResumes) {
   const std::string args = "sweep " + kill::small_scene +
                            " --gamma 0.1,0.2 --frequency 12 --duration 0.3 --jobs 1 --bed-cache '" + kill::bed_cache() +
                            "' --out '" + d / "runs" + "'";
-  auto r = run_prefixed("timeout --preserve-status -s TERM 4", args);
-  if (r.code == 0) GTEST_SKIP() << "the sweep finished before the signal (a fast machine): nothing to interrupt";
+  // SIGTERM 0.3 s after the first run's CSV is written, i.e. within the second (1-2 s of
+  // shaking alone): progress-triggered, so a fast machine cannot finish the sweep before it,
+  // as it could under a fixed `timeout 4`.
+  auto r = liquefy::test::run_signalled_when(args, "[ -e '" + (d / "runs/sat_g0.1_f12.csv") + "' ]", 0.3, "TERM");
   ASSERT_EQ(r.code, 143) << r.err;
   EXPECT_TRUE(has(r.err, "interrupted (SIGTERM)")) << r.err;
   if (has(r.err, "sweep interrupted")) {

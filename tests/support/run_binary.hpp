@@ -95,20 +95,27 @@ inline RunResult run_liquefy(const std::string& args, const std::string& cwd = L
   return run_prefixed("", args, cwd);
 }
 
-// Starts liquefy with `args` and kills it with SIGKILL `delay_s` after the shell test `when`
-// (e.g. "[ -e x.ckpt ]") first holds, polling every 20 ms; if liquefy ends first it is not
-// killed. Returns its exit code (137 when killed). Progress-triggered, not timed, so the
-// kill lands at the same stage on a fast machine and a loaded one.
-inline RunResult run_killed_when(const std::string& args, const std::string& when, double delay_s,
-                                 const std::string& cwd = LIQUEFY_SOURCE_DIR) {
+// Starts liquefy with `args` and sends it `signal` (KILL, TERM, INT) `delay_s` after the shell
+// test `when` (e.g. "[ -e x.ckpt ]") first holds, polling every 20 ms; if liquefy ends first
+// it is not signalled. Returns its exit code (128 + the signal's number when it was).
+// Progress-triggered, not timed, so the signal lands at the same stage on a fast machine and
+// a loaded one.
+inline RunResult run_signalled_when(const std::string& args, const std::string& when, double delay_s,
+                                    const std::string& signal, const std::string& cwd = LIQUEFY_SOURCE_DIR) {
   const std::string script =
       "sh -c 'p=$1; shift; \"$@\" & pid=$!; "
       "while ! (" +
       when +
       ") && kill -0 $pid 2>/dev/null; do sleep 0.02; done; "
       "sleep " +
-      std::to_string(delay_s) + "; kill -KILL $pid 2>/dev/null; wait $pid' sh x";
+      std::to_string(delay_s) + "; kill -" + signal + " $pid 2>/dev/null; wait $pid' sh x";
   return run_prefixed(script, args, cwd);
+}
+
+// The same with SIGKILL (137 when killed).
+inline RunResult run_killed_when(const std::string& args, const std::string& when, double delay_s,
+                                 const std::string& cwd = LIQUEFY_SOURCE_DIR) {
+  return run_signalled_when(args, when, delay_s, "KILL", cwd);
 }
 
 }  // namespace liquefy::test
