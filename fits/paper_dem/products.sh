@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The ensemble reference's products (issue 11; README "The ensemble sweep"), from the finished
+# The ensemble reference's products (issue 11; README "The reference sweep and calibration"), from the finished
 # runs of run.sh (rigid_gel/, dry/, hl/ and, once run, gel_onset/):
 #   drag.toml, fit.png  the drag law the 27 H.L. runs support: the overdamped model, each run's
 #                       own plateau (--depth-factor-per-run, which raises rho_eff: to about

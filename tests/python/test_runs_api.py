@@ -22,7 +22,7 @@ SITES = os.path.join(SOURCE, "models", "sites_example.csv")
 PAPER_DEM = os.path.join(SOURCE, "models", "paper_dem.toml")
 # The ensemble reference's H.L. grid: 9 points x 3 seeds.
 RUNS = os.path.join(SOURCE, "fits", "paper_dem", "hl")
-# The reference calibration's options (README, "The ensemble sweep"), without the PGV
+# The reference calibration's options (README, "The reference sweep and calibration"), without the PGV
 # exponent, the leave-one-out and the comparison, which only add parameters and refits.
 FIT_FLAGS = ["--model", "overdamped", "--depth-factor-per-run", "--factor-range", "0.3", "1.5"]
 FIT_KW = dict(model="overdamped", depth_factor_per_run=True, factor_range=(0.3, 1.5))
