@@ -70,7 +70,13 @@ SeedBootstrap bootstrap_over_seeds(const std::vector<ReferenceRun>& runs, FitOpt
   out.level = options.level;
   out.rng_seed = options.rng_seed;
   out.points = static_cast<long>(groups.size());
-  for (const auto& g : groups) out.points_with_seeds += g.size() >= 2;
+  double ratio = 0.0;  // sum of n / (n - 1) over the points with seeds (the widening's mean)
+  for (const auto& g : groups)
+    if (g.size() >= 2) {
+      ++out.points_with_seeds;
+      out.degrees_of_freedom += static_cast<long>(g.size()) - 1;
+      ratio += static_cast<double>(g.size()) / static_cast<double>(g.size() - 1);
+    }
   if (out.points_with_seeds == 0)
     throw ConfigError("", "--bootstrap",
                       "needs a grid point with two seeds or more: these " + std::to_string(runs.size()) +
@@ -105,14 +111,7 @@ SeedBootstrap bootstrap_over_seeds(const std::vector<ReferenceRun>& runs, FitOpt
   }
   out.resamples = static_cast<int>(constants.size());
   if (constants.empty()) throw ConfigError("", "--bootstrap", "no refit converged: the bootstrap has no interval");
-  for (const auto& g : groups)
-    if (g.size() >= 2) out.degrees_of_freedom += static_cast<long>(g.size()) - 1;
-  if (options.widen) {
-    double ratio = 0.0;  // mean of n / (n - 1) over the points with seeds
-    for (const auto& g : groups)
-      if (g.size() >= 2) ratio += static_cast<double>(g.size()) / static_cast<double>(g.size() - 1);
-    out.widening = std::sqrt(ratio / static_cast<double>(out.points_with_seeds));
-  }
+  if (options.widen) out.widening = std::sqrt(ratio / static_cast<double>(out.points_with_seeds));
   if (options.studentize) {
     const double q = 0.5 * (1.0 + options.level);
     out.t_factor = gsl_cdf_tdist_Pinv(q, static_cast<double>(out.degrees_of_freedom)) / gsl_cdf_ugaussian_Pinv(q);

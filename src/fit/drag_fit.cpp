@@ -653,10 +653,9 @@ FitResult fit_drag(const std::vector<ReferenceRun>& runs, const FitOptions& o) {
   const unsigned mask = layout.derivatives();
   std::vector<double> scale(k);
   for (std::size_t j = 0; j < k; ++j) scale[j] = std::max(std::abs(x[j]), 1e-6);
-  detail::NormalMatrices normal(scale);
+  detail::NormalMatrices normal(std::move(scale));
   std::vector<std::size_t> cols;  // the columns a run's rows touch: the shared ones, its own factor
   std::vector<double> values;
-  const bool loo = o.leave_one_out && runs.size() >= 2;
   for (std::size_t i = 0; i < ev.size(); ++i) {
     const auto& run = ev.run(i);
     const auto& resp = ev.at(i, layout.drag(x, i), mask);
@@ -748,11 +747,12 @@ FitResult fit_drag(const std::vector<ReferenceRun>& runs, const FitOptions& o) {
                         " evaluations): the values are its best point so far");
 
   // Leave-one-run-out: refit without each run, from the full fit's optimum. The refits stop at
-  // a step of 1e-7 of the parameters rather than the fit's 1e-10: what they report is the spread
+  // a step of 1e-7 of the parameters rather than the fit's 1e-10 (Levenberg–Marquardt's step
+  // tolerance; NLopt's refits keep the options'): what they report is the spread
   // of C over runs left out (percent), which that tolerance moves by less than 1e-5 of itself,
   // and Levenberg–Marquardt on these non-zero residuals converges only linearly, so the last
   // three decades cost half of each refit's evaluations.
-  if (loo) {
+  if (o.leave_one_out && runs.size() >= 2) {
     FitOptions refit = o;
     refit.least_squares.x_rel_tol = std::max(o.least_squares.x_rel_tol, leave_one_out_x_rel_tol);
     for (std::size_t r = 0; r < runs.size(); ++r) {
@@ -908,10 +908,13 @@ std::vector<ModelScore> compare_models(const std::vector<ReferenceRun>& runs, co
           if (lm->depth_factor_per_run)
             for (const auto& r : lm->runs) o.initial_run_factors.push_back(r.final_depth_factor);
           o.initial_step_fraction = 0.01;
-          // A check, not a fit: it stops once a step changes the misfit by under 1e-9 of it,
-          // an AIC change of n 1e-9 (3e-4 on the ensemble's 270,000 points), far below the
-          // differences of ~1 that mean anything, where the fit's 1e-12 made BOBYQA shrink its
-          // trust region for hundreds more evaluations without a lower misfit.
+          // A check, not a fit, so its tolerances are these, or the options' where coarser: it
+          // stops once a step changes the misfit by under 1e-9 of it, an AIC change of n 1e-9
+          // (3e-4 on the ensemble's 270,000 points), far below the differences of ~1 that mean
+          // anything, or the parameters by under 1e-6 of themselves (the check starts at the
+          // optimum with steps of 1 %: four decades of trust region), where the fit's 1e-12 and
+          // 1e-8 made BOBYQA shrink its trust region for hundreds more evaluations without a
+          // lower misfit.
           o.optimizer.x_rel_tol = std::max(o.optimizer.x_rel_tol, check_x_rel_tol);
           o.optimizer.f_rel_tol = std::max(o.optimizer.f_rel_tol, check_f_rel_tol);
         }

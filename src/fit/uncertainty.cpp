@@ -14,11 +14,12 @@ constexpr double null_component = 0.1;
 
 void NormalMatrices::add_row(const std::vector<std::size_t>& cols, const std::vector<double>& values, double w) {
   const std::size_t n = cols.size();
+  scaled_.resize(n);
+  for (std::size_t c = 0; c < n; ++c) scaled_[c] = values[c] * scale_[cols[c]];
   for (std::size_t c = 0; c < n; ++c) {
-    const double vc = values[c] * scale_[cols[c]];
-    if (vc == 0.0) continue;
+    if (scaled_[c] == 0.0) continue;
     for (std::size_t d = 0; d < n; ++d) {
-      const double p = vc * values[d] * scale_[cols[d]];
+      const double p = scaled_[c] * scaled_[d];
       a_[cols[c] * k_ + cols[d]] += w * p;
       b_[cols[c] * k_ + cols[d]] += w * w * p;
     }

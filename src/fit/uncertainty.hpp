@@ -21,7 +21,8 @@ struct Uncertainty {
 // eigenvalue test in gauss_newton compares like with like.
 class NormalMatrices {
  public:
-  NormalMatrices(std::vector<double> scale) : k_(scale.size()), scale_(std::move(scale)), a_(k_ * k_), b_(k_ * k_) {}
+  explicit NormalMatrices(std::vector<double> scale)
+      : k_(scale.size()), scale_(std::move(scale)), a_(k_ * k_), b_(k_ * k_) {}
   // One row: d r / d x_{cols[c]} = values[c] (unscaled), its weight w in sum w r^2.
   void add_row(const std::vector<std::size_t>& cols, const std::vector<double>& values, double w);
   [[nodiscard]] std::size_t size() const { return k_; }
@@ -32,6 +33,7 @@ class NormalMatrices {
  private:
   std::size_t k_;
   std::vector<double> scale_, a_, b_;
+  std::vector<double> scaled_;  // add_row's scratch: a row's values times their scales
 };
 
 // Standard errors from the normal matrices, sigma2 the residual variance RSS / (n - k).

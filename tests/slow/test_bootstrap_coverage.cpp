@@ -54,10 +54,10 @@ ReferenceRun seed_run(double constant, double pgv, int seed, std::uint64_t noise
 // the interval markedly narrower or wider fails it. Why it falls short: the refits' own spread
 // (the interval's width over 2 x 1.96 x the widenings: 2.1 % of C) is 0.62 of the true 3.3 %:
 // sqrt(2/3) of it is resampling 3 values, the rest the 2.5 % and 97.5 % points of only 40
-// refits, which sit inside the distribution's. With 200 refits (fits/paper_dem/products.sh)
-// 100 ensembles measured 91 % (89 % without the t-factor); a plain mean of the seeds under the
-// same 40-refit bootstrap covers its expectation 91 % of the time.
-TEST(BootstrapCoverage, CsIntervalCoversTheSeedsCentreAbout95PercentOfTheTime) {
+// refits, which sit inside the distribution's. With 200 refits, as fits/paper_dem/products.sh
+// takes (this test with bo.resamples = 200 over 100 ensembles), it measured 91 % (89 % without
+// the t-factor).
+TEST(BootstrapCoverage, CsNominal95PercentIntervalCoversTheSeedsCentreAbout85PercentWith40Refits) {
   const double c0 = 0.027, sigma = 0.15;
   std::mt19937_64 rng(11);
   std::normal_distribution<double> z(0.0, 1.0);

@@ -44,7 +44,8 @@ struct SeedBootstrapOptions {
   // Widen them further by t_df / z (above); false: the variance correction alone.
   bool studentize = true;
   // The refits stop at a step of this fraction of the parameters (Levenberg–Marquardt's
-  // x_rel_tol), or the fit's own where that is coarser. The interval comes from the spread of
+  // x_rel_tol, so Levenberg–Marquardt only; NLopt's refits keep the fit's tolerances), or the
+  // fit's own where that is coarser. The interval comes from the spread of
   // the refits' C over resamples, some 100 standard errors wide on the ensemble: 1e-7 moves
   // each refit's C by far less than a digit of it, and spares the last of each refit's
   // linearly converging iterations (27,305 -> 17,556 solves for the quick start's 40).

@@ -6,8 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <iostream>
 #include <random>
 #include <sstream>
@@ -551,6 +549,81 @@ TEST(Fit, SensitivitiesEqualCentralDifferencesOfDirectSolves) {
     }
 }
 
+// The Gauss-Newton standard errors with a factor per run, which fit_drag accumulates over each
+// row's nonzero columns (C and its own run's factor), against the sandwich sigma2 A^-1 B A^-1
+// computed densely here (A = J^T W J, B = J^T W^2 J over all k = 1 + runs columns) from
+// model_response's derivatives at the fitted optimum. Three runs of different lengths, so the
+// weights 1/N_r differ and B is not a multiple of A. A cross term lost or doubled in the
+// accumulation moves the errors by far more than the 1e-5 allowed (the integrators' rtol
+// differ by a decade, 1e-6 of the errors).
+TEST(Fit, StandardErrorsWithAFactorPerRunEqualTheDenseSandwich) {
+  DragModel truth;
+  truth.constant = 0.027;
+  truth.final_depth_factor = 0.8;
+  std::vector<ReferenceRun> runs;
+  const int points[] = {151, 201, 301};
+  const double pgvs[] = {0.02, 0.04, 0.07};
+  for (int r = 0; r < 3; ++r)
+    runs.push_back(synthetic_run(truth, pgvs[r], sinking::Model::overdamped, 30 + r, noise_sd, points[r]));
+  FitOptions o;
+  o.model = sinking::Model::overdamped;
+  o.leave_one_out = false;
+  o.depth_factor_per_run = true;
+  o.final_depth_factor = {1.0, 0.3, 1.5};
+  const auto fit = fit_drag(runs, o);
+  ASSERT_TRUE(fit.converged()) << fit.summary();
+  const std::size_t k = 1 + runs.size();
+  std::vector<double> a(k * k), b(k * k);
+  double rss = 0.0;
+  long n = 0;
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    DragModel d = fit.drag;
+    d.final_depth_factor = fit.runs[r].final_depth_factor;
+    const auto m = model_response(runs[r], d, sinking::Model::overdamped, d);
+    const auto& data = runs[r].trajectory.chi;
+    const double w = 1.0 / static_cast<double>(data.size());
+    for (std::size_t q = 0; q < data.size(); ++q, ++n) {
+      const double res = m.chi[q] - data[q];
+      rss += res * res;
+      std::vector<double> row(k, 0.0);
+      row[0] = m.d_constant[q];
+      row[1 + r] = m.d_factor[q];
+      for (std::size_t i = 0; i < k; ++i)
+        for (std::size_t j = 0; j < k; ++j) {
+          a[i * k + j] += w * row[i] * row[j];
+          b[i * k + j] += w * w * row[i] * row[j];
+        }
+    }
+  }
+  // A^-1 by Gauss-Jordan (A is symmetric positive definite: no pivoting needed at k = 4).
+  std::vector<double> inv(k * k, 0.0), m = a;
+  for (std::size_t i = 0; i < k; ++i) inv[i * k + i] = 1.0;
+  for (std::size_t c = 0; c < k; ++c) {
+    const double p = m[c * k + c];
+    for (std::size_t j = 0; j < k; ++j) m[c * k + j] /= p, inv[c * k + j] /= p;
+    for (std::size_t i = 0; i < k; ++i) {
+      if (i == c) continue;
+      const double f = m[i * k + c];
+      for (std::size_t j = 0; j < k; ++j) m[i * k + j] -= f * m[c * k + j], inv[i * k + j] -= f * inv[c * k + j];
+    }
+  }
+  const double sigma2 = rss / static_cast<double>(n - static_cast<long>(k));
+  auto variance = [&](std::size_t j) {  // (sigma2 A^-1 B A^-1)_jj
+    double v = 0.0;
+    for (std::size_t p = 0; p < k; ++p)
+      for (std::size_t q = 0; q < k; ++q) v += inv[j * k + p] * b[p * k + q] * inv[q * k + j];
+    return sigma2 * v;
+  };
+  ASSERT_TRUE(fit.estimate(Parameter::constant)->se);
+  const double se_c = std::sqrt(variance(0));
+  EXPECT_NEAR(*fit.estimate(Parameter::constant)->se, se_c, 1e-5 * se_c);
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    ASSERT_TRUE(fit.runs[r].final_depth_factor_se);
+    const double se_f = std::sqrt(variance(1 + r));
+    EXPECT_NEAR(*fit.runs[r].final_depth_factor_se, se_f, 1e-5 * se_f) << r;
+  }
+}
+
 // Levenberg–Marquardt and BOBYQA minimize the same objective: the same C to a small fraction
 // of its standard error, the same standard error, in far fewer evaluations for LM.
 TEST(Fit, LevenbergMarquardtAndNloptAgree) {
@@ -733,7 +806,6 @@ TEST(SeedBootstrap, WidensTheRefitsForTheVarianceResamplingLosesAndTheFewSeeds) 
   EXPECT_NEAR(variance_only.interval.hi, c + w * (raw.interval.hi - c), 1e-15);
   EXPECT_NEAR(wide.interval.lo, c + w * t * (raw.interval.lo - c), 1e-15);
   EXPECT_NEAR(wide.interval.hi, c + w * t * (raw.interval.hi - c), 1e-15);
-  EXPECT_GT(wide.interval.hi - wide.interval.lo, 1.7 * (raw.interval.hi - raw.interval.lo));
   EXPECT_NE(wide.summary().find("widened x 1.22"), std::string::npos) << wide.summary();
   EXPECT_NE(wide.summary().find("x 1.42 for the scatter's 4 degrees of freedom"), std::string::npos) << wide.summary();
 }
