@@ -386,6 +386,17 @@ int run_analyze(const AnalyzeOptions& o, std::ostream& out) {
         << fmt(100 * e.share_gel, 3) << " %\n";
     for (const auto& d : e.duplicates) out << "note         duplicate seed, counted once: " << d << "\n";
   }
+  // A resampled median is one of the seeds' values (or the mean of two), so its percentile
+  // interval lies within their range, which holds the true median with probability at most
+  // 1 - 2 (1/2)^n: 75 % for 3 seeds, whatever the interval's nominal level.
+  int fewest = 0;
+  for (const auto& e : ensembles)
+    if (e.seeds >= 2 && (fewest == 0 || e.seeds < fewest)) fewest = e.seeds;
+  if (fewest >= 2 && fewest <= 4)
+    out << "note         with n = " << fewest
+        << " seeds a median's 95 % CI lies within the seeds' range, which holds the true median with probability at "
+           "most 1 - 2^(1-n) = "
+        << fmt(100.0 * (1.0 - std::pow(0.5, fewest - 1)), 3) << " % (more seeds lift that bound: 96.9 % at 6)\n";
   if (!o.out_csv.empty()) out << "wrote        " << o.out_csv << "\n";
   if (!o.master_png.empty()) out << "wrote        " << o.master_png << "\n";
   if (!o.half_life_png.empty()) out << "wrote        " << o.half_life_png << "\n";

@@ -308,6 +308,9 @@ TEST(AnalyzeCli, SeedsOfOneGridPointGetTheirMedianIntervalAndRegimeShares) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(has(r.out, "ensemble     sat Gamma 0.2 f 12 Hz, 3 seeds")) << r.out;
   EXPECT_TRUE(has(r.out, "rigid 0 %, hl 100 %, gel 0 %")) << r.out;
+  // Three seeds: the median's interval is their range, a 75 % interval at best (1 - 2 / 2^3).
+  EXPECT_TRUE(has(r.out, "with n = 3 seeds a median's 95 % CI lies within the seeds' range")) << r.out;
+  EXPECT_TRUE(has(r.out, "at most 1 - 2^(1-n) = 75 %")) << r.out;
   EXPECT_EQ(r.out.find("ensemble ", r.out.find("ensemble ") + 1), std::string::npos) << "the lone run is no ensemble\n"
                                                                                      << r.out;
   std::istringstream in(slurp(d / "table.csv"));
