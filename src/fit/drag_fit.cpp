@@ -855,9 +855,9 @@ std::string FitResult::summary() const {
   }
   if (!leave_one_out.empty()) {
     double lo = leave_one_out.front().constant, hi = lo;
-    for (const auto& l : leave_one_out) lo = std::min(lo, l.constant), hi = std::max(hi, l.constant);
     int evaluations = 0;
-    for (const auto& l : leave_one_out) evaluations += l.evaluations;
+    for (const auto& l : leave_one_out)
+      lo = std::min(lo, l.constant), hi = std::max(hi, l.constant), evaluations += l.evaluations;
     s << "leave-one-out C from " << fmt(lo) << " to " << fmt(hi) << " m (spread "
       << fmt(100.0 * (hi - lo) / drag.constant, 3) << " % of C)"
       << (depth_factor_per_run ? "; the held-out run's own factor fitted with C, n held" : "") << "; "
@@ -892,7 +892,9 @@ std::vector<ModelScore> compare_models(const std::vector<ReferenceRun>& runs, co
   for (const auto& law : laws)
     for (auto m : {sinking::Model::inertial, sinking::Model::overdamped, sinking::Model::linear}) {
       if (records && m == sinking::Model::inertial) continue;  // not fitted under a record law (model_times)
-      std::optional<FitResult> lm;  // the model's Levenberg–Marquardt fit, where NLopt starts
+      // The model's Levenberg–Marquardt fit, where NLopt starts: the caller's, or made here.
+      std::optional<FitResult> lm_made;
+      const FitResult* lm = nullptr;
       for (auto method : {FitMethod::lm, FitMethod::nlopt}) {
         FitOptions o = options;
         o.model = m;
@@ -935,8 +937,12 @@ std::vector<ModelScore> compare_models(const std::vector<ReferenceRun>& runs, co
         sc.reused = fitted && method == FitMethod::lm && fitted->method == FitMethod::lm && fitted->model == m &&
                     (!records || fitted->record_law == law);
         try {
-          const auto r = sc.reused ? *fitted : fit_drag(runs, o);
-          if (method == FitMethod::lm) lm = r;
+          // Held, not copied: a fit carries every run's rows.
+          std::optional<FitResult> made;
+          const FitResult& r = sc.reused                 ? *fitted
+                               : method == FitMethod::lm ? lm_made.emplace(fit_drag(runs, o))
+                                                         : made.emplace(fit_drag(runs, o));
+          if (method == FitMethod::lm) lm = &r;
           sc.constant = r.drag.constant;
           sc.rms_misfit = r.rms_misfit;
           sc.rss = r.rss;

@@ -72,8 +72,8 @@ class RunModel {
   long solves_ = 0;
   std::vector<double> times_;       // model times at the run's times (rescaled models)
   std::vector<double> positive_t_;  // the run's times after 0 (the direct solve's outputs)
-  // Inertial, a long run (over 2 x reference_points times): the direct solve's outputs instead,
-  // reference_points times graded as t_end (j / N)^2, and the run's times by cubic Hermite from
+  // Inertial, a long run (over 2 x inertial_grid_points times): the direct solve's outputs
+  // instead, inertial_grid_points times graded as t_end (j / N)^2, and the run's times by cubic Hermite from
   // (h, h') and (s, s') there. CVODES's dense output per time was most of a solve at a DEM run's
   // 10,001 rows; the graded grid is ~5 us apart at the start, where the inertial transient
   // (m / alpha, milliseconds) is, and 2 t_end / N at the end, where the motion has slowed.

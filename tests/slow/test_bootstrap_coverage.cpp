@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "../unit/fit/lab_scene.hpp"
+#include "../unit/fit/synthetic_run.hpp"
 #include "liquefy/core/units.hpp"
 #include "liquefy/fit/bootstrap.hpp"
 #include "liquefy/fit/drag_fit.hpp"
@@ -24,19 +24,12 @@ using namespace liquefy::fit;
 
 namespace {
 
+// One seed's run at one PGV: the linear model at that seed's C over six of C0's half-lives,
+// 101 rows, chi noise 0.002.
 ReferenceRun seed_run(double constant, double pgv, int seed, std::uint64_t noise_seed) {
-  analysis::Trajectory t;
-  t.source = "synthetic_pgv_" + fmt(pgv) + "_s" + std::to_string(seed) + ".csv";
-  t.header.pgv = pgv, t.header.frequency = 2.0, t.header.porosity = 0.355, t.header.h0 = 0.0086;
-  const double span = 6.0 * 0.027 / pgv;  // six of C0's half-lives
-  for (int i = 0; i < 101; ++i) t.t.push_back(span * i / 100);
-  auto run = make_reference_run(test::lab_base(), t);
   DragModel truth;
   truth.constant = constant;
-  run.trajectory.chi = model_chi(run, truth, sinking::Model::linear);
-  std::mt19937_64 rng(noise_seed);
-  std::normal_distribution<double> noise(0.0, 0.002);
-  for (auto& c : run.trajectory.chi) c += noise(rng);
+  auto run = test::synthetic_run(truth, pgv, sinking::Model::linear, noise_seed, 0.002, 101, 6.0 * 0.027 / pgv);
   run.trajectory.meta = {
       {"scene", "synthetic.toml"}, {"seed", std::to_string(seed)}, {"shaking.amplitude_m", fmt(pgv)}};
   return run;

@@ -16,6 +16,7 @@
 #include "liquefy/fit/bootstrap.hpp"
 #include "liquefy/fit/drag_fit.hpp"
 #include "liquefy/io/trajectory_reader.hpp"
+#include "synthetic_run.hpp"
 
 using namespace liquefy;
 using namespace liquefy::fit;
@@ -23,28 +24,8 @@ using namespace liquefy::fit;
 namespace {
 
 using liquefy::test::lab_base;
-
-constexpr double noise_sd = 0.005;  // 1, on chi: about a DEM run's scatter after smoothing
-
-// A synthetic run: the model's chi at `points` times over 6 half-lives, plus Gaussian noise.
-// `duration` (s): the run's length instead of 6 half-lives.
-ReferenceRun synthetic_run(const DragModel& truth, double pgv, sinking::Model model, std::uint64_t seed,
-                           double sd = noise_sd, int points = 201, double duration = 0.0) {
-  analysis::Trajectory t;
-  t.source = "synthetic_pgv_" + fmt(pgv) + ".csv";
-  t.header.pgv = pgv, t.header.frequency = 2.0, t.header.porosity = 0.355, t.header.h0 = 0.0086;
-  const double t_half = physics::half_life(
-      {"pgv", truth.constant, truth.pgv_exponent, truth.pgv_reference, std::nullopt, std::nullopt}, pgv);
-  const double span = duration > 0.0 ? duration : 6.0 * t_half;
-  for (int i = 0; i < points; ++i) t.t.push_back(span * i / (points - 1));
-  auto run = make_reference_run(lab_base(), t);
-  run.trajectory.chi = model_chi(run, truth, model);
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> noise(0.0, sd);
-  for (auto& c : run.trajectory.chi) c += noise(rng);
-  run.t_half = t_half;
-  return run;
-}
+using liquefy::test::noise_sd;
+using liquefy::test::synthetic_run;
 
 std::vector<ReferenceRun> synthetic_runs(const DragModel& truth, sinking::Model model,
                                          std::vector<double> pgvs = {0.02, 0.035, 0.06, 0.1}) {
