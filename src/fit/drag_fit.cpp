@@ -23,14 +23,16 @@ const char* parameter_unit(Parameter p) { return p == Parameter::constant ? "m" 
 
 namespace {
 
+// Keyed `name.bounds` or `name.initial`: front ends spell them as their own options (the
+// command line's --exponent-range and --exponent for pgv_exponent; io::fit_options).
 void check_range(Problems& out, const std::string& name, const ParameterRange& r, double lo, double hi) {
   if (!(r.lower >= lo && r.upper <= hi && r.lower < r.upper))
     out.push_back(
-        {"", name,
-         "bounds [" + fmt(r.lower) + ", " + fmt(r.upper) + "] violate " + fmt(lo) + " <= lower < upper <= " + fmt(hi)});
+        {"", name + ".bounds",
+         "= [" + fmt(r.lower) + ", " + fmt(r.upper) + "] violates " + fmt(lo) + " <= lower < upper <= " + fmt(hi)});
   else if (!(r.initial >= r.lower && r.initial <= r.upper))
-    out.push_back(
-        {"", name, "initial = " + fmt(r.initial) + " violates " + fmt(r.lower) + " <= initial <= " + fmt(r.upper)});
+    out.push_back({"", name + ".initial",
+                   "= " + fmt(r.initial) + " violates " + fmt(r.lower) + " <= initial <= " + fmt(r.upper)});
 }
 
 // Cubic Hermite interpolation of h(t) from the recorded (t, h, v) at increasing times `tq`:

@@ -48,8 +48,17 @@ fit::FitOptions fit_options(const FitRequest& q, const std::function<std::string
   f.compare_nlopt_from_start = q.compare_from_start;
   f.record_law = q.record_law;
   f.threads = q.threads;
+  // FitOptions keys a range's problems by its field (`pgv_exponent.bounds`); the request
+  // sets it from its own fields (`exponent_range`), which the front end spells.
+  static const std::pair<std::string_view, std::string_view> request_field[] = {
+      {"constant.initial", "constant"},         {"constant.bounds", "constant_range"},
+      {"pgv_exponent.initial", "exponent"},     {"pgv_exponent.bounds", "exponent_range"},
+      {"final_depth_factor.initial", "factor"}, {"final_depth_factor.bounds", "factor_range"}};
   for (auto& p : f.problems()) {
-    p.key = key(p.key);
+    std::string_view field = p.key;
+    for (const auto& [option, request] : request_field)
+      if (field == option) field = request;
+    p.key = key(field);
     problems.push_back(std::move(p));
   }
   return f;

@@ -198,8 +198,14 @@ TEST(FitCli, BadInputExitsWithCode2NamingFileAndKey) {
   r = run_liquefy("fit '" + d.file("a.csv") + "' --algorithm NOPE --constant-range 0.1 0.01 --model fast");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--algorithm = 'NOPE' is not an NLopt algorithm"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("--constant bounds [0.1, 0.01]"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--constant-range = [0.1, 0.01] violates"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("--model = 'fast'"), std::string::npos) << r.err;
+
+  // Each range's problem names the flag that set it: bounds by --X-range, a start by --X.
+  r = run_liquefy("fit '" + d.file("a.csv") + "' --exponent-range -1 5 --factor 7");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--exponent-range = [-1, 5] violates 0.001 <= lower < upper <= 5"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--factor = 7 violates 0.5 <= initial <= 1.5"), std::string::npos) << r.err;
 
   r = run_liquefy("fit '" + d.file("a.csv") + "' --out '" + d.file("a.csv") + "'");
   EXPECT_EQ(r.code, 2);

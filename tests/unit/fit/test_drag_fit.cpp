@@ -5,6 +5,7 @@
 // that made the data.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <random>
@@ -278,8 +279,13 @@ TEST(Fit, OptionsProblemsNameTheField) {
   o.constant = {0.5, 0.01, 0.1};
   o.optimizer.algorithm = "NOPE";
   o.optimizer.max_evaluations = 0;
+  o.pgv_exponent.lower = 0.0;  // below its 1e-3
   const auto ps = o.problems();
-  ASSERT_EQ(ps.size(), 3u);
+  ASSERT_EQ(ps.size(), 4u);
+  std::vector<std::string> keys;
+  for (const auto& p : ps) keys.push_back(p.key);
+  EXPECT_NE(std::find(keys.begin(), keys.end(), "constant.initial"), keys.end()) << ps[0].str();
+  EXPECT_NE(std::find(keys.begin(), keys.end(), "pgv_exponent.bounds"), keys.end());
   DragModel truth;
   const auto runs = synthetic_runs(truth, sinking::Model::overdamped, {0.03});
   EXPECT_THROW(fit_drag(runs, o), ConfigError);
