@@ -5,7 +5,7 @@
 
 namespace liquefy::fit::detail {
 
-// Eigenvalues of the scaled A below this fraction of the largest are a null direction: the
+// Eigenvalues of the equilibrated A below this fraction of the largest are a null direction: the
 // data do not constrain that combination (e.g. C and n from runs at one PGV, whose columns are
 // parallel up to the finite-difference noise, ~1e-5 relative, i.e. ~1e-10 in the eigenvalues).
 constexpr double null_eigenvalue_fraction = 1e-8;
@@ -28,10 +28,18 @@ void NormalMatrices::add_row(const std::vector<std::size_t>& cols, const std::ve
 
 Uncertainty gauss_newton(const NormalMatrices& normal, double sigma2) {
   const auto k = static_cast<Eigen::Index>(normal.size());
-  const Eigen::MatrixXd A =
-      Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(normal.a().data(), k, k);
-  const Eigen::MatrixXd B =
-      Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(normal.b().data(), k, k);
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  // Equilibrated: every column of J to unit norm (E = diag(A)^-1/2), so that whether a
+  // direction is null does not depend on the parameters' units or sizes. The columns come
+  // scaled by |x_j|, which alone would make a parameter near zero (n at a bound of 1e-3)
+  // look unconstrained. cov = A^-1 B A^-1 = E A_e^-1 B_e A_e^-1 E with A_e = E A E, B_e = E B E.
+  Eigen::VectorXd e(k);
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const double d = normal.a()[static_cast<std::size_t>(j * k + j)];
+    e(j) = d > 0.0 ? 1.0 / std::sqrt(d) : 1.0;  // a zero column stays zero: a null direction
+  }
+  const Eigen::MatrixXd A = e.asDiagonal() * Eigen::Map<const RowMajor>(normal.a().data(), k, k) * e.asDiagonal();
+  const Eigen::MatrixXd B = e.asDiagonal() * Eigen::Map<const RowMajor>(normal.b().data(), k, k) * e.asDiagonal();
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(A);
   Uncertainty u;
   u.se.assign(static_cast<std::size_t>(k), std::nullopt);
@@ -56,7 +64,7 @@ Uncertainty gauss_newton(const NormalMatrices& normal, double sigma2) {
   const Eigen::MatrixXd cov = sigma2 * pinv * B * pinv;
   for (Eigen::Index j = 0; j < k; ++j) {
     const auto sj = static_cast<std::size_t>(j);
-    const double var = cov(j, j) * normal.scale()[sj] * normal.scale()[sj];
+    const double var = cov(j, j) * e(j) * e(j) * normal.scale()[sj] * normal.scale()[sj];
     if (u.identifiable[sj] && std::isfinite(var) && var >= 0.0)
       u.se[sj] = std::sqrt(var);
     else

@@ -17,8 +17,8 @@ struct Uncertainty {
 // The normal matrices of a weighted least-squares fit with k parameters, accumulated row by
 // row from each row's nonzero Jacobian entries (a DEM fit's row touches the shared parameters
 // and its own run's factor only: O(rows w^2) with w = 2 or 3, not O(rows k^2), and no dense
-// rows x k matrix). Columns are scaled by `scale[j]`, a typical size of x_j, so that the
-// eigenvalue test in gauss_newton compares like with like.
+// rows x k matrix). Columns are scaled by `scale[j]`, a typical size of x_j (gauss_newton
+// then equilibrates them to unit norm for its eigenvalue test).
 class NormalMatrices {
  public:
   explicit NormalMatrices(std::vector<double> scale)

@@ -179,6 +179,28 @@ TEST(Fit, ExponentFromOnePgvIsUnidentifiable) {
   EXPECT_NE(r.summary().find("not identifiable"), std::string::npos);
 }
 
+// The identifiability test must not depend on a parameter's size: an exponent near zero,
+// measured from runs at three PGVs, is as well constrained as any. (The columns were once
+// scaled by |x| alone: here, with a factor per run, n ~ 0.02 looked like a null direction.)
+TEST(Fit, AnExponentNearZeroFromSeveralPgvsIsIdentifiable) {
+  DragModel truth;
+  truth.pgv_exponent = 0.001;
+  const auto runs = synthetic_runs(truth, sinking::Model::overdamped, {0.01, 0.03, 0.1});
+  FitOptions o;
+  o.model = sinking::Model::overdamped;
+  o.fit_exponent = true;
+  o.depth_factor_per_run = true;
+  o.leave_one_out = false;
+  o.pgv_exponent = {0.5, 1e-3, 5.0};
+  const auto r = fit_drag(runs, o);
+  const auto* n = r.estimate(Parameter::pgv_exponent);
+  ASSERT_TRUE(n);
+  EXPECT_TRUE(n->identifiable) << r.summary();
+  ASSERT_TRUE(n->se) << r.summary();
+  EXPECT_GT(*n->se, 0.0);
+  EXPECT_LT(std::abs(n->value - truth.pgv_exponent), 4.0 * *n->se) << r.summary();
+}
+
 TEST(Fit, LeaveOneOutAndHalfLifeCrossCheck) {
   DragModel truth;
   truth.constant = 0.027;
