@@ -101,8 +101,9 @@ target_link_libraries(liquefy_analysis PUBLIC liquefy_physics PRIVATE GSL::gsl)
 # The DEM engine depends on physics only (not on sinking or fit).
 liquefy_module(dem)
 target_link_libraries(liquefy_dem PUBLIC liquefy_physics PRIVATE OpenMP::OpenMP_CXX)
-# sqrt without the errno branch in the contact loop (its argument is never negative).
-target_compile_options(liquefy_dem PRIVATE -fno-math-errno)
+# sqrt without the errno branch in the contact loop (its argument is never negative); no FMA
+# contraction, so the step's AVX2 clone gives the baseline's bits (src/dem/engine.cpp).
+target_compile_options(liquefy_dem PRIVATE -fno-math-errno -ffp-contract=off)
 
 # The drag calibration uses the sinking models and the trajectory analysis; NLopt, GSL's
 # least squares and CVODES' sensitivities each stay behind one backend file, Eigen behind the

@@ -16,6 +16,19 @@
 #include "liquefy/core/units.hpp"
 #include "liquefy/physics/shape.hpp"
 
+// The step's three loops are compiled twice, for baseline x86-64 and for x86-64-v3 (AVX2,
+// whose three-operand forms spare the register copies and stack spills of SSE2 code: 3 %
+// fewer cycles a particle-step, README "DEM speed"), and the loader picks the one the CPU
+// runs. -ffp-contract=off (CMakeLists.txt) keeps FMA out of the v3 clone, so both give the
+// same bits and a run is the same on any x86-64 machine. Not under clang (the fuzz build) or
+// the sanitizers, whose instrumentation of the loader's resolver gains nothing.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__) && \
+    !defined(__SANITIZE_ADDRESS__)
+#define LIQUEFY_DEM_CLONES [[gnu::target_clones("arch=x86-64-v3", "default")]]
+#else
+#define LIQUEFY_DEM_CLONES
+#endif
+
 namespace liquefy::dem {
 
 void Particles::add(double x0, double y0, double radius, double rho, double l) {
@@ -318,8 +331,8 @@ class SpinBarrier {
 
 }  // namespace
 
-void Engine::body_forces(std::size_t first, std::size_t last, double t, double* __restrict fx, double* __restrict fy,
-                         double* __restrict tq, Overlap& bad) {
+LIQUEFY_DEM_CLONES void Engine::body_forces(std::size_t first, std::size_t last, double t, double* __restrict fx,
+                                            double* __restrict fy, double* __restrict tq, Overlap& bad) {
   const double dt = cfg_.dt, g = cfg_.gravity;
   const ContactLaw law = cfg_.law;
   const double rho_w_g_l = cfg_.fluid_density * g * cfg_.thickness;
@@ -393,8 +406,8 @@ namespace {
 
 }  // namespace
 
-void Engine::pair_forces(std::size_t first, std::size_t last, double* __restrict fx, double* __restrict fy,
-                         double* __restrict tq, Overlap& bad) {
+LIQUEFY_DEM_CLONES void Engine::pair_forces(std::size_t first, std::size_t last, double* __restrict fx,
+                                            double* __restrict fy, double* __restrict tq, Overlap& bad) {
   const double dt = cfg_.dt;
   const ContactLaw law = cfg_.law;
   const double max_overlap = cfg_.max_overlap;
@@ -449,7 +462,8 @@ void Engine::mirror_bodies(std::size_t first, std::size_t last) {
     body_[i] = {p_.x[i], p_.y[i], p_.vx[i], p_.vy[i], p_.w[i] * p_.r[i], p_.r[i], 0.0, 0.0};
 }
 
-double Engine::integrate(std::size_t first, std::size_t last, const double* __restrict f, Overlap& bad) {
+LIQUEFY_DEM_CLONES double Engine::integrate(std::size_t first, std::size_t last, const double* __restrict f,
+                                            Overlap& bad) {
   const std::size_t n = p_.size();
   const double dt = cfg_.dt;
   double* __restrict x = p_.x.data();
