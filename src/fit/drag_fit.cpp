@@ -1,6 +1,7 @@
 #include "liquefy/fit/drag_fit.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <ctime>
 #include <limits>
@@ -416,6 +417,125 @@ OptimizeResult optimize(Models& ev, const Layout& layout, const FitOptions& o, c
       x0, lo, hi, step, o.optimizer);
 }
 
+// The leave-one-out by the profile of C (variable projection). Where C is the only shared
+// parameter, the fit without run q is the root of G_q(C) = sum over r != q of g_r(C), with
+// g_r(C) the derivative in C of run r's mean squared misfit at that run's own best factor for
+// this C. (At that factor its own derivative vanishes, so g_r is the partial derivative in C
+// there: the envelope theorem.) No g_r depends on which run is left out, so one profile
+// serves every refit: g_r at the Chebyshev points of a bracket around the fit's C (a factor
+// fit at each, started from its neighbour's), interpolated, and each G_q's root found on the
+// interpolants. A full refit per run moves all R - 1 factors at every step instead: on the
+// 27-run ensemble 778 evaluations of 26 runs, against 16 points x about 11 evaluations of one
+// run. g_r is smooth in C while its factor stays inside the bounds; 16 points over +-30 % of C
+// put each root within 4e-9 of a fit of the other runs from a cold start, and more points or a
+// narrower bracket do not move the ensemble's printed C's (Fit.ProfileLeaveOneOutEqualsFitsWithoutEachRun).
+// Those refits stopped up to 1.3e-5 of C short of it, in a valley flat along C. Nothing when a factor reaches a bound
+// or its fit fails, or a root is not inside the bracket: the caller then refits.
+constexpr int profile_points = 16;
+constexpr double profile_half_width = 0.3;  // of C
+
+struct Profile {
+  std::vector<double> constants;  // per run: C fitted without it
+  int evaluations = 0;            // of one run's model: the factor fits and g at the profile's points
+};
+
+std::optional<Profile> profile_leave_one_out(Pool& pool, const std::vector<ReferenceRun>& runs, const Layout& layout,
+                                             const FitOptions& o, const DragModel& fitted,
+                                             const std::vector<double>& factors) {
+  const std::size_t nruns = runs.size();
+  const double lo = std::max(o.constant.lower, fitted.constant * (1.0 - profile_half_width));
+  const double hi = std::min(o.constant.upper, fitted.constant * (1.0 + profile_half_width));
+  if (!(lo < fitted.constant && fitted.constant < hi)) return std::nullopt;
+  const double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+  constexpr int K = profile_points;
+  std::array<double, K> node{};  // C at x_k = cos(pi (k + 1/2) / K): descending
+  for (int k = 0; k < K; ++k) node[k] = mid + half * std::cos(pi * (k + 0.5) / K);
+  int nearest = 0;
+  for (int k = 1; k < K; ++k)
+    if (std::abs(node[k] - fitted.constant) < std::abs(node[nearest] - fitted.constant)) nearest = k;
+
+  std::vector<std::array<double, K>> g(nruns);
+  std::vector<int> evaluations(nruns, 0);
+  std::vector<char> ok(nruns, 1);
+  FitOptions inner = o;
+  inner.progress = nullptr;  // called from the runs' threads: not safe for a caller's callback
+  inner.threads = 1;
+  const auto& fr = o.final_depth_factor;
+  for_each_run(nruns, o.threads, [&](std::size_t r) {
+    Models one = pool.view(runs, {r});
+    const auto& data = runs[r].trajectory.chi;
+    auto at = [&](int k, double& start) {
+      DragModel d = fitted;
+      d.constant = node[k];
+      if (layout.per_run) {
+        const auto f = optimize(one, Layout::factors_only(d, 1), inner, {start}, "leave-one-out profile");
+        evaluations[r] += f.evaluations;
+        const double margin = 1e-9 * (fr.upper - fr.lower);
+        if (f.status != OptimizeStatus::converged || !(f.x[0] > fr.lower + margin && f.x[0] < fr.upper - margin))
+          ok[r] = 0;
+        d.final_depth_factor = start = f.x[0];
+      }
+      // d/dC of the misfit at (C, f), less what the factor fit left of the factor's own
+      // gradient, carried over to C: the profile's derivative at the factor one Gauss-Newton
+      // step on, where the factor's gradient vanishes to first order. The factor fit's stop
+      // (a step of 1e-10 of it) otherwise leaves noise in g that the interpolation spreads.
+      const auto& resp = one.at(0, d, detail::d_constant | (layout.per_run ? detail::d_factor : 0u));
+      ++evaluations[r];
+      double gc = 0.0, gf = 0.0, hcf = 0.0, hff = 0.0;
+      for (std::size_t q = 0; q < data.size(); ++q) {
+        const double res = resp.chi[q] - data[q], jc = resp.d[0][q];
+        gc += res * jc;
+        if (!layout.per_run) continue;
+        const double jf = resp.d[2][q];
+        gf += res * jf, hcf += jc * jf, hff += jf * jf;
+      }
+      if (hff > 0.0) gc -= hcf / hff * gf;
+      g[r][static_cast<std::size_t>(k)] = 2.0 * gc / static_cast<double>(data.size());
+    };
+    // From the point nearest the fit's C outwards, each factor fit from its neighbour's factor.
+    double start = factors[r];
+    for (int k = nearest; k >= 0 && ok[r]; --k) at(k, start);
+    start = factors[r];
+    for (int k = nearest + 1; k < K && ok[r]; ++k) at(k, start);
+  });
+  Profile out;
+  for (std::size_t r = 0; r < nruns; ++r) {
+    if (!ok[r]) return std::nullopt;
+    out.evaluations += evaluations[r];
+  }
+  // Chebyshev coefficients of each g_r (c_0 halved), and of their sum.
+  std::vector<std::array<double, K>> c(nruns);
+  std::array<double, K> total{};
+  for (std::size_t r = 0; r < nruns; ++r)
+    for (int j = 0; j < K; ++j) {
+      double v = 0.0;
+      for (int k = 0; k < K; ++k) v += g[r][static_cast<std::size_t>(k)] * std::cos(pi * j * (k + 0.5) / K);
+      c[r][static_cast<std::size_t>(j)] = (j ? 2.0 : 1.0) * v / K;
+      total[static_cast<std::size_t>(j)] += c[r][static_cast<std::size_t>(j)];
+    }
+  for (std::size_t q = 0; q < nruns; ++q) {
+    std::array<double, K> cq{};
+    for (std::size_t j = 0; j < K; ++j) cq[j] = total[j] - c[q][j];
+    auto value = [&](double x) {  // Clenshaw
+      double b1 = 0.0, b2 = 0.0;
+      for (int j = K - 1; j >= 1; --j) {
+        const double b0 = 2.0 * x * b1 - b2 + cq[static_cast<std::size_t>(j)];
+        b2 = b1, b1 = b0;
+      }
+      return x * b1 - b2 + cq[0];
+    };
+    // The misfit's derivative goes from negative to positive through the optimum.
+    double a = -1.0, b = 1.0;
+    if (!(value(a) < 0.0 && value(b) > 0.0)) return std::nullopt;
+    for (int it = 0; it < 200 && b - a > 1e-15; ++it) {
+      const double m = 0.5 * (a + b);
+      (value(m) < 0.0 ? a : b) = m;
+    }
+    out.constants.push_back(mid + half * 0.5 * (a + b));
+  }
+  return out;
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
@@ -757,21 +877,38 @@ FitResult fit_drag(const std::vector<ReferenceRun>& runs, const FitOptions& o) {
   if (o.leave_one_out && runs.size() >= 2) {
     FitOptions refit = o;
     refit.least_squares.x_rel_tol = std::max(o.least_squares.x_rel_tol, leave_one_out_x_rel_tol);
+    std::optional<Profile> profile;
+    if (o.leave_one_out_profile && o.method == FitMethod::lm && layout.free.size() == 1)
+      profile = profile_leave_one_out(pool, runs, layout, o, res.drag, factors);
+    if (profile) {
+      res.leave_one_out_profile_points = profile_points;
+      res.leave_one_out_profile_evaluations = profile->evaluations;
+      // One stage for all the refits, over every run's profile (its best: the fit's objective).
+      if (o.progress)
+        o.progress(
+            FitProgress{"leave-one-out profile", profile->evaluations, res.objective, static_cast<int>(runs.size())});
+    }
     for (std::size_t r = 0; r < runs.size(); ++r) {
-      std::vector<std::size_t> rest;
-      std::vector<double> rest_factors;
-      for (std::size_t i = 0; i < runs.size(); ++i)
-        if (i != r) rest.push_back(i), rest_factors.push_back(factors[i]);
-      const Layout sub_layout(o, rest.size());
-      Models sub = pool.view(runs, rest);
       const std::string stage = "leave-one-out " + std::to_string(r + 1) + "/" + std::to_string(runs.size());
-      const auto opt = optimize(sub, sub_layout, refit, sub_layout.point(res.drag, rest_factors), stage);
       LeaveOneOut l;
       l.held_out = runs[r].name;
-      DragModel d = sub_layout.drag(opt.x);
+      DragModel d = res.drag;
+      if (profile) {
+        d.constant = profile->constants[r];
+        l.status = OptimizeStatus::converged;
+      } else {
+        std::vector<std::size_t> rest;
+        std::vector<double> rest_factors;
+        for (std::size_t i = 0; i < runs.size(); ++i)
+          if (i != r) rest.push_back(i), rest_factors.push_back(factors[i]);
+        const Layout sub_layout(o, rest.size());
+        Models sub = pool.view(runs, rest);
+        const auto opt = optimize(sub, sub_layout, refit, sub_layout.point(res.drag, rest_factors), stage);
+        d = sub_layout.drag(opt.x);
+        l.status = opt.status;
+        l.evaluations = opt.evaluations;
+      }
       l.constant = d.constant;
-      l.status = opt.status;
-      l.evaluations = opt.evaluations;
       Models held = pool.view(runs, {r});
       if (layout.per_run) {
         // Its plateau is its own: fit only its factor, C and n held at the fit without it.
@@ -863,7 +1000,13 @@ std::string FitResult::summary() const {
     s << "leave-one-out C from " << fmt(lo) << " to " << fmt(hi) << " m (spread "
       << fmt(100.0 * (hi - lo) / drag.constant, 3) << " % of C)"
       << (depth_factor_per_run ? "; the held-out run's own factor fitted with C, n held" : "") << "; "
-      << leave_one_out.size() << " refits, " << evaluations << " evaluations\n";
+      << leave_one_out.size() << " refits, "
+      << (leave_one_out_profile_points
+              ? "from one profile of C at " + std::to_string(leave_one_out_profile_points) + " values (" +
+                    std::to_string(leave_one_out_profile_evaluations) + " evaluations of one run, " +
+                    std::to_string(evaluations) + " for the held-out factors)"
+              : std::to_string(evaluations) + " evaluations")
+      << "\n";
     for (const auto& l : leave_one_out)
       s << "  without " << l.held_out << ": C = " << fmt(l.constant) << " m, held-out rms misfit "
         << fmt(l.held_out_rms, 3) << (l.held_out_factor ? " (its factor " + fmt(*l.held_out_factor, 4) + ")" : "")

@@ -672,6 +672,8 @@ py::dict fit_call(const py::object& paths_arg, const FitArgs& a, const py::objec
     loo.append(d);
   }
   j["leave_one_out"] = loo;
+  // How the refits were made: one profile of C at this many values (0: a full refit per run).
+  j["leave_one_out_profile_points"] = result.leave_one_out_profile_points;
   j["run_fits"] = fits;  // per run: t, chi (the data) and chi_model (the fitted model), for charts
   j["summary"] = result.summary();
   return j;
@@ -1002,7 +1004,8 @@ PYBIND11_MODULE(liquefy, m) {
       py::arg("threads") = 0,
       "`liquefy fit`: the drag law calibrated against the H.L. runs among paths. The keyword arguments are its "
       "flags (--no-leave-one-out: leave_one_out=False, --no-compare: compare=False, --half-life F=S: half_lives={F: S}, "
-      "ranges as (lo, hi) tuples, out: the calibration TOML). Returns the keys of fit --json, plus leave_one_out, "
+      "ranges as (lo, hi) tuples, out: the calibration TOML). Returns the keys of fit --json, plus leave_one_out "
+      "(and leave_one_out_profile_points: the profile of C the refits came from, 0 for a refit per run), "
       "summary (the report) and run_fits (per run: name, pgv, t, chi and chi_model as numpy arrays). "
       "progress(stage, fraction): fraction is the share of the stages begun (the fit, each leave-one-out refit, the "
       "six comparison fits).");

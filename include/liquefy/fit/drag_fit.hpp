@@ -160,6 +160,10 @@ struct FitOptions {
   // rtol 1e-9 keeps the integration noise ~1e-9 in chi, far below any data's noise.
   sinking::IntegratorOptions integrator{1e-9, 0.0, 100000};
   bool leave_one_out = true;  // refit without each run (costs one fit per run)
+  // Where C is the only shared parameter (n held, a factor per run or none) and the method is
+  // lm, the leave-one-out takes every refit from one profile of C (fit_drag): false, a full
+  // refit per run instead (what the profile is checked against).
+  bool leave_one_out_profile = true;
   // With depth_factor_per_run: each run's start factor (empty: final_depth_factor.initial for all).
   std::vector<double> initial_run_factors;
   // NLopt's initial step, as a fraction of each start value (0.1: C spans decades); smaller
@@ -233,6 +237,10 @@ struct FitResult {
   double rms_misfit = 0.0;  // 1, sqrt(objective / runs): the typical run's rms misfit
   std::vector<RunFit> runs;
   std::vector<LeaveOneOut> leave_one_out;  // empty unless asked and at least two runs
+  // The profile of C the leave-one-out took its refits from: its C values (0: refits, one
+  // per run) and the evaluations of the runs' own factor fits at those values.
+  int leave_one_out_profile_points = 0;
+  int leave_one_out_profile_evaluations = 0;
   // m, median over runs with a measured half-life of t_half x PGV: C for n = 1.
   std::optional<double> median_thalf_pgv;
   std::size_t thalf_pgv_count = 0;  // runs with a measured half-life, over which that median is

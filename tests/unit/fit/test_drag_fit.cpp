@@ -437,6 +437,49 @@ TEST(Fit, DepthFactorPerRunConvergesForFifteenRunsWithinTheDefaultEvaluations) {
             << l.optimizer.evaluations << " (Levenberg-Marquardt)\n";
 }
 
+// The leave-one-out from one profile of C (fit_drag) gives, run by run, what a fit of the
+// other runs gives from its own cold start. Runs of different C make the C's left out differ
+// (by up to 10 % here). Refits from the fit's optimum, the other way, agree to their stop.
+TEST(Fit, ProfileLeaveOneOutEqualsFitsWithoutEachRun) {
+  const std::vector<double> pgvs{0.02, 0.035, 0.06, 0.1}, constants{0.022, 0.03, 0.026, 0.034},
+      factors{0.6, 0.75, 0.9, 0.8};
+  std::vector<ReferenceRun> runs;
+  for (std::size_t i = 0; i < pgvs.size(); ++i) {
+    DragModel truth;
+    truth.constant = constants[i];
+    truth.final_depth_factor = factors[i];
+    runs.push_back(synthetic_run(truth, pgvs[i], sinking::Model::overdamped, 200 + i));
+  }
+  FitOptions o;
+  o.model = sinking::Model::overdamped;
+  o.depth_factor_per_run = true;
+  const auto r = fit_drag(runs, o);
+  EXPECT_GT(r.leave_one_out_profile_points, 0) << r.summary();
+  ASSERT_EQ(r.leave_one_out.size(), runs.size());
+  double lo = INFINITY, hi = 0.0;
+  for (std::size_t q = 0; q < runs.size(); ++q) {
+    std::vector<ReferenceRun> rest;
+    for (std::size_t i = 0; i < runs.size(); ++i)
+      if (i != q) rest.push_back(runs[i]);
+    FitOptions without = o;
+    without.leave_one_out = false;
+    const auto f = fit_drag(rest, without);
+    EXPECT_NEAR(r.leave_one_out[q].constant, f.drag.constant, 1e-8 * f.drag.constant)
+        << q;  // measured 1.5e-10 - 3.4e-9
+    lo = std::min(lo, f.drag.constant), hi = std::max(hi, f.drag.constant);
+  }
+  EXPECT_GT(hi / lo, 1.05);  // the runs disagree: the test tells the C's apart
+  o.leave_one_out_profile = false;
+  const auto refits = fit_drag(runs, o);
+  EXPECT_EQ(refits.leave_one_out_profile_points, 0);
+  for (std::size_t q = 0; q < runs.size(); ++q)
+    EXPECT_NEAR(refits.leave_one_out[q].constant, r.leave_one_out[q].constant, 1e-4 * r.drag.constant) << q;
+  // n fitted too: two shared parameters, no profile of C alone.
+  o.leave_one_out_profile = true;
+  o.fit_exponent = true;
+  EXPECT_EQ(fit_drag(runs, o).leave_one_out_profile_points, 0);
+}
+
 TEST(Fit, DepthFactorPerRunIsExclusiveWithASharedFactor) {
   FitOptions o;
   o.fit_depth_factor = true;
@@ -704,21 +747,25 @@ TEST(Fit, ProgressReportsEachStage) {
   DragModel truth;
   truth.constant = 0.027;
   const auto runs = synthetic_runs(truth, sinking::Model::overdamped, {0.02, 0.04, 0.08});
-  FitOptions o;
-  o.model = sinking::Model::overdamped;
-  std::vector<std::string> stages;
-  o.progress = [&](const FitProgress& p) {
-    if (stages.empty() || stages.back() != p.stage) stages.push_back(p.stage);
-    EXPECT_GT(p.evaluations, 0);
-    EXPECT_GE(p.best, 0.0);
-    // The runs the stage's objective sums over: all three, or the two a refit keeps.
-    EXPECT_EQ(p.runs, p.stage == "fit" ? 3 : 2) << p.stage;
-    EXPECT_NEAR(p.rms(), std::sqrt(p.best / p.runs), 1e-15);
-  };
-  fit_drag(runs, o);
-  ASSERT_EQ(stages.size(), 4u);
-  EXPECT_EQ(stages[0], "fit");
-  EXPECT_EQ(stages[3], "leave-one-out 3/3");
+  for (const bool profile : {true, false}) {
+    FitOptions o;
+    o.model = sinking::Model::overdamped;
+    o.leave_one_out_profile = profile;
+    std::vector<std::string> stages;
+    o.progress = [&](const FitProgress& p) {
+      if (stages.empty() || stages.back() != p.stage) stages.push_back(p.stage);
+      EXPECT_GT(p.evaluations, 0);
+      EXPECT_GE(p.best, 0.0);
+      // The runs the stage's objective sums over: all three (the fit, the profile of every
+      // run), or the two a refit keeps.
+      EXPECT_EQ(p.runs, p.stage == "fit" || p.stage == "leave-one-out profile" ? 3 : 2) << p.stage;
+      EXPECT_NEAR(p.rms(), std::sqrt(p.best / p.runs), 1e-15);
+    };
+    fit_drag(runs, o);
+    ASSERT_EQ(stages.size(), profile ? 2u : 4u) << profile;
+    EXPECT_EQ(stages[0], "fit");
+    EXPECT_EQ(stages.back(), profile ? "leave-one-out profile" : "leave-one-out 3/3");
+  }
 }
 
 namespace {
