@@ -427,10 +427,11 @@ OptimizeResult optimize(Models& ev, const Layout& layout, const FitOptions& o, c
 // interpolants. A full refit per run moves all R - 1 factors at every step instead: on the
 // 27-run ensemble 778 evaluations of 26 runs, against 16 points x about 11 evaluations of one
 // run. g_r is smooth in C while its factor stays inside the bounds; 16 points over +-30 % of C
-// put each root within 4e-9 of a fit of the other runs from a cold start, and more points or a
-// narrower bracket do not move the ensemble's printed C's (Fit.ProfileLeaveOneOutEqualsFitsWithoutEachRun).
-// Those refits stopped up to 1.3e-5 of C short of it, in a valley flat along C. Nothing when a factor reaches a bound
-// or its fit fails, or a root is not inside the bracket: the caller then refits.
+// put each root within 4e-9 of a fit of the other runs from a cold start
+// (Fit.ProfileLeaveOneOutEqualsFitsWithoutEachRun), and 32 points print the ensemble's C's
+// as 16 do. Those refits stopped up to 1.3e-5 of C short, in a valley flat along C. Nothing when
+// a factor reaches a bound, its fit or a solve fails, or a root is not inside the bracket:
+// the caller then refits.
 constexpr int profile_points = 16;
 constexpr double profile_half_width = 0.3;  // of C
 
@@ -461,43 +462,49 @@ std::optional<Profile> profile_leave_one_out(Pool& pool, const std::vector<Refer
   inner.progress = nullptr;  // called from the runs' threads: not safe for a caller's callback
   inner.threads = 1;
   const auto& fr = o.final_depth_factor;
-  for_each_run(nruns, o.threads, [&](std::size_t r) {
-    Models one = pool.view(runs, {r});
-    const auto& data = runs[r].trajectory.chi;
-    auto at = [&](int k, double& start) {
-      DragModel d = fitted;
-      d.constant = node[k];
-      if (layout.per_run) {
-        const auto f = optimize(one, Layout::factors_only(d, 1), inner, {start}, "leave-one-out profile");
-        evaluations[r] += f.evaluations;
-        const double margin = 1e-9 * (fr.upper - fr.lower);
-        if (f.status != OptimizeStatus::converged || !(f.x[0] > fr.lower + margin && f.x[0] < fr.upper - margin))
-          ok[r] = 0;
-        d.final_depth_factor = start = f.x[0];
-      }
-      // d/dC of the misfit at (C, f), less what the factor fit left of the factor's own
-      // gradient, carried over to C: the profile's derivative at the factor one Gauss-Newton
-      // step on, where the factor's gradient vanishes to first order. The factor fit's stop
-      // (a step of 1e-10 of it) otherwise leaves noise in g that the interpolation spreads.
-      const auto& resp = one.at(0, d, detail::d_constant | (layout.per_run ? detail::d_factor : 0u));
-      ++evaluations[r];
-      double gc = 0.0, gf = 0.0, hcf = 0.0, hff = 0.0;
-      for (std::size_t q = 0; q < data.size(); ++q) {
-        const double res = resp.chi[q] - data[q], jc = resp.d[0][q];
-        gc += res * jc;
-        if (!layout.per_run) continue;
-        const double jf = resp.d[2][q];
-        gf += res * jf, hcf += jc * jf, hff += jf * jf;
-      }
-      if (hff > 0.0) gc -= hcf / hff * gf;
-      g[r][static_cast<std::size_t>(k)] = 2.0 * gc / static_cast<double>(data.size());
-    };
-    // From the point nearest the fit's C outwards, each factor fit from its neighbour's factor.
-    double start = factors[r];
-    for (int k = nearest; k >= 0 && ok[r]; --k) at(k, start);
-    start = factors[r];
-    for (int k = nearest + 1; k < K && ok[r]; ++k) at(k, start);
-  });
+  // A solve that fails at a point far from the fit's C (+-30 %) is no reason to fail the
+  // leave-one-out: the refits, which stay near the optimum, take over.
+  try {
+    for_each_run(nruns, o.threads, [&](std::size_t r) {
+      Models one = pool.view(runs, {r});
+      const auto& data = runs[r].trajectory.chi;
+      auto at = [&](int k, double& start) {
+        DragModel d = fitted;
+        d.constant = node[k];
+        if (layout.per_run) {
+          const auto f = optimize(one, Layout::factors_only(d, 1), inner, {start}, "leave-one-out profile");
+          evaluations[r] += f.evaluations;
+          const double margin = 1e-9 * (fr.upper - fr.lower);
+          if (f.status != OptimizeStatus::converged || !(f.x[0] > fr.lower + margin && f.x[0] < fr.upper - margin))
+            ok[r] = 0;
+          d.final_depth_factor = start = f.x[0];
+        }
+        // d/dC of the misfit at (C, f), less what the factor fit left of the factor's own
+        // gradient, carried over to C: the profile's derivative at the factor one Gauss-Newton
+        // step on, where the factor's gradient vanishes to first order. The factor fit's stop
+        // (a step of 1e-10 of it) otherwise leaves noise in g that the interpolation spreads.
+        const auto& resp = one.at(0, d, detail::d_constant | (layout.per_run ? detail::d_factor : 0u));
+        ++evaluations[r];
+        double gc = 0.0, gf = 0.0, hcf = 0.0, hff = 0.0;
+        for (std::size_t q = 0; q < data.size(); ++q) {
+          const double res = resp.chi[q] - data[q], jc = resp.d[0][q];
+          gc += res * jc;
+          if (!layout.per_run) continue;
+          const double jf = resp.d[2][q];
+          gf += res * jf, hcf += jc * jf, hff += jf * jf;
+        }
+        if (hff > 0.0) gc -= hcf / hff * gf;
+        g[r][static_cast<std::size_t>(k)] = 2.0 * gc / static_cast<double>(data.size());
+      };
+      // From the point nearest the fit's C outwards, each factor fit from its neighbour's factor.
+      double start = factors[r];
+      for (int k = nearest; k >= 0 && ok[r]; --k) at(k, start);
+      start = factors[r];
+      for (int k = nearest + 1; k < K && ok[r]; ++k) at(k, start);
+    });
+  } catch (const NumericalError&) {
+    return std::nullopt;
+  }
   Profile out;
   for (std::size_t r = 0; r < nruns; ++r) {
     if (!ok[r]) return std::nullopt;

@@ -480,6 +480,21 @@ TEST(Fit, ProfileLeaveOneOutEqualsFitsWithoutEachRun) {
   EXPECT_EQ(fit_drag(runs, o).leave_one_out_profile_points, 0);
 }
 
+// A run whose factor sits at a bound has a profile with a kink the interpolation cannot
+// follow: the leave-one-out then refits, run by run.
+TEST(Fit, ProfileLeaveOneOutFallsBackToRefitsAtAFactorsBound) {
+  const auto runs = runs_with_factors(0.027, {0.02, 0.035, 0.06}, {0.6, 0.75, 0.9}, sinking::Model::overdamped);
+  FitOptions o;
+  o.model = sinking::Model::overdamped;
+  o.depth_factor_per_run = true;
+  o.final_depth_factor = {0.8, 0.65, 1.5};  // the first run's 0.6 lies below
+  const auto r = fit_drag(runs, o);
+  EXPECT_NEAR(r.runs[0].final_depth_factor, 0.65, 1e-6) << r.summary();
+  EXPECT_EQ(r.leave_one_out_profile_points, 0) << r.summary();
+  ASSERT_EQ(r.leave_one_out.size(), 3u);
+  for (const auto& l : r.leave_one_out) EXPECT_GT(l.evaluations, 0) << l.held_out;  // refitted
+}
+
 TEST(Fit, DepthFactorPerRunIsExclusiveWithASharedFactor) {
   FitOptions o;
   o.fit_depth_factor = true;
