@@ -18,7 +18,7 @@
 
 // The step's three loops are compiled twice, for baseline x86-64 and for x86-64-v3 (AVX2,
 // whose three-operand forms spare the register copies and stack spills of SSE2 code: 3 %
-// fewer cycles a particle-step, README "DEM speed"), and the loader picks the one the CPU
+// fewer cycles a particle-step, README "The DEM step"), and the loader picks the one the CPU
 // runs. -ffp-contract=off (CMakeLists.txt) keeps FMA out of the v3 clone, so both give the
 // same bits and a run is the same on any x86-64 machine. Not under clang (the fuzz build) or
 // the sanitizers, whose instrumentation of the loader's resolver gains nothing.

@@ -425,7 +425,7 @@ OptimizeResult optimize(Models& ev, const Layout& layout, const FitOptions& o, c
 // serves every refit: g_r at the Chebyshev points of a bracket around the fit's C (a factor
 // fit at each, started from its neighbour's), interpolated, and each G_q's root found on the
 // interpolants. A full refit per run moves all R - 1 factors at every step instead: on the
-// 27-run ensemble 778 evaluations of 26 runs, against 16 points x about 11 evaluations of one
+// 27-run ensemble 778 evaluations of 26 runs, against 16 points x about 12 evaluations of one
 // run. g_r is smooth in C while its factor stays inside the bounds; 16 points over +-30 % of C
 // put each root within 4e-9 of a fit of the other runs from a cold start
 // (Fit.ProfileLeaveOneOutEqualsFitsWithoutEachRun), and 32 points print the ensemble's C's

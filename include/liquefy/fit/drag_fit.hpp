@@ -238,7 +238,7 @@ struct FitResult {
   std::vector<RunFit> runs;
   std::vector<LeaveOneOut> leave_one_out;  // empty unless asked and at least two runs
   // The profile of C the leave-one-out took its refits from: its C values (0: refits, one
-  // per run) and the evaluations of the runs' own factor fits at those values.
+  // per run) and the evaluations of one run's model it took (the factor fits and derivatives).
   int leave_one_out_profile_points = 0;
   int leave_one_out_profile_evaluations = 0;
   // m, median over runs with a measured half-life of t_half x PGV: C for n = 1.
