@@ -430,8 +430,8 @@ OptimizeResult optimize(Models& ev, const Layout& layout, const FitOptions& o, c
 // put each root within 4e-9 of a fit of the other runs from a cold start
 // (Fit.ProfileLeaveOneOutEqualsFitsWithoutEachRun), and 32 points print the ensemble's C's
 // as 16 do. Those refits stopped up to 1.3e-5 of C short, in a valley flat along C. Nothing when
-// a factor reaches a bound, its fit or a solve fails, or a root is not inside the bracket:
-// the caller then refits.
+// a factor reaches a bound, its fit or a solve fails, or a root is not inside the bracket;
+// nor is it tried when a run's factor is not identifiable: the caller then refits.
 constexpr int profile_points = 16;
 constexpr double profile_half_width = 0.3;  // of C
 
@@ -461,7 +461,16 @@ std::optional<Profile> profile_leave_one_out(Pool& pool, const std::vector<Refer
   FitOptions inner = o;
   inner.progress = nullptr;  // called from the runs' threads: not safe for a caller's callback
   inner.threads = 1;
+  // A factor at its bound (as the fit's notes judge it) has a constrained gradient, which the
+  // correction below would take for the fit's leftover.
   const auto& fr = o.final_depth_factor;
+  auto near_bound = [&](double f) {
+    const double tol = 1e-6 * (fr.upper - fr.lower);
+    return f <= fr.lower + tol || f >= fr.upper - tol;
+  };
+  if (layout.per_run)
+    for (double f : factors)
+      if (near_bound(f)) return std::nullopt;
   // A solve that fails at a point far from the fit's C (+-30 %) is no reason to fail the
   // leave-one-out: the refits, which stay near the optimum, take over.
   try {
@@ -474,9 +483,7 @@ std::optional<Profile> profile_leave_one_out(Pool& pool, const std::vector<Refer
         if (layout.per_run) {
           const auto f = optimize(one, Layout::factors_only(d, 1), inner, {start}, "leave-one-out profile");
           evaluations[r] += f.evaluations;
-          const double margin = 1e-9 * (fr.upper - fr.lower);
-          if (f.status != OptimizeStatus::converged || !(f.x[0] > fr.lower + margin && f.x[0] < fr.upper - margin))
-            ok[r] = 0;
+          if (f.status != OptimizeStatus::converged || near_bound(f.x[0])) ok[r] = 0;
           d.final_depth_factor = start = f.x[0];
         }
         // d/dC of the misfit at (C, f), less what the factor fit left of the factor's own
@@ -885,7 +892,12 @@ FitResult fit_drag(const std::vector<ReferenceRun>& runs, const FitOptions& o) {
     FitOptions refit = o;
     refit.least_squares.x_rel_tol = std::max(o.least_squares.x_rel_tol, leave_one_out_x_rel_tol);
     std::optional<Profile> profile;
-    if (o.leave_one_out_profile && o.method == FitMethod::lm && layout.free.size() == 1)
+    // A factor the data do not determine makes its run's profile ill-posed (the correction
+    // divides by that factor's curvature).
+    const bool factors_identified = std::all_of(res.runs.begin(), res.runs.end(), [&](const RunFit& f) {
+      return !layout.per_run || f.final_depth_factor_se.has_value();
+    });
+    if (o.leave_one_out_profile && o.method == FitMethod::lm && layout.free.size() == 1 && factors_identified)
       profile = profile_leave_one_out(pool, runs, layout, o, res.drag, factors);
     if (profile) {
       res.leave_one_out_profile_points = profile_points;
@@ -1010,8 +1022,8 @@ std::string FitResult::summary() const {
       << leave_one_out.size() << " refits, "
       << (leave_one_out_profile_points
               ? "from one profile of C at " + std::to_string(leave_one_out_profile_points) + " values (" +
-                    std::to_string(leave_one_out_profile_evaluations) + " evaluations of one run, " +
-                    std::to_string(evaluations) + " for the held-out factors)"
+                    std::to_string(leave_one_out_profile_evaluations) + " evaluations of one run" +
+                    (depth_factor_per_run ? ", " + std::to_string(evaluations) + " for the held-out factors)" : ")")
               : std::to_string(evaluations) + " evaluations")
       << "\n";
     for (const auto& l : leave_one_out)

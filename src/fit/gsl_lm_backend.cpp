@@ -22,6 +22,7 @@
 #include <exception>
 #include <limits>
 #include <memory>
+#include <mutex>
 
 #include "liquefy/core/error.hpp"
 #include "liquefy/core/units.hpp"
@@ -166,10 +167,33 @@ int df_fn(CBLAS_TRANSPOSE_t trans, const gsl_vector* u, const gsl_vector* a, voi
   return GSL_SUCCESS;
 }
 
-// GSL's default error handler aborts: off for the duration of a solve (return codes are checked).
-struct QuietGsl {
-  gsl_error_handler_t* previous = gsl_set_error_handler_off();
-  ~QuietGsl() { gsl_set_error_handler(previous); }
+// GSL's default error handler aborts: off while any solve runs (return codes are checked).
+// The handler is one per process and solves run side by side on threads (the leave-one-out
+// profile's factor fits), so the guards are counted: the first to enter saves the caller's
+// handler, the last to leave restores it; none restores it under another's solve.
+class QuietGsl {
+ public:
+  QuietGsl() {
+    const std::lock_guard lock(state().mutex);
+    if (state().active++ == 0) state().previous = gsl_set_error_handler_off();
+  }
+  ~QuietGsl() {
+    const std::lock_guard lock(state().mutex);
+    if (--state().active == 0) gsl_set_error_handler(state().previous);
+  }
+  QuietGsl(const QuietGsl&) = delete;
+  QuietGsl& operator=(const QuietGsl&) = delete;
+
+ private:
+  struct State {
+    std::mutex mutex;
+    int active = 0;
+    gsl_error_handler_t* previous = nullptr;
+  };
+  static State& state() {
+    static State s;
+    return s;
+  }
 };
 
 struct WorkspaceDeleter {

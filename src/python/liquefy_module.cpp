@@ -574,11 +574,11 @@ py::dict fit_call(const py::object& paths_arg, const FitArgs& a, const py::objec
     ro.allow_unrested = a.allow_unrested;
     ro.half_life_about_final_depth = a.request.depth_factor_per_run;
     set = io::load_reference_runs(files, ro);
-    // fraction: the share of the fit's stages begun (the fit, each leave-one-out refit, the
-    // comparison's six fits, less the one it takes from the fit under Levenberg–Marquardt);
-    // the stage names say which.
+    // fraction: the share of the fit's stages begun (the fit, the leave-one-out's profile of C
+    // where it has one, each leave-one-out refit, the comparison's six fits, less the one it
+    // takes from the fit under Levenberg–Marquardt); the stage names say which.
     const double stages =
-        1.0 + (a.request.leave_one_out && set.runs.size() > 1 ? static_cast<double>(set.runs.size()) : 0.0) +
+        1.0 + (a.request.leave_one_out && set.runs.size() > 1 ? static_cast<double>(set.runs.size()) + 1.0 : 0.0) +
         (a.compare ? (options.method == fit::FitMethod::lm ? 5.0 : 6.0) : 0.0);
     std::string last;
     double begun = 0.0;

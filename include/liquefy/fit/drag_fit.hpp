@@ -213,7 +213,9 @@ struct LeaveOneOut {
   // scale is what is tested).
   std::optional<double> held_out_factor;
   OptimizeStatus status = OptimizeStatus::failed;
-  int evaluations = 0;  // of the refit (and the held-out run's factor fit)
+  // Of the refit and the held-out run's factor fit; from a profile of C (FitResult::
+  // leave_one_out_profile_points), of the factor fit only (the profile's are counted there).
+  int evaluations = 0;
 };
 
 struct FitResult {

@@ -448,7 +448,9 @@ TEST(Fit, ProfileLeaveOneOutEqualsFitsWithoutEachRun) {
     DragModel truth;
     truth.constant = constants[i];
     truth.final_depth_factor = factors[i];
-    runs.push_back(synthetic_run(truth, pgvs[i], sinking::Model::overdamped, 200 + i));
+    // Runs of different lengths: each run's misfit is its mean square, as the fit's objective.
+    runs.push_back(
+        synthetic_run(truth, pgvs[i], sinking::Model::overdamped, 200 + i, noise_sd, 151 + 50 * static_cast<int>(i)));
   }
   FitOptions o;
   o.model = sinking::Model::overdamped;
@@ -491,8 +493,14 @@ TEST(Fit, ProfileLeaveOneOutFallsBackToRefitsAtAFactorsBound) {
   const auto r = fit_drag(runs, o);
   EXPECT_NEAR(r.runs[0].final_depth_factor, 0.65, 1e-6) << r.summary();
   EXPECT_EQ(r.leave_one_out_profile_points, 0) << r.summary();
+  o.leave_one_out_profile = false;  // what the fallback must have done: the refits, bit for bit
+  const auto refits = fit_drag(runs, o);
   ASSERT_EQ(r.leave_one_out.size(), 3u);
-  for (const auto& l : r.leave_one_out) EXPECT_GT(l.evaluations, 0) << l.held_out;  // refitted
+  ASSERT_EQ(refits.leave_one_out.size(), 3u);
+  for (std::size_t q = 0; q < 3; ++q) {
+    EXPECT_EQ(r.leave_one_out[q].constant, refits.leave_one_out[q].constant) << q;
+    EXPECT_EQ(r.leave_one_out[q].evaluations, refits.leave_one_out[q].evaluations) << q;
+  }
 }
 
 TEST(Fit, DepthFactorPerRunIsExclusiveWithASharedFactor) {
