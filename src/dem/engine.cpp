@@ -653,6 +653,10 @@ std::optional<double> Engine::tangential_spring(std::size_t i, std::size_t j) co
   return std::nullopt;
 }
 
+long Engine::touching_pair_count() const {
+  return static_cast<long>(std::count(pair_touch_.begin(), pair_touch_.end(), std::uint8_t{1}));
+}
+
 std::vector<int> Engine::contact_counts() const {
   std::vector<int> c(p_.size(), 0);
   for (std::size_t q = 0; q < pair_i_.size(); ++q)

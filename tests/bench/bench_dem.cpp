@@ -92,6 +92,8 @@ void BM_DemShaking(benchmark::State& state) {
   state.counters["cpu_cycles_per_particle_step"] = cpu_s * (static_cast<double>(tsc) / wall_s) / psteps;
   state.counters["particle_steps_per_cpu_s"] = psteps / cpu_s;  // one core's rate
   state.counters["pairs"] = static_cast<double>(run->engine().pair_count());
+  // Of those, in contact after the last step: the pairs the contact law runs for.
+  state.counters["touching_pairs"] = static_cast<double>(run->engine().touching_pair_count());
   // Neighbour-list rebuilds run on one thread: their share bounds the 2-thread speed-up.
   state.counters["rebuilds_per_1000_steps"] =
       static_cast<double>(run->engine().rebuilds() - rebuilds0) / static_cast<double>(state.iterations());

@@ -678,6 +678,7 @@ TEST(DemOutput, ContactCountsIncludeWallContacts) {
   const auto counts = e.contact_counts();
   EXPECT_EQ(counts[0], 2);  // the floor and the grain above
   EXPECT_EQ(counts[1], 1);
+  EXPECT_EQ(e.touching_pair_count(), 1);  // grain on grain; the floor is no listed pair
 }
 
 // h. A small bed packed by the paper's protocol.

@@ -124,6 +124,8 @@ class Engine {
   // Contacts each particle has now (for output).
   [[nodiscard]] std::vector<int> contact_counts() const;
   [[nodiscard]] long pair_count() const { return static_cast<long>(pair_i_.size()); }
+  // Listed pairs in contact at the last step (the rest of the list is the skin's margin).
+  [[nodiscard]] long touching_pair_count() const;
   // The tangential spring (m) of the pair (i, j) while it is in the neighbour list.
   [[nodiscard]] std::optional<double> tangential_spring(std::size_t i, std::size_t j) const;
   [[nodiscard]] long rebuilds() const { return rebuilds_; }
